@@ -1,0 +1,85 @@
+"""The body model: what a content pack holds and what the engine consumes.
+
+Everything is in the H-Anim body (rest) frame: +Y up, the humanoid faces +Z, +X is the
+humanoid's left. Coordinates are in the model's own units; `Body.metres_per_unit` converts.
+In the rest pose every joint rotation is the identity, so a joint is fully described by its
+centre and its parent.
+
+A Segment is one piece of triangle geometry with one material. A rigid H-Anim segment has
+`skin_joints`/`skin_weights` = None and moves with `joint`; a seamless-skin mesh carries up
+to four (joint, weight) pairs per vertex.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+
+@dataclass
+class Material:
+    name: str = "default"
+    diffuse: tuple[float, float, float] = (0.8, 0.8, 0.8)
+    specular: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    emissive: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    ambient_intensity: float = 0.2
+    shininess: float = 0.2
+    transparency: float = 0.0
+
+
+@dataclass
+class Joint:
+    name: str  # standard H-Anim 1.1 name (e.g. "HumanoidRoot", "l_shoulder")
+    parent: int  # index into Body.joints, -1 for the root
+    center: np.ndarray  # (3,) float64, body frame, model units
+    source_name: str = ""  # the name as written in the source file, if it was mapped
+
+
+@dataclass
+class Segment:
+    name: str
+    joint: int  # index of the joint this segment is bound to
+    material: int  # index into Body.materials
+    positions: np.ndarray  # (V, 3) float32, body frame
+    normals: np.ndarray  # (V, 3) float32, unit vertex normals
+    triangles: np.ndarray  # (T, 3) uint32, counter-clockwise seen from outside
+    face_normals: np.ndarray  # (T, 3) float32
+    skin_joints: np.ndarray | None = None  # (V, 4) uint16 joint indices, or None if rigid
+    skin_weights: np.ndarray | None = None  # (V, 4) float32 summing to 1, or None if rigid
+
+
+@dataclass
+class Body:
+    name: str
+    joints: list[Joint]
+    segments: list[Segment]
+    materials: list[Material]
+    metres_per_unit: float = 1.0
+    provenance: dict[str, str] = field(default_factory=dict)
+
+    def joint_index(self, name: str) -> int:
+        for i, j in enumerate(self.joints):
+            if j.name == name:
+                return i
+        raise KeyError(name)
+
+    @property
+    def parents(self) -> np.ndarray:
+        return np.array([j.parent for j in self.joints], dtype=np.int32)
+
+    @property
+    def centers(self) -> np.ndarray:
+        return np.array([j.center for j in self.joints], dtype=np.float64).reshape(-1, 3)
+
+    def bounds(self) -> np.ndarray:
+        """(2, 3) min and max corner of all geometry (joint centres if there is none)."""
+        pts = [s.positions for s in self.segments if len(s.positions)]
+        allp = np.concatenate(pts) if pts else self.centers
+        return np.stack([allp.min(axis=0), allp.max(axis=0)])
+
+    def fit_scale(self) -> float:
+        """Factor that scales the model to a 1.75 m tall figure (for framing on screen)."""
+        lo, hi = self.bounds()
+        height = float(hi[1] - lo[1]) * self.metres_per_unit
+        return 1.75 / height if height > 0 else 1.0

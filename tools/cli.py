@@ -1,0 +1,65 @@
+"""The `snhc` command: one entry point, one module per subcommand under tools/commands/.
+
+Subcommand modules are imported only when chosen, so `snhc play` never pays for torch and
+`snhc --help` starts instantly. Each module has a docstring (its help), `add_arguments(parser)`
+and `run(args) -> int`.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import sys
+
+from content.errors import SnhcError
+
+# name -> (module, one-line help). The help is repeated here so `snhc --help` imports nothing.
+COMMANDS: dict[str, tuple[str, str]] = {
+    "convert": ("tools.commands.convert", "convert a VRML/X3D H-Anim model into a content pack"),
+    "info": ("tools.commands.info", "describe a content pack"),
+    "bap-info": ("tools.commands.bap_info", "describe a .bap animation file"),
+    "play": ("tools.commands.play", "play a .bap file in a window"),
+    "render": ("tools.commands.render", "render a .bap file to video, GIF or PNG frames"),
+    "track": ("tools.commands.track", "track a head in a video or camera and emit head BAPs"),
+    "demo": ("tools.commands.demo", "the main job: the built-in animation on the built-in avatar"),
+}
+
+
+def build_parser(argv: list[str]) -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="snhc",
+        description="MPEG-4 SNHC body animation: content tools, a .bap player and a head tracker.",
+        epilog="Run `snhc COMMAND --help` for the options of one command.",
+    )
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND")
+    chosen = next((a for a in argv if not a.startswith("-")), None)
+    for name, (module, help_text) in COMMANDS.items():
+        p = sub.add_parser(name, help=help_text, description=help_text)
+        if name == chosen:
+            mod = importlib.import_module(module)
+            p.description = (mod.__doc__ or help_text).strip()
+            p.formatter_class = argparse.RawDescriptionHelpFormatter
+            mod.add_arguments(p)
+            p.set_defaults(_run=mod.run)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    argv = sys.argv[1:] if argv is None else argv
+    parser = build_parser(argv)
+    args = parser.parse_args(argv)
+    if not getattr(args, "_run", None):
+        parser.print_help()
+        return 0 if not argv else 2
+    try:
+        return int(args._run(args) or 0)
+    except SnhcError as exc:
+        print(f"snhc {args.command}: error: {exc}", file=sys.stderr)
+        return 1
+    except KeyboardInterrupt:
+        print(f"snhc {args.command}: interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())

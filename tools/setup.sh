@@ -1,0 +1,46 @@
+#!/usr/bin/env bash
+# Sets snhc up on a fresh Debian/Ubuntu machine, then runs one job.
+#   bash tools/setup.sh run    # install everything, then play the built-in demo
+#   bash tools/setup.sh test   # install everything, then run the test suite
+# System packages (Mesa EGL for headless GL, Xvfb for window tests) come from apt; the
+# Python side goes into .venv in the repository.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+job="${1:-run}"
+
+need_apt=()
+for pkg in libegl1 libegl-mesa0 libgl1 libgl1-mesa-dri libglx-mesa0 xvfb xauth; do
+  dpkg -s "$pkg" >/dev/null 2>&1 || need_apt+=("$pkg")
+done
+if [ ${#need_apt[@]} -gt 0 ]; then
+  echo "setup: installing system packages: ${need_apt[*]}"
+  sudo_cmd=""; [ "$(id -u)" -eq 0 ] || sudo_cmd="sudo"
+  $sudo_cmd apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive $sudo_cmd apt-get install -y -qq "${need_apt[@]}" >/dev/null
+fi
+
+python="${PYTHON:-python3}"
+if [ ! -x .venv/bin/python ]; then
+  echo "setup: creating .venv"
+  "$python" -m venv .venv
+fi
+stamp=.venv/.snhc-installed
+if [ ! -f "$stamp" ] || [ pyproject.toml -nt "$stamp" ]; then
+  echo "setup: installing snhc and its pinned dependencies into .venv"
+  .venv/bin/python -m pip install -q --upgrade pip
+  .venv/bin/python -m pip install -q -e ".[tracker,dev]"
+  touch "$stamp"
+fi
+
+export OMP_NUM_THREADS=1
+case "$job" in
+  run)
+    shift || true
+    exec .venv/bin/snhc demo "$@" ;;
+  test)
+    shift || true
+    .venv/bin/ruff check .
+    exec .venv/bin/python -m pytest -q "$@" ;;
+  *)
+    echo "usage: bash tools/setup.sh run|test" >&2; exit 2 ;;
+esac
