@@ -9,7 +9,7 @@ cd "$(dirname "$0")/.."
 job="${1:-run}"
 
 need_apt=()
-for pkg in libegl1 libegl-mesa0 libgl1 libgl1-mesa-dri libglx-mesa0 xvfb xauth; do
+for pkg in libegl1 libegl-mesa0 libgl1 libgl1-mesa-dri libglx-mesa0 xvfb xauth xdotool; do
   dpkg -s "$pkg" >/dev/null 2>&1 || need_apt+=("$pkg")
 done
 if [ ${#need_apt[@]} -gt 0 ]; then
