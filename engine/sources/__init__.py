@@ -1,0 +1,49 @@
+"""Animation sources as plugins of the entry-point group `snhc.sources`.
+
+The engine finds sources by name (`bap`, `tracker`, ...) and imports a plugin's module only
+when that source is opened, so the player never imports the tracker (or torch) unless asked.
+"""
+
+from __future__ import annotations
+
+from importlib.metadata import EntryPoint, entry_points
+from pathlib import Path
+
+from content.errors import SnhcError
+from engine.sources.base import AnimationSource, Sampler
+from engine.sources.live import LiveFrame, LiveSampler, LiveSource
+
+GROUP = "snhc.sources"
+
+__all__ = [
+    "GROUP", "AnimationSource", "Sampler", "LiveFrame", "LiveSampler", "LiveSource",
+    "available_sources", "source_class", "open_source",
+]
+
+
+def available_sources() -> dict[str, EntryPoint]:
+    """Registered source plugins by name (nothing is imported)."""
+    return {ep.name: ep for ep in entry_points(group=GROUP)}
+
+
+def source_class(name: str) -> type:
+    """The class registered under `name`, imported now."""
+    found = available_sources()
+    if name not in found:
+        known = ", ".join(sorted(found)) or "none"
+        raise SnhcError(f"no animation source named {name!r} (registered: {known})")
+    return found[name].load()
+
+
+def open_source(spec: str | Path) -> AnimationSource:
+    """Open `FILE.bap` (the `bap` plugin) or `NAME:ARG` / `NAME:` (plugin NAME, given ARG)."""
+    text = str(spec)
+    name, sep, arg = text.partition(":")
+    plugins = available_sources()
+    if sep and name in plugins and name != "bap":
+        cls = source_class(name)
+        return cls(arg) if arg else cls()
+    path = Path(arg if sep and name == "bap" else text)
+    if not path.is_file():
+        raise SnhcError(f"{path}: no such animation file")
+    return source_class("bap")(path)

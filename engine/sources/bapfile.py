@@ -1,0 +1,41 @@
+"""A `.bap` file as an animation source (the `bap` plugin of the `snhc.sources` group)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    from content.bap import BapClip
+    from engine.pose import ClipBinding, JointGraph
+
+
+class BapFileSource:
+    """Reads the file once; each `bind(graph)` precomputes that body's per-frame rotations."""
+
+    def __init__(self, path: str | Path | None = None, *, clip: BapClip | None = None) -> None:
+        from content.bap import read_bap
+
+        if clip is None:
+            if path is None:
+                raise TypeError("BapFileSource needs a path or a clip")
+            clip = read_bap(path)
+        self.clip = clip
+        self.path = Path(path) if path is not None else None
+        self.name = self.path.name if self.path is not None else (clip.name or "clip")
+        self.fps = float(clip.fps)
+        self.frames = int(len(clip.values))
+        # A clip of F frames lasts F frame periods: frame F-1 is shown for 1/fps, then the
+        # loop wraps to frame 0 (or playback holds the last frame).
+        self.duration: float | None = self.frames / self.fps
+
+    def bind(self, graph: JointGraph) -> ClipBinding:
+        from engine.pose import ClipBinding
+
+        return ClipBinding(self.clip, graph)
+
+    def start(self) -> None:
+        """Nothing to start: the file was read in the constructor."""
+
+    def close(self) -> None:
+        """Nothing to release."""
