@@ -1,0 +1,73 @@
+"""The ECS: component stores, all-of queries in creation order, ordered systems."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from engine.ecs import World
+
+
+@dataclass
+class Position:
+    x: float
+
+
+@dataclass
+class Velocity:
+    dx: float
+
+
+@dataclass
+class Tag:
+    name: str
+
+
+def test_query_returns_only_entities_with_every_component_in_creation_order():
+    world = World()
+    a = world.create(Position(0.0), Velocity(1.0))
+    b = world.create(Position(5.0))
+    c = world.create(Velocity(2.0), Position(9.0), Tag("c"))
+    assert [e for e, _, _ in world.query(Position, Velocity)] == [a, c]
+    assert [p.x for _, p in world.query(Position)] == [0.0, 5.0, 9.0]
+    assert list(world.query(Tag, Position)) == [(c, world.get(c, Tag), world.get(c, Position))]
+    assert b not in [e for e, _ in world.query(Velocity)]
+
+
+def test_add_replaces_remove_and_destroy():
+    world = World()
+    e = world.create(Position(1.0))
+    world.add(e, Position(2.0))
+    assert world.get(e, Position).x == 2.0 and world.count(Position) == 1
+    world.add(e, Tag("t"))
+    world.remove(e, Tag)
+    assert not world.has(e, Tag) and world.has(e, Position)
+    world.destroy(e)
+    assert world.entities() == [] and list(world.query(Position)) == []
+
+
+def test_single_and_missing_types():
+    world = World()
+    assert world.single(Tag) is None
+    assert list(world.query(Tag)) == []
+    world.create(Tag("camera"))
+    assert world.single(Tag).name == "camera"
+
+
+def test_systems_run_in_order_with_the_scene_time():
+    world = World()
+    e = world.create(Position(0.0), Velocity(2.0))
+    calls = []
+
+    class Move:
+        def update(self, world, t):
+            for _, p, v in world.query(Position, Velocity):
+                p.x = v.dx * t
+            calls.append("move")
+
+    class Check:
+        def update(self, world, t):
+            calls.append(("check", world.get(e, Position).x))
+
+    world.systems += [Move(), Check()]
+    world.update(1.5)
+    assert calls == ["move", ("check", 3.0)]
