@@ -1,0 +1,283 @@
+"""The renderer: skinned, instanced, lit bodies on a checkered floor with planar shadows.
+
+One `render` call draws each mesh once, with one instance per palette (per character), after
+uploading every palette of the frame into one float texture. See docs/rendering.md.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import moderngl
+import numpy as np
+
+from content.model import Body
+from engine.render.camera import Camera
+from engine.render.mesh import MATERIAL_TEXELS, VERTEX_ATTRIBUTES, VERTEX_FORMAT, mesh_data
+from engine.render.shaders import program
+
+BACKGROUND = (0.78, 0.82, 0.88)
+LIGHT_DIR = np.array([-0.4, -0.75, -0.55])  # the key light travels down, to the humanoid's
+FILL_DIR = np.array([0.6, -0.2, -0.5])  # right and backward (it comes from front-left-above)
+SHADOW_STRENGTH = 0.45
+FLOOR_EXTENT = 12.0  # floor half-size, in body heights
+FLOOR_TILE = 0.25  # checker square, in body heights
+
+
+@dataclass
+class MeshHandle:
+    """A body's GPU buffers; made by `Renderer.add_body`."""
+
+    name: str
+    num_joints: int
+    num_vertices: int
+    num_triangles: int
+    bounds: np.ndarray  # (2, 3) rest-pose bounds
+    vao: moderngl.VertexArray = field(repr=False)
+    shadow_vao: moderngl.VertexArray = field(repr=False)
+    flat_vao: moderngl.VertexArray = field(repr=False)  # unskinned, for comparisons
+    materials: moderngl.Texture = field(repr=False)
+    buffers: tuple = field(repr=False, default=())
+
+
+@dataclass
+class Floor:
+    y: float = 0.0
+    center: tuple[float, float] = (0.0, 0.0)  # x, z
+    extent: float = FLOOR_EXTENT * 1.75
+    tile: float = FLOOR_TILE * 1.75
+    visible: bool = True
+
+    @classmethod
+    def under(cls, bounds: np.ndarray) -> Floor:
+        """A floor at the bottom of `bounds`, sized to its height."""
+        lo, hi = np.asarray(bounds, dtype=np.float64)
+        height = float(hi[1] - lo[1]) or 1.0
+        return cls(y=float(lo[1]), center=(float(lo[0] + hi[0]) / 2, float(lo[2] + hi[2]) / 2),
+                   extent=FLOOR_EXTENT * height, tile=FLOOR_TILE * height)
+
+
+class Renderer:
+    """Draws bodies into an offscreen framebuffer, or into `framebuffer` (a window's screen)."""
+
+    def __init__(
+        self,
+        ctx: moderngl.Context,
+        size: tuple[int, int],
+        *,
+        framebuffer: moderngl.Framebuffer | None = None,
+        shadows: bool = True,
+        background: tuple[float, float, float] = BACKGROUND,
+    ) -> None:
+        self.ctx = ctx
+        self.shadows = shadows
+        self.background = background
+        self.floor: Floor | None = None  # set from the first body added, or by the caller
+        self.draw_calls = 0  # draw calls made by the last `render`, floor included
+        self._screen = framebuffer
+        self._lit = program(ctx, "skin.vert", "lit.frag", SKINNING=1, SHADOW=0)
+        self._flat = program(ctx, "skin.vert", "lit.frag", SKINNING=0, SHADOW=0)
+        self._shadow = program(ctx, "skin.vert", "shadow.frag", SKINNING=1, SHADOW=1)
+        self._floor_prog = program(ctx, "floor.vert", "floor.frag")
+        corners = np.array([-1, -1, 1, -1, -1, 1, 1, 1], np.float32)
+        self._floor_vbo = ctx.buffer(corners.tobytes())
+        self._floor_vao = ctx.vertex_array(
+            self._floor_prog, [(self._floor_vbo, "2f", "in_corner")],
+            mode=moderngl.TRIANGLE_STRIP)
+        self._palette: moderngl.Texture | None = None
+        self._text = None
+        self.size = (0, 0)
+        self.resize(size)
+
+    # -- setup -------------------------------------------------------------------------------
+    def resize(self, size: tuple[int, int]) -> None:
+        """Match a new window or image size (recreates the offscreen targets)."""
+        size = (max(int(size[0]), 1), max(int(size[1]), 1))
+        if size == self.size:
+            return
+        self.size = size
+        if self._screen is None:
+            self._release_offscreen()
+            self._color = self.ctx.renderbuffer(size, 4)
+            self._depth = self.ctx.depth_renderbuffer(size)
+            self._fbo = self.ctx.framebuffer([self._color], self._depth)
+        else:
+            self._fbo = self._screen
+        if hasattr(self, "_mask_fbo"):
+            self._mask_fbo.release()
+            self._mask.release()
+        self._mask = self.ctx.texture(size, 1, dtype="f1")
+        self._mask.filter = (moderngl.NEAREST, moderngl.NEAREST)
+        self._mask_fbo = self.ctx.framebuffer([self._mask])
+
+    def add_body(self, body: Body) -> MeshHandle:
+        """Upload `body` as one vertex buffer; the first body added also places the floor."""
+        data = mesh_data(body)
+        if len(data.vertices) == 0:
+            raise ValueError(f"body {body.name!r} has no triangles to draw")
+        if int(data.vertices["material"].max()) >= len(data.materials):
+            raise ValueError(f"body {body.name!r}: a segment uses a material that does not exist")
+        vbo = self.ctx.buffer(data.vertices.tobytes())
+        ibo = self.ctx.buffer(data.indices.tobytes())
+        content = [(vbo, VERTEX_FORMAT, *VERTEX_ATTRIBUTES)]
+        shadow_content = [(vbo, "3f 12x 4u2 4f 4x", "in_position", "in_joints", "in_weights")]
+        flat_content = [(vbo, "3f 3f 24x 1u4", "in_position", "in_normal", "in_material")]
+        materials = self.ctx.texture((MATERIAL_TEXELS, len(data.materials)), 4,
+                                     data.materials.tobytes(), dtype="f4")
+        materials.filter = (moderngl.NEAREST, moderngl.NEAREST)
+        handle = MeshHandle(
+            name=body.name, num_joints=data.num_joints, num_vertices=len(data.vertices),
+            num_triangles=len(data.indices) // 3, bounds=data.bounds,
+            vao=self.ctx.vertex_array(self._lit, content, ibo, 4),
+            shadow_vao=self.ctx.vertex_array(self._shadow, shadow_content, ibo, 4),
+            flat_vao=self.ctx.vertex_array(self._flat, flat_content, ibo, 4),
+            materials=materials, buffers=(vbo, ibo),
+        )
+        if self.floor is None:
+            self.floor = Floor.under(data.bounds)
+        return handle
+
+    # -- drawing -----------------------------------------------------------------------------
+    def render(
+        self,
+        items: list[tuple[MeshHandle, np.ndarray]],
+        camera: Camera,
+        *,
+        skinning: bool = True,
+    ) -> None:
+        """Draw every (mesh, palettes (N, J, 4, 4)) item: N instances of the mesh, one draw each.
+
+        `skinning=False` draws the meshes in the rest pose without reading the palettes (one
+        instance each); it exists to measure what skinning costs.
+        """
+        batches = self._upload_palettes(items)
+        self.draw_calls = 0
+        vp = _mat(camera.view_projection())
+        self._set_uniforms(vp, camera)
+        ctx = self.ctx
+        if self.shadows and skinning and self.floor is not None and self.floor.visible:
+            self._mask_fbo.use()
+            self._mask_fbo.clear(0.0, 0.0, 0.0, 0.0)
+            ctx.disable(moderngl.DEPTH_TEST | moderngl.CULL_FACE | moderngl.BLEND)
+            for handle, first, count in batches:
+                self._shadow["u_first_instance"] = first
+                handle.shadow_vao.render(instances=count)
+                self.draw_calls += 1
+        else:
+            self._mask_fbo.clear(0.0, 0.0, 0.0, 0.0)
+        self._fbo.use()
+        ctx.viewport = (0, 0, *self.size)
+        self._fbo.clear(*self.background, 1.0, depth=1.0)
+        ctx.enable(moderngl.DEPTH_TEST)
+        ctx.disable(moderngl.CULL_FACE | moderngl.BLEND)
+        for handle, first, count in batches:
+            handle.materials.use(1)
+            if skinning:
+                self._lit["u_first_instance"] = first
+                handle.vao.render(instances=count)
+            else:
+                handle.flat_vao.render()
+            self.draw_calls += 1
+        self._draw_floor(vp)
+
+    def draw_text(self, text: str, pos: tuple[int, int] = (8, 8), scale: int = 1) -> None:
+        """Draw one line of text over the last frame; `pos` = top-left corner in pixels."""
+        if self._text is None:
+            from engine.render.text import TextOverlay
+
+            self._text = TextOverlay(self.ctx)
+        self._fbo.use()
+        self._text.draw(text, pos, self.size, scale)
+
+    def read_rgb(self) -> np.ndarray:
+        """The current image as (H, W, 3) uint8, top row first."""
+        w, h = self.size
+        raw = self._fbo.read(viewport=(0, 0, w, h), components=3, alignment=1)
+        return np.frombuffer(raw, np.uint8).reshape(h, w, 3)[::-1].copy()
+
+    def release(self) -> None:
+        self._release_offscreen()
+        for obj in (self._mask_fbo, self._mask, self._palette, self._floor_vao, self._floor_vbo):
+            if obj is not None:
+                obj.release()
+
+    # -- internals ---------------------------------------------------------------------------
+    def _upload_palettes(self, items) -> list[tuple[MeshHandle, int, int]]:
+        """Write all palettes into one RGBA32F texture: a row per instance, 4 texels per joint."""
+        arrays, batches, row = [], [], 0
+        for handle, palettes in items:
+            p = np.asarray(palettes, dtype=np.float32)
+            if p.ndim == 3:
+                p = p[None]
+            if p.shape[1:] != (handle.num_joints, 4, 4):
+                raise ValueError(f"palettes for {handle.name!r} must be (N, {handle.num_joints},"
+                                 f" 4, 4), got {p.shape}")
+            arrays.append(p)
+            batches.append((handle, row, len(p)))
+            row += len(p)
+        if not arrays:
+            return []
+        width = 4 * max(p.shape[1] for p in arrays)
+        if self._palette is None or self._palette.width < width or self._palette.height < row:
+            if self._palette is not None:
+                self._palette.release()
+            old = (self._palette.size if self._palette else (0, 0))
+            self._palette = self.ctx.texture((max(width, old[0]), max(row, old[1], 1)), 4,
+                                             dtype="f4")
+            self._palette.filter = (moderngl.NEAREST, moderngl.NEAREST)
+        row = 0
+        for p in arrays:
+            # Texel c of joint j = column c of its matrix: transpose each (4, 4) row-major block.
+            texels = np.ascontiguousarray(p.transpose(0, 1, 3, 2))
+            self._palette.write(texels.tobytes(), viewport=(0, row, 4 * p.shape[1], len(p)))
+            row += len(p)
+        self._palette.use(0)
+        return batches
+
+    def _set_uniforms(self, vp: bytes, camera: Camera) -> None:
+        light = LIGHT_DIR / np.linalg.norm(LIGHT_DIR)
+        fill = FILL_DIR / np.linalg.norm(FILL_DIR)
+        floor_y = self.floor.y if self.floor else 0.0
+        for prog in (self._lit, self._flat, self._shadow):
+            _set(prog, "u_view_projection", vp)
+            _set(prog, "u_palette", 0)
+            _set(prog, "u_materials", 1)
+            _set(prog, "u_light_dir", tuple(light))
+            _set(prog, "u_fill_dir", tuple(fill))
+            _set(prog, "u_eye", tuple(camera.eye))
+            _set(prog, "u_floor_y", floor_y)
+
+    def _draw_floor(self, vp: bytes) -> None:
+        f = self.floor
+        if f is None or not f.visible:
+            return
+        prog = self._floor_prog
+        _set(prog, "u_view_projection", vp)
+        for name, value in (("u_floor_y", f.y), ("u_floor_center", f.center),
+                            ("u_floor_extent", f.extent), ("u_tile", f.tile),
+                            ("u_background", self.background), ("u_viewport", self.size),
+                            ("u_shadow_strength", SHADOW_STRENGTH), ("u_shadow_mask", 2)):
+            _set(prog, name, value)
+        self._mask.use(2)
+        self._floor_vao.render()
+        self.draw_calls += 1
+
+    def _release_offscreen(self) -> None:
+        if self._screen is None and hasattr(self, "_fbo"):
+            for obj in (self._fbo, self._color, self._depth):
+                obj.release()
+
+
+def _mat(m: np.ndarray) -> bytes:
+    """A numpy (4, 4) matrix as GLSL's column-major mat4 bytes."""
+    return np.ascontiguousarray(m.T, dtype=np.float32).tobytes()
+
+
+def _set(prog: moderngl.Program, name: str, value) -> None:
+    """Set a uniform if the compiler kept it (unused uniforms are optimised away)."""
+    if name not in prog:
+        return
+    if isinstance(value, bytes):
+        prog[name].write(value)
+    else:
+        prog[name].value = value

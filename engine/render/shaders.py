@@ -1,0 +1,25 @@
+"""Loading the GLSL 330 sources that sit next to this module."""
+
+from __future__ import annotations
+
+from functools import cache
+from pathlib import Path
+
+import moderngl
+
+SHADER_DIR = Path(__file__).resolve().parent
+
+
+@cache
+def source(name: str) -> str:
+    return (SHADER_DIR / name).read_text()
+
+
+def program(
+    ctx: moderngl.Context, vertex: str, fragment: str, **defines: int
+) -> moderngl.Program:
+    """Compile `vertex` and `fragment` (file names) with `#define NAME VALUE` lines prepended."""
+    header = "#version 330 core\n" + "".join(f"#define {k} {v}\n" for k, v in defines.items())
+    return ctx.program(
+        vertex_shader=header + source(vertex), fragment_shader=header + source(fragment)
+    )
