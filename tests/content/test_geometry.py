@@ -1,0 +1,198 @@
+"""Triangulation, normals and primitives on hand-made geometry with known answers."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from content import geometry as g
+
+# A unit cube: 8 corners, 6 quads wound counter-clockwise seen from outside.
+CUBE = np.array([[x, y, z] for x in (0, 1) for y in (0, 1) for z in (0, 1)], float)
+CUBE_FACES = [
+    [0, 1, 3, 2],  # x = 0
+    [4, 6, 7, 5],  # x = 1
+    [0, 4, 5, 1],  # y = 0
+    [2, 3, 7, 6],  # y = 1
+    [0, 2, 6, 4],  # z = 0
+    [1, 5, 7, 3],  # z = 1
+]
+CUBE_INDEX = [i for f in CUBE_FACES for i in [*f, -1]]
+
+
+def _area(positions: np.ndarray, tris: np.ndarray) -> float:
+    p0, p1, p2 = (positions[tris[:, k]] for k in range(3))
+    return float(np.linalg.norm(np.cross(p1 - p0, p2 - p0), axis=1).sum() / 2)
+
+
+def _outward(mesh: g.Mesh, centre: np.ndarray) -> bool:
+    centroids = mesh.positions[mesh.triangles].mean(axis=1)
+    return bool((np.einsum("ij,ij->i", centroids - centre, mesh.face_normals) > 0).all())
+
+
+def test_concave_polygon_is_triangulated_inside_itself():
+    # An L shape (area 3) whose reflex corner (1, 1) defeats a fan from vertex 0... or 3.
+    pts = np.array([[0, 0, 0], [2, 0, 0], [2, 1, 0], [1, 1, 0], [1, 2, 0], [0, 2, 0]], float)
+    for start in range(6):  # every rotation of the vertex order
+        rolled = np.roll(pts, -start, axis=0)
+        tris = g.triangulate_polygon(rolled)
+        assert tris.shape == (4, 3)
+        assert _area(rolled, tris) == pytest.approx(3.0)
+        normals = g.face_normals(rolled, tris)
+        assert np.allclose(normals, [0, 0, 1])  # same winding as the polygon
+
+
+@settings(max_examples=40, deadline=None)
+@given(
+    st.integers(5, 14),
+    st.floats(0.2, 0.9),
+    st.floats(0, math.tau),
+    st.sampled_from([(0, 0, 1), (1, 0, 0), (0.3, -0.5, 0.8)]),
+)
+def test_star_polygons_keep_their_area(n, inner, phase, axis):
+    # A star with alternating radii is concave for every inner < cos(pi/n)... and still
+    # triangulates into n*2 - 2 triangles covering exactly its area, in any plane.
+    ang = phase + np.arange(2 * n) * math.pi / n
+    radius = np.where(np.arange(2 * n) % 2 == 0, 1.0, inner)
+    flat = np.stack([radius * np.cos(ang), radius * np.sin(ang), np.zeros(2 * n)], 1)
+    shoelace = 0.5 * abs(
+        np.sum(flat[:, 0] * np.roll(flat[:, 1], -1) - np.roll(flat[:, 0], -1) * flat[:, 1])
+    )
+    z = np.asarray(axis, float) / np.linalg.norm(axis)
+    x = np.cross([0.0, 1.0, 0.0] if abs(z[1]) < 0.9 else [1.0, 0, 0], z)
+    x /= np.linalg.norm(x)
+    y = np.cross(z, x)
+    pts = flat @ np.stack([x, y, z])
+    tris = g.triangulate_polygon(pts)
+    assert len(tris) == 2 * n - 2
+    assert _area(pts, tris) == pytest.approx(shoelace, rel=1e-9)
+    assert np.allclose(g.face_normals(pts, tris), z, atol=1e-9)
+
+
+def test_cube_flat_shading_splits_every_corner():
+    mesh = g.indexed_face_set(CUBE, CUBE_INDEX, crease_angle=0.0)
+    assert mesh.num_triangles == 12
+    assert mesh.num_vertices == 24  # each corner has 3 faces with different normals
+    assert _outward(mesh, np.full(3, 0.5))
+    # Each vertex normal equals the face normal of every triangle using it.
+    for t, n in zip(mesh.triangles, mesh.face_normals, strict=True):
+        assert np.allclose(mesh.normals[t], n)
+    assert set(mesh.source.tolist()) == set(range(8))
+
+
+def test_cube_smooth_shading_averages_adjacent_faces():
+    # creaseAngle above 90 degrees: one normal per corner, the mean of the triangle normals
+    # around it; corner 0 touches 3 faces (x=0, y=0, z=0), each contributing its triangles.
+    mesh = g.indexed_face_set(CUBE, CUBE_INDEX, crease_angle=math.pi)
+    assert mesh.num_vertices == 8
+    v0 = int(np.flatnonzero(mesh.source == 0)[0])
+    n0 = mesh.normals[v0]
+    assert np.all(n0 < 0)  # points away from the cube, into the (-,-,-) octant
+    assert np.linalg.norm(n0) == pytest.approx(1.0)
+    # the average of unit face normals of the triangles at corner 0
+    at0 = np.flatnonzero((mesh.triangles == v0).any(axis=1))
+    expect = mesh.face_normals[at0].sum(axis=0)
+    assert np.allclose(n0, expect / np.linalg.norm(expect))
+
+
+def test_crease_angle_keeps_sharp_edges_between_limits():
+    # A hinge: two quads meeting at 60 degrees. Smoothed at a 90-degree crease, split at 30.
+    h = math.radians(60)
+    pts = np.array(
+        [
+            [0, 0, 0],
+            [1, 0, 0],
+            [1, 1, 0],
+            [0, 1, 0],
+            [1, 1 + math.cos(h), math.sin(h)],
+            [0, 1 + math.cos(h), math.sin(h)],
+        ],
+        float,
+    )
+    index = [0, 1, 2, 3, -1, 3, 2, 4, 5, -1]
+    smooth = g.indexed_face_set(pts, index, crease_angle=math.radians(90))
+    sharp = g.indexed_face_set(pts, index, crease_angle=math.radians(30))
+    assert smooth.num_vertices == 6  # shared edge vertices 2, 3 are welded
+    assert sharp.num_vertices == 8  # and split here
+    edge = smooth.normals[smooth.source == 2][0]
+    f1, f2 = np.array([0, 0, 1.0]), g.face_normals(pts, np.array([[3, 2, 4]]))[0]
+    assert np.dot(edge, f1) == pytest.approx(np.dot(edge, f2))  # halfway between the faces
+
+
+def test_ccw_false_is_rewound_outward():
+    reversed_index = [i for f in CUBE_FACES for i in [*f[::-1], -1]]
+    mesh = g.indexed_face_set(CUBE, reversed_index, ccw=False)
+    assert _outward(mesh, np.full(3, 0.5))
+
+
+def test_explicit_normals_are_kept():
+    # Per-face normals given in the file win over computed ones (even if "wrong").
+    quad = np.array([[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0]], float)
+    normals = np.array([[0.0, 0.6, 0.8]])
+    mesh = g.indexed_face_set(
+        quad, [0, 1, 2, 3, -1], normals=normals, normal_index=[0], normal_per_vertex=False
+    )
+    assert np.allclose(mesh.normals, [0.0, 0.6, 0.8])
+    assert np.allclose(mesh.face_normals, [0, 0, 1])
+    # normalPerVertex with an explicit normalIndex
+    vn = np.array([[0, 0, 2.0], [0, 1.0, 0]])
+    mesh = g.indexed_face_set(quad, [0, 1, 2, 3, -1], normals=vn, normal_index=[0, 0, 1, 1, -1])
+    by_src = {int(s): n for s, n in zip(mesh.source, mesh.normals, strict=True)}
+    assert np.allclose(by_src[0], [0, 0, 1]) and np.allclose(by_src[2], [0, 1, 0])
+
+
+def test_bad_faces_are_skipped_with_a_warning():
+    warnings: list[str] = []
+    quad = np.array([[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0]], float)
+    mesh = g.indexed_face_set(quad, [0, 1, -1, 0, 1, 9, -1, 0, 1, 2], warnings=warnings)
+    assert mesh.num_triangles == 1  # the last face has no trailing -1 and still counts
+    assert any("skipped" in w for w in warnings)
+    mesh = g.indexed_face_set(quad, [0, 1, 1, -1], warnings=warnings)
+    assert mesh.num_triangles == 0
+    assert any("degenerate" in w for w in warnings)
+
+
+@pytest.mark.parametrize(
+    ("mesh", "lo", "hi"),
+    [
+        (g.box((0.2, 0.4, 0.6)), (-0.1, -0.2, -0.3), (0.1, 0.2, 0.3)),
+        (g.sphere(0.5), (-0.5, -0.5, -0.5), (0.5, 0.5, 0.5)),
+        (g.cylinder(0.06, 0.1), (-0.06, -0.05, -0.06), (0.06, 0.05, 0.06)),
+        (g.cone(0.3, 1.0), (-0.3, -0.5, -0.3), (0.3, 0.5, 0.3)),
+    ],
+)
+def test_primitives_match_their_vrml_extents_and_face_out(mesh, lo, hi):
+    assert np.allclose(mesh.positions.min(axis=0), lo, atol=1e-12)
+    assert np.allclose(mesh.positions.max(axis=0), hi, atol=1e-12)
+    assert _outward(mesh, np.zeros(3))
+    assert np.allclose(np.linalg.norm(mesh.normals, axis=1), 1.0)
+    # vertex normals agree with the faces around them
+    dots = np.einsum("tij,tj->ti", mesh.normals[mesh.triangles], mesh.face_normals)
+    assert (dots > 0).all()
+
+
+def test_sphere_normals_are_radial():
+    mesh = g.sphere(2.0)
+    assert np.allclose(mesh.normals * 2.0, mesh.positions)
+
+
+def test_transform_moves_points_and_keeps_winding_under_a_mirror():
+    m = np.diag([2.0, 1.0, 1.0, 1.0])
+    m[:3, 3] = (1, 2, 3)
+    moved = g.box().transformed(m)
+    assert np.allclose(moved.positions.min(axis=0), (-1, 1, 2))
+    assert np.allclose(moved.positions.max(axis=0), (3, 3, 4))
+    assert _outward(moved, np.array([1.0, 2, 3]))
+    mirror = np.diag([-1.0, 1.0, 1.0, 1.0])
+    assert _outward(g.box().transformed(mirror), np.zeros(3))
+
+
+def test_concat_offsets_indices():
+    a, b = g.box(), g.box().transformed(np.eye(4) + np.pad([[0, 0, 0, 5]], ((0, 3), (0, 0))))
+    both = g.concat([a, b, g.empty_mesh()])
+    assert both.num_vertices == 48 and both.num_triangles == 24
+    assert both.triangles[12:].min() == 24
