@@ -1,0 +1,57 @@
+"""Forward kinematics over all joints and many characters at once, one depth level per step.
+
+H-Anim rest frames are parallel to the body frame and every rest rotation is the identity, so a
+joint's local transform is a rotation about its centre c: L = T(c)·R·T(-c), i.e. [R | c - R·c].
+World transforms chain down the tree, W_j = W_parent · L_j, and a root also takes the BAP
+translation: W_root = T(t)·L_root. The rest pose therefore gives W = I for every joint, and since
+skinning needs W · inverse(W_rest), the skinning matrix is W itself (docs/pose.md).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from engine.pose import quat
+from engine.pose.binding import Pose
+from engine.pose.graph import JointGraph
+
+
+def local_matrices(graph: JointGraph, pose: Pose) -> np.ndarray:
+    """(N, J, 4, 4) local transforms: rotation about each joint centre (+ root translation)."""
+    rot = quat.to_matrix(pose.rotations)  # (N, J, 3, 3)
+    count, joints = rot.shape[:2]
+    centers = graph.centers
+    local = np.zeros((count, joints, 4, 4))
+    local[..., :3, :3] = rot
+    local[..., :3, 3] = centers - np.einsum("njab,jb->nja", rot, centers)
+    local[..., 3, 3] = 1.0
+    local[:, graph.roots, :3, 3] += pose.translation[:, None, :]
+    return local
+
+
+def forward_kinematics(graph: JointGraph, pose: Pose) -> np.ndarray:
+    """(N, J, 4, 4) world transforms (body frame, model units) of every joint of N characters."""
+    if pose.rotations.shape[1:] != (len(graph.names), 4):
+        raise ValueError(f"pose has {pose.rotations.shape[1]} joints, graph {len(graph.names)}")
+    world = local_matrices(graph, pose)  # roots are already world
+    for level in graph.levels[1:]:
+        world[:, level] = world[:, graph.parents[level]] @ world[:, level]
+    return world
+
+
+def skinning_matrices(graph: JointGraph, world: np.ndarray) -> np.ndarray:
+    """(N, J, 4, 4) float32 palettes: world · inverse(rest world), and rest world is identity."""
+    if world.shape[1:] != (len(graph.names), 4, 4):
+        raise ValueError(f"world has shape {world.shape}, graph {len(graph.names)} joints")
+    return np.ascontiguousarray(world, dtype=np.float32)
+
+
+def joint_positions(graph: JointGraph, world: np.ndarray) -> np.ndarray:
+    """(N, J, 3) world positions of the joint centres."""
+    return np.einsum("njab,jb->nja", world[..., :3, :3], graph.centers) + world[..., :3, 3]
+
+
+def transform_points(world: np.ndarray, joint: int, points: np.ndarray) -> np.ndarray:
+    """Rest-pose points (P, 3) rigidly attached to `joint` -> (N, P, 3) posed positions."""
+    m = world[:, joint]
+    return np.einsum("nab,pb->npa", m[:, :3, :3], points) + m[:, None, :3, 3]
