@@ -1,0 +1,244 @@
+"""The engine: a scene of characters, the systems that animate and draw it, and the play loop.
+
+`Engine` owns an ECS `World`. `add_character` binds an animation source to a body's joint graph;
+`update(t)` runs animation → skeleton (→ render) at scene time t; `render_frame(k)` is the
+deterministic mode (frame k at exactly k / fps, for tests and export); `Player` is the
+real-time loop that a window drives (keys → clock controls, an on-screen status line).
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Callable, Iterator
+from pathlib import Path
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from content.errors import SnhcError
+from engine.clock import Clock
+from engine.ecs import Entity, World
+from engine.scene import Animation, CameraView, Character, Light, Placement, Skeleton
+from engine.sources.base import AnimationSource
+from engine.systems import AnimationSystem, RenderSystem, SkeletonSystem
+
+if TYPE_CHECKING:
+    from content.model import Body
+    from engine.render.camera import Camera
+    from engine.render.renderer import Renderer
+
+VRML_SUFFIXES = (".wrl", ".wrz", ".x3d", ".gz")
+
+
+def load_body(spec: str | Path | None) -> tuple[Body, list[str]]:
+    """A body from a content pack (None: the built-in one) or a .wrl/.x3d converted on the fly.
+
+    Returns the body and the converter's warnings (empty for a pack).
+    """
+    from content.pack import DEFAULT_PACK, load_pack
+
+    path = Path(spec) if spec is not None else Path(DEFAULT_PACK)
+    if not path.exists():
+        raise SnhcError(f"{path}: no such body (give a content pack, a .wrl or a .x3d)")
+    if path.is_file() and path.name.lower().endswith(VRML_SUFFIXES):
+        from content.convert import convert
+
+        conversion = convert(path)
+        return conversion.body, list(conversion.warnings)
+    return load_pack(path), []
+
+
+class Engine:
+    """A scene and its systems. Without a renderer it animates only (benchmarks, tests)."""
+
+    def __init__(self, renderer: Renderer | None = None) -> None:
+        self.world = World()
+        self.renderer = renderer
+        self.world.systems = [AnimationSystem(), SkeletonSystem()]
+        if renderer is not None:
+            self.world.systems.append(RenderSystem(renderer))
+        self._graphs: dict[int, object] = {}  # id(body) -> JointGraph, shared by equal bodies
+        self._samplers: dict[tuple[int, int], object] = {}
+
+    # -- building the scene --------------------------------------------------------------
+    def add_character(
+        self,
+        body: Body,
+        source: AnimationSource,
+        *,
+        start: float = 0.0,
+        loop: bool = False,
+        placement: Placement | None = None,
+        name: str | None = None,
+    ) -> Entity:
+        """A character playing `source` from scene time `start` on."""
+        graph = self.graph_for(body)
+        key = (id(source), id(graph))
+        if key not in self._samplers:  # one binding per (clip, body): sampled as a batch
+            self._samplers[key] = source.bind(graph)
+        return self.world.create(
+            Character(name or body.name, body),
+            Skeleton(graph),
+            Animation(source, self._samplers[key], start, loop),
+            placement or Placement(),
+        )
+
+    def graph_for(self, body: Body):
+        from engine.pose import JointGraph
+
+        key = id(body)
+        if key not in self._graphs:
+            self._graphs[key] = JointGraph.from_body(body)
+        return self._graphs[key]
+
+    def set_camera(self, camera: Camera) -> Entity:
+        for entity, _ in list(self.world.query(CameraView)):
+            self.world.destroy(entity)
+        return self.world.create(CameraView(camera))
+
+    def add_light(self, direction: tuple[float, float, float]) -> Entity:
+        return self.world.create(Light(direction))
+
+    def frame_camera(self, preset: str = "front", aspect: float = 4 / 3) -> Camera:
+        """A preset camera that frames every character at rest, made the scene's camera."""
+        from engine.render.camera import Camera
+
+        camera = Camera.preset(preset, self.bounds(), aspect=aspect)
+        self.set_camera(camera)
+        return camera
+
+    # -- reading the scene ---------------------------------------------------------------
+    def characters(self) -> Iterator[tuple[Entity, Character, Animation]]:
+        yield from self.world.query(Character, Animation)
+
+    @property
+    def fps(self) -> float:
+        """The scene plays at its first character's frame rate (the .bap file's)."""
+        for _, _, anim in self.characters():
+            return float(anim.source.fps)
+        raise SnhcError("the scene has no characters")
+
+    @property
+    def duration(self) -> float | None:
+        """Seconds until the last character's clip ends; None if any source is live."""
+        ends = []
+        for _, _, anim in self.characters():
+            if anim.source.duration is None:
+                return None
+            ends.append(anim.start + anim.source.duration)
+        return max(ends) if ends else None
+
+    @property
+    def frames(self) -> int | None:
+        d = self.duration
+        return None if d is None else max(1, math.ceil(d * self.fps - 1e-6))
+
+    def bounds(self) -> np.ndarray:
+        """(2, 3) box around every character's rest pose, in the scene frame."""
+        boxes = []
+        for _, char, place in self.world.query(Character, Placement):
+            lo, hi = char.body.bounds()
+            corners = np.array([[x, y, z, 1.0] for x in (lo[0], hi[0]) for y in (lo[1], hi[1])
+                                for z in (lo[2], hi[2])])
+            moved = corners @ place.matrix.T
+            boxes.append(moved[:, :3])
+        if not boxes:
+            raise SnhcError("the scene has no characters")
+        pts = np.concatenate(boxes)
+        return np.stack([pts.min(axis=0), pts.max(axis=0)])
+
+    def report(self) -> list[str]:
+        """What each body does with the BAPs it lacks joints for (the pose layer's fold rule)."""
+        lines = []
+        seen = set()
+        for _, _, anim in self.characters():
+            if id(anim.sampler) in seen:
+                continue
+            seen.add(id(anim.sampler))
+            # a clip binding reports only the BAPs its clip uses; a live one, the whole table
+            reporter = anim.sampler if hasattr(anim.sampler, "report") else anim.sampler.graph
+            lines.append(f"{anim.source.name}: {reporter.report()}")
+        return lines
+
+    def make_clock(self, **kw) -> Clock:
+        return Clock(self.fps, self.frames, **kw)
+
+    # -- running -------------------------------------------------------------------------
+    def update(self, t: float) -> None:
+        """Animate (and draw, with a renderer) the scene at scene time t."""
+        self.world.update(t)
+
+    def render_frame(self, k: int) -> np.ndarray:
+        """Deterministic mode: frame k at exactly k / fps, as (H, W, 3) uint8."""
+        if self.renderer is None:
+            raise RuntimeError("render_frame needs an engine with a renderer")
+        self.update(k / self.fps)
+        return self.renderer.read_rgb()
+
+    def start(self) -> None:
+        for _, _, anim in self.characters():
+            getattr(anim.source, "start", lambda: None)()
+
+    def close(self) -> None:
+        for _, _, anim in self.characters():
+            getattr(anim.source, "close", lambda: None)()
+
+
+def status_line(name: str, clock: Clock, display_fps: float) -> str:
+    """The on-screen line: file, frame, time, speed, fps and the clock's state."""
+    frames = f"/{clock.frames}" if clock.frames is not None else ""
+    state = " paused" if clock.paused else ""
+    state += " loop" if clock.loop else ""
+    state += f" dropped {clock.dropped}" if clock.dropped else ""
+    return (f"{name}  frame {clock.frame}{frames}  t {clock.time:6.2f}s  "
+            f"speed {clock.speed:g}x  {display_fps:4.1f} fps{state}")
+
+
+# key name -> what it does to the clock (the window reports keys by these names)
+KEYS: dict[str, Callable[[Clock], None]] = {
+    "space": Clock.toggle_pause,
+    "right": lambda c: c.step(1),
+    "left": lambda c: c.step(-1),
+    "]": Clock.faster,
+    "[": Clock.slower,
+    "home": Clock.restart,
+    "l": lambda c: c.set_loop(not c.loop),
+}
+
+
+class Player:
+    """The real-time loop: one clock tick, one scene update and one status line per display frame.
+
+    The window calls `on_key(name)` for each key press and `frame()` once per displayed frame;
+    `running` turns False on Esc.
+    """
+
+    def __init__(self, engine: Engine, clock: Clock, name: str,
+                 now: Callable[[], float] = time.perf_counter) -> None:
+        self.engine = engine
+        self.clock = clock
+        self.name = name
+        self.running = True
+        self.quit_reason = ""
+        self._now = now
+        self._fps = 0.0
+        self._last = None
+
+    def on_key(self, key: str) -> None:
+        if key == "escape":
+            self.running = False
+            self.quit_reason = "escape"
+        elif key in KEYS:
+            KEYS[key](self.clock)
+
+    def frame(self) -> str:
+        """Advance and draw one display frame; returns the status line to draw over it."""
+        tick = self.clock.tick()
+        self.engine.update(tick.time)
+        wall = self._now()
+        if self._last is not None and wall > self._last:
+            inst = 1.0 / (wall - self._last)
+            self._fps = inst if self._fps == 0 else 0.9 * self._fps + 0.1 * inst
+        self._last = wall
+        return status_line(self.name, self.clock, self._fps)

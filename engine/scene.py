@@ -1,0 +1,75 @@
+"""The components of a scene: characters, their animation and skeleton, the camera and lights.
+
+A character entity holds `Character` (the content pack's body and its GPU mesh), `Skeleton`
+(the joint graph and this frame's matrices), `Animation` (source, sampler, start time) and
+`Placement` (where it stands). The camera and each light are entities of their own.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+if TYPE_CHECKING:
+    from content.model import Body
+    from engine.pose import JointGraph, Pose
+    from engine.render.camera import Camera
+    from engine.sources.base import AnimationSource, Sampler
+
+
+@dataclass
+class Character:
+    name: str
+    body: Body
+    mesh: Any = None  # the renderer's MeshHandle once uploaded (shared by equal bodies)
+
+
+@dataclass
+class Animation:
+    source: AnimationSource
+    sampler: Sampler  # the source bound to this character's joint graph
+    start: float = 0.0  # scene time, seconds, at which the clip's frame 0 plays
+    loop: bool = False  # loop the clip on its own (else hold its first/last frame)
+
+    def local_time(self, t: float) -> float:
+        """Clip time at scene time t (held at 0 before the start)."""
+        return max(t - self.start, 0.0)
+
+
+@dataclass
+class Skeleton:
+    graph: JointGraph
+    pose: Pose | None = None  # this frame's sampled batch; this character is row `index`
+    index: int = 0
+    world: np.ndarray | None = None  # (J, 4, 4) joint world matrices, body frame
+    palette: np.ndarray | None = None  # (J, 4, 4) float32 skinning matrices, scene frame
+
+
+@dataclass
+class Placement:
+    """Where a character stands in the scene: a (4, 4) body-frame → scene-frame matrix."""
+
+    matrix: np.ndarray = field(default_factory=lambda: np.eye(4))
+
+    @classmethod
+    def at(cls, x: float = 0.0, y: float = 0.0, z: float = 0.0) -> Placement:
+        m = np.eye(4)
+        m[:3, 3] = (x, y, z)
+        return cls(m)
+
+    @property
+    def is_identity(self) -> bool:
+        return bool(np.array_equal(self.matrix, np.eye(4)))
+
+
+@dataclass
+class CameraView:
+    camera: Camera
+
+
+@dataclass
+class Light:
+    direction: tuple[float, float, float]  # the way the light travels, scene frame
+    color: tuple[float, float, float] = (1.0, 1.0, 1.0)

@@ -1,0 +1,101 @@
+"""The systems that run over a scene each frame, in order: animation, skeleton, render.
+
+Both animation and skeleton work is batched: characters that share a sampler (one clip bound
+to one body) are sampled in one call with an array of times, and characters that share a
+joint graph go through forward kinematics in one call. A thousand dancers cost a few numpy
+calls, not a thousand.
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from engine.ecs import World
+from engine.scene import Animation, CameraView, Character, Placement, Skeleton
+
+if TYPE_CHECKING:
+    from engine.render.renderer import Renderer
+
+
+class AnimationSystem:
+    """Samples every character's source at its own clip time (interpolating between frames)."""
+
+    def update(self, world: World, t: float) -> None:
+        groups: dict[tuple[int, bool], tuple[object, list[Skeleton], list[float]]] = {}
+        for _, anim, skel in world.query(Animation, Skeleton):
+            key = (id(anim.sampler), anim.loop)
+            group = groups.setdefault(key, (anim.sampler, [], []))
+            group[1].append(skel)
+            group[2].append(anim.local_time(t))
+        for (_, loop), (sampler, skels, times) in groups.items():
+            pose = sampler.sample(np.asarray(times), loop=loop)
+            single = pose.count != len(skels)  # a live sampler has one pose for everyone
+            for i, skel in enumerate(skels):
+                skel.pose, skel.index = pose, 0 if single else i
+
+
+class SkeletonSystem:
+    """Forward kinematics and skinning palettes per joint graph, then each placement."""
+
+    def update(self, world: World, t: float) -> None:
+        from engine.pose import Pose, forward_kinematics, skinning_matrices
+
+        groups: dict[int, list[tuple[Skeleton, Placement]]] = {}
+        for _, skel, place in world.query(Skeleton, Placement):
+            if skel.pose is not None:
+                groups.setdefault(id(skel.graph), []).append((skel, place))
+        for members in groups.values():
+            skels = [s for s, _ in members]
+            graph = skels[0].graph
+            pose = _whole_batch(skels)
+            if pose is None:
+                rows = [(s.pose, s.index) for s in skels]
+                pose = Pose(np.stack([p.rotations[i] for p, i in rows]),
+                            np.stack([p.translation[i] for p, i in rows]))
+            world_m = forward_kinematics(graph, pose)
+            palettes = skinning_matrices(graph, world_m)
+            if not all(place.is_identity for _, place in members):
+                placements = np.stack([place.matrix for _, place in members])
+                palettes = (placements[:, None] @ palettes).astype(np.float32)
+            for i, skel in enumerate(skels):
+                skel.world, skel.palette = world_m[i], palettes[i]
+
+
+def _whole_batch(skels: list[Skeleton]):
+    """The one sampled batch that is exactly these skeletons in order, if there is one."""
+    pose = skels[0].pose
+    if pose.count != len(skels):
+        return None
+    if all(s.pose is pose and s.index == i for i, s in enumerate(skels)):
+        return pose
+    return None
+
+
+class RenderSystem:
+    """Draws every character: one item per mesh, with one palette per character using it."""
+
+    def __init__(self, renderer: Renderer) -> None:
+        self.renderer = renderer
+        self._meshes: dict[int, object] = {}  # id(body) -> MeshHandle: equal bodies share one
+
+    def mesh_for(self, char: Character) -> object:
+        if char.mesh is None:
+            key = id(char.body)
+            if key not in self._meshes:
+                self._meshes[key] = self.renderer.add_body(char.body)
+            char.mesh = self._meshes[key]
+        return char.mesh
+
+    def update(self, world: World, t: float) -> None:
+        view = world.single(CameraView)
+        if view is None:
+            raise RuntimeError("the scene has no camera")
+        groups: dict[int, tuple[object, list[np.ndarray]]] = {}
+        for _, char, skel in world.query(Character, Skeleton):
+            mesh = self.mesh_for(char)
+            if skel.palette is not None:
+                groups.setdefault(id(mesh), (mesh, []))[1].append(skel.palette)
+        items = [(mesh, np.stack(palettes)) for mesh, palettes in groups.values()]
+        self.renderer.render(items, view.camera)

@@ -1,0 +1,200 @@
+"""The engine without a window: scenes of characters animated by real .bap files.
+
+The body here is the H-Anim 1.1 default skeleton from shared/data/spec/hanim_joints.csv (real
+joint centres, no geometry): enough for the animation and skeleton systems. Rendering real
+bodies is tested in test_render_frames.py / tests/tools/test_render_cli.py.
+"""
+
+from __future__ import annotations
+
+import csv
+import math
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from content.model import Body, Joint
+from engine.app import Engine, Player, status_line
+from engine.clock import Clock, ManualTime
+from engine.scene import Placement, Skeleton
+from engine.sources.live import LiveSource
+
+bap = pytest.importorskip("content.bap")
+if not hasattr(bap, "read_bap"):
+    pytest.skip("content.bap.read_bap has not landed yet", allow_module_level=True)
+pose_layer = pytest.importorskip("engine.pose")
+BapFileSource = pytest.importorskip("engine.sources.bapfile").BapFileSource
+
+
+@pytest.fixture(scope="module")
+def skeleton(shared_data) -> Body:
+    rows = list(csv.DictReader(open(shared_data / "spec" / "hanim_joints.csv")))
+    rows = [r for r in rows if r["type"] == "joint"]
+    index = {r["name"]: i for i, r in enumerate(rows)}
+    joints = [Joint(r["name"], index[r["parent"]] if r["parent"] else -1,
+                    np.array([float(v) for v in r["default_center_m"].split()]))
+              for r in rows]
+    return Body("hanim-default", joints, [], [])
+
+
+@pytest.fixture
+def applause(data_file) -> BapFileSource:
+    return BapFileSource(data_file("bap/epfl_1998/applause.bap"))
+
+
+def rotation_angle(m: np.ndarray) -> float:
+    return math.acos(max(-1.0, min(1.0, (np.trace(m[:3, :3]) - 1) / 2)))
+
+
+def local_rotation(world: np.ndarray, graph, joint: str) -> np.ndarray:
+    j = graph.index(joint)
+    p = graph.parents[j]
+    parent = world[p] if p >= 0 else np.eye(4)
+    return np.linalg.inv(parent[:3, :3]) @ world[j][:3, :3]
+
+
+def test_scene_plays_at_the_file_rate_and_length(skeleton, applause):
+    engine = Engine()
+    engine.add_character(skeleton, applause)
+    assert engine.fps == 30.0
+    assert engine.frames == 59 and engine.duration == pytest.approx(59 / 30)
+
+
+def test_frame_zero_bends_shoulders_and_elbows_by_five_degrees(skeleton, applause):
+    # applause.bap frame 0: BAP 32, 33 = -8726 and BAP 38, 39 = +8726 (1e-5 rad): 5.000°
+    engine = Engine()
+    e = engine.add_character(skeleton, applause)
+    engine.update(0.0)
+    skel = engine.world.get(e, Skeleton)
+    assert skel.palette.shape == (len(skeleton.joints), 4, 4)
+    for joint in ("l_shoulder", "r_shoulder", "l_elbow", "r_elbow"):
+        angle = rotation_angle(local_rotation(skel.world, skel.graph, joint))
+        assert math.degrees(angle) == pytest.approx(5.0, abs=1e-3), joint
+    assert rotation_angle(local_rotation(skel.world, skel.graph, "l_hip")) == pytest.approx(0)
+
+
+def test_several_characters_each_with_its_own_start_time(skeleton, applause, data_file):
+    sad = BapFileSource(data_file("bap/epfl_1998/sad.bap"))
+    engine = Engine()
+    a = engine.add_character(skeleton, applause)
+    b = engine.add_character(skeleton, applause, start=1.0, placement=Placement.at(x=1.0))
+    c = engine.add_character(skeleton, sad, start=0.5)
+    engine.update(1.0)
+    sa, sb = engine.world.get(a, Skeleton), engine.world.get(b, Skeleton)
+    # b started one second later: at scene time 1.0 it shows applause's frame 0, offset by 1 m
+    reference = Engine()
+    r = reference.add_character(skeleton, applause)
+    reference.update(0.0)
+    frame0 = reference.world.get(r, Skeleton).palette
+    shifted = frame0.copy()
+    shifted[:, 0, 3] += 1.0
+    np.testing.assert_allclose(sb.palette, shifted, atol=1e-5)
+    assert not np.allclose(sa.palette, frame0, atol=1e-4)  # a is a second into its clip
+    assert engine.world.get(c, Skeleton).palette is not None
+    assert engine.duration == pytest.approx(max(1.0 + 59 / 30, 0.5 + sad.duration))
+
+
+def test_batched_characters_match_one_by_one_sampling(skeleton, applause):
+    engine = Engine()
+    starts = [0.0, 0.2, 0.37, 1.1]
+    ids = [engine.add_character(skeleton, applause, start=s) for s in starts]
+    engine.update(1.5)
+    for e, s in zip(ids, starts, strict=True):
+        alone = Engine()
+        x = alone.add_character(skeleton, applause, start=s)
+        alone.update(1.5)
+        np.testing.assert_allclose(engine.world.get(e, Skeleton).palette,
+                                   alone.world.get(x, Skeleton).palette, atol=1e-6)
+
+
+def test_interpolates_between_bap_frames(skeleton, applause):
+    engine = Engine()
+    e = engine.add_character(skeleton, applause)
+    angles = []
+    for t in (10 / 30, 10.5 / 30, 11 / 30):
+        engine.update(t)
+        skel = engine.world.get(e, Skeleton)
+        angles.append(rotation_angle(local_rotation(skel.world, skel.graph, "l_shoulder")))
+    lo, hi = sorted((angles[0], angles[2]))
+    assert lo - 1e-9 <= angles[1] <= hi + 1e-9
+
+
+def test_live_source_drives_the_pose(skeleton):
+    live = LiveSource(fps=25.0, name="test stream")
+    engine = Engine()
+    e = engine.add_character(skeleton, live)
+    assert engine.duration is None and engine.frames is None
+    engine.update(0.0)
+    skel = engine.world.get(e, Skeleton)
+    assert rotation_angle(local_rotation(skel.world, skel.graph, "skullbase")) == pytest.approx(0)
+    values = np.zeros(296, dtype=np.int64)
+    mask = np.zeros(296, dtype=bool)
+    values[48 - 1], mask[48 - 1] = 17453, True  # BAP 48 skullbase_roll: 10°
+    live.push(0, values, mask)
+    engine.update(0.04)
+    angle = rotation_angle(local_rotation(skel.world, skel.graph, "skullbase"))
+    assert math.degrees(angle) == pytest.approx(10.0, abs=1e-2)
+
+
+def test_report_names_folded_and_dropped_baps(skeleton, applause):
+    engine = Engine()
+    engine.add_character(skeleton, applause)
+    report = "\n".join(engine.report())
+    assert report.startswith("applause.bap: ")
+    assert "l_shoulder" in report
+
+
+def test_player_keys_drive_the_clock(skeleton, applause):
+    engine = Engine()
+    engine.add_character(skeleton, applause)
+    wall = ManualTime()
+    player = Player(engine, engine.make_clock(now=wall), "applause.bap", now=wall)
+    player.frame()
+    player.on_key("space")
+    assert player.clock.paused
+    player.on_key("right")
+    player.on_key("right")
+    assert player.clock.frame == 2
+    player.on_key("left")
+    assert player.clock.frame == 1
+    player.on_key("]")
+    assert player.clock.speed == 2.0
+    player.on_key("[")
+    player.on_key("[")
+    assert player.clock.speed == 0.5
+    player.on_key("l")
+    assert player.clock.loop
+    player.on_key("home")
+    assert player.clock.frame == 0
+    wall.advance(1 / 60)
+    line = player.frame()
+    assert "applause.bap" in line and "frame 0/59" in line and "0.5x" in line
+    player.on_key("escape")
+    assert not player.running and player.quit_reason == "escape"
+
+
+def test_status_line_shows_file_frame_time_speed_fps():
+    clock = Clock(30.0, 59, now=ManualTime())
+    clock.seek_frame(12)
+    clock.pause()
+    line = status_line("applause.bap", clock, 59.9)
+    assert line == "applause.bap  frame 12/59  t   0.40s  speed 1x  59.9 fps paused"
+
+
+def test_the_player_path_never_imports_torch(data_file):
+    code = (
+        "import sys\n"
+        "from engine.app import Engine, load_body\n"
+        "from engine.sources import open_source\n"
+        "import tools.commands.play, tools.commands.render, tools.commands.demo\n"
+        "import engine.render.renderer\n"
+        f"src = open_source({str(data_file('bap/epfl_1998/applause.bap'))!r})\n"
+        "assert 'torch' not in sys.modules, 'torch imported'\n"
+        "print('ok')\n"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         timeout=60)
+    assert out.returncode == 0, out.stderr
+    assert out.stdout.strip() == "ok"
