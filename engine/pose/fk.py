@@ -23,9 +23,10 @@ def local_matrices(graph: JointGraph, pose: Pose) -> np.ndarray:
     centers = graph.centers
     local = np.zeros((count, joints, 4, 4))
     local[..., :3, :3] = rot
-    local[..., :3, 3] = centers - np.einsum("njab,jb->nja", rot, centers)
+    offset = local[..., :3, 3]  # a view
+    offset[:] = centers - np.einsum("njab,jb->nja", rot, centers)
+    offset[:, graph.roots] += pose.translation[:, None, :]
     local[..., 3, 3] = 1.0
-    local[:, graph.roots, :3, 3] += pose.translation[:, None, :]
     return local
 
 
