@@ -75,10 +75,10 @@ class Renderer:
         self.floor: Floor | None = None  # set from the first body added, or by the caller
         self.draw_calls = 0  # draw calls made by the last `render`, floor included
         self._screen = framebuffer
-        self._lit = program(ctx, "skin.vert", "lit.frag", SKINNING=1, SHADOW=0)
-        self._flat = program(ctx, "skin.vert", "lit.frag", SKINNING=0, SHADOW=0)
-        self._shadow = program(ctx, "skin.vert", "shadow.frag", SKINNING=1, SHADOW=1)
-        self._floor_prog = program(ctx, "floor.vert", "floor.frag")
+        self._lit = program(ctx, "skin.vert.glsl", "lit.frag.glsl", SKINNING=1, SHADOW=0)
+        self._flat = program(ctx, "skin.vert.glsl", "lit.frag.glsl", SKINNING=0, SHADOW=0)
+        self._shadow = program(ctx, "skin.vert.glsl", "shadow.frag.glsl", SKINNING=1, SHADOW=1)
+        self._floor_prog = program(ctx, "floor.vert.glsl", "floor.frag.glsl")
         corners = np.array([-1, -1, 1, -1, -1, 1, 1, 1], np.float32)
         self._floor_vbo = ctx.buffer(corners.tobytes())
         self._floor_vao = ctx.vertex_array(
@@ -264,6 +264,9 @@ class Renderer:
 
     def _release_offscreen(self) -> None:
         if self._screen is None and hasattr(self, "_fbo"):
+            # moderngl rebinds its current framebuffer after creating objects: it must not be
+            # one we delete, or the next framebuffer created anywhere raises INVALID_OPERATION.
+            self.ctx.detect_framebuffer(0).use()
             for obj in (self._fbo, self._color, self._depth):
                 obj.release()
 

@@ -14,8 +14,8 @@ flat in uint v_material;
 
 out vec4 f_color;
 
-const vec3 KEY = vec3(1.0, 0.96, 0.9);
-const vec3 FILL = vec3(0.32, 0.36, 0.42);
+const vec3 KEY = vec3(0.78, 0.75, 0.7);
+const vec3 FILL = vec3(0.22, 0.25, 0.3);
 const vec3 SKY = vec3(0.55, 0.6, 0.7);
 const vec3 GROUND = vec3(0.25, 0.22, 0.2);
 
@@ -33,7 +33,7 @@ void main() {
     vec3 l = -u_light_dir;
     float key = max(dot(n, l), 0.0);
     float fill = max(dot(n, -u_fill_dir), 0.0);
-    vec3 ambient = mix(GROUND, SKY, 0.5 + 0.5 * n.y) * (0.4 + diffuse.a);
+    vec3 ambient = mix(GROUND, SKY, 0.5 + 0.5 * n.y) * (0.3 + diffuse.a);
     vec3 h = normalize(l + v);
     float shine = exp2(1.0 + 9.0 * specular.a);   // VRML shininess 0..1 -> exponent 2..1024
     float highlight = key > 0.0 ? pow(max(dot(n, h), 0.0), shine) : 0.0;

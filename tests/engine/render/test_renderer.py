@@ -1,0 +1,231 @@
+"""The renderer on EGL: silhouettes where the camera puts them, joint rotations, crowds."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from boxbodies import box_corners, box_humanoid, rest_palettes, rotation_about
+
+from engine.render.camera import Camera
+from engine.render.renderer import LIGHT_DIR, Renderer
+
+SIZE = (320, 240)
+
+
+def colour_mask(img: np.ndarray, channel: int) -> np.ndarray:
+    """Pixels where `channel` clearly dominates: the saturated materials, never floor or sky."""
+    img = img.astype(np.int16)
+    others = [c for c in range(3) if c != channel]
+    return (img[..., channel] > img[..., others[0]] + 60) & (
+        img[..., channel] > img[..., others[1]] + 60)
+
+
+def body_mask(img: np.ndarray) -> np.ndarray:
+    return colour_mask(img, 0) | colour_mask(img, 1) | colour_mask(img, 2)
+
+
+def bbox(mask: np.ndarray) -> np.ndarray:
+    rows, cols = np.nonzero(mask)
+    return np.array([cols.min(), rows.min(), cols.max() + 1, rows.max() + 1])
+
+
+def at(mask: np.ndarray, pixels: np.ndarray) -> np.ndarray:
+    """Mask values at (column, row) pixel positions."""
+    px = np.floor(pixels).astype(int)
+    return mask[px[:, 1], px[:, 0]]
+
+
+@pytest.fixture
+def body():
+    return box_humanoid()
+
+
+@pytest.fixture
+def renderer(ctx):
+    r = Renderer(ctx, SIZE)
+    yield r
+    r.release()
+
+
+def front(body) -> Camera:
+    return Camera.preset("front", body.bounds(), SIZE[0] / SIZE[1])
+
+
+@pytest.mark.parametrize("preset", ["front", "side", "three-quarter"])
+def test_rest_silhouette_is_where_the_camera_projects_it(renderer, body, preset):
+    cam = Camera.preset(preset, body.bounds(), SIZE[0] / SIZE[1])
+    renderer.render([(renderer.add_body(body), rest_palettes(body))], cam)
+    img = renderer.read_rgb()
+    assert img.shape == (SIZE[1], SIZE[0], 3) and img.dtype == np.uint8
+    projected = cam.project(box_corners(body), SIZE)
+    expected = np.r_[projected.min(axis=0), projected.max(axis=0)]
+    # The boxes are convex, so the silhouette's extent is that of the projected corners.
+    assert np.abs(bbox(body_mask(img)) - expected).max() <= 1.5
+    # Framing: the whole body is in the picture and fills most of its height.
+    assert expected[1] >= 0 and expected[3] <= SIZE[1]
+    assert expected[3] - expected[1] > 0.7 * SIZE[1]
+
+
+def test_box_centres_are_covered_and_gaps_are_not(renderer, body, ctx):
+    cam = front(body)
+    renderer.render([(renderer.add_body(body), rest_palettes(body))], cam)
+    mask = body_mask(renderer.read_rgb())
+    front_faces = np.array([(0.0, 1.6, 0.1), (0.0, 1.2, 0.1), (0.1, 0.4, 0.06),
+                            (0.25, 1.0, 0.04), (-0.25, 1.0, 0.04)])
+    assert at(mask, cam.project(front_faces, SIZE)).all()
+    gaps = np.array([(0.0, 0.4, 0.06), (0.195, 1.2, 0.1), (0.5, 1.2, 0.0), (0.0, 1.85, 0.0)])
+    assert not at(mask, cam.project(gaps, SIZE)).any()
+
+
+def test_left_shoulder_plus_90_about_z_lifts_the_left_arm_to_the_image_right(renderer, body):
+    handle = renderer.add_body(body)
+    cam = front(body)
+    palettes = rest_palettes(body)
+    renderer.render([(handle, palettes)], cam)
+    rest = renderer.read_rgb()
+    lift = rotation_about(body.joints[body.joint_index("l_shoulder")].center, "z", 90)
+    for name in ("l_shoulder", "l_elbow"):  # the palette of every joint below the shoulder
+        palettes[0, body.joint_index(name)] = lift
+    renderer.render([(handle, palettes)], cam)
+    lifted = renderer.read_rgb()
+
+    left_arm_rest, left_arm_up = colour_mask(rest, 1), colour_mask(lifted, 1)
+    centre_col = cam.project([(0.0, 1.0, 0.0)], SIZE)[0, 0]
+    # The humanoid's left arm (green) is on the image's right, hanging, then sideways.
+    assert bbox(left_arm_rest)[0] > centre_col
+    hang, up = bbox(left_arm_rest), bbox(left_arm_up)
+    assert hang[3] - hang[1] > 3 * (hang[2] - hang[0])  # tall and thin
+    assert up[2] - up[0] > 3 * (up[3] - up[1])  # wide and flat
+    # The rotated arm covers the rotated points: the hand end at (0.25 + 0.66, 1.42 ± 0.04).
+    hand = lift @ np.array([0.25, 0.78, 0.04, 1.0])
+    assert hand[0] == pytest.approx(0.89) and hand[1] == pytest.approx(1.42)
+    assert at(left_arm_up, cam.project([hand[:3] - (0.02, 0, 0)], SIZE)).all()
+    assert not at(left_arm_rest, cam.project([hand[:3] - (0.02, 0, 0)], SIZE)).any()
+    # Nothing else moved: the right arm (blue) and the red body are pixel-identical.
+    assert (colour_mask(rest, 2) == colour_mask(lifted, 2)).all()
+    assert (colour_mask(rest, 0) == colour_mask(lifted, 0)).all()
+
+
+def test_crowd_renders_n_characters_in_one_instanced_draw(ctx, body):
+    n = 7
+    renderer = Renderer(ctx, SIZE, shadows=False)
+    handle = renderer.add_body(body)
+    offsets = (np.arange(n) - (n - 1) / 2) * 0.8
+    palettes = rest_palettes(body, n)
+    palettes[:, :, 0, 3] = offsets[:, None]  # place character i at x = offsets[i]
+    lo, hi = body.bounds()
+    cam = Camera.preset("front", [lo - (offsets[-1], 0, 0), hi + (offsets[-1], 0, 0)],
+                        SIZE[0] / SIZE[1])
+    query = ctx.query(primitives=True)
+    with query:
+        renderer.render([(handle, palettes)], cam)
+    assert renderer.draw_calls == 2  # the crowd + the floor
+    assert query.primitives == n * handle.num_triangles + 2
+    mask = body_mask(renderer.read_rgb())
+    heads = np.c_[offsets, np.full(n, 1.6), np.full(n, 0.1)]
+    chests = np.c_[offsets, np.full(n, 1.2), np.full(n, 0.1)]
+    assert at(mask, cam.project(heads, SIZE)).all()
+    assert at(mask, cam.project(chests, SIZE)).all()
+    between = np.c_[offsets[:-1] + 0.4, np.full(n - 1, 1.6), np.zeros(n - 1)]
+    assert not at(mask, cam.project(between, SIZE)).any()
+    renderer.release()
+
+
+def test_two_meshes_with_their_own_instances_use_their_own_palettes(ctx, body):
+    renderer = Renderer(ctx, SIZE, shadows=False)
+    a, b = renderer.add_body(body), renderer.add_body(body)
+    left, right = rest_palettes(body, 1), rest_palettes(body, 2)
+    left[:, :, 0, 3] = -0.8
+    right[:, :, 0, 3] = [[0.0], [0.8]]
+    lo, hi = body.bounds()
+    cam = Camera.preset("front", [lo - (1, 0, 0), hi + (1, 0, 0)], SIZE[0] / SIZE[1])
+    renderer.render([(a, left), (b, right)], cam)
+    assert renderer.draw_calls == 3
+    mask = body_mask(renderer.read_rgb())
+    heads = [(-0.8, 1.6, 0.1), (0.0, 1.6, 0.1), (0.8, 1.6, 0.1)]
+    assert at(mask, cam.project(heads, SIZE)).all()
+    renderer.release()
+
+
+def test_seamless_skin_blends_two_joints(renderer, body):
+    """A vertex weighted 0.5/0.5 between a still joint and one moved by +0.4 m moves 0.2 m."""
+    seg = body.segments[2]  # the torso, as a seamless-skin segment over vl1 and l_hip
+    vl1, l_hip = body.joint_index("vl1"), body.joint_index("l_hip")
+    v = len(seg.positions)
+    seg.skin_joints = np.tile(np.array([vl1, l_hip, 0, 0], np.uint16), (v, 1))
+    seg.skin_weights = np.tile(np.array([0.5, 0.5, 0, 0], np.float32), (v, 1))
+    body.segments = [seg]
+    palettes = rest_palettes(body)
+    palettes[0, l_hip, 0, 3] = 0.4
+    cam = front(body)
+    renderer.render([(renderer.add_body(body), palettes)], cam)
+    got = bbox(body_mask(renderer.read_rgb()))
+    projected = cam.project(seg.positions.astype(np.float64) + (0.2, 0, 0), SIZE)
+    expected = np.r_[projected.min(axis=0), projected.max(axis=0)]
+    assert np.abs(got - expected).max() <= 1.5
+
+
+def test_unskinned_draw_ignores_the_palettes(ctx, body):
+    renderer = Renderer(ctx, SIZE)
+    handle = renderer.add_body(body)
+    cam = front(body)
+    renderer.render([(handle, rest_palettes(body))], cam)
+    rest = renderer.read_rgb()
+    moved = rest_palettes(body)
+    moved[:, :, 0, 3] = 0.3
+    renderer.render([(handle, moved)], cam, skinning=False)
+    assert (body_mask(renderer.read_rgb()) == body_mask(rest)).all()
+    renderer.release()
+
+
+def test_lighting_shows_the_shape(renderer, body):
+    """Faces of the skull that turn to different sides get visibly different shades."""
+    handle = renderer.add_body(body)
+    cam = Camera.preset("three-quarter", body.bounds(), SIZE[0] / SIZE[1])
+
+    def red_at(point) -> int:
+        renderer.render([(handle, rest_palettes(body))], cam)
+        col, row = cam.project([point], SIZE)[0].astype(int)
+        return int(renderer.read_rgb()[row, col, 0])
+
+    front, left = red_at((0.0, 1.625, 0.1)), red_at((0.1, 1.625, 0.0))
+    cam.orbit(-2 * cam.yaw, 0.0)  # the mirror view, from the humanoid's right
+    right = red_at((-0.1, 1.625, 0.0))
+    assert abs(front - left) > 10
+    # The key light comes from the humanoid's left (+X): the right side is in its shade.
+    assert left > right + 10
+
+
+def test_floor_is_under_the_feet_and_shadowed(ctx, body):
+    renderer = Renderer(ctx, SIZE)
+    handle = renderer.add_body(body)
+    assert renderer.floor.y == pytest.approx(0.0)
+    cam = Camera.preset("three-quarter", body.bounds(), SIZE[0] / SIZE[1])
+    renderer.render([(handle, rest_palettes(body))], cam)
+    lit = renderer.read_rgb().astype(int)
+    renderer.shadows = False
+    renderer.render([(handle, rest_palettes(body))], cam)
+    unlit = renderer.read_rgb().astype(int)
+    darker = (unlit.sum(axis=2) - lit.sum(axis=2)) > 60
+    assert darker.sum() > 100  # a shadow darkens the floor ...
+    # ... where the light ray through the right hand meets the floor
+    light = LIGHT_DIR / np.linalg.norm(LIGHT_DIR)
+    hand = np.array([-0.25, 0.8, 0.0])
+    col, row = cam.project([hand - light * hand[1] / light[1]], SIZE)[0].astype(int)
+    assert darker[row, col]
+    assert not (body_mask(lit.astype(np.uint8)) & darker).any()  # ... never the body
+    renderer.release()
+
+
+def test_palettes_of_the_wrong_shape_are_refused(renderer, body):
+    handle = renderer.add_body(body)
+    with pytest.raises(ValueError, match=r"\(N, 8, 4, 4\)"):
+        renderer.render([(handle, np.zeros((1, 3, 4, 4)))], front(body))
+
+
+def test_resize_changes_the_image_size(renderer, body):
+    handle = renderer.add_body(body)
+    renderer.resize((160, 100))
+    cam = Camera.preset("front", body.bounds(), 1.6)
+    renderer.render([(handle, rest_palettes(body))], cam)
+    assert renderer.read_rgb().shape == (100, 160, 3)
