@@ -1,0 +1,14 @@
+"""VRML97 (ISO/IEC 14772-1) and X3D XML parser: model files → a `Scene` of `Node`s.
+
+See docs/vrml-parser.md for what is supported, the value types and the limits.
+"""
+
+from content.vrml.fields import Image
+from content.vrml.loader import MAX_BYTES, MAX_DEPTH, MAX_NODES, parse_file, parse_string
+from content.vrml.protos import ProtoDef
+from content.vrml.scene import FieldDecl, Node, Route, Scene
+
+__all__ = [
+    "MAX_BYTES", "MAX_DEPTH", "MAX_NODES", "FieldDecl", "Image", "Node", "ProtoDef", "Route",
+    "Scene", "parse_file", "parse_string",
+]

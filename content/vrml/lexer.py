@@ -1,0 +1,117 @@
+"""Tokens of the VRML97 classic encoding, scanned lazily with positions.
+
+The parser pulls one token at a time; numeric MF fields skip the token stream and take the
+whole bracketed run of numbers in one regex match (see `Lexer.number_run`), which is what
+makes large meshes fast. Positions are character offsets; `Source.loc` turns them into
+1-based (line, column) only when a node or an error needs them.
+"""
+
+from __future__ import annotations
+
+import bisect
+import re
+
+from content.errors import ParseError
+
+# Whitespace, commas (VRML treats them as whitespace) and comments to end of line.
+_SKIP = re.compile(r"(?:[\s,]+|#[^\n\r]*)*")
+# A punctuation mark, a complete string, or a word (identifier, number, keyword).
+_TOKEN = re.compile(r'[{}\[\]]|"(?:[^"\\]|\\.)*"|[^\s,#"{}\[\]]+', re.S)
+# The body of a bracketed numeric list up to the first character that is not part of it.
+_NUMBERS = re.compile(r"[^\]#\"{}\[]*")
+_COMMENT = re.compile(r"#[^\n\r]*")
+
+PUNCT = frozenset("{}[]")
+
+
+class Source:
+    """A text with its file name, mapping offsets to 1-based line and column."""
+
+    def __init__(self, text: str, filename: str) -> None:
+        self.text = text
+        self.filename = filename
+        self._line_starts = [0] + [m.end() for m in re.finditer("\n", text)]
+
+    def loc(self, pos: int) -> tuple[str, int, int]:
+        line = bisect.bisect_right(self._line_starts, pos)
+        return (self.filename, line, pos - self._line_starts[line - 1] + 1)
+
+    def error(self, message: str, pos: int) -> ParseError:
+        _, line, column = self.loc(pos)
+        return ParseError(message, self.filename, line, column)
+
+
+class Lexer:
+    """Pull tokens from a `Source`; `peek` looks ahead one token without consuming it."""
+
+    def __init__(self, source: Source, start: int = 0) -> None:
+        self.src = source
+        self.text = source.text
+        self.pos = start  # offset just after the last consumed token
+        self._peeked: tuple[str, int] | None = None
+
+    def peek(self) -> tuple[str, int]:
+        """The next token and its offset; ("", len) at the end of the text."""
+        if self._peeked is None:
+            text = self.text
+            pos = _SKIP.match(text, self.pos).end()
+            if pos >= len(text):
+                self._peeked = ("", pos)
+            else:
+                m = _TOKEN.match(text, pos)
+                if m is None:
+                    raise self.src.error("unterminated string", pos)
+                self._peeked = (m.group(), pos)
+        return self._peeked
+
+    def next(self) -> tuple[str, int]:
+        tok, pos = self.peek()
+        self._peeked = None
+        self.pos = pos + len(tok)
+        return tok, pos
+
+    def expect(self, want: str, what: str = "") -> int:
+        tok, pos = self.next()
+        if tok != want:
+            raise self.src.error(f"expected '{want}'{what}, found {describe(tok)}", pos)
+        return pos
+
+    def word(self, what: str) -> tuple[str, int]:
+        """The next token, which must be a word (not punctuation, string or end)."""
+        tok, pos = self.next()
+        if not tok or tok in PUNCT or tok[0] == '"':
+            raise self.src.error(f"expected {what}, found {describe(tok)}", pos)
+        return tok, pos
+
+    def number_run(self) -> tuple[str, int, int]:
+        """After '[': the raw text of the numbers up to ']' (comments removed), consuming ']'.
+
+        Returns (text, start offset, end offset). Raises if something other than numbers,
+        commas, whitespace and comments comes before the ']'.
+        """
+        assert self._peeked is None
+        text = self.text
+        start = pos = self.pos
+        pieces = []
+        while True:
+            end = _NUMBERS.match(text, pos).end()
+            pieces.append(text[pos:end])
+            if end >= len(text):
+                raise self.src.error("unterminated '[' list", start - 1)
+            ch = text[end]
+            if ch == "]":
+                self.pos = end + 1
+                return " ".join(pieces), start, end
+            if ch == "#":
+                pos = _COMMENT.match(text, end).end()
+                continue
+            raise self.src.error(f"expected a number or ']', found {describe(ch)}", end)
+
+
+def describe(tok: str) -> str:
+    """A token as shown in an error message."""
+    if not tok:
+        return "end of file"
+    if len(tok) > 40:
+        tok = tok[:37] + "..."
+    return repr(tok)

@@ -1,0 +1,207 @@
+"""Reading model files: size limits, gzip, text decoding, VRML vs X3D, and local URLs.
+
+Inline and EXTERNPROTO URLs are resolved only to files inside the folder of the model that
+was opened (never the network): `http:` and other schemes, and paths that escape that
+folder, are refused with a warning.
+"""
+
+from __future__ import annotations
+
+import re
+import sys
+import zlib
+from contextlib import contextmanager
+from pathlib import Path
+
+from content.errors import ParseError, SnhcError
+from content.vrml.lexer import Source
+from content.vrml.parser import Parser
+from content.vrml.protos import Budget, ProtoDef
+from content.vrml.scene import Loc, Node, Scene
+
+MAX_BYTES = 64 << 20
+MAX_DEPTH = 256
+MAX_NODES = 2_000_000
+MAX_FILES = 256  # external files one model may pull in
+
+_SCHEME = re.compile(r"^[A-Za-z][A-Za-z0-9+.-]*:")
+
+
+def parse_file(path: str | Path, *, max_bytes: int = MAX_BYTES, max_depth: int = MAX_DEPTH,
+               max_nodes: int = MAX_NODES) -> Scene:
+    """Parse a .wrl, .wrl.gz (or gzipped .wrl) or .x3d file into a Scene."""
+    path = Path(path)
+    loader = Loader(path.parent, max_bytes, max_depth, max_nodes)
+    return loader.load(path)
+
+
+def parse_string(text: str, filename: str = "<string>", *, max_depth: int = MAX_DEPTH,
+                 max_nodes: int = MAX_NODES, base_dir: str | Path | None = None) -> Scene:
+    """Parse VRML97 (or X3D XML, if it starts with '<') text.
+
+    Inline/EXTERNPROTO URLs are resolved inside `base_dir` when it is given.
+    """
+    loader = Loader(Path(base_dir) if base_dir else None, len(text) * 4 + 16, max_depth,
+                    max_nodes)
+    return loader.parse_text(text, filename)
+
+
+@contextmanager
+def _recursion_room(depth: int):
+    """Nesting costs a few Python frames per level: make room for max_depth levels."""
+    old = sys.getrecursionlimit()
+    sys.setrecursionlimit(max(old, 12 * depth + 1000))
+    try:
+        yield
+    finally:
+        sys.setrecursionlimit(old)
+
+
+def read_text(path: Path, max_bytes: int) -> tuple[str, str | None]:
+    """The decoded text of a file (gunzipped if it is gzip data) and a decoding warning."""
+    name = str(path)
+    try:
+        size = path.stat().st_size
+        if size > max_bytes:
+            raise ParseError(f"file is {size} bytes, over the {max_bytes} limit (max_bytes)",
+                             name, 1, 1)
+        data = path.read_bytes()
+    except OSError as exc:
+        raise SnhcError(f"{name}: cannot read: {exc.strerror or exc}") from None
+    if data[:2] == b"\x1f\x8b":
+        data = gunzip(data, name, max_bytes)
+    return decode(data, name)
+
+
+def gunzip(data: bytes, name: str, max_bytes: int) -> bytes:
+    """Decompress gzip data, refusing output over max_bytes (a gzip bomb stops early)."""
+    inflater = zlib.decompressobj(16 + zlib.MAX_WBITS)
+    try:
+        out = inflater.decompress(data, max_bytes + 1)
+    except zlib.error as exc:
+        raise ParseError(f"corrupt gzip data: {exc}", name, 1, 1) from None
+    if len(out) > max_bytes:
+        raise ParseError(f"decompressed size over the {max_bytes} byte limit (max_bytes)",
+                         name, 1, 1)
+    if not inflater.eof:
+        raise ParseError("truncated gzip data", name, 1, 1)
+    return out
+
+
+def decode(data: bytes, name: str) -> tuple[str, str | None]:
+    """UTF-8 text; text that is not valid UTF-8 is read as Latin-1, with a warning."""
+    try:
+        return data.decode("utf-8").removeprefix("\ufeff"), None
+    except UnicodeDecodeError as exc:
+        line = data.count(b"\n", 0, exc.start) + 1
+        column = exc.start - (data.rfind(b"\n", 0, exc.start) + 1) + 1
+        return data.decode("latin-1"), f"{name}:{line}:{column}: not valid UTF-8: read as Latin-1"
+
+
+class Loader:
+    """Parses one model and the local files it refers to, sharing limits and warnings."""
+
+    def __init__(self, root: Path | None, max_bytes: int, max_depth: int,
+                 max_nodes: int) -> None:
+        self.root = root.resolve() if root is not None else None
+        self.max_bytes = max_bytes
+        self.max_depth = max_depth
+        self.budget = Budget(max_nodes)
+        self.warnings: list[str] = []
+        self.active: list[Path] = []  # files being parsed, to catch include cycles
+        self.scenes: dict[Path, Scene] = {}
+
+    def load(self, path: Path) -> Scene:
+        text, warning = read_text(path, self.max_bytes)
+        if warning:
+            self.warnings.append(warning)
+        return self.parse_text(text, str(path))
+
+    def parse_text(self, text: str, filename: str) -> Scene:
+        with _recursion_room(self.max_depth):
+            try:
+                if text.lstrip()[:1] == "<" or filename.lower().endswith(".x3d"):
+                    from content.vrml.x3d import X3DReader
+
+                    reader = X3DReader(text, filename, self, self.budget, self.warnings,
+                                       self.max_depth)
+                    return reader.parse()
+                parser = Parser(Source(text, filename), self, self.budget, self.warnings,
+                                self.max_depth)
+                return parser.parse()
+            except RecursionError:
+                raise ParseError("nesting too deep to parse", filename, 1, 1) from None
+
+    # -- the Resolver protocol used by the parsers -------------------------------------
+
+    def inline(self, urls: list[str], loc: Loc) -> list[Node] | None:
+        found = self._local_file(urls, loc, "Inline")
+        if found is None:
+            return None
+        scene = self._load_nested(found[0], loc)
+        return None if scene is None else scene.roots
+
+    def extern_proto(self, urls: list[str], loc: Loc) -> ProtoDef | None:
+        found = self._local_file(urls, loc, "EXTERNPROTO")
+        if found is None:
+            return None
+        path, fragment = found
+        scene = self._load_nested(path, loc)
+        if scene is None:
+            return None
+        if fragment:
+            proto = scene.protos.get(fragment)
+        else:
+            proto = next(iter(scene.protos.values()), None)
+        if proto is None:
+            self._warn(loc, f"EXTERNPROTO: {path.name} has no PROTO {fragment or ''}".rstrip())
+        return proto
+
+    # -- helpers -----------------------------------------------------------------------
+
+    def _warn(self, loc: Loc, message: str) -> None:
+        self.warnings.append(f"{loc[0]}:{loc[1]}:{loc[2]}: {message}")
+
+    def _local_file(self, urls: list[str], loc: Loc, what: str) -> tuple[Path, str] | None:
+        """The first URL naming an existing file inside the model folder, with its #fragment."""
+        if self.root is None:
+            self._warn(loc, f"{what}: no model folder to resolve {urls} in (not loaded)")
+            return None
+        base = Path(loc[0]).parent
+        reasons = []
+        for url in urls:
+            path_part, _, fragment = url.partition("#")
+            if _SCHEME.match(url):
+                reasons.append(f"refused network or non-local URL {url!r}")
+                continue
+            if not path_part:
+                continue
+            candidate = (base / path_part).resolve()
+            if not candidate.is_relative_to(self.root):
+                reasons.append(f"refused {url!r}: it leaves the model folder")
+            elif not candidate.is_file():
+                reasons.append(f"{url!r} not found")
+            else:
+                return candidate, fragment
+        self._warn(loc, f"{what} not loaded: " + ("; ".join(reasons) or "no URL"))
+        return None
+
+    def _load_nested(self, path: Path, loc: Loc) -> Scene | None:
+        if path in self.scenes:
+            return self.scenes[path]
+        if path in self.active:
+            self._warn(loc, f"{path.name} includes itself (cycle): not loaded again")
+            return None
+        if len(self.scenes) >= MAX_FILES:
+            raise ParseError(f"more than {MAX_FILES} external files", *loc)
+        self.active.append(path)
+        try:
+            scene = self.load(path)
+        except ParseError as exc:
+            self._warn(loc, f"{path.name} not loaded: {exc}")
+            scene = None
+        finally:
+            self.active.pop()
+        if scene is not None:
+            self.scenes[path] = scene
+        return scene

@@ -1,0 +1,80 @@
+"""PROTO and EXTERNPROTO definitions and their instantiation.
+
+A PROTO body is parsed once into template nodes whose IS-mapped fields hold `IsRef`
+markers. Instantiating clones the template (keeping DEF/USE sharing inside the body),
+puts the instance's own field values where the IsRefs were (the very same objects, so an
+instance's `children` list *is* the body Transform's `children`), and instantiates nested
+PROTO instances of the body afresh from their cloned field values.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import NamedTuple
+
+from content.errors import ParseError
+from content.vrml.scene import Loc, Node, NodeSpec, Route
+
+
+class IsRef(NamedTuple):
+    """A body field mapped with `IS name` to the PROTO interface field `name`."""
+
+    name: str
+
+
+@dataclass
+class ProtoDef:
+    """A PROTO, or an EXTERNPROTO (url set; body None until a local file provides it)."""
+
+    name: str
+    spec: NodeSpec  # the interface, with defaults
+    body: list[Node] | None
+    loc: Loc
+    routes: list[Route] = field(default_factory=list)
+    url: list[str] | None = None
+    source: str | None = None  # for a resolved EXTERNPROTO: the file and name it came from
+
+
+class Budget:
+    """Counts nodes made (parsed or cloned) so that exponential PROTO nesting stops."""
+
+    def __init__(self, max_nodes: int) -> None:
+        self.max_nodes = max_nodes
+        self.count = 0
+
+    def spend(self, loc: Loc, n: int = 1) -> None:
+        self.count += n
+        if self.count > self.max_nodes:
+            raise ParseError(f"more than {self.max_nodes} nodes (max_nodes): input too large",
+                             loc[0], loc[1], loc[2])
+
+
+def instantiate(proto: ProtoDef, values: dict[str, object], budget: Budget) -> list[Node] | None:
+    """A fresh copy of the PROTO body for an instance with these interface values."""
+    if proto.body is None:
+        return None
+    memo: dict[int, Node] = {}
+
+    def sub(value: object) -> object:
+        if isinstance(value, IsRef):
+            return values.get(value.name)
+        if isinstance(value, Node):
+            return clone(value)
+        if isinstance(value, list) and value and isinstance(value[0], Node):
+            return [clone(v) for v in value]
+        return value
+
+    def clone(node: Node) -> Node:
+        done = memo.get(id(node))
+        if done is not None:
+            return done
+        budget.spend(node.loc)
+        new = memo[id(node)] = Node(node.type, {}, node.def_name, node.loc, None, node.proto)
+        new.fields = {k: sub(v) for k, v in node.fields.items()}
+        if node.proto is not None:
+            new.body = instantiate(node.proto, new.fields, budget)
+        elif node.body is not None:  # an Inline's loaded roots
+            new.body = [clone(n) for n in node.body]
+        return new
+
+    return [clone(n) for n in proto.body]
