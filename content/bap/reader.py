@@ -1,0 +1,454 @@
+"""Reading `.bap` text files: a bulk numpy reader and a line-by-line streaming reader.
+
+Both follow one rule (docs/bap-files.md, after ../shared/docs/mpeg4/bap-format.md §1.4):
+`#` comments and blank lines anywhere; a header `version name fps nframes`; then per frame a
+mask line (186 or 296 tokens of 0/1, counted, never taken from the version) and a values line
+(the frame number, then one integer per set mask bit in BAP order). Masked-out BAPs hold their
+previous value, starting from zeros.
+
+`read_bap` parses in bulk with numpy. When the bulk checks fail it re-reads the text with the
+line parser, which finds the exact line and frame of the problem (or, with `lenient=True`,
+skips bad frames). So both readers always agree.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+import re
+from collections.abc import Iterable, Iterator
+from pathlib import Path
+
+import numpy as np
+
+from content.bap.clip import BapClip, BapFrame, BapHeader
+from content.bap.layouts import LAYOUTS
+from content.bap.table import BAPS, NUM_BAPS, NUM_STANDARD
+from content.errors import ParseError
+
+log = logging.getLogger("snhc.bap")
+
+MASK_LENGTHS = (NUM_STANDARD, NUM_BAPS)
+UNITS = ("standard", "vreng")
+LAYOUT_NAMES = ("standard", *LAYOUTS)
+
+# VREng's 3.2 unit is 1e5 = 180 degrees (one unit = pi * 1e-5 rad), so one VREng unit is pi
+# standard units. Its translations are divided by 300 into its metre-sized model: 10/3 mm.
+_VRENG_FACTOR = np.array(
+    [math.pi if b.kind == "rotation" else 10 / 3 if b.kind == "translation" else 1.0
+     for b in BAPS]
+)
+_ROOT_IN_OLD_VRENG = np.arange(170, 176) - 1  # VREng-old HumanoidRoot slots = standard fingers
+_OTHER_FINGERS = np.r_[np.arange(123, 170), np.arange(176, 181)] - 1
+_TOKEN = re.compile(r"\S+")
+_VRENG_NOTE = re.compile(r"#\s*bap\s+\d+")  # VREng's own comment style
+
+
+# --------------------------------------------------------------------------- the line parser
+
+
+def _token_column(text: str, k: int) -> int:
+    """1-based column of the k-th (0-based) whitespace-separated token of a line."""
+    for i, m in enumerate(_TOKEN.finditer(text)):
+        if i == k:
+            return m.start() + 1
+    return len(text) + 1
+
+
+def _parse_header(text: str, file: str, line: int) -> BapHeader:
+    tokens = text.split()
+    if len(tokens) != 4:
+        raise ParseError(
+            f"the header must be 'version name fps nframes' (4 fields), found {len(tokens)}: "
+            f"{text[:60]!r}", file, line, 1)
+    version, name, fps_text, n_text = tokens
+    try:
+        fps = float(fps_text)
+    except ValueError:
+        fps = float("nan")
+    if not math.isfinite(fps) or fps <= 0:
+        raise ParseError(f"the header's frame rate {fps_text!r} is not a positive number",
+                         file, line, _token_column(text, 2))
+    try:
+        nframes = int(n_text)
+    except ValueError:
+        raise ParseError(f"the header's frame count {n_text!r} is not an integer",
+                         file, line, _token_column(text, 3)) from None
+    return BapHeader(version, name, fps, nframes, line)
+
+
+class BapFrameReader(Iterator[BapFrame]):
+    """Streaming reader: iterate over a live source of lines, one `BapFrame` at a time.
+
+    `.header` is known once the header line has been read (after the first `next()`).
+    Problems raise `ParseError` naming the line and the frame; with `lenient=True` a bad frame
+    is skipped instead, counted in `.skipped` and described in `.warnings` (see `finish`).
+    """
+
+    def __init__(self, lines: Iterable[str], *, file: str = "<stream>", lenient: bool = False,
+                 unit: str = "standard", layout: str = "standard") -> None:
+        _check_options(unit, layout)
+        self.file = str(file)
+        self.lenient = lenient
+        self.unit = unit
+        self.layout = layout
+        self.header: BapHeader | None = None
+        self.nbaps: int | None = None
+        self.warnings: list[str] = []
+        self.skipped = 0
+        self.comments: list[str] = []
+        self._first_problem = ""
+        self._lines = enumerate(lines, 1)
+        self._raw = np.zeros(NUM_BAPS, dtype=np.int64)  # held values, file numbering and unit
+        self._index = 0  # frames accepted so far
+        self._done = False
+
+    def __iter__(self) -> BapFrameReader:
+        return self
+
+    def __next__(self) -> BapFrame:
+        if self._done:
+            raise StopIteration
+        mask_line: tuple[int, str] | None = None
+        for line_no, raw in self._lines:
+            text = raw.strip()
+            if not text or text[0] == "#":
+                if text:
+                    self.comments.append(text)
+                continue
+            if self.header is None:
+                self.header = _parse_header(text, self.file, line_no)
+            elif mask_line is None:
+                if self.lenient and not _only_bits(text):
+                    self._skip(ParseError("a values line where a mask line was expected",
+                                          self.file, line_no, 1))
+                else:
+                    mask_line = (line_no, text)
+            elif _looks_like_mask(text):  # the pending mask line has no values line
+                self._orphan(mask_line, line_no)
+                mask_line = (line_no, text)
+            else:
+                frame = self._frame(mask_line, (line_no, text))
+                mask_line = None
+                if frame is not None:
+                    return frame
+        self._end(mask_line)
+        raise StopIteration
+
+    # -- one record
+
+    def _frame(self, mask_line: tuple[int, str], values_line: tuple[int, str]) -> BapFrame | None:
+        """Check one mask + values record; return its frame, or None when it was skipped."""
+        try:
+            return self._accept(mask_line, values_line)
+        except ParseError as exc:
+            self._skip(exc)
+            return None
+
+    def _skip(self, exc: ParseError) -> None:
+        """Raise, or in lenient mode count the problem and go on."""
+        if not self.lenient:
+            raise exc
+        self.skipped += 1
+        self._first_problem = self._first_problem or str(exc)
+
+    def _orphan(self, mask_line: tuple[int, str], next_line: int) -> None:
+        self._skip(ParseError(f"frame index {self._index}: this mask line has no values line "
+                              f"(line {next_line} is another mask line)", self.file,
+                              mask_line[0], 1))
+
+    def _accept(self, mask_line: tuple[int, str], values_line: tuple[int, str]) -> BapFrame:
+        (m_no, m_text), (v_no, v_text) = mask_line, values_line
+        v_tokens = v_text.split()
+        where = self._where(v_tokens)
+        mask_tokens = m_text.split()
+        bad = next((k for k, t in enumerate(mask_tokens) if t not in ("0", "1")), None)
+        if bad is not None:
+            raise ParseError(f"{where}: mask token {mask_tokens[bad]!r} is not 0 or 1",
+                             self.file, m_no, _token_column(m_text, bad))
+        count = len(mask_tokens)
+        if count not in MASK_LENGTHS:
+            raise ParseError(f"{where}: the mask line has {count} tokens; expected 186 or 296",
+                             self.file, m_no, 1)
+        if self.nbaps is not None and count != self.nbaps:
+            raise ParseError(f"{where}: the mask line has {count} tokens but earlier frames "
+                             f"have {self.nbaps}", self.file, m_no, 1)
+        mask = np.zeros(NUM_BAPS, dtype=bool)
+        mask[:count] = [t == "1" for t in mask_tokens]
+        values = self._values(v_tokens, v_text, v_no, where)
+        wanted = int(mask.sum())
+        if len(values) - 1 != wanted:
+            raise ParseError(f"{where}: the values line has {len(values) - 1} values after the "
+                             f"frame number; its mask selects {wanted}", self.file, v_no, 1)
+        self.nbaps = count
+        self._raw[mask] = values[1:]
+        frame = self._convert(self._index, int(values[0]), mask, self._raw.copy(), v_no)
+        self._index += 1
+        return frame
+
+    def _where(self, v_tokens: list[str]) -> str:
+        number = v_tokens[0] if v_tokens else "?"
+        return f"frame index {self._index} (frame number {number})"
+
+    def _values(self, tokens: list[str], text: str, line: int, where: str) -> np.ndarray:
+        if not tokens:
+            raise ParseError(f"{where}: the values line is empty", self.file, line, 1)
+        k = next((k for k, t in enumerate(tokens) if not _is_int(t)), None)
+        if k is not None:
+            what = "frame number" if k == 0 else "value"
+            raise ParseError(f"{where}: {what} {tokens[k]!r} is not an integer",
+                             self.file, line, _token_column(text, k))
+        return np.array([int(t) for t in tokens], dtype=np.int64)
+
+    def _convert(self, index: int, number: int, mask: np.ndarray, values: np.ndarray,
+                 line: int) -> BapFrame:
+        if self.layout != "standard":
+            values, mask = LAYOUTS[self.layout].convert(values, mask)
+        if self.unit == "vreng":
+            values = np.rint(values * _VRENG_FACTOR).astype(np.int64)
+        return BapFrame(index, number, mask, values, line)
+
+    # -- the end of the input
+
+    def _end(self, mask_line: tuple[int, str] | None) -> None:
+        self._done = True
+        if self.header is None:
+            raise ParseError("empty file: no header line 'version name fps nframes'",
+                             self.file, 1, 0)
+        if mask_line is not None:
+            msg = (f"truncated file: frame index {self._index} has a mask line but no "
+                   f"values line")
+            self._skip(ParseError(msg, self.file, mask_line[0], 1))
+        if self.skipped:
+            self.warnings.append(f"skipped {self.skipped} malformed frame(s) (lenient); the "
+                                 f"first: {self._first_problem}")
+
+
+_INT = re.compile(r"[+-]?[0-9]+\Z")
+
+
+def _is_int(token: str) -> bool:
+    return _INT.match(token) is not None  # stricter than int(): no "1_000", no spaces
+
+
+def _only_bits(text: str) -> bool:
+    return set(text.split()) <= {"0", "1"}
+
+
+def _looks_like_mask(text: str) -> bool:
+    tokens = text.split()
+    return len(tokens) in MASK_LENGTHS and set(tokens) <= {"0", "1"}
+
+
+def _check_options(unit: str, layout: str) -> None:
+    if unit not in UNITS:
+        raise ValueError(f"unit must be one of {UNITS}, not {unit!r}")
+    if layout not in LAYOUT_NAMES:
+        raise ValueError(f"layout must be one of {LAYOUT_NAMES}, not {layout!r}")
+
+
+def iter_bap_frames(lines: Iterable[str], *, file: str = "<stream>", lenient: bool = False,
+                    unit: str = "standard", layout: str = "standard") -> BapFrameReader:
+    """Stream frames from any iterable of lines (an open file, a socket's lines, a list).
+
+    Yields `BapFrame`s whose `values` hold the full 296-BAP state after each frame (standard
+    numbering and units after the `unit`/`layout` options). The returned reader carries
+    `.header`, `.nbaps`, `.skipped` and `.warnings`.
+    """
+    return BapFrameReader(lines, file=file, lenient=lenient, unit=unit, layout=layout)
+
+
+# --------------------------------------------------------------------------- the bulk reader
+
+
+class _Fallback(Exception):
+    """The bulk checks failed: re-read with the line parser to locate the problem."""
+
+
+_WS = np.zeros(256, dtype=bool)
+_WS[[9, 10, 11, 12, 13, 32]] = True
+_DIGIT = np.zeros(256, dtype=bool)
+_DIGIT[48:58] = True
+_SIGN = np.zeros(256, dtype=bool)
+_SIGN[[43, 45]] = True
+
+
+def _bulk_masks(lines: list[str]) -> tuple[np.ndarray, int]:
+    """All mask lines at once -> ((F, M) bool, M); every token must be a single 0 or 1."""
+    buf = np.frombuffer("\n".join(lines).encode("latin-1", "replace"), dtype=np.uint8)
+    solid = ~_WS[buf]
+    if ((buf[solid] != 48) & (buf[solid] != 49)).any() or (solid[1:] & solid[:-1]).any():
+        raise _Fallback
+    line_of = np.cumsum(buf == 10)
+    counts = np.bincount(line_of[solid], minlength=len(lines))
+    m = int(counts[0]) if len(lines) else NUM_STANDARD
+    if m not in MASK_LENGTHS or (counts != m).any():
+        raise _Fallback
+    return (buf[solid] == 49).reshape(len(lines), m), m
+
+
+def _bulk_values(lines: list[str], wanted: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """All values lines at once -> (frame numbers (F,), the values in file order)."""
+    text = "\n".join(lines)
+    buf = np.frombuffer(text.encode("latin-1", "replace"), dtype=np.uint8)
+    solid = ~_WS[buf]
+    if not (_DIGIT[buf] | _SIGN[buf])[solid].all():
+        raise _Fallback
+    start = solid.copy()
+    start[1:] &= ~solid[:-1]
+    sign = _SIGN[buf]
+    after = np.append(buf[1:], 32)
+    if (sign & ~(start & _DIGIT[after])).any():  # a sign must lead a token and a digit follow
+        raise _Fallback
+    line_of = np.cumsum(buf == 10)
+    counts = np.bincount(line_of[start], minlength=len(lines))
+    if (counts != wanted + 1).any():
+        raise _Fallback
+    flat = np.fromstring(text, dtype=np.int64, sep=" ") if len(text) else np.zeros(0, np.int64)
+    if len(flat) != counts.sum():
+        raise _Fallback
+    firsts = np.cumsum(counts) - counts
+    keep = np.ones(len(flat), dtype=bool)
+    keep[firsts] = False
+    return flat[firsts], flat[keep]
+
+
+def _hold(raw: np.ndarray, masks: np.ndarray) -> np.ndarray:
+    """Forward-fill: each BAP keeps its last masked value; zeros before its first one."""
+    held = np.zeros_like(raw)
+    cols = np.flatnonzero(masks.any(axis=0))
+    if len(cols) == 0:
+        return held
+    frames = np.arange(len(raw))[:, None]
+    last = np.where(masks[:, cols], frames, -1)
+    np.maximum.accumulate(last, axis=0, out=last)
+    picked = np.take_along_axis(raw[:, cols], np.maximum(last, 0), axis=0)
+    held[:, cols] = np.where(last >= 0, picked, 0)
+    return held
+
+
+def _read_bulk(text: str, file: str) -> tuple[BapHeader, int, np.ndarray, np.ndarray,
+                                               np.ndarray, list[str]]:
+    lines = text.splitlines()
+    content = [s for raw in lines if (s := raw.strip()) and s[0] != "#"]
+    comments = [s for raw in lines if (s := raw.strip()).startswith("#")]
+    if not content:
+        raise _Fallback
+    header_line = next(i for i, raw in enumerate(lines, 1) if raw.strip() == content[0])
+    header = _parse_header(content[0], file, header_line)
+    mask_lines, value_lines = content[1::2], content[2::2]
+    if len(mask_lines) != len(value_lines):
+        raise _Fallback
+    bits, nbaps = _bulk_masks(mask_lines)
+    numbers, flat = _bulk_values(value_lines, bits.sum(axis=1))
+    masks = np.zeros((len(bits), NUM_BAPS), dtype=bool)
+    masks[:, :nbaps] = bits
+    raw = np.zeros(masks.shape, dtype=np.int64)
+    raw[masks] = flat
+    return header, nbaps, masks, _hold(raw, masks), numbers, comments
+
+
+def _read_lines(text: str, file: str, lenient: bool) -> tuple[
+        BapHeader, int, np.ndarray, np.ndarray, np.ndarray, list[str], list[str]]:
+    reader = BapFrameReader(text.splitlines(), file=file, lenient=lenient)
+    frames = list(reader)
+    assert reader.header is not None  # the reader raises on a file without a header
+    masks = np.array([f.mask for f in frames], dtype=bool).reshape(-1, NUM_BAPS)
+    values = np.array([f.values for f in frames], dtype=np.int64).reshape(-1, NUM_BAPS)
+    numbers = np.array([f.number for f in frames], dtype=np.int64)
+    nbaps = reader.nbaps or NUM_STANDARD
+    return reader.header, nbaps, masks, values, numbers, reader.comments, reader.warnings
+
+
+def read_bap(path: str | Path, *, lenient: bool = False, unit: str = "standard",
+             layout: str = "standard") -> BapClip:
+    """Read a `.bap` file into a `BapClip` (standard numbering; values in 1e-5 rad and mm).
+
+    lenient: skip malformed frames (warning with their count) instead of raising ParseError.
+    unit:    "standard" (1e-5 rad, mm) or "vreng" (VREng's 3.2 unit: 1e5 = 180 degrees;
+             translations /300), converted to standard units.
+    layout:  "standard", "vreng-old" (VREng before 2024) or "n2068" (the 1998 draft's
+             numbering), renumbered to the standard one.
+    """
+    _check_options(unit, layout)
+    path = Path(path)
+    try:
+        text = path.read_text(encoding="latin-1")
+    except OSError as exc:
+        raise ParseError(f"cannot read the file: {exc.strerror}", str(path), 0) from None
+    file = str(path)
+    warnings: list[str] = []
+    try:
+        header, nbaps, masks, values, numbers, comments = _read_bulk(text, file)
+    except _Fallback:
+        header, nbaps, masks, values, numbers, comments, warnings = _read_lines(
+            text, file, lenient)
+    if layout != "standard":
+        values, masks = _renumber(values, masks, layout, warnings)
+    if unit == "vreng":
+        values = np.rint(values * _VRENG_FACTOR).astype(np.int64)
+    warnings += _inspect(header, nbaps, masks, numbers, values, comments, unit, layout)
+    for w in warnings:
+        log.warning("%s: %s", file, w)
+    return BapClip(header.version, header.name, header.fps, values, masks, numbers, nbaps,
+                   source=file, warnings=warnings, declared_frames=header.nframes)
+
+
+def _renumber(values: np.ndarray, masks: np.ndarray, layout: str,
+              warnings: list[str]) -> tuple[np.ndarray, np.ndarray]:
+    table = LAYOUTS[layout]
+    beyond = np.flatnonzero(masks[:, table.size:].any(axis=0)) + table.size + 1
+    if len(beyond):
+        warnings.append(f"layout {layout!r} has {table.size} BAPs; dropped the values at "
+                        f"positions {_ranges(beyond)}")
+    return table.convert(values, masks)
+
+
+def _inspect(header: BapHeader, nbaps: int, masks: np.ndarray, numbers: np.ndarray,
+             values: np.ndarray, comments: list[str], unit: str, layout: str) -> list[str]:
+    """Warnings about a file that reads but looks odd."""
+    found: list[str] = []
+    frames = len(numbers)
+    if header.nframes != frames:
+        found.append(f"the header declares {header.nframes} frames; the file holds {frames}")
+    if header.version not in ("3.1", "3.2"):
+        found.append(f"version {header.version!r} is not a BAP version (3.1 or 3.2)")
+    if frames > 1 and (np.diff(numbers) <= 0).any():
+        k = int(np.flatnonzero(np.diff(numbers) <= 0)[0]) + 1
+        found.append(f"frame numbers do not increase (frame index {k}: {numbers[k - 1]} -> "
+                     f"{numbers[k]})")
+    if unit == "standard" and header.version == "3.2" and _looks_vreng(masks, values, comments):
+        found.append("this looks like a VREng-authored 3.2 file: VREng reads 3.2 values in its "
+                     "own unit (1e5 = 180 degrees); if so, read it with unit='vreng'")
+    used = masks.any(axis=0)
+    if layout == "standard" and used[_ROOT_IN_OLD_VRENG].any() and not used[_OTHER_FINGERS].any():
+        found.append("BAPs among 170-175 move without any other finger BAP: this looks like "
+                     "VREng's pre-2024 numbering (HumanoidRoot at 170-175); if so, read it "
+                     "with layout='vreng-old'")
+    return found
+
+
+def _looks_vreng(masks: np.ndarray, values: np.ndarray, comments: list[str]) -> bool:
+    """Evidence for VREng's private 3.2 unit: VREng's files carry no comments or only its
+    `# bap 186 RT_BODY_TILT` notes, or their angles sit on its 5-degree grid (2777.8 units)."""
+    if not masks.any():
+        return False
+    if all(_VRENG_NOTE.match(c) for c in comments):
+        return True
+    used = values[masks]
+    used = used[used != 0]
+    step = 1e5 / 36  # 5 degrees in VREng's unit
+    on_grid = np.abs(used - np.rint(used / step) * step) <= 1
+    return len(used) > 0 and bool(on_grid.mean() >= 0.5)
+
+
+def _ranges(numbers: np.ndarray) -> str:
+    """[187, 188, 189, 200] -> '187-189, 200'."""
+    parts, start = [], None
+    for i, n in enumerate(numbers):
+        if start is None:
+            start = n
+        if i + 1 == len(numbers) or numbers[i + 1] != n + 1:
+            parts.append(f"{start}" if start == n else f"{start}-{n}")
+            start = None
+    return ", ".join(parts)

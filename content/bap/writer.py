@@ -1,0 +1,126 @@
+"""Writing standard `.bap` files: 3.1 with 186-token masks, 3.2 with 296.
+
+Values are written as the file's integers (1e-5 rad for rotations, mm for 181-183). `BapWriter`
+streams: it flushes every frame, so an interrupted run leaves a readable file. Its header's
+frame count is a fixed-width field that starts at 0 and is rewritten in place by `close()`;
+readers never require that count to match (an interrupted file reads, with a warning).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from types import TracebackType
+
+import numpy as np
+
+from content.bap.clip import BapClip
+from content.bap.table import NUM_BAPS, NUM_STANDARD
+from content.errors import SnhcError
+
+VERSIONS = {NUM_STANDARD: "3.1", NUM_BAPS: "3.2"}
+COUNT_WIDTH = 10  # room for the frame count that close() writes over the placeholder
+NOTE = "# MPEG-4 BAP file written by snhc: rotations in 1e-5 rad, translations (181-183) in mm"
+
+
+def _fps_text(fps: float) -> str:
+    fps = float(fps)
+    if not np.isfinite(fps) or fps <= 0:
+        raise SnhcError(f"the frame rate must be a positive number, not {fps!r}")
+    return str(int(fps)) if fps.is_integer() else repr(fps)
+
+
+def _check_name(name: str) -> str:
+    if not name or any(c.isspace() for c in name) or name.startswith("#"):
+        raise SnhcError(f"a BAP sequence name must be one word without spaces, not {name!r}")
+    return name
+
+
+def _check_nbaps(nbaps: int) -> int:
+    if nbaps not in VERSIONS:
+        raise SnhcError(f"a BAP file has 186 or 296 BAPs per mask, not {nbaps}")
+    return nbaps
+
+
+def _mask_line(mask: np.ndarray) -> bytes:
+    chars = np.full(2 * len(mask), 32, dtype=np.uint8)  # "0 1 0 ... 1\n"
+    chars[::2] = mask.astype(np.uint8) + 48
+    chars[-1] = 10
+    return chars.tobytes()
+
+
+def _values_line(number: int, values: np.ndarray) -> bytes:
+    return (" ".join([str(int(number)), *map(str, values.tolist())]) + "\n").encode("ascii")
+
+
+def _frame_arrays(values, mask, nbaps: int) -> tuple[np.ndarray, np.ndarray]:
+    """-> (mask (nbaps,) bool, the masked values as int64). Float values are rounded."""
+    values = np.asarray(values)
+    if values.ndim != 1 or len(values) not in (nbaps, NUM_BAPS):
+        raise SnhcError(f"a frame needs {nbaps} or {NUM_BAPS} values, got shape {values.shape}")
+    if mask is None:
+        mask = np.ones(len(values), dtype=bool)
+    mask = np.asarray(mask, dtype=bool)
+    if mask.shape != values.shape:
+        raise SnhcError(f"mask shape {mask.shape} does not match values shape {values.shape}")
+    if mask[nbaps:].any():
+        raise SnhcError(f"a {VERSIONS[nbaps]} file has {nbaps} BAPs; extension BAPs "
+                        f"{np.flatnonzero(mask[nbaps:])[:5] + nbaps + 1} are masked")
+    if values.dtype.kind == "f":
+        values = np.rint(values)
+    return mask[:nbaps], values[:nbaps][mask[:nbaps]].astype(np.int64)
+
+
+class BapWriter:
+    """Write a `.bap` file frame by frame (`with BapWriter(path, "head", 25) as w: ...`)."""
+
+    def __init__(self, path: str | Path, name: str = "snhc", fps: float = 25.0,
+                 nbaps: int = NUM_BAPS, *, comments: tuple[str, ...] = ()) -> None:
+        self.path = Path(path)
+        self.nbaps = _check_nbaps(nbaps)
+        self.frames_written = 0
+        head = "".join(f"# {c}\n" for c in comments) + NOTE + "\n"
+        prefix = f"{VERSIONS[nbaps]} {_check_name(name)} {_fps_text(fps)} "
+        self._file = open(self.path, "wb")  # closed by close()
+        self._file.write((head + prefix).encode("ascii"))
+        self._count_at = self._file.tell()
+        self._file.write(f"{0:<{COUNT_WIDTH}d}\n".encode("ascii"))
+        self._file.flush()
+
+    def write_frame(self, number: int, values, mask=None) -> None:
+        """One frame: `values` (186 or 296,) in file units; `mask` selects what is written
+        (all BAPs when None). Flushed at once, so a reader can follow the file live."""
+        mask, masked = _frame_arrays(values, mask, self.nbaps)
+        self._file.write(_mask_line(mask) + _values_line(number, masked))
+        self._file.flush()
+        self.frames_written += 1
+
+    def close(self) -> None:
+        """Write the real frame count into the header and close the file."""
+        if self._file.closed:
+            return
+        self._file.seek(self._count_at)
+        self._file.write(f"{self.frames_written:<{COUNT_WIDTH}d}".encode("ascii"))
+        self._file.close()
+
+    def __enter__(self) -> BapWriter:
+        return self
+
+    def __exit__(self, kind: type[BaseException] | None, exc: BaseException | None,
+                 tb: TracebackType | None) -> None:
+        self.close()
+
+
+def write_bap(clip: BapClip, path: str | Path, *, nbaps: int | None = None) -> Path:
+    """Write a whole clip as a standard file (3.1 for 186 BAPs, 3.2 for 296; default: the
+    clip's own `nbaps`). Reading the result back gives the same values, masks and numbers."""
+    nbaps = _check_nbaps(clip.nbaps if nbaps is None else nbaps)
+    if clip.masks[:, nbaps:].any():
+        raise SnhcError(f"{clip.source or 'the clip'} uses extension BAPs; write it with 296")
+    path = Path(path)
+    lines = [f"{NOTE}\n{VERSIONS[nbaps]} {_check_name(clip.name)} {_fps_text(clip.fps)} "
+             f"{clip.num_frames}\n".encode("ascii")]
+    for number, values, mask in zip(clip.frame_numbers, clip.values, clip.masks, strict=True):
+        lines.append(_mask_line(mask[:nbaps]))
+        lines.append(_values_line(number, values[:nbaps][mask[:nbaps]]))
+    path.write_bytes(b"".join(lines))
+    return path

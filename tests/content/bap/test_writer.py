@@ -1,0 +1,78 @@
+"""The .bap writer: value-for-value round trips, streaming with flushes, interrupted runs."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from content.bap import BapWriter, read_bap, write_bap
+from content.errors import SnhcError
+
+
+@pytest.mark.parametrize("name", ["applause", "bof", "sad", "welcome"])
+def test_epfl_samples_round_trip_value_for_value(data_file, tmp_path, name):
+    original = read_bap(data_file(f"bap/epfl_1998/{name}.bap"))
+    path = write_bap(original, tmp_path / f"{name}.bap")
+    again = read_bap(path)
+    assert (again.version, again.name, again.fps, again.nbaps) == (
+        original.version, original.name, original.fps, original.nbaps)
+    assert np.array_equal(again.frame_numbers, original.frame_numbers)
+    assert np.array_equal(again.masks, original.masks)
+    assert np.array_equal(again.values, original.values)
+    assert again.warnings == []
+    # and a file it wrote is written back byte for byte
+    assert write_bap(again, tmp_path / "twice.bap").read_bytes() == path.read_bytes()
+
+
+def test_the_raw_records_survive(data_file, tmp_path):
+    """Not only the held state: each values line carries the same integers as the source."""
+    src = data_file("bap/epfl_1998/welcome.bap")
+    rows = [ln.split() for ln in src.read_text().splitlines() if ln.strip() and ln[0] != "#"]
+    out = write_bap(read_bap(src), tmp_path / "w.bap")
+    mine = [ln.split() for ln in out.read_text().splitlines() if ln.strip() and ln[0] != "#"]
+    assert mine[1:] == rows[1:]
+    assert mine[0][:3] == rows[0][:3]
+
+
+def test_296_baps_write_as_version_3_2(tmp_path):
+    path = tmp_path / "ext.bap"
+    with BapWriter(path, "ext", 30, 296) as w:
+        values = np.zeros(296, dtype=np.int64)
+        values[[48, 295]] = [1234, -7]
+        w.write_frame(0, values, values != 0)
+    clip = read_bap(path)
+    assert (clip.version, clip.nbaps, clip.warnings) == ("3.2", 296, [])
+    assert clip.values[0, 48] == 1234 and clip.values[0, 295] == -7
+
+
+def test_writer_flushes_each_frame_and_an_interrupted_file_reads(tmp_path):
+    path = tmp_path / "live.bap"
+    w = BapWriter(path, "head", 25.0, 186)
+    for n in range(3):
+        v = np.zeros(296)
+        v[48] = 1000.4 * n  # floats are rounded to the file's integers
+        w.write_frame(n, v, np.arange(296) == 48)
+        clip = read_bap(path)  # as a reader following the file sees it
+        assert clip.num_frames == n + 1 and clip.values[n, 48] == round(1000.4 * n)
+    assert clip.warnings == ["the header declares 0 frames; the file holds 3"]
+    w.close()
+    final = read_bap(path)
+    assert final.declared_frames == 3 and final.warnings == []
+
+
+def test_fractional_fps_round_trips(tmp_path):
+    with BapWriter(tmp_path / "f.bap", "ntsc", 29.97, 186) as w:
+        w.write_frame(0, np.zeros(186, dtype=int))
+    assert read_bap(tmp_path / "f.bap").fps == 29.97
+
+
+def test_writer_rejects_what_a_file_cannot_hold(tmp_path):
+    with pytest.raises(SnhcError, match="one word"):
+        BapWriter(tmp_path / "x.bap", "two words")
+    with pytest.raises(SnhcError, match="186 or 296"):
+        BapWriter(tmp_path / "x.bap", "n", 25, 169)
+    with BapWriter(tmp_path / "x.bap", "n", 25, 186) as w:
+        with pytest.raises(SnhcError, match="extension BAPs"):
+            w.write_frame(0, np.ones(296), np.ones(296, dtype=bool))
+        with pytest.raises(SnhcError, match="values"):
+            w.write_frame(0, np.ones(100))
