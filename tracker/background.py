@@ -1,0 +1,61 @@
+"""The reference background model (paper Eq. 1-3) and the per-pixel foreground test.
+
+During the reference phase the model keeps, per pixel and channel, the running sums
+S = Σx and Sq = Σx² (float64: 150 frames of 255² fit exactly), never a stack of frames.
+Then mean μ = S/N and σ = sqrt(Sq/N − μ²) (the paper's Eq. 2 drops the 1/N inside the root).
+
+A pixel is foreground when any channel deviates from μ by more than α·max(σ, σ_floor)
+(Eq. 3, plus a floor so perfectly still pixels do not flicker on one grey level of noise).
+Inputs are integers, so the test is folded into two uint8 thresholds per channel:
+x > μ + ασ  ⇔  x > floor(μ + ασ)  and  x < μ − ασ  ⇔  x < ceil(μ − ασ).
+The per-frame test is then two uint8 comparisons, with no float arithmetic at all.
+"""
+
+from __future__ import annotations
+
+import torch
+
+DEFAULT_ALPHA = 4.0
+DEFAULT_SIGMA_FLOOR = 2.0  # grey levels
+
+
+class BackgroundModel:
+    """Running per-pixel statistics of the empty scene; `thresholds` gives the Eq. 3 bounds."""
+
+    def __init__(self, height: int, width: int, channels: int = 3) -> None:
+        self.shape = (height, width, channels)
+        self.n = 0
+        self.s = torch.zeros(self.shape, dtype=torch.float64)
+        self.sq = torch.zeros(self.shape, dtype=torch.float64)
+
+    def add(self, frames: torch.Tensor) -> None:
+        """Accumulate (H, W, C) or (B, H, W, C) uint8 frames."""
+        x = frames.reshape(-1, *self.shape).to(torch.float64)
+        self.s += x.sum(0)
+        self.sq += (x * x).sum(0)
+        self.n += x.shape[0]
+
+    @property
+    def mean(self) -> torch.Tensor:
+        return self.s / max(self.n, 1)
+
+    @property
+    def std(self) -> torch.Tensor:
+        mean = self.mean
+        return (self.sq / max(self.n, 1) - mean * mean).clamp_min(0).sqrt()
+
+    def thresholds(self, alpha: float = DEFAULT_ALPHA,
+                   sigma_floor: float = DEFAULT_SIGMA_FLOOR) -> tuple[torch.Tensor, torch.Tensor]:
+        """(lo, hi) uint8 (H, W, C): background iff lo <= x <= hi in every channel."""
+        if self.n == 0:
+            raise ValueError("the background model has no reference frames")
+        band = alpha * self.std.clamp_min(sigma_floor)
+        lo = torch.ceil(self.mean - band).clamp(0, 255).to(torch.uint8)
+        hi = torch.floor(self.mean + band).clamp(0, 255).to(torch.uint8)
+        return lo, hi
+
+
+def foreground(frames: torch.Tensor, lo: torch.Tensor, hi: torch.Tensor) -> torch.Tensor:
+    """(B, H, W, C) uint8 -> (B, H, W) bool: some channel lies outside [lo, hi] (Eq. 3)."""
+    outside = (frames < lo) | (frames > hi)
+    return outside.any(dim=-1)

@@ -1,0 +1,122 @@
+"""Frames from a camera or a video file, resized to the analysis size, with real timestamps.
+
+OpenCV's `VideoCapture` is the capture library (it reads cameras by index and every file in
+shared/data/video). A source never raises in the middle of a run: when a file is truncated or
+a camera disappears it stops and says why in `ended`, so the caller can finish its output.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Iterator
+from dataclasses import dataclass
+from pathlib import Path
+
+import cv2
+import numpy as np
+
+from content.errors import SnhcError
+
+DEFAULT_SIZE = (160, 120)  # the paper's analysis size (width, height)
+
+
+@dataclass(frozen=True)
+class Frame:
+    index: int  # index of the frame in the source (0-based)
+    t: float  # seconds: the container's timestamp for files, the clock for cameras
+    image: np.ndarray  # (H, W, 3) uint8 BGR at the analysis size
+
+
+def parse_size(text: str) -> tuple[int, int]:
+    """'160x120' -> (160, 120)."""
+    try:
+        w, h = (int(v) for v in text.lower().split("x"))
+    except ValueError:
+        raise SnhcError(f"bad size {text!r}: expected WIDTHxHEIGHT, e.g. 160x120") from None
+    if w < 16 or h < 16 or w > 4096 or h > 4096:
+        raise SnhcError(f"bad size {text!r}: width and height must be within 16..4096")
+    return w, h
+
+
+class VideoSource:
+    """A video file (path) or a camera (int index), read frame by frame at the analysis size."""
+
+    def __init__(self, spec: str | Path | int, size: tuple[int, int] = DEFAULT_SIZE) -> None:
+        self.is_camera = isinstance(spec, int)
+        self.name = f"camera {spec}" if self.is_camera else Path(spec).name
+        self.size = size
+        if not self.is_camera and not Path(spec).is_file():
+            raise SnhcError(f"{spec}: no such video file")
+        self._cap = cv2.VideoCapture(spec if self.is_camera else str(spec))
+        if not self._cap.isOpened():
+            what = "camera could not be opened (absent or busy)" if self.is_camera else (
+                "cannot be decoded as a video")
+            raise SnhcError(f"{self.name}: {what}")
+        fps = self._cap.get(cv2.CAP_PROP_FPS)
+        self.fps = float(fps) if fps and 0 < fps < 1000 else 30.0
+        count = int(self._cap.get(cv2.CAP_PROP_FRAME_COUNT) or 0)
+        self.frame_count: int | None = None if self.is_camera or count <= 0 else count
+        self.index = 0  # frames delivered so far
+        self.ended: str | None = None  # why reading stopped
+        self.broken = False  # True when the stop was not a normal end of file
+        self._t0: float | None = None
+
+    def read(self) -> Frame | None:
+        """The next frame, or None when the source ended (see `ended` and `broken`)."""
+        if self.ended is not None:
+            return None
+        ok, image = self._cap.read()
+        if not ok or image is None or image.ndim != 3:
+            self._finish()
+            return None
+        frame = Frame(self.index, self._timestamp(), self._resize(image))
+        self.index += 1
+        return frame
+
+    def __iter__(self) -> Iterator[Frame]:
+        while (frame := self.read()) is not None:
+            yield frame
+
+    def read_batch(self, n: int) -> list[Frame]:
+        """Up to n frames (fewer at the end)."""
+        out: list[Frame] = []
+        while len(out) < n and (frame := self.read()) is not None:
+            out.append(frame)
+        return out
+
+    def skip(self, n: int) -> None:
+        """Drop the next n frames (decoded, not analysed) to start later in a file."""
+        for _ in range(n):
+            if self.ended is not None or not self._cap.grab():
+                self._finish()
+                return
+            self.index += 1
+
+    def close(self) -> None:
+        self._cap.release()
+
+    def _timestamp(self) -> float:
+        if self.is_camera:
+            now = time.monotonic()
+            self._t0 = now if self._t0 is None else self._t0
+            return now - self._t0
+        msec = self._cap.get(cv2.CAP_PROP_POS_MSEC)
+        return msec / 1000.0 if msec >= 0 else self.index / self.fps
+
+    def _resize(self, image: np.ndarray) -> np.ndarray:
+        h, w = image.shape[:2]
+        if (w, h) == self.size:
+            return np.ascontiguousarray(image)
+        return cv2.resize(image, self.size, interpolation=cv2.INTER_AREA)
+
+    def _finish(self) -> None:
+        if self.is_camera:
+            self.ended, self.broken = f"{self.name} stopped delivering frames", True
+        elif self.frame_count and self.index < self.frame_count:
+            self.ended = (f"{self.name}: video ended early after {self.index} of "
+                          f"{self.frame_count} frames (truncated or corrupt)")
+            self.broken = True
+        elif self.index == 0:
+            self.ended, self.broken = f"{self.name}: no frame could be decoded", True
+        else:
+            self.ended = f"{self.name}: end of video after {self.index} frames"

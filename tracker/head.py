@@ -1,0 +1,165 @@
+"""The head inside the person's silhouette: neck, head centroid, roll and the turn ratio.
+
+Roll is measured on the head alone (the whole silhouette's axis follows shoulders and arms).
+
+**Head band.** The head is the band of rows from the top of the silhouette down to the neck,
+found from the width profile n(y) (mask pixels per row, smoothed over 3 rows), batched:
+top = the first row at least 2 px wide; the chin is passed at the first row where the width
+falls below SHRINK x its running maximum (that maximum is the head width w); the shoulders
+start at the first row after it wider than SHOULDER·w; the neck is the narrowest row between.
+Where no narrowing exists (hair down to the shoulders, a whole person far away) the head is the
+top HEAD_FALLBACK of the silhouette's height.
+
+**Roll.** A silhouette head is nearly round, so the paper's Eq. 6 orientation of the head band
+is ill-conditioned: the neck's stub alone sets the axis (20° mean error on the composite, see
+docs/tracker.md). The head's axis is instead the line from the neck point (the neck row's
+centre) to the head band's centroid. A horizontal band of a tilted head is itself biased
+(about half the true angle), so the measurement is rotation-normalised: rotate the mask
+upright by the current estimate about the head centroid (kornia), measure the residual axis
+angle there, add it, and repeat (`ITERATIONS`). The fixed point is the angle at which the
+upright head is left/right balanced about its neck, where the band is unbiased.
+
+**Turn cue** (the paper's "tilt", Eq. 7): in the upright frame, the head's widths left and
+right of its centroid, summed over the band's rows. Each row is taken as one run of pixels,
+so its ends follow from its count n and mean x̄ (x̄ ∓ (n−1)/2) in the row table.
+
+Heads are measured on the person mask reduced to at most 160 px wide (area averaging, a soft
+mask), so the cost does not grow with the analysis size; positions are scaled back.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import torch
+import torch.nn.functional as F
+
+from tracker.moments import moments_from_rows, power_table, row_table
+
+SHRINK = 0.85
+SHOULDER = 1.3
+HEAD_FALLBACK = 0.3
+MIN_ROW = 2.0  # px: a row narrower than this is not part of the silhouette
+ITERATIONS = 4
+HEAD_WIDTH = 160  # px: the head is measured at most this wide
+
+
+@dataclass
+class Head:
+    cx: torch.Tensor  # (B,) float64 head centroid, analysis pixels
+    cy: torch.Tensor
+    neck_x: torch.Tensor  # (B,) neck point, analysis pixels
+    neck_y: torch.Tensor
+    roll: torch.Tensor  # (B,) radians, clockwise on screen
+    ratio: torch.Tensor  # (B,) left width / right width about the centroid (upright frame)
+    height: torch.Tensor  # (B,) head band height, analysis pixels
+    fallback: torch.Tensor  # (B,) bool: no neck narrowing was found
+
+
+def _first(cond: torch.Tensor) -> torch.Tensor:
+    """Index of the first True along dim 1, or the length when there is none."""
+    idx = cond.to(torch.uint8).argmax(dim=1)
+    return torch.where(cond.any(dim=1), idx, torch.full_like(idx, cond.shape[1]))
+
+
+def find_neck(widths: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
+    """(B, H) row widths -> (top, neck, fallback) per frame; the band is top <= y < neck."""
+    n, h = widths.shape
+    smooth = F.avg_pool1d(widths.unsqueeze(1).float(), 3, stride=1, padding=1,
+                          count_include_pad=False).squeeze(1).double()
+    y = torch.arange(h).expand(n, h)
+    inside = smooth >= MIN_ROW
+    top = _first(inside)
+    bottom = h - 1 - _first(inside.flip(1))
+    run_max = torch.cummax(smooth, dim=1).values
+    chin = _first((smooth < SHRINK * run_max) & (y > top.unsqueeze(1) + 2) & (run_max >= 4))
+    head_w = run_max.gather(1, chin.clamp_max(h - 1).unsqueeze(1))
+    shoulder = _first((y > chin.unsqueeze(1)) & (smooth > SHOULDER * head_w))
+    band = (y >= chin.unsqueeze(1)) & (y < shoulder.unsqueeze(1))
+    neck = torch.where(band, smooth, torch.full_like(smooth, float("inf"))).argmin(dim=1)
+    fallback = (chin >= h) | (shoulder >= h)
+    height = (bottom - top + 1).clamp_min(1)
+    guess = top + (HEAD_FALLBACK * height).round().long()
+    neck = torch.where(fallback, guess, neck).clamp(max=h - 1)
+    return top, torch.maximum(neck, top + 1).clamp(max=h - 1), fallback
+
+
+@dataclass
+class _Axis:
+    cx: torch.Tensor
+    cy: torch.Tensor
+    nx: torch.Tensor
+    ny: torch.Tensor
+    angle: torch.Tensor  # clockwise tilt of neck -> head centroid from the vertical
+    ratio: torch.Tensor
+    height: torch.Tensor
+    fallback: torch.Tensor
+
+
+def _axis(mask: torch.Tensor, xp: torch.Tensor, yp: torch.Tensor) -> _Axis:
+    """Head band, neck point, axis angle and width ratio of (B, H, W) soft masks."""
+    n, h, _ = mask.shape
+    rows = row_table(mask, xp)
+    count = rows[:, :, 0]
+    top, neck, fallback = find_neck(count)
+    y = torch.arange(h).expand(n, h)
+    band = ((y >= top.unsqueeze(1)) & (y < neck.unsqueeze(1))).double()
+    m = moments_from_rows(rows, yp, band)
+    area = m[:, 0, 0].clamp_min(1e-9)
+    cx, cy = m[:, 1, 0] / area, m[:, 0, 1] / area
+    neck_rows = rows.gather(1, neck.view(n, 1, 1).expand(n, 1, 3)).squeeze(1)
+    nx = torch.where(neck_rows[:, 0] > 0, neck_rows[:, 1] / neck_rows[:, 0].clamp_min(1e-9), cx)
+    ny = neck.double()
+    angle = torch.atan2(cx - nx, (ny - cy).clamp_min(1e-6))
+    mean_x = rows[:, :, 1] / count.clamp_min(1e-9)
+    half = (count - 1).clamp_min(0) / 2
+    used = band * (count >= MIN_ROW)
+    left = ((cx.unsqueeze(1) - (mean_x - half)).clamp_min(0) * used).sum(1)
+    right = (((mean_x + half) - cx.unsqueeze(1)).clamp_min(0) * used).sum(1)
+    ratio = left / right.clamp_min(1e-9)
+    return _Axis(cx, cy, nx, ny, angle, ratio, (neck - top).double(), fallback)
+
+
+def _rotate(mask: torch.Tensor, angle: torch.Tensor, cx: torch.Tensor,
+            cy: torch.Tensor) -> torch.Tensor:
+    """Rotate (B, H, W) masks counter-clockwise on screen by `angle` rad about (cx, cy)."""
+    from kornia.geometry.transform import rotate
+
+    centre = torch.stack([cx, cy], dim=1).float()
+    out = rotate(mask.unsqueeze(1), torch.rad2deg(angle).float(), centre, align_corners=True)
+    return out.squeeze(1)
+
+
+def measure_head(person: torch.Tensor, iterations: int = ITERATIONS) -> Head:
+    """Head centroid, neck, roll and turn ratio of (B, H, W) float person masks."""
+    _, h, w = person.shape
+    f = max(1, math.ceil(w / HEAD_WIDTH))
+    mask = F.avg_pool2d(person.unsqueeze(1), f, ceil_mode=True).squeeze(1) if f > 1 else person
+    hs, ws = mask.shape[1:]
+    xp, yp = power_table(ws), power_table(hs)
+    first = _axis(mask, xp, yp)
+    roll, cx, cy = first.angle, first.cx, first.cy
+    last = first
+    for _ in range(iterations):
+        # rotating counter-clockwise by the clockwise roll makes the head upright
+        last = _axis(_rotate(mask, roll, cx, cy), xp, yp)
+        roll = roll + last.angle
+    nx, ny = _unrotate(last.nx, last.ny, roll - last.angle, cx, cy)
+    hx, hy = _unrotate(last.cx, last.cy, roll - last.angle, cx, cy)
+    scale = float(f)
+
+    def to_analysis(v: torch.Tensor) -> torch.Tensor:
+        return (v + 0.5) * scale - 0.5  # pixel centres of the reduced grid
+
+    return Head(to_analysis(hx), to_analysis(hy), to_analysis(nx), to_analysis(ny), roll,
+                last.ratio, last.height * scale, first.fallback)
+
+
+def _unrotate(x: torch.Tensor, y: torch.Tensor, angle: torch.Tensor, cx: torch.Tensor,
+              cy: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+    """Map a point of a frame rotated counter-clockwise by `angle` about (cx, cy) back."""
+    dx, dy = x - cx, y - cy
+    c, s = torch.cos(angle), torch.sin(angle)
+    # screen counter-clockwise by a (y down): (dx, dy) -> (c·dx + s·dy, −s·dx + c·dy)
+    return cx + c * dx - s * dy, cy + s * dx + c * dy
