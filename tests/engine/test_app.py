@@ -198,3 +198,33 @@ def test_the_player_path_never_imports_torch(data_file):
                          timeout=60)
     assert out.returncode == 0, out.stderr
     assert out.stdout.strip() == "ok"
+
+
+# -- rendering a real body -------------------------------------------------------------------
+@pytest.fixture(scope="module")
+def nancy(shared_data) -> Body:
+    convert = pytest.importorskip("content.convert", reason="content.convert has not landed yet")
+    return convert.convert(shared_data / "vrml" / "nancy_3name3d_v1.2b.wrl").body
+
+
+def test_applause_on_nancy_renders_every_frame_without_gl_errors(ctx, nancy, applause):
+    from engine.render.renderer import BACKGROUND, Renderer
+
+    size = (160, 120)
+    renderer = Renderer(ctx, size)
+    engine = Engine(renderer)
+    engine.add_character(nancy, applause)
+    engine.frame_camera("front", aspect=size[0] / size[1])
+    background = np.array(BACKGROUND) * 255
+    images = []
+    for k in range(engine.frames):
+        rgb = engine.render_frame(k)
+        assert ctx.error == "GL_NO_ERROR", f"frame {k}"
+        assert rgb.shape == (120, 160, 3)
+        images.append(rgb)
+    body = np.abs(images[0].astype(float) - background).sum(axis=2) > 40
+    assert body.mean() > 0.02, "the body covers part of the image"
+    # the arms clap: the image changes over the clip, and frame k is the same every time
+    assert np.abs(images[0].astype(int) - images[30].astype(int)).max() > 50
+    np.testing.assert_array_equal(engine.render_frame(30), images[30])
+    renderer.release()

@@ -86,8 +86,8 @@ def build_engine(file: str, body_spec: str | None, size: tuple[int, int], camera
     from engine.render.renderer import Renderer
     from engine.sources import open_source
 
-    body, warnings = load_body(body_spec)
     source = open_source(file)
+    body, warnings = load_body(body_spec)
     if ctx is None:
         from engine.render.context import headless_context
 
@@ -105,14 +105,14 @@ def build_engine(file: str, body_spec: str | None, size: tuple[int, int], camera
 
 
 def run(args: argparse.Namespace) -> int:
-    out = Path(args.out)
-    if out.suffix.lower() == ".mp4" and (args.size[0] % 2 or args.size[1] % 2):
+    out, kind = Path(args.out), output_kind(args.out)
+    if kind == "mp4" and (args.size[0] % 2 or args.size[1] % 2):
         w, h = args.size
         raise SnhcError(f"an .mp4 needs an even width and height, not {w}x{h}")
     engine, source = build_engine(args.file, args.body, args.size, args.camera)
     frames = parse_frames(args.frames, engine.frames)
-    sheet = sheet_path(out, args.contact_sheet)
-    written = render_frames(engine, frames, out, sheet)
+    sheet = sheet_path(out, kind, args.contact_sheet)
+    written = render_frames(engine, frames, out, kind, sheet)
     print(f"wrote {written} ({len(frames)} frames, {args.size[0]}x{args.size[1]}, "
           f"{engine.fps:g} fps)")
     if sheet is not None:
@@ -120,23 +120,30 @@ def run(args: argparse.Namespace) -> int:
     return 0
 
 
-def sheet_path(out: Path, option: str | None) -> Path | None:
+def sheet_path(out: Path, kind: str, option: str | None) -> Path | None:
     if option is None:
         return None
     if option:
         return Path(option)
-    if is_folder(out):
+    if kind == "png":
         return out / "contact-sheet.png"
     return out.with_name(out.stem + "-sheet.png")
 
 
-def is_folder(out: Path) -> bool:
-    return str(out).endswith(("/", "\\")) or out.is_dir()
+def output_kind(text: str) -> str:
+    """'png' (a folder: trailing slash or existing), 'mp4' or 'gif', from --out as typed."""
+    if text.endswith(("/", "\\")) or Path(text).is_dir():
+        return "png"
+    suffix = Path(text).suffix.lower()
+    if suffix in (".mp4", ".gif"):
+        return suffix[1:]
+    raise SnhcError(f"--out {text}: give a .mp4, a .gif or a folder (ending with /)")
 
 
-def render_frames(engine, frames: range, out: Path, sheet: Path | None = None) -> Path:
-    """Render `frames` into `out` (.mp4, .gif or a folder), with a progress bar on stderr."""
-    writer = open_writer(out, engine.fps)
+def render_frames(engine, frames: range, out: Path, kind: str,
+                  sheet: Path | None = None) -> Path:
+    """Render `frames` into `out` (kind mp4, gif or png), with a progress bar on stderr."""
+    writer = WRITERS[kind](out, engine.fps)
     picks = set(sheet_frames(frames)) if sheet is not None else set()
     thumbs: list[tuple[int, np.ndarray]] = []
     bar = Progress(len(frames), label=out.name or str(out))
@@ -184,19 +191,8 @@ def write_contact_sheet(thumbs: list[tuple[int, np.ndarray]], path: Path,
 
 
 # -- frame writers ----------------------------------------------------------------------------
-def open_writer(out: Path, fps: float):
-    if is_folder(out):
-        return PngWriter(out)
-    suffix = out.suffix.lower()
-    if suffix == ".mp4":
-        return Mp4Writer(out, fps)
-    if suffix == ".gif":
-        return GifWriter(out, fps)
-    raise SnhcError(f"--out {out}: give a .mp4, a .gif or a folder (ending with /)")
-
-
 class PngWriter:
-    def __init__(self, folder: Path) -> None:
+    def __init__(self, folder: Path, fps: float) -> None:
         self.path = folder
         folder.mkdir(parents=True, exist_ok=True)
 
@@ -253,6 +249,9 @@ class GifWriter:
                    loop=0, optimize=False)
 
 
+WRITERS = {"png": PngWriter, "mp4": Mp4Writer, "gif": GifWriter}
+
+
 class Progress:
     """A one-line progress bar on stderr (redrawn in place on a terminal, else at quarters)."""
 
@@ -261,7 +260,7 @@ class Progress:
         self.stream = stream or sys.stderr
         self.done = 0
         self._tty = getattr(self.stream, "isatty", lambda: False)()
-        self._quarter = -1
+        self._quarter = 0
 
     def update(self, n: int = 1) -> None:
         self.done += n

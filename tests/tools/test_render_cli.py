@@ -1,0 +1,91 @@
+"""`snhc render`: real .bap files on real bodies, written as MP4, GIF, PNG frames, contact sheet."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from tools.cli import main
+
+pytest.importorskip("content.convert", reason="content.convert has not landed yet")
+
+
+@pytest.fixture
+def applause(data_file):
+    return str(data_file("bap/epfl_1998/applause.bap"))
+
+
+@pytest.fixture
+def nancy(data_file):
+    return str(data_file("vrml/nancy_3name3d_v1.2b.wrl"))
+
+
+def not_empty(rgb: np.ndarray) -> bool:
+    """More than a flat background: the body is drawn."""
+    return rgb.reshape(-1, 3).std(axis=0).max() > 10
+
+
+def test_mp4_with_contact_sheet(tmp_path, applause, nancy, capsys, ctx):
+    import imageio.v2 as imageio
+    from PIL import Image
+
+    out = tmp_path / "clap.mp4"
+    code = main(["render", applause, "--body", nancy, "--out", str(out), "--frames", "0:12",
+                 "--size", "160x120", "--contact-sheet"])
+    assert code == 0
+    printed = capsys.readouterr()
+    assert f"wrote {out} (12 frames, 160x120, 30 fps)" in printed.out
+    assert "12/12" in printed.err  # the progress bar reached the end
+    assert "dropped" in printed.out  # Nancy has no finger joints: the report says so
+    reader = imageio.get_reader(str(out))
+    frames = [f for f in reader]
+    assert reader.get_meta_data()["fps"] == 30
+    assert len(frames) == 12 and frames[0].shape == (120, 160, 3)
+    assert not_empty(frames[0])
+    sheet = Image.open(tmp_path / "clap-sheet.png")
+    assert sheet.size == (4 * 80, 3 * 60)  # 12 half-size frames, 4 across
+
+
+def test_gif_and_png_frames_match_the_deterministic_mode(tmp_path, applause, nancy, ctx):
+    from PIL import Image
+
+    gif = tmp_path / "clap.gif"
+    folder = tmp_path / "frames"
+    assert main(["render", applause, "--body", nancy, "--out", str(gif),
+                 "--frames", "40:44", "--size", "96x72", "--camera", "three-quarter"]) == 0
+    assert main(["render", applause, "--body", nancy, "--out", f"{folder}/",
+                 "--frames", "40:44", "--size", "96x72", "--camera", "three-quarter"]) == 0
+    with Image.open(gif) as im:
+        assert im.n_frames == 4 and im.size == (96, 72)
+        assert im.info["duration"] == 30  # 1/30 s, in the GIF's 1/100 s steps
+    names = sorted(p.name for p in folder.iterdir())
+    assert names == [f"frame_{k:05d}.png" for k in range(40, 44)]
+    pngs = [np.asarray(Image.open(folder / n).convert("RGB")) for n in names]
+    assert all(not_empty(p) for p in pngs)
+    again = tmp_path / "again"
+    assert main(["render", applause, "--body", nancy, "--out", f"{again}/",
+                 "--frames", "41", "--size", "96x72", "--camera", "three-quarter"]) == 0
+    np.testing.assert_array_equal(np.asarray(Image.open(again / "frame_00041.png")), pngs[1])
+
+
+@pytest.mark.parametrize(
+    ("extra", "message"),
+    [
+        (["--frames", "50:99"], "outside the clip's frames 0:59"),
+        (["--frames", "x"], "is not A:B"),
+        (["--out", "clip.avi"], "give a .mp4, a .gif or a folder"),
+        (["--size", "161x120", "--out", "odd.mp4"], "even width and height"),
+    ],
+)
+def test_user_mistakes_are_one_clear_message(tmp_path, applause, nancy, capsys, extra, message,
+                                             monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    argv = ["render", applause, "--body", nancy, "--out", "x.mp4", *extra]
+    assert main(argv) == 1
+    err = capsys.readouterr().err
+    assert message in err and "Traceback" not in err
+
+
+def test_missing_bap_file(tmp_path, capsys):
+    assert main(["render", str(tmp_path / "nope.bap"), "--out", str(tmp_path / "x.gif")]) == 1
+    assert "no such animation file" in capsys.readouterr().err
