@@ -39,7 +39,7 @@ class Mesh:
     def transformed(self, matrix: np.ndarray) -> Mesh:
         """This mesh under a 4x4 affine transform (normals by the inverse transpose)."""
         lin, shift = matrix[:3, :3], matrix[:3, 3]
-        normal_m = np.linalg.inv(lin).T
+        normal_m = np.linalg.pinv(lin).T  # pinv: a flattening scale must not crash
         tris = self.triangles
         if np.linalg.det(lin) < 0:  # a mirror turns the winding inside out
             tris = tris[:, ::-1].copy()

@@ -1,0 +1,120 @@
+"""File → Body, with the report `snhc convert` prints: `convert(path) -> Conversion`.
+
+The body gets a provenance record: the source file name and whatever authorship, copyright
+and licence text the file states (Humanoid `info`, WorldInfo, X3D `<meta>`, header comments).
+"""
+
+from __future__ import annotations
+
+import gzip
+import re
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from content.errors import SnhcError
+from content.hanim import extract, find_humanoids
+from content.model import Body
+from content.vrml import parse_file
+from content.vrml.scene import Scene
+
+SUFFIXES = (".wrl", ".wrl.gz", ".wrz", ".x3d", ".x3dv", ".gz")
+_RIGHTS = re.compile(r"copyright|\(c\)|©|rights reserved|licen[cs]e|usage|commercial", re.I)
+_HEADER_BYTES = 16 << 10
+
+
+@dataclass
+class Conversion:
+    body: Body
+    mapped: dict[str, str] = field(default_factory=dict)  # source name -> standard name
+    warnings: list[str] = field(default_factory=list)
+    stats: dict[str, float] = field(default_factory=dict)
+    source: Path | None = None
+
+
+def convert(path: str | Path, progress: Callable[[str], None] | None = None) -> Conversion:
+    """Read a VRML 2.0 (.wrl, gzipped or not) or X3D (.x3d) H-Anim model into a Body."""
+    path = Path(path)
+    if not path.is_file():
+        raise SnhcError(f"{path}: no such file")
+    say = progress or (lambda message: None)
+    start = time.perf_counter()
+    say(f"parsing {path.name} ({path.stat().st_size / 1024:.0f} KiB)")
+    scene = parse_file(path)
+    parsed = time.perf_counter()
+    say("extracting the humanoid")
+    result = extract(scene)
+    body = result.body
+    body.provenance = provenance(path, scene)
+    stats = dict(result.stats)
+    lo, hi = body.bounds()
+    stats.update(
+        height=round(float(hi[1] - lo[1]), 6),
+        fit_scale=round(body.fit_scale(), 6),
+        parse_s=round(parsed - start, 4),
+        extract_s=round(time.perf_counter() - parsed, 4),
+    )
+    return Conversion(body, result.mapped, list(scene.warnings) + result.warnings, stats, path)
+
+
+# --- provenance --------------------------------------------------------------------------------
+
+
+def _header_comments(path: Path) -> list[str]:
+    """Comment lines at the top of a VRML file that state rights (the parser drops comments)."""
+    with path.open("rb") as fh:
+        raw = fh.read(_HEADER_BYTES)
+    if raw[:2] == b"\x1f\x8b":
+        with gzip.open(path, "rb") as fh:
+            raw = fh.read(_HEADER_BYTES)
+    text = raw.decode("utf-8", errors="replace")
+    out = []
+    for line in text.splitlines()[1:]:
+        stripped = line.strip()
+        if stripped and not stripped.startswith("#"):
+            break  # only the leading comment block
+        body = stripped.lstrip("#").strip(" -")
+        if body and _RIGHTS.search(body):
+            out.append(body)
+    return out
+
+
+def _info_items(info: list[str]) -> dict[str, str]:
+    items = {}
+    for entry in info:
+        key, sep, value = str(entry).partition("=")
+        if sep and key.strip() and value.strip():
+            items[key.strip()] = " ".join(value.split())
+    return items
+
+
+def _world_info(scene: Scene) -> tuple[str, list[str]]:
+    title, rights = "", []
+    for node in scene.walk():
+        if node.type != "WorldInfo":
+            continue
+        title = title or str(node.fields.get("title") or "").strip()
+        for entry in node.fields.get("info") or []:
+            rights += [ln.strip() for ln in str(entry).splitlines() if _RIGHTS.search(ln)]
+    return " ".join(title.split()), rights
+
+
+def provenance(path: Path, scene: Scene) -> dict[str, str]:
+    """Source file name plus the authorship and rights text the file itself states."""
+    out = {"source": path.name}
+    humanoids = find_humanoids(scene)
+    items = _info_items(humanoids[0].fields.get("info") or []) if humanoids else {}
+    meta = scene.meta or {}
+    title, world_rights = _world_info(scene)
+    out["title"] = meta.get("title") or title
+    out["author"] = items.get("authorName") or meta.get("creator", "")
+    rights = [items.get("copyright", ""), meta.get("rights", "")]
+    rights += world_rights
+    if path.suffix.lower() != ".x3d":  # XML comments are not rights statements in X3D files
+        rights += _header_comments(path)
+    out["copyright"] = " | ".join(dict.fromkeys(r for r in rights if r))
+    out["usage"] = items.get("usageRestrictions", "")
+    out["license"] = meta.get("license", "")
+    out["humanoid_version"] = items.get("humanoidVersion", "")
+    return {k: v for k, v in out.items() if v}

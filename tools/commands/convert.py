@@ -1,0 +1,73 @@
+"""Convert a VRML 2.0 / X3D H-Anim model into a content pack.
+
+Reads MODEL (.wrl, gzipped .wrl, or .x3d), finds the humanoid's joints, segments and sites,
+maps non-standard joint names onto the H-Anim ones, flattens the geometry into the body frame
+and writes a content pack folder. Prints what was found: joints, segments, vertices,
+triangles, the names that were mapped, and any warnings.
+
+example:
+  snhc convert ../shared/data/vrml/nancy_3name3d_v1.2b.wrl -o packs/nancy
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+# Files above this size show progress lines while they convert.
+_PROGRESS_BYTES = 1 << 20
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("model", type=Path, help="the .wrl, .wrl.gz or .x3d model")
+    parser.add_argument("-o", "--output", type=Path, required=True, help="pack folder to write")
+    parser.add_argument("-q", "--quiet", action="store_true", help="print only errors")
+    parser.add_argument(
+        "--progress", action="store_true", help="show progress even for a small file"
+    )
+
+
+def _progress(message: str) -> None:
+    print(f"  ... {message}", file=sys.stderr, flush=True)
+
+
+def summary_lines(conv) -> list[str]:
+    """The human-readable report of a Conversion."""
+    s, body = conv.stats, conv.body
+    lines = [
+        f"{conv.source.name if conv.source else body.name}: humanoid {body.name!r}",
+        f"  joints     {s['joints']}",
+        f"  segments   {s['segments']} ({s['pieces']} meshes, {s['skinned']} skinned)",
+        f"  sites      {s['sites']}",
+        f"  vertices   {s['vertices']}",
+        f"  triangles  {s['triangles']}",
+        f"  materials  {s['materials']}",
+        f"  height     {s['height']:.3f} model units (fit scale {s['fit_scale']:.3f})",
+    ]
+    if conv.mapped:
+        lines.append(f"  mapped names ({len(conv.mapped)}):")
+        lines += [f"    {src} -> {std}" for src, std in sorted(conv.mapped.items())]
+    if conv.warnings:
+        lines.append(f"  warnings ({len(conv.warnings)}):")
+        lines += [f"    {w}" for w in conv.warnings]
+    rights = body.provenance.get("copyright") or body.provenance.get("license")
+    if rights:
+        lines.append(f"  rights     {rights}")
+    return lines
+
+
+def run(args: argparse.Namespace) -> int:
+    from content.convert import convert
+    from content.pack import save_pack
+
+    big = args.model.is_file() and args.model.stat().st_size > _PROGRESS_BYTES
+    show = (args.progress or big) and not args.quiet
+    conv = convert(args.model, progress=_progress if show else None)
+    if show:
+        _progress(f"writing {args.output}")
+    folder = save_pack(conv.body, args.output)
+    if not args.quiet:
+        print("\n".join(summary_lines(conv)))
+        print(f"wrote {folder}")
+    return 0

@@ -1,0 +1,65 @@
+"""Describe a content pack: its humanoid, counts, joints, segments and provenance.
+
+PACK is a pack folder, its manifest.json, or a .bdp file.
+
+example:
+  snhc info packs/nancy
+"""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("pack", type=Path, help="pack folder, manifest.json or .bdp file")
+    parser.add_argument("--joints", action="store_true", help="list every joint and its centre")
+    parser.add_argument("--segments", action="store_true", help="list every segment")
+
+
+def describe(body, *, joints: bool = False, segments: bool = False) -> list[str]:
+    """The lines `snhc info` prints for a Body."""
+    lo, hi = body.bounds()
+    skinned = sum(1 for s in body.segments if s.skin_joints is not None)
+    lines = [
+        f"humanoid   {body.name}",
+        f"joints     {len(body.joints)}",
+        f"segments   {len(body.segments)} ({skinned} skinned)",
+        f"materials  {len(body.materials)}",
+        f"vertices   {sum(len(s.positions) for s in body.segments)}",
+        f"triangles  {sum(len(s.triangles) for s in body.segments)}",
+        "bounds     "
+        + " ".join(f"{v:.4f}" for v in lo)
+        + "  ..  "
+        + " ".join(f"{v:.4f}" for v in hi),
+        f"units      {body.metres_per_unit:g} m per unit; fit scale {body.fit_scale():.4f}",
+    ]
+    mapped = [j for j in body.joints if j.source_name]
+    if mapped:
+        lines.append("mapped     " + ", ".join(f"{j.source_name}->{j.name}" for j in mapped))
+    for key, value in body.provenance.items():
+        lines.append(f"{key:<10} {value}")
+    if joints:
+        lines.append("joints:")
+        for j in body.joints:
+            parent = body.joints[j.parent].name if j.parent >= 0 else "-"
+            c = " ".join(f"{v:.4f}" for v in j.center)
+            lines.append(f"  {j.name:<22} parent {parent:<22} centre {c}")
+    if segments:
+        lines.append("segments:")
+        for s in body.segments:
+            kind = "skinned" if s.skin_joints is not None else "rigid"
+            lines.append(
+                f"  {s.name:<22} joint {body.joints[s.joint].name:<22} "
+                f"{len(s.positions):>6} v {len(s.triangles):>6} t  {kind}"
+            )
+    return lines
+
+
+def run(args: argparse.Namespace) -> int:
+    from content.pack import load_pack
+
+    body = load_pack(args.pack)
+    print("\n".join(describe(body, joints=args.joints, segments=args.segments)))
+    return 0
