@@ -442,6 +442,8 @@ TouchSensor
  e SFString description ""
 ProximitySensor
  o SFVec3f centerOfRotation_changed
+Collision
+ e SFBool enabled TRUE
 Switch
  e MFNode children []
 LOD

@@ -15,14 +15,26 @@ from typing import Protocol
 from content.vrml import fields as F
 from content.vrml.lexer import PUNCT, Lexer, Source, describe
 from content.vrml.nodes import vrml97_specs
-from content.vrml.protos import Budget, IsRef, ProtoDef, instantiate
+from content.vrml.protos import Budget, IsRef, ProtoDef, adopt, instantiate
 from content.vrml.scene import FieldDecl, Loc, Node, NodeSpec, Route, Scene
 
 _HEADER = re.compile(r"#(VRML|X3D) V(\d+\.\d+) (\S+)")
-_INTERFACE_KINDS = {"field", "exposedField", "eventIn", "eventOut", "inputOutput",
-                    "initializeOnly", "inputOnly", "outputOnly"}
-_X3D_KINDS = {"inputOutput": "exposedField", "initializeOnly": "field",
-              "inputOnly": "eventIn", "outputOnly": "eventOut"}
+_INTERFACE_KINDS = {
+    "field",
+    "exposedField",
+    "eventIn",
+    "eventOut",
+    "inputOutput",
+    "initializeOnly",
+    "inputOnly",
+    "outputOnly",
+}
+_X3D_KINDS = {
+    "inputOutput": "exposedField",
+    "initializeOnly": "field",
+    "inputOnly": "eventIn",
+    "outputOnly": "eventOut",
+}
 _X3D_STATEMENTS = {"PROFILE": 1, "COMPONENT": 1, "META": 2, "UNIT": 3}
 
 
@@ -45,8 +57,14 @@ class _Scope:
 
 
 class Parser:
-    def __init__(self, source: Source, resolver: Resolver | None, budget: Budget,
-                 warnings: list[str], max_depth: int) -> None:
+    def __init__(
+        self,
+        source: Source,
+        resolver: Resolver | None,
+        budget: Budget,
+        warnings: list[str],
+        max_depth: int,
+    ) -> None:
         self.src = source
         self.lex = Lexer(source)
         self.resolver = resolver
@@ -211,8 +229,12 @@ class Parser:
             elif decl is None or decl.kind not in ("field", "exposedField"):
                 if known:
                     what = "an event" if decl else "unknown field"
-                    self.warn(f"{what} {name!r} in {node.type} given a value (ignored)"
-                              if decl else f"{what} {name!r} in {node.type} (ignored)", pos)
+                    self.warn(
+                        f"{what} {name!r} in {node.type} given a value (ignored)"
+                        if decl
+                        else f"{what} {name!r} in {node.type} (ignored)",
+                        pos,
+                    )
                     self._any_value()
                 else:
                     node.fields[name] = self._any_value()
@@ -236,13 +258,15 @@ class Parser:
         elif decl.type != iface.type:
             self.warn(f"IS {target!r}: {iface.type} mapped to {decl.type} {name!r}", tpos)
             return
-        if iface.kind in ("field", "exposedField") and (decl is None or decl.kind in (
-                "field", "exposedField")):
+        if iface.kind in ("field", "exposedField") and (
+            decl is None or decl.kind in ("field", "exposedField")
+        ):
             node.fields[name] = IsRef(target)
 
     def _script_decl(self, node: Node, spec: NodeSpec, kind: str, pos: int) -> None:
-        decl = self._interface_decl(kind, with_value=kind not in ("eventIn", "eventOut",
-                                                                   "inputOnly", "outputOnly"))
+        decl = self._interface_decl(
+            kind, with_value=kind not in ("eventIn", "eventOut", "inputOnly", "outputOnly")
+        )
         if decl.kind in ("field", "exposedField"):
             spec.fields[decl.name] = decl
         else:
@@ -348,8 +372,11 @@ class Parser:
             if kind == "]":
                 return fields, events
             if kind not in _INTERFACE_KINDS:
-                raise self.src.error(f"expected field, exposedField, eventIn, eventOut or ']',"
-                                     f" found {describe(kind)}", pos)
+                raise self.src.error(
+                    f"expected field, exposedField, eventIn, eventOut or ']',"
+                    f" found {describe(kind)}",
+                    pos,
+                )
             value_kind = _X3D_KINDS.get(kind, kind) in ("field", "exposedField")
             decl = self._interface_decl(kind, with_value=with_values and value_kind)
             (fields if value_kind else events)[decl.name] = decl
@@ -383,7 +410,8 @@ class Parser:
         proto = ProtoDef(name, NodeSpec(name, fields, events), None, loc, url=urls)
         found = self._resolve_extern(name, urls, loc)
         if found is not None:
-            self._adopt(proto, found, pos)
+            for problem in adopt(proto, found):
+                self.warn(problem, pos)
         self.scopes[-1].protos[name] = proto
 
     def _resolve_extern(self, name: str, urls: list[str], loc: Loc) -> ProtoDef | None:
@@ -393,22 +421,8 @@ class Parser:
             if found is not None:
                 return found
         if self.resolver is None:
-            self.warn(f"EXTERNPROTO {name}: no folder to look in; instances have no body",
-                      self.lex.pos)
+            self.warn(
+                f"EXTERNPROTO {name}: no folder to look in; instances have no body", self.lex.pos
+            )
             return None
         return self.resolver.extern_proto([u for u in urls if not u.startswith("#")], loc)
-
-    def _adopt(self, proto: ProtoDef, found: ProtoDef, pos: int) -> None:
-        """Give an EXTERNPROTO the body and the defaults of the PROTO it names."""
-        for fname, decl in proto.spec.fields.items():
-            other = found.spec.fields.get(fname)
-            if other is None or other.type != decl.type:
-                self.warn(f"EXTERNPROTO {proto.name}: field {fname!r} does not match "
-                          f"{found.name} in {found.loc[0]}", pos)
-                continue
-            proto.spec.fields[fname] = decl._replace(default=other.default)
-        for fname, other in found.spec.fields.items():  # fields the EXTERNPROTO left out
-            proto.spec.fields.setdefault(fname, other)
-        proto.body = found.body
-        proto.routes = found.routes
-        proto.source = f"{found.loc[0]}#{found.name}"

@@ -45,8 +45,12 @@ class Budget:
     def spend(self, loc: Loc, n: int = 1) -> None:
         self.count += n
         if self.count > self.max_nodes:
-            raise ParseError(f"more than {self.max_nodes} nodes (max_nodes): input too large",
-                             loc[0], loc[1], loc[2])
+            raise ParseError(
+                f"more than {self.max_nodes} nodes (max_nodes): input too large",
+                loc[0],
+                loc[1],
+                loc[2],
+            )
 
 
 def instantiate(proto: ProtoDef, values: dict[str, object], budget: Budget) -> list[Node] | None:
@@ -78,3 +82,23 @@ def instantiate(proto: ProtoDef, values: dict[str, object], budget: Budget) -> l
         return new
 
     return [clone(n) for n in proto.body]
+
+
+def adopt(proto: ProtoDef, found: ProtoDef) -> list[str]:
+    """Give an EXTERNPROTO the body and defaults of the PROTO it names; returns mismatches."""
+    problems = []
+    for fname, decl in proto.spec.fields.items():
+        other = found.spec.fields.get(fname)
+        if other is None or other.type != decl.type:
+            problems.append(
+                f"EXTERNPROTO {proto.name}: field {fname!r} does not match "
+                f"PROTO {found.name} in {found.loc[0]}"
+            )
+        else:
+            proto.spec.fields[fname] = decl._replace(default=other.default)
+    for fname, other in found.spec.fields.items():  # fields the EXTERNPROTO left out
+        proto.spec.fields.setdefault(fname, other)
+    proto.body = found.body
+    proto.routes = found.routes
+    proto.source = f"{found.loc[0]}#{found.name}"
+    return problems
