@@ -141,7 +141,7 @@ class Engine:
             lo, hi = char.body.bounds()
             corners = np.array([[x, y, z, 1.0] for x in (lo[0], hi[0]) for y in (lo[1], hi[1])
                                 for z in (lo[2], hi[2])])
-            moved = corners @ place.matrix.T
+            moved = corners @ place.as_matrix().T
             boxes.append(moved[:, :3])
         if not boxes:
             raise SnhcError("the scene has no characters")

@@ -58,9 +58,12 @@ class World:
         """(entity, component, ...) for every entity holding all of `ctypes`, in creation order."""
         stores = [self._stores.get(c, {}) for c in ctypes]
         smallest = min(stores, key=len)
-        for entity in sorted(smallest):
-            if all(entity in s for s in stores):
-                yield (entity, *(s[entity] for s in stores))
+        common = smallest.keys()
+        for s in stores:
+            if s is not smallest:
+                common = common & s.keys()
+        for entity in sorted(common):
+            yield (entity, *[s[entity] for s in stores])
 
     def single(self, ctype: type[T]) -> T | None:
         """The one component of this type (the camera, say), or None if there is none."""

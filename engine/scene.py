@@ -7,7 +7,7 @@ A character entity holds `Character` (the content pack's body and its GPU mesh),
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -49,9 +49,12 @@ class Skeleton:
 
 @dataclass
 class Placement:
-    """Where a character stands in the scene: a (4, 4) body-frame → scene-frame matrix."""
+    """Where a character stands in the scene: a (4, 4) body-frame → scene-frame matrix.
 
-    matrix: np.ndarray = field(default_factory=lambda: np.eye(4))
+    None means the identity (the body frame is the scene frame), which costs nothing per frame.
+    """
+
+    matrix: np.ndarray | None = None
 
     @classmethod
     def at(cls, x: float = 0.0, y: float = 0.0, z: float = 0.0) -> Placement:
@@ -61,7 +64,10 @@ class Placement:
 
     @property
     def is_identity(self) -> bool:
-        return bool(np.array_equal(self.matrix, np.eye(4)))
+        return self.matrix is None
+
+    def as_matrix(self) -> np.ndarray:
+        return np.eye(4) if self.matrix is None else np.asarray(self.matrix, dtype=np.float64)
 
 
 @dataclass

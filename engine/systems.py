@@ -57,7 +57,7 @@ class SkeletonSystem:
             world_m = forward_kinematics(graph, pose)
             palettes = skinning_matrices(graph, world_m)
             if not all(place.is_identity for _, place in members):
-                placements = np.stack([place.matrix for _, place in members])
+                placements = np.stack([place.as_matrix() for _, place in members])
                 palettes = (placements[:, None] @ palettes).astype(np.float32)
             for i, skel in enumerate(skels):
                 skel.world, skel.palette = world_m[i], palettes[i]

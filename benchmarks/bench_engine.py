@@ -1,0 +1,92 @@
+"""Engine benchmarks (printed, never asserted in tests).
+
+  .venv/bin/python benchmarks/bench_engine.py [--body BODY] [--bap FILE] [--frames N]
+
+1. CPU ms per frame in the animation + skeleton systems for 1, 100 and 1000 characters playing
+   one .bap on one body (batched: one sample and one FK call per frame), and for 100 characters
+   each with its own source (unbatched sampling) for comparison.
+2. Start-up to first frame: a fresh process that builds the engine and renders frame 0 headless,
+   timed from before its first import; it also checks that torch was never imported.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+os.environ.setdefault("OMP_NUM_THREADS", "1")
+
+REPO = Path(__file__).resolve().parent.parent
+DATA = Path(os.environ.get("SNHC_SHARED_DATA", REPO.parent / "shared" / "data"))
+DEFAULT_BAP = DATA / "bap" / "epfl_1998" / "applause.bap"
+DEFAULT_BODY = DATA / "vrml" / "nancy_3name3d_v1.2b.wrl"
+
+FIRST_FRAME = """
+import time, sys
+t0 = time.perf_counter()
+from tools.commands.render import build_engine
+engine, _ = build_engine({bap!r}, {body!r}, (640, 480), "front", quiet=True)
+rgb = engine.render_frame(0)
+t1 = time.perf_counter()
+assert rgb.std() > 0, "frame 0 is empty"
+print(f"{{(t1 - t0) * 1000:.0f}} {{'torch' in sys.modules}}")
+"""
+
+
+def systems_ms(body, source_for, count: int, frames: int) -> float:
+    """Mean ms per frame for `count` characters (world.update without a renderer)."""
+    from engine.app import Engine
+
+    engine = Engine()
+    for i in range(count):
+        engine.add_character(body, source_for(i), start=(i % 30) / 30.0, loop=True)
+    engine.update(0.0)  # warm-up
+    t0 = time.perf_counter()
+    for k in range(frames):
+        engine.update(k / 30.0 + 0.013)  # between BAP frames: interpolation included
+    return (time.perf_counter() - t0) * 1000 / frames
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--body", default=str(DEFAULT_BODY))
+    parser.add_argument("--bap", default=str(DEFAULT_BAP))
+    parser.add_argument("--frames", type=int, default=30)
+    args = parser.parse_args()
+
+    from content.bap import read_bap
+    from engine.app import load_body
+    from engine.sources.bapfile import BapFileSource
+
+    body, _ = load_body(args.body)
+    clip = read_bap(args.bap)
+    shared = BapFileSource(args.bap)
+    print(f"body {body.name}: {len(body.joints)} joints; clip {Path(args.bap).name}: "
+          f"{len(clip.values)} frames at {clip.fps:g} fps; {args.frames} frames timed")
+    print("animation + skeleton systems, CPU ms per frame:")
+    for count in (1, 100, 1000):
+        ms = systems_ms(body, lambda i: shared, count, args.frames)
+        print(f"  {count:5d} characters, one shared clip : {ms:8.2f} ms  "
+              f"({ms * 1000 / count:7.1f} us per character)")
+    ms = systems_ms(body, lambda i: BapFileSource(clip=clip), 100, args.frames)
+    print(f"    100 characters, own source each  : {ms:8.2f} ms  "
+          f"({ms * 10:7.1f} us per character)")
+
+    code = FIRST_FRAME.format(bap=args.bap, body=args.body)
+    t0 = time.perf_counter()
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         cwd=REPO, check=True)
+    total = (time.perf_counter() - t0) * 1000
+    inner, torch_loaded = out.stdout.split()
+    print(f"start-up to first frame (640x480, headless, {Path(args.body).name}): "
+          f"{inner} ms after interpreter start, {total:.0f} ms with it; "
+          f"torch imported: {torch_loaded}")
+    return 1 if torch_loaded == "True" else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
