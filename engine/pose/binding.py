@@ -43,6 +43,17 @@ def rest_pose(graph: JointGraph, count: int = 1) -> Pose:
     return Pose(rotations, np.zeros((count, 3)))
 
 
+def _active_slots(slots: np.ndarray, active: np.ndarray) -> np.ndarray:
+    """The drive table without the BAPs that are zero everywhere (identity factors): a joint's
+    remaining BAPs move to the front in their order, and the table shrinks to the widest row."""
+    live = np.append(active, False)[slots]  # IDENTITY_SLOT is never live
+    if live.all():
+        return slots
+    order = np.argsort(~live, axis=1, kind="stable")
+    packed = np.take_along_axis(np.where(live, slots, IDENTITY_SLOT), order, axis=1)
+    return packed[:, : max(1, int(live.sum(axis=1).max()))]
+
+
 def pose_from_values(graph: JointGraph, si_values: np.ndarray) -> Pose:
     """(N, 296) or (296,) BAP values in SI units (radians; metres for 181-183) -> Pose."""
     si = np.asarray(si_values, dtype=np.float64)
@@ -50,8 +61,8 @@ def pose_from_values(graph: JointGraph, si_values: np.ndarray) -> Pose:
     per_bap = quat.from_axis_angle(_AXES, si)  # (N, 296, 4)
     identity = np.broadcast_to(quat.IDENTITY, (len(si), 1, 4))
     table = np.concatenate([per_bap, identity], axis=1)  # index IDENTITY_SLOT = identity
-    assert table.shape[1] == IDENTITY_SLOT + 1
-    rotations = quat.ordered_product(table[:, graph.slots])  # (N, J, S, 4) -> (N, J, 4)
+    slots = _active_slots(graph.slots, np.any(si != 0.0, axis=0))
+    rotations = quat.ordered_product(table[:, slots])  # (N, J, S, 4) -> (N, J, 4)
     translation = si[:, graph.translation_index] @ graph.translation_axes
     return Pose(rotations, translation)
 

@@ -18,16 +18,21 @@ from engine.pose.graph import JointGraph
 
 def local_matrices(graph: JointGraph, pose: Pose) -> np.ndarray:
     """(N, J, 4, 4) local transforms: rotation about each joint centre (+ root translation)."""
-    rot = quat.to_matrix(pose.rotations)  # (N, J, 3, 3)
-    count, joints = rot.shape[:2]
+    count, joints = pose.rotations.shape[:2]
     centers = graph.centers
     local = np.zeros((count, joints, 4, 4))
-    local[..., :3, :3] = rot
+    rot = quat.to_matrix(pose.rotations, out=local[..., :3, :3])  # a view of local
     offset = local[..., :3, 3]  # a view
-    offset[:] = centers - np.einsum("njab,jb->nja", rot, centers)
+    offset[:] = centers - _apply(rot, centers)
     offset[:, graph.roots] += pose.translation[:, None, :]
     local[..., 3, 3] = 1.0
     return local
+
+
+def _apply(rot: np.ndarray, points: np.ndarray) -> np.ndarray:
+    """(N, J, 3, 3) · (J, 3) -> (N, J, 3): three broadcast multiply-adds (einsum is 5x slower)."""
+    return (rot[..., 0] * points[:, None, 0] + rot[..., 1] * points[:, None, 1]
+            + rot[..., 2] * points[:, None, 2])
 
 
 def forward_kinematics(graph: JointGraph, pose: Pose) -> np.ndarray:
@@ -49,7 +54,7 @@ def skinning_matrices(graph: JointGraph, world: np.ndarray) -> np.ndarray:
 
 def joint_positions(graph: JointGraph, world: np.ndarray) -> np.ndarray:
     """(N, J, 3) world positions of the joint centres."""
-    return np.einsum("njab,jb->nja", world[..., :3, :3], graph.centers) + world[..., :3, 3]
+    return _apply(world[..., :3, :3], graph.centers) + world[..., :3, 3]
 
 
 def transform_points(world: np.ndarray, joint: int, points: np.ndarray) -> np.ndarray:
