@@ -1,0 +1,94 @@
+"""The content pack: what the player loads (layout: docs/content-pack.md).
+
+A pack is a folder holding `manifest.json` and the BDP file it names. The manifest says what
+the pack is (format, version, name, units, counts, provenance) so a tool can describe a pack
+without parsing its geometry, and so a loader can tell a stale or mismatched BDP file.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+from content.bdp import read_bdp, write_bdp
+from content.errors import SnhcError
+from content.model import Body
+
+FORMAT = "snhc-pack"
+VERSION = 1
+MANIFEST = "manifest.json"
+BODY_FILE = "body.bdp"
+
+DEFAULT_PACK: Path = Path(__file__).resolve().parent / "default" / "avatar"
+
+
+def summary(body: Body) -> dict[str, object]:
+    """The counts a manifest records for `body`."""
+    return {
+        "joints": len(body.joints),
+        "segments": len(body.segments),
+        "materials": len(body.materials),
+        "vertices": sum(len(s.positions) for s in body.segments),
+        "triangles": sum(len(s.triangles) for s in body.segments),
+        "skinned": any(s.skin_joints is not None for s in body.segments),
+    }
+
+
+def save_pack(body: Body, path: str | Path) -> Path:
+    """Write `body` as a pack folder at `path` (created if needed); returns the folder."""
+    folder = Path(path)
+    if folder.exists() and not folder.is_dir():
+        raise SnhcError(f"{folder}: a content pack is a folder, and this is a file")
+    folder.mkdir(parents=True, exist_ok=True)
+    write_bdp(body, folder / BODY_FILE)
+    manifest = {
+        "format": FORMAT,
+        "version": VERSION,
+        "name": body.name,
+        "body": BODY_FILE,
+        "metres_per_unit": body.metres_per_unit,
+        **summary(body),
+        "provenance": dict(body.provenance),
+    }
+    text = json.dumps(manifest, indent=2, ensure_ascii=False) + "\n"
+    (folder / MANIFEST).write_text(text, encoding="utf-8")
+    return folder
+
+
+def read_manifest(path: str | Path) -> dict:
+    """The manifest of a pack, given its folder or its manifest file (checked, not resolved)."""
+    path = Path(path)
+    file = path / MANIFEST if path.is_dir() else path
+    if not file.is_file():
+        raise SnhcError(f"{path}: not a content pack (no {MANIFEST})")
+    try:
+        manifest = json.loads(file.read_text(encoding="utf-8"))
+    except (json.JSONDecodeError, UnicodeDecodeError) as exc:
+        raise SnhcError(f"{file}: not a valid manifest ({exc})") from exc
+    if not isinstance(manifest, dict) or manifest.get("format") != FORMAT:
+        raise SnhcError(f"{file}: not a content pack manifest (format is not {FORMAT!r})")
+    if manifest.get("version") != VERSION:
+        raise SnhcError(f"{file}: pack version {manifest.get('version')!r} is not {VERSION}")
+    if not isinstance(manifest.get("body"), str):
+        raise SnhcError(f"{file}: the manifest names no body file")
+    return manifest
+
+
+def load_pack(path: str | Path) -> Body:
+    """The Body of a pack: its folder, its manifest file, or a bare .bdp file."""
+    path = Path(path)
+    if path.suffix.lower() == ".bdp":
+        if not path.is_file():
+            raise SnhcError(f"{path}: no such BDP file")
+        return read_bdp(path)
+    manifest = read_manifest(path)
+    folder = path if path.is_dir() else path.parent
+    body_file = folder / manifest["body"]
+    if not body_file.is_file():
+        raise SnhcError(f"{body_file}: the BDP file named by the pack manifest is missing")
+    body = read_bdp(body_file)
+    stale = {k: (v, manifest.get(k)) for k, v in summary(body).items() if manifest.get(k) != v}
+    if stale:
+        detail = ", ".join(f"{k} {a} (manifest: {b})" for k, (a, b) in stale.items())
+        raise SnhcError(f"{folder}: the manifest does not match its BDP file ({detail})")
+    return body
