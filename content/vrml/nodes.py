@@ -11,6 +11,8 @@ from __future__ import annotations
 
 from functools import cache
 
+import numpy as np
+
 from content.vrml.fields import NODE_TYPES, default_value, parse_text, unquote
 from content.vrml.scene import FieldDecl, NodeSpec
 
@@ -491,6 +493,8 @@ def parse_specs(text: str, origin: str) -> dict[str, NodeSpec]:
             value = unquote(default[0])
         else:
             value = parse_text(default[0], ftype, origin, no_warnings)
+            if isinstance(value, np.ndarray):
+                value.flags.writeable = False  # shared by every node of this type
         decl = FieldDecl(_KINDS[kind], ftype, fname, value)
         (spec.fields if kind in "fe" else spec.events)[fname] = decl
     return specs
