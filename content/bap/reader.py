@@ -265,23 +265,38 @@ class _Fallback(Exception):
     """The bulk checks failed: re-read with the line parser to locate the problem."""
 
 
-_WS = np.zeros(256, dtype=bool)
-_WS[[9, 10, 11, 12, 13, 32]] = True
-_DIGIT = np.zeros(256, dtype=bool)
-_DIGIT[48:58] = True
-_SIGN = np.zeros(256, dtype=bool)
-_SIGN[[43, 45]] = True
+# Byte classes for the bulk checks: 0 whitespace, 1 digit, 2 sign, 3 anything else.
+_CLASS = np.full(256, 3, dtype=np.uint8)
+_CLASS[[9, 10, 11, 12, 13, 32]] = 0
+_CLASS[48:58] = 1
+_CLASS[[43, 45]] = 2
+
+
+def _per_line(buf: np.ndarray, flags: np.ndarray) -> np.ndarray:
+    """How many flagged bytes each newline-separated line of `buf` holds."""
+    ends = np.append(np.flatnonzero(buf == 10), len(buf))
+    return np.diff(np.searchsorted(np.flatnonzero(flags), ends), prepend=0)
 
 
 def _bulk_masks(lines: list[str]) -> tuple[np.ndarray, int]:
     """All mask lines at once -> ((F, M) bool, M); every token must be a single 0 or 1."""
+    if not lines:
+        return np.zeros((0, NUM_STANDARD), dtype=bool), NUM_STANDARD
+    width = len(lines[0])
+    m = (width + 1) // 2
+    if m in MASK_LENGTHS and set(map(len, lines)) == {width}:
+        # The common case: single spaces, so the text is an (F, 2M) grid of "b " cells.
+        grid = np.frombuffer(("\n".join(lines) + "\n").encode("latin-1", "replace"),
+                             dtype=np.uint8).reshape(len(lines), 2 * m)
+        bits = grid[:, 0::2]
+        if (grid[:, 1:-1:2] == 32).all() and ((bits == 48) | (bits == 49)).all():
+            return bits == 49, m
     buf = np.frombuffer("\n".join(lines).encode("latin-1", "replace"), dtype=np.uint8)
-    solid = ~_WS[buf]
+    solid = _CLASS.take(buf) != 0
     if ((buf[solid] != 48) & (buf[solid] != 49)).any() or (solid[1:] & solid[:-1]).any():
         raise _Fallback
-    line_of = np.cumsum(buf == 10)
-    counts = np.bincount(line_of[solid], minlength=len(lines))
-    m = int(counts[0]) if len(lines) else NUM_STANDARD
+    counts = _per_line(buf, solid)
+    m = int(counts[0])
     if m not in MASK_LENGTHS or (counts != m).any():
         raise _Fallback
     return (buf[solid] == 49).reshape(len(lines), m), m
@@ -291,17 +306,17 @@ def _bulk_values(lines: list[str], wanted: np.ndarray) -> tuple[np.ndarray, np.n
     """All values lines at once -> (frame numbers (F,), the values in file order)."""
     text = "\n".join(lines)
     buf = np.frombuffer(text.encode("latin-1", "replace"), dtype=np.uint8)
-    solid = ~_WS[buf]
-    if not (_DIGIT[buf] | _SIGN[buf])[solid].all():
+    cls = _CLASS.take(buf)
+    if (cls == 3).any():
         raise _Fallback
+    solid = cls != 0
     start = solid.copy()
     start[1:] &= ~solid[:-1]
-    sign = _SIGN[buf]
-    after = np.append(buf[1:], 32)
-    if (sign & ~(start & _DIGIT[after])).any():  # a sign must lead a token and a digit follow
+    sign = cls == 2
+    # every token is [+-]?[0-9]+: a sign leads its token and a digit follows it
+    if (sign & ~start).any() or sign[-1:].any() or (cls[1:][sign[:-1]] != 1).any():
         raise _Fallback
-    line_of = np.cumsum(buf == 10)
-    counts = np.bincount(line_of[start], minlength=len(lines))
+    counts = _per_line(buf, start) if len(lines) else np.zeros(0, dtype=np.int64)
     if (counts != wanted + 1).any():
         raise _Fallback
     flat = np.fromstring(text, dtype=np.int64, sep=" ") if len(text) else np.zeros(0, np.int64)
@@ -314,17 +329,17 @@ def _bulk_values(lines: list[str], wanted: np.ndarray) -> tuple[np.ndarray, np.n
 
 
 def _hold(raw: np.ndarray, masks: np.ndarray) -> np.ndarray:
-    """Forward-fill: each BAP keeps its last masked value; zeros before its first one."""
-    held = np.zeros_like(raw)
-    cols = np.flatnonzero(masks.any(axis=0))
+    """Forward-fill in place: each BAP keeps its last masked value; zeros before the first.
+    `raw` holds the file's values where masked and zeros elsewhere."""
+    cols = np.flatnonzero(masks.any(axis=0))  # the other columns are zeros already
     if len(cols) == 0:
-        return held
+        return raw
     frames = np.arange(len(raw))[:, None]
     last = np.where(masks[:, cols], frames, -1)
     np.maximum.accumulate(last, axis=0, out=last)
     picked = np.take_along_axis(raw[:, cols], np.maximum(last, 0), axis=0)
-    held[:, cols] = np.where(last >= 0, picked, 0)
-    return held
+    raw[:, cols] = np.where(last >= 0, picked, 0)
+    return raw
 
 
 def _read_bulk(text: str, file: str) -> tuple[BapHeader, int, np.ndarray, np.ndarray,

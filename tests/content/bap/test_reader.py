@@ -183,3 +183,14 @@ def test_bad_options_are_rejected(good):
 def test_a_missing_file_is_a_clear_error(tmp_path):
     with pytest.raises(ParseError, match="cannot read"):
         read_bap(tmp_path / "nope.bap")
+
+
+def test_irregular_spacing_reads_like_single_spacing(tmp_path):
+    """Tabs, runs of blanks and explicit '+' signs take the general bulk path; same result."""
+    spaced = mask(186, 3, 40).replace(" ", " \t ", 7)
+    path = write(tmp_path, "3.1\tmessy  10 2", spaced, "0\t+12   -34", mask(186, 3), " 1 -0 ")
+    clip = read_bap(path)
+    assert clip.values[:, 3 - 1].tolist() == [12, 0]
+    assert clip.values[:, 40 - 1].tolist() == [-34, -34]
+    frames = list(iter_bap_frames(path.read_text().splitlines()))
+    assert np.array_equal(np.array([f.values for f in frames]), clip.values)
