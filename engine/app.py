@@ -9,6 +9,7 @@ real-time loop that a window drives (keys → clock controls, an on-screen statu
 from __future__ import annotations
 
 import math
+import os
 import time
 from collections.abc import Callable, Iterator
 from pathlib import Path
@@ -191,8 +192,8 @@ def status_line(name: str, clock: Clock, display_fps: float) -> str:
     state = " paused" if clock.paused else ""
     state += " loop" if clock.loop else ""
     state += f" dropped {clock.dropped}" if clock.dropped else ""
-    return (f"{name}  frame {clock.frame}{frames}  t {clock.time:6.2f}s  "
-            f"speed {clock.speed:g}x  {display_fps:4.1f} fps{state}")
+    return (f"{name}  frame {clock.frame}{frames}  {clock.time:.2f}s  "
+            f"{clock.speed:g}x  {display_fps:.0f} fps{state}")
 
 
 # key name -> what it does to the clock (the window reports keys by these names)
@@ -242,3 +243,107 @@ class Player:
             self._fps = inst if self._fps == 0 else 0.9 * self._fps + 0.1 * inst
         self._last = wall
         return status_line(self.name, self.clock, self._fps)
+
+
+# -- the window ------------------------------------------------------------------------------
+NO_DISPLAY = ("no display to open a window on ($DISPLAY is not set); render to a file instead: "
+              "snhc render FILE.bap --out out/clip.mp4")
+
+
+def has_display() -> bool:
+    return bool(os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY"))
+
+
+def glfw_key_names() -> dict[int, str]:
+    import glfw
+
+    return {glfw.KEY_SPACE: "space", glfw.KEY_RIGHT: "right", glfw.KEY_LEFT: "left",
+            glfw.KEY_LEFT_BRACKET: "[", glfw.KEY_RIGHT_BRACKET: "]", glfw.KEY_HOME: "home",
+            glfw.KEY_L: "l", glfw.KEY_ESCAPE: "escape"}
+
+
+def play_window(
+    source: AnimationSource,
+    body: Body,
+    *,
+    size: tuple[int, int] = (960, 720),
+    camera: str = "front",
+    speed: float = 1.0,
+    loop: bool = False,
+    screenshot: Path | None = None,
+    screenshot_frame: int = 10,
+    quit_after: float | None = None,
+    report: bool = True,
+) -> Player:
+    """Play `source` on `body` in a glfw window until Esc or close; returns the player.
+
+    The player's `quit_reason` says why it stopped ("escape", "window closed", "time limit") and
+    its clock where.
+
+    Only the window's GLX context is created here (never EGL in the same process; see
+    platform-notes.md). `screenshot` saves the drawn frame number `screenshot_frame` (status
+    line included) as a PNG; `quit_after` stops after that many wall seconds. Both are test hooks.
+    `report` prints what the body does with the BAPs (driven, folded, dropped) first.
+    """
+    import glfw
+
+    from engine.render.window import Window
+
+    if not has_display():
+        raise SnhcError(NO_DISPLAY)
+    try:
+        win = Window(size, f"snhc play - {source.name}")
+    except SnhcError as exc:
+        raise SnhcError(f"{exc}; to render to a file instead: snhc render FILE.bap --out "
+                        "out/clip.mp4") from exc
+    engine = Engine(win.renderer)
+    try:
+        engine.add_character(body, source)
+        if report:
+            print("\n".join(engine.report()), flush=True)
+        engine.set_camera(win.frame(engine.bounds(), camera))
+        refresh = _refresh_rate(glfw)
+        clock = engine.make_clock(speed=speed, loop=loop, display_fps=refresh)
+        player = Player(engine, clock, source.name)
+        names = glfw_key_names()
+
+        def on_key(key: int, action: int, mods: int) -> None:
+            if action in (glfw.PRESS, glfw.REPEAT) and key in names:
+                player.on_key(names[key])
+
+        win.on_key = on_key
+        engine.start()
+        clock.restart()  # start-up time is not animation time
+        started, drawn = time.perf_counter(), 0
+        while player.running and not win.should_close:
+            win.poll()
+            line = player.frame()
+            win.renderer.draw_text(line, (8, 8))
+            drawn += 1
+            if screenshot is not None and drawn == screenshot_frame:
+                _save_png(win.screenshot(), screenshot)
+            win.swap()
+            if quit_after is not None and time.perf_counter() - started > quit_after:
+                player.quit_reason = "time limit"
+                break
+        player.quit_reason = player.quit_reason or "window closed"
+        return player
+    finally:
+        engine.close()
+        win.close()
+
+
+def _refresh_rate(glfw) -> float | None:
+    monitor = glfw.get_primary_monitor()
+    mode = glfw.get_video_mode(monitor) if monitor else None
+    return float(mode.refresh_rate) if mode and mode.refresh_rate else None
+
+
+def _save_png(rgb: np.ndarray, path: Path) -> None:
+    from PIL import Image
+
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_suffix(".part.png")
+    Image.fromarray(rgb).save(tmp)
+    tmp.replace(path)  # whoever waits for the file never sees half of it

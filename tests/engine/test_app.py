@@ -170,7 +170,7 @@ def test_player_keys_drive_the_clock(skeleton, applause):
     assert player.clock.frame == 0
     wall.advance(1 / 60)
     line = player.frame()
-    assert "applause.bap" in line and "frame 0/59" in line and "0.5x" in line
+    assert "applause.bap" in line and "frame 0/59" in line and " 0.5x " in line
     player.on_key("escape")
     assert not player.running and player.quit_reason == "escape"
 
@@ -180,7 +180,7 @@ def test_status_line_shows_file_frame_time_speed_fps():
     clock.seek_frame(12)
     clock.pause()
     line = status_line("applause.bap", clock, 59.9)
-    assert line == "applause.bap  frame 12/59  t   0.40s  speed 1x  59.9 fps paused"
+    assert line == "applause.bap  frame 12/59  0.40s  1x  60 fps paused"
 
 
 def test_the_player_path_never_imports_torch(data_file):

@@ -1,0 +1,81 @@
+"""`snhc play` in a real glfw window under Xvfb, driven by real X key events (xdotool).
+
+Each window runs in its own process (never EGL and GLX in one process: platform-notes.md).
+"""
+
+from __future__ import annotations
+
+import os
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+REPO = Path(__file__).resolve().parents[2]
+SNHC = [sys.executable, "-m", "tools.cli"]
+
+# Start the player, wait for its screenshot, then press keys in its window and wait for it.
+SCRIPT = r"""
+set -u
+"$@" &
+pid=$!
+for _ in $(seq 1 600); do
+  [ -f "$SHOT" ] && break; kill -0 $pid 2>/dev/null || break; sleep 0.05
+done
+wid=$(xdotool search --sync --limit 1 --name "snhc play")
+xdotool windowfocus --sync "$wid"
+for key in $KEYS; do xdotool key "$key"; sleep 0.1; done
+wait $pid
+"""
+
+
+def need_tools() -> None:
+    missing = [t for t in ("xvfb-run", "xdotool") if shutil.which(t) is None]
+    if missing:
+        reason = f"window test needs {', '.join(missing)} (apt-get install -y xvfb xauth xdotool)"
+        if os.environ.get("CI") == "true":
+            pytest.fail(reason)
+        pytest.skip(reason)
+
+
+def play_under_xvfb(tmp_path: Path, keys: str, *args: str) -> tuple[subprocess.CompletedProcess,
+                                                                    Path]:
+    shot = tmp_path / "shot.png"
+    env = {**os.environ, "SHOT": str(shot), "KEYS": keys, "OMP_NUM_THREADS": "1"}
+    cmd = ["xvfb-run", "-a", "-s", "-screen 0 800x600x24", "bash", "-c", SCRIPT, "play",
+           *SNHC, "play", *args, "--screenshot", str(shot), "--quit-after", "60"]
+    done = subprocess.run(cmd, cwd=REPO, env=env, capture_output=True, text=True, timeout=120)
+    return done, shot
+
+
+@pytest.mark.window
+def test_play_opens_a_window_draws_and_quits_on_escape(tmp_path, data_file):
+    from PIL import Image
+
+    need_tools()
+    applause = data_file("bap/epfl_1998/applause.bap")
+    nancy = data_file("vrml/nancy_3name3d_v1.2b.wrl")
+    done, shot = play_under_xvfb(tmp_path, "space Right Right Escape", str(applause),
+                                 "--body", str(nancy), "--size", "480x360")
+    assert done.returncode == 0, done.stdout + done.stderr
+    # space paused, two Rights stepped two frames, Esc quit (not the 60 s time limit)
+    assert "quit: escape at frame" in done.stdout and "(paused)" in done.stdout, done.stdout
+    assert "dropped 32 BAPs" in done.stdout  # the fold/drop report for Nancy
+    rgb = np.asarray(Image.open(shot).convert("RGB"))
+    assert rgb.shape == (360, 480, 3)
+    assert rgb.reshape(-1, 3).std(axis=0).max() > 10, "the screenshot is empty"
+    top = rgb[:20].astype(int)  # the status line is drawn over the top rows
+    assert np.abs(top - np.median(top, axis=(0, 1))).max() > 80
+
+
+def test_without_a_display_play_points_to_render(data_file):
+    env = {k: v for k, v in os.environ.items() if k not in ("DISPLAY", "WAYLAND_DISPLAY")}
+    applause = data_file("bap/epfl_1998/applause.bap")
+    done = subprocess.run([*SNHC, "play", str(applause)], cwd=REPO, env=env,
+                          capture_output=True, text=True, timeout=60)
+    assert done.returncode == 1
+    assert "no display" in done.stderr and "snhc render" in done.stderr
+    assert "Traceback" not in done.stderr

@@ -1,0 +1,51 @@
+"""Play a .bap file in a window, in real time at the file's frame rate.
+
+  snhc play applause.bap [--body PACK|model.wrl] [--speed 0.5] [--loop]
+
+Keys: space pause/resume, left/right step one frame, [ and ] halve/double the speed,
+Home restart, L loop on/off, Esc quit. Mouse: left-drag orbits, right-drag pans, wheel zooms.
+The line at the top shows file, frame, time, speed and display fps. With no display it says so:
+use `snhc render` to write a video instead.
+"""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from tools.commands.render import add_scene_arguments, parse_size
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("file", help="the .bap animation file (or NAME:ARG for a source plugin)")
+    add_scene_arguments(parser)
+    parser.set_defaults(size=parse_size("960x720"))
+    parser.add_argument("--speed", type=float, default=1.0, help="playback speed factor")
+    parser.add_argument("--loop", action="store_true", help="loop the clip")
+    # test hooks, not shown in --help
+    parser.add_argument("--screenshot", type=Path, default=None, help=argparse.SUPPRESS)
+    parser.add_argument("--screenshot-frame", type=int, default=10, help=argparse.SUPPRESS)
+    parser.add_argument("--quit-after", type=float, default=None, help=argparse.SUPPRESS)
+
+
+def run(args: argparse.Namespace) -> int:
+    from content.errors import SnhcError
+    from engine.app import NO_DISPLAY, has_display, load_body, play_window
+    from engine.sources import open_source
+
+    if not has_display():  # say so before loading anything
+        raise SnhcError(NO_DISPLAY)
+    if args.speed <= 0:
+        raise SnhcError(f"--speed must be positive, got {args.speed}")
+    source = open_source(args.file)
+    body, warnings = load_body(args.body)
+    for w in warnings:
+        print(f"warning: {w}")
+    player = play_window(source, body, size=args.size, camera=args.camera, speed=args.speed,
+                         loop=args.loop, screenshot=args.screenshot,
+                         screenshot_frame=args.screenshot_frame, quit_after=args.quit_after)
+    clock = player.clock
+    paused = " (paused)" if clock.paused else ""
+    print(f"quit: {player.quit_reason} at frame {clock.frame}{paused}; {clock.ticks} frames "
+          f"drawn, {clock.dropped} BAP frames dropped, {clock.late} late")
+    return 0
