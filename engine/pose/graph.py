@@ -14,7 +14,7 @@ import numpy as np
 from content.bap import BAPS, NUM_BAPS
 from content.errors import SnhcError
 from content.model import Body
-from engine.pose.skeleton import ROOT, fold_target, standard_depth
+from engine.pose.skeleton import CHAIN_OF, ROOT, fold_target, standard_depth
 
 ORDERS = ("xyz", "xzy", "yxz", "yzx", "zxy", "zyx")
 # R = Rz·Rx·Ry: twisting/torsion (about the bone's own long axis, +Y in the rest pose) first,
@@ -166,18 +166,17 @@ class JointGraph:
         ]
         for joint in driven:
             lines.append(f"  {joint} <- BAP {_ranges(by_joint[joint])}")
-        moved = sorted(
-            {(BAPS[n - 1].joint, j) for n, j in self.folded.items() if n in keep},
-            key=lambda sj: min(n for n in self.folded if BAPS[n - 1].joint == sj[0]),
-        )
-        for source, target in moved:
-            numbers = [n for n, j in self.folded.items() if BAPS[n - 1].joint == source]
-            lines.append(f"  folded {source} (BAP {_ranges(n for n in numbers if n in keep)})"
-                         f" -> {target}")
+        into: dict[str, list[int]] = {}
+        for number, joint in self.folded.items():
+            if number in keep:
+                into.setdefault(joint, []).append(number)
+        for joint in (n for n in self.names if n in into):
+            sources = dict.fromkeys(BAPS[n - 1].joint for n in sorted(into[joint]))
+            numbers = _ranges(into[joint])
+            lines.append(f"  folded into {joint}: {', '.join(sources)} (BAP {numbers})")
         dropped = [n for n in self.dropped if n in keep]
         if dropped:
-            joints = sorted({BAPS[n - 1].joint for n in dropped},
-                            key=lambda j: min(n for n in dropped if BAPS[n - 1].joint == j))
-            lines.append(f"  dropped {len(dropped)} BAPs ({_ranges(dropped)}): no joint for "
-                         + ", ".join(joints))
+            chains = dict.fromkeys(CHAIN_OF[BAPS[n - 1].joint][0] for n in dropped)
+            lines.append(f"  dropped {len(dropped)} BAPs ({_ranges(dropped)}): no joint on chain "
+                         + ", ".join(chains))
         return "\n".join(lines)

@@ -60,10 +60,13 @@ def test_nancy_folds_spine_and_clavicles_and_drops_fingers_and_toes(nancy_body):
 def test_report_names_driven_folded_and_dropped(nancy_body):
     text = JointGraph.from_body(nancy_body).report()
     assert "17 joints, 17 driven by BAPs" in text
-    assert "folded l_sternoclavicular (BAP 24, 26) -> l_shoulder" in text
-    assert "dropped 60 BAPs" in text and "l_index1" in text
+    assert ("folded into l_shoulder: l_sternoclavicular, l_acromioclavicular (BAP 24, 26, 28, 30)"
+            in text)
+    assert "folded into vc4: vc1, vc2, vc3 (BAP 51-59)" in text
+    assert "dropped 60 BAPs (22-23, 123-180): no joint on chain l_toes, r_toes, l_pinky" in text
     short = JointGraph.from_body(nancy_body).report(used=[38, 39, 131])
-    assert "l_elbow <- BAP 38" in short and "dropped 1 BAPs (131)" in short
+    assert "l_elbow <- BAP 38" in short
+    assert "dropped 1 BAPs (131): no joint on chain l_pinky" in short
     assert "sternoclavicular" not in short
 
 

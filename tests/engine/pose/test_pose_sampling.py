@@ -105,5 +105,5 @@ def test_report_and_moved_joints_cover_what_the_clip_uses(nancy_graph):
     binding = ClipBinding(clip, nancy_graph)
     assert binding.moved_joints() == ["vl1", "l_elbow"]
     text = binding.report()
-    assert "l_elbow <- BAP 38" in text and "folded vt6 (BAP 89) -> vl1" in text
-    assert "dropped 1 BAPs (167): no joint for l_index2" in text
+    assert "l_elbow <- BAP 38" in text and "folded into vl1: vt6 (BAP 89)" in text
+    assert "dropped 1 BAPs (167): no joint on chain l_index" in text
