@@ -17,8 +17,10 @@ from engine.render.mesh import MATERIAL_TEXELS, VERTEX_ATTRIBUTES, VERTEX_FORMAT
 from engine.render.shaders import program
 
 BACKGROUND = (0.78, 0.82, 0.88)
-LIGHT_DIR = np.array([-0.4, -0.75, -0.55])  # the key light travels down, to the humanoid's
-FILL_DIR = np.array([0.6, -0.2, -0.5])  # right and backward (it comes from front-left-above)
+# The key light comes from the humanoid's right, in front and above, so that in the front and
+# three-quarter views the shadow falls beside the figure, behind its left side, not under it.
+LIGHT_DIR = np.array([0.4, -0.75, -0.55])  # the direction the key light travels
+FILL_DIR = np.array([-0.6, -0.2, -0.5])  # a weak fill from the other side
 SHADOW_STRENGTH = 0.45
 FLOOR_EXTENT = 12.0  # floor half-size, in body heights
 FLOOR_TILE = 0.25  # checker square, in body heights

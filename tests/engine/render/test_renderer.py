@@ -170,8 +170,8 @@ def test_lighting_shows_the_shape(renderer, body):
     cam.orbit(-2 * cam.yaw, 0.0)  # the mirror view, from the humanoid's right
     right = red_at((-0.1, 1.625, 0.0))
     assert abs(front - left) > 10
-    # The key light comes from the humanoid's left (+X): the right side is in its shade.
-    assert left > right + 10
+    # The key light comes from the humanoid's right (-X): the left side is in its shade.
+    assert right > left + 10
 
 
 def test_floor_is_under_the_feet_and_shadowed(ctx, body):
@@ -186,9 +186,9 @@ def test_floor_is_under_the_feet_and_shadowed(ctx, body):
     unlit = renderer.read_rgb().astype(int)
     darker = (unlit.sum(axis=2) - lit.sum(axis=2)) > 60
     assert darker.sum() > 100  # a shadow darkens the floor ...
-    # ... where the light ray through the right hand meets the floor
+    # ... where the light ray through the left hand meets the floor
     light = LIGHT_DIR / np.linalg.norm(LIGHT_DIR)
-    hand = np.array([-0.25, 0.8, 0.0])
+    hand = np.array([0.25, 0.8, 0.0])
     col, row = cam.project([hand - light * hand[1] / light[1]], SIZE)[0].astype(int)
     assert darker[row, col]
     assert not (body_mask(lit.astype(np.uint8)) & darker).any()  # ... never the body
