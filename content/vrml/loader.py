@@ -115,7 +115,11 @@ class Loader:
         text, warning = read_text(path, self.max_bytes)
         if warning:
             self.warnings.append(warning)
-        return self.parse_text(text, str(path))
+        self.active.append(path.resolve())
+        try:
+            return self.parse_text(text, str(path))
+        finally:
+            self.active.pop()
 
     def parse_text(self, text: str, filename: str) -> Scene:
         with _recursion_room(self.max_depth):
@@ -182,6 +186,9 @@ class Loader:
             elif not candidate.is_file():
                 reasons.append(f"{url!r} not found")
             else:
+                refused = [r for r in reasons if r.startswith("refused")]
+                if refused:
+                    self._warn(loc, f"{what}: " + "; ".join(refused))
                 return candidate, fragment
         self._warn(loc, f"{what} not loaded: " + ("; ".join(reasons) or "no URL"))
         return None
@@ -194,14 +201,11 @@ class Loader:
             return None
         if len(self.scenes) >= MAX_FILES:
             raise ParseError(f"more than {MAX_FILES} external files", *loc)
-        self.active.append(path)
         try:
             scene = self.load(path)
         except ParseError as exc:
             self._warn(loc, f"{path.name} not loaded: {exc}")
             scene = None
-        finally:
-            self.active.pop()
         if scene is not None:
             self.scenes[path] = scene
         return scene
