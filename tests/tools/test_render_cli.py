@@ -89,3 +89,21 @@ def test_user_mistakes_are_one_clear_message(tmp_path, applause, nancy, capsys, 
 def test_missing_bap_file(tmp_path, capsys):
     assert main(["render", str(tmp_path / "nope.bap"), "--out", str(tmp_path / "x.gif")]) == 1
     assert "no such animation file" in capsys.readouterr().err
+
+
+def test_demo_without_a_window_writes_a_video_and_a_contact_sheet(tmp_path, capsys, ctx,
+                                                                  monkeypatch):
+    import imageio.v2 as imageio
+
+    from tools.commands.demo import DEMO_BAP
+
+    if not DEMO_BAP.is_file():
+        pytest.skip(f"the demo animation has not landed yet: {DEMO_BAP}")
+    monkeypatch.delenv("DISPLAY", raising=False)
+    monkeypatch.delenv("WAYLAND_DISPLAY", raising=False)
+    assert main(["demo", "--out", str(tmp_path), "--size", "160x120"]) == 0
+    out = capsys.readouterr().out
+    assert f"wrote {tmp_path / 'demo.mp4'}" in out
+    assert f"wrote {tmp_path / 'demo-sheet.png'}" in out
+    frames = list(imageio.get_reader(str(tmp_path / "demo.mp4")))
+    assert len(frames) > 1 and not_empty(frames[len(frames) // 2])

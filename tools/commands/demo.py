@@ -1,0 +1,63 @@
+"""The main job: the project's own demo animation on the built-in avatar.
+
+Where there is a display it plays in a window, looping (keys as in `snhc play`).
+Otherwise, or with --no-window, it renders out/demo.mp4 and a contact sheet
+out/demo-sheet.png and prints their paths.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from tools.commands.render import add_scene_arguments
+
+DEMO_BAP = Path(__file__).resolve().parents[2] / "content" / "default" / "demo.bap"
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    add_scene_arguments(parser)
+    parser.add_argument("--out", default="out", help="folder for demo.mp4 and the contact "
+                        "sheet when there is no window (default: out)")
+    parser.add_argument("--no-window", action="store_true",
+                        help="render to files even where there is a display")
+
+
+def run(args: argparse.Namespace) -> int:
+    from content.errors import SnhcError
+    from engine.app import has_display
+
+    if not DEMO_BAP.is_file():
+        raise SnhcError(f"the demo animation is missing: {DEMO_BAP}")
+    if has_display() and not args.no_window:
+        try:
+            return play_demo(args)
+        except SnhcError as exc:  # a display that cannot give us a GL window: fall back
+            print(f"demo: no window ({exc}); rendering to files instead", file=sys.stderr)
+    return render_demo(args)
+
+
+def play_demo(args: argparse.Namespace) -> int:
+    from engine.app import load_body, play_window
+    from engine.sources import open_source
+
+    body, _ = load_body(args.body)
+    size = args.size if args.size != (640, 480) else (960, 720)
+    player = play_window(open_source(DEMO_BAP), body, size=size, camera=args.camera, loop=True)
+    print(f"quit: {player.quit_reason}")
+    return 0
+
+
+def render_demo(args: argparse.Namespace) -> int:
+    from tools.commands.render import build_engine, parse_frames, render_frames
+
+    out = Path(args.out) / "demo.mp4"
+    sheet = Path(args.out) / "demo-sheet.png"
+    engine, _ = build_engine(str(DEMO_BAP), args.body, args.size, args.camera, quiet=True)
+    frames = parse_frames(None, engine.frames)
+    render_frames(engine, frames, out, "mp4", sheet)
+    print(f"wrote {out} ({len(frames)} frames, {args.size[0]}x{args.size[1]}, "
+          f"{engine.fps:g} fps)")
+    print(f"wrote {sheet} (contact sheet)")
+    return 0
