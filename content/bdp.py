@@ -194,7 +194,8 @@ class _Reader:
     # the sections
 
     def body(self) -> Body:
-        magic = self.record("the 'BDP' header")
+        magic = self.lines[0].split() if self.lines else []  # the very first line, no comment
+        self.pos = 1
         if len(magic) != 2 or magic[0] != MAGIC:
             raise self.error(f"not a BDP file: expected '{MAGIC} {VERSION}' on the first line")
         if magic[1].split(".")[0] != VERSION.split(".")[0]:

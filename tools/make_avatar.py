@@ -270,7 +270,8 @@ def loft(axis, u_ref, keys, lo: float, hi: float, m: int = 28, step: float = 0.0
     prof = smooth(ks[:, 0], ks[:, 1:], s)
     shrink = np.ones_like(s)
     if overlap > 0:  # inside the neighbour: shrink by up to 3 % so it stays hidden
-        shrink -= 0.03 * np.clip((lo - s) / overlap, 0, 1) + 0.03 * np.clip((s - hi) / overlap, 0, 1)
+        past = np.clip((lo - s) / overlap, 0, 1) + np.clip((s - hi) / overlap, 0, 1)
+        shrink -= 0.03 * past
     centre = s[:, None] * t + prof[:, 0:1] * u + prof[:, 1:2] * v
     ru, rv = prof[:, 2] * shrink, prof[:, 3] * shrink
     d0, f0 = _dome(cap, caps[0] * float(min(ru[0], rv[0])))
@@ -617,7 +618,7 @@ PROTO Humanoid [
 
 
 def _num(v: float) -> str:
-    text = f"{v:.5f}".rstrip("0").rstrip(".")
+    text = f"{v:.4f}".rstrip("0").rstrip(".")  # 0.1 mm, the precision of the centre table
     return "0" if text in ("-0", "") else text
 
 
@@ -634,9 +635,13 @@ def _material_node(name: str, used: set[str]) -> str:
             f"{_vec(specular)} shininess {_num(shininess)} ambientIntensity 0.3 }}")
 
 
+def _rows(items: list[str], per_line: int) -> str:
+    return ",\n".join(", ".join(items[i : i + per_line]) for i in range(0, len(items), per_line))
+
+
 def _shape(material: str, mesh: Mesh, used: set[str], pad: str) -> list[str]:
-    points = ",\n".join(f"{pad}      {_vec(p)}" for p in mesh.positions)
-    index = ",\n".join(f"{pad}      {a} {b} {c} -1" for a, b, c in mesh.triangles)
+    points = _rows([_vec(p) for p in mesh.positions], 4)
+    index = _rows([f"{a} {b} {c} -1" for a, b, c in mesh.triangles.tolist()], 6)
     return [
         f"{pad}Shape {{",
         f"{pad}  appearance Appearance {{ material {_material_node(material, used)} }}",
@@ -690,10 +695,10 @@ def vrml_text(pieces: list[Piece]) -> str:
         "#VRML V2.0 utf8",
         f"# {NAME}: an H-Anim 1.1 humanoid written by tools/make_avatar.py (do not edit).",
         "# Joint centres: the H-Anim default joint centres. Units: metres.",
-        f"# Licence: {LICENCE}",
+        f"# {LICENCE}",
         "",
         PROTOS,
-        f'WorldInfo {{ title "{NAME}" info [ "Licence: {LICENCE}" ] }}',
+        f'WorldInfo {{ title "{NAME}" }}',
         "",
         "DEF Humanoid Humanoid {",
         f'  name "{NAME}"',
@@ -765,7 +770,7 @@ def build(wrl_path: Path = WRL_PATH, pack_path: Path = PACK_PATH) -> Body:
     wrl_path.write_text(vrml_text(figure()), encoding="utf-8")
     conversion = convert(wrl_path)
     body = conversion.body
-    body.provenance.setdefault("licence", LICENCE)
+    body.provenance.setdefault("license", LICENCE)
     save_pack(body, pack_path)
     return body
 
