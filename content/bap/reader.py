@@ -24,7 +24,7 @@ import numpy as np
 from content.bap.clip import BapClip, BapFrame, BapHeader
 from content.bap.layouts import LAYOUTS
 from content.bap.table import BAPS, NUM_BAPS, NUM_STANDARD
-from content.errors import ParseError
+from content.errors import ParseError, SnhcError
 
 log = logging.getLogger("snhc.bap")
 
@@ -390,7 +390,7 @@ def read_bap(path: str | Path, *, lenient: bool = False, unit: str = "standard",
     try:
         text = path.read_text(encoding="latin-1")
     except OSError as exc:
-        raise ParseError(f"cannot read the file: {exc.strerror}", str(path), 0) from None
+        raise SnhcError(f"{path}: cannot read the file: {exc.strerror}") from None
     file = str(path)
     warnings: list[str] = []
     try:

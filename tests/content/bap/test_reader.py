@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from content.bap import by_name, iter_bap_frames, read_bap
-from content.errors import ParseError
+from content.errors import ParseError, SnhcError
 
 
 def mask(n: int, *on: int) -> str:
@@ -181,7 +181,7 @@ def test_bad_options_are_rejected(good):
 
 
 def test_a_missing_file_is_a_clear_error(tmp_path):
-    with pytest.raises(ParseError, match="cannot read"):
+    with pytest.raises(SnhcError, match="cannot read"):
         read_bap(tmp_path / "nope.bap")
 
 

@@ -1,0 +1,44 @@
+"""`snhc bap-info`: header, duration, moving BAPs with ranges, problems."""
+
+from __future__ import annotations
+
+from tools.cli import main
+
+
+def test_describes_the_epfl_applause(data_file, capsys):
+    assert main(["bap-info", str(data_file("bap/epfl_1998/applause.bap"))]) == 0
+    out = capsys.readouterr().out
+    assert "version 3.1, 186 BAPs per mask, sequence 'u_applause.TRK'" in out
+    assert "30 fps, 59 frames (header: 59), 1.97 s" in out
+    assert "moving BAPs: 44" in out
+    line = next(ln for ln in out.splitlines() if "r_elbow_flexion" in ln)
+    assert line.split()[:6] == ["39", "r_elbow_flexion", "5.00", "..", "95.40", "deg"]
+    assert "problems: none" in out
+
+
+def test_translations_in_mm_and_vreng_options(data_file, capsys):
+    path = str(data_file("bap/vreng_2020/sit.bap"))
+    assert main(["bap-info", path]) == 0
+    out = capsys.readouterr().out
+    assert "unit='vreng'" in out and "layout='vreng-old'" in out
+    assert main(["bap-info", path, "--unit", "vreng", "--layout", "vreng-old"]) == 0
+    out = capsys.readouterr().out
+    hip = next(ln for ln in out.splitlines() if "l_hip_flexion" in ln).split()
+    assert hip[2:6] == ["-90.00", "..", "0.00", "deg"]
+    assert "HumanoidRoot_tr_vertical" in out and " mm " in out
+    assert "problems: none" in out
+
+
+def test_a_malformed_file_reports_the_error_then_a_lenient_view(data_file, capsys):
+    assert main(["bap-info", str(data_file("bap/vreng_2020/c1_roll.bap"))]) == 1
+    out = capsys.readouterr().out
+    assert out.startswith("error: ") and ":2:1: frame index 0 (frame number 0)" in out
+    assert "35 frames (header: 37)" in out and "skipped 2 malformed frame(s)" in out
+    assert main(["bap-info", "--lenient", str(data_file("bap/vreng_2020/c1_roll.bap"))]) == 0
+
+
+def test_a_missing_file_is_one_clear_line(tmp_path, capsys):
+    assert main(["bap-info", str(tmp_path / "none.bap")]) == 1
+    err = capsys.readouterr().err
+    assert err.startswith("snhc bap-info: error: ") and "cannot read the file" in err
+    assert "Traceback" not in err

@@ -1,0 +1,72 @@
+"""Describe a .bap animation file: its header, duration, which BAPs move (by name) with their
+ranges in degrees (rotations) or mm (translations), and the problems found.
+
+A file that fails the strict reader is described from a lenient read, after the error.
+"""
+
+from __future__ import annotations
+
+import argparse
+import logging
+
+import numpy as np
+
+from content.bap import BAPS, BapClip, read_bap
+from content.bap.reader import LAYOUT_NAMES, UNITS
+from content.errors import ParseError
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("file", help="the .bap file")
+    parser.add_argument("--lenient", action="store_true",
+                        help="skip malformed frames (with a warning) instead of failing")
+    parser.add_argument("--unit", choices=UNITS, default="standard",
+                        help="value unit: standard (1e-5 rad, mm) or vreng (VREng's 3.2 unit, "
+                             "1e5 = 180 deg)")
+    parser.add_argument("--layout", choices=LAYOUT_NAMES, default="standard",
+                        help="BAP numbering of the file, converted to the standard one")
+
+
+def describe(clip: BapClip) -> list[str]:
+    """The report's lines (without the problems)."""
+    lines = [
+        f"{clip.source}",
+        f"  version {clip.version}, {clip.nbaps} BAPs per mask, sequence {clip.name!r}",
+        f"  {clip.fps:g} fps, {clip.num_frames} frames (header: {clip.declared_frames}), "
+        f"{clip.duration:.2f} s",
+    ]
+    if clip.num_frames:
+        lines.append(f"  frame numbers {clip.frame_numbers[0]}..{clip.frame_numbers[-1]}")
+    moving = clip.moving()
+    lines.append(f"  moving BAPs: {len(moving)}")
+    si = clip.si_values()
+    for n in moving:
+        bap = BAPS[n - 1]
+        column = si[:, n - 1]
+        if bap.kind == "rotation":
+            low, high, unit = np.degrees(column.min()), np.degrees(column.max()), "deg"
+        elif bap.kind == "translation":
+            low, high, unit = column.min() * 1e3, column.max() * 1e3, "mm"
+        else:
+            low, high, unit = column.min(), column.max(), "units"
+        masked = int(clip.masks[:, n - 1].sum())
+        lines.append(f"    {n:3d} {bap.name:<28} {low:9.2f} .. {high:9.2f} {unit:<5} "
+                     f"({masked} frames set)")
+    return lines
+
+
+def run(args: argparse.Namespace) -> int:
+    logging.getLogger("snhc.bap").setLevel(logging.ERROR)  # warnings are listed below instead
+    options = {"unit": args.unit, "layout": args.layout}
+    failed = None
+    try:
+        clip = read_bap(args.file, lenient=args.lenient, **options)
+    except ParseError as exc:
+        failed = exc
+        clip = read_bap(args.file, lenient=True, **options)  # still raises on a broken header
+        print(f"error: {exc}\n(the file is described from a lenient read)")
+    print("\n".join(describe(clip)))
+    print("  problems:" + ("" if clip.warnings else " none"))
+    for warning in clip.warnings:
+        print(f"    - {warning}")
+    return 1 if failed else 0
