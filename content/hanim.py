@@ -530,6 +530,7 @@ def extract(scene: Scene, name: str | None = None) -> Extraction:
     segments += [s for rec in walker.loose.values() for s in _rigid_segments(rec)]
     if humanoid is not None:
         segments += _skin(walker, humanoid, m)
+    warnings += _placement_warnings(segments, walker.joints)
     materials = walker.materials or [Material()]
     body = Body(
         name=name or _humanoid_name(humanoid, scene),
@@ -554,6 +555,28 @@ def extract(scene: Scene, name: str | None = None) -> Extraction:
         **{f"skipped_{k}": v for k, v in sorted(walker.skipped.items())},
     }
     return Extraction(body, dict(walker.mapped), warnings, stats)
+
+
+def _placement_warnings(segments: list[Segment], joints: list[_JointRec]) -> list[str]:
+    """Rigid segments lying far from the joint they move with (a likely authoring error)."""
+    pts = [s.positions for s in segments if len(s.positions)]
+    if not pts:
+        return []
+    allp = np.concatenate(pts)
+    limit = 0.3 * float(np.ptp(allp[:, 1]) or 1.0)
+    out = []
+    for s in segments:
+        if s.skin_joints is not None or not len(s.positions):
+            continue
+        lo, hi = s.positions.min(axis=0), s.positions.max(axis=0)
+        center = joints[s.joint].center
+        gap = float(np.linalg.norm(np.maximum(0, np.maximum(lo - center, center - hi))))
+        if gap > limit:
+            out.append(
+                f"segment {s.name!r} lies {gap:.3f} units from its joint "
+                f"{joints[s.joint].name!r} (kept where the file puts it)"
+            )
+    return out
 
 
 def _declared(scene: Scene) -> dict[str, list[Node]]:
