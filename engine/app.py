@@ -58,7 +58,11 @@ class Engine:
         self.renderer = renderer
         self.world.systems = [AnimationSystem(), SkeletonSystem()]
         if renderer is not None:
+            from engine.render import renderer as rig
+
             self.world.systems.append(RenderSystem(renderer))
+            self.add_light(tuple(rig.LIGHT_DIR))  # key
+            self.add_light(tuple(rig.FILL_DIR), (0.35, 0.35, 0.4))  # fill
         self._graphs: dict[int, object] = {}  # id(body) -> JointGraph, shared by equal bodies
         self._samplers: dict[tuple[int, int], object] = {}
 
@@ -98,15 +102,21 @@ class Engine:
             self.world.destroy(entity)
         return self.world.create(CameraView(camera))
 
-    def add_light(self, direction: tuple[float, float, float]) -> Entity:
-        return self.world.create(Light(direction))
+    def add_light(self, direction: tuple[float, float, float],
+                  color: tuple[float, float, float] = (1.0, 1.0, 1.0)) -> Entity:
+        return self.world.create(Light(tuple(float(v) for v in direction), color))
 
     def frame_camera(self, preset: str = "front", aspect: float = 4 / 3) -> Camera:
         """A preset camera that frames every character at rest, made the scene's camera."""
         from engine.render.camera import Camera
 
-        camera = Camera.preset(preset, self.bounds(), aspect=aspect)
+        bounds = self.bounds()
+        camera = Camera.preset(preset, bounds, aspect=aspect)
         self.set_camera(camera)
+        if self.renderer is not None:  # the floor goes under every character, not the first
+            from engine.render.renderer import Floor
+
+            self.renderer.floor = Floor.under(bounds)
         return camera
 
     # -- reading the scene ---------------------------------------------------------------

@@ -13,7 +13,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from engine.ecs import World
-from engine.scene import Animation, CameraView, Character, Placement, Skeleton
+from engine.scene import Animation, CameraView, Character, Light, Placement, Skeleton
 
 if TYPE_CHECKING:
     from engine.render.renderer import Renderer
@@ -98,4 +98,9 @@ class RenderSystem:
             if skel.palette is not None:
                 groups.setdefault(id(mesh), (mesh, []))[1].append(skel.palette)
         items = [(mesh, np.stack(palettes)) for mesh, palettes in groups.values()]
+        lights = [light for _, light in world.query(Light)]
+        # The renderer's key and fill lights are fixed today; a renderer that takes the
+        # scene's lights gets them here.
+        if lights and hasattr(self.renderer, "set_lights"):
+            self.renderer.set_lights([(light.direction, light.color) for light in lights])
         self.renderer.render(items, view.camera)

@@ -228,3 +228,23 @@ def test_applause_on_nancy_renders_every_frame_without_gl_errors(ctx, nancy, app
     assert np.abs(images[0].astype(int) - images[30].astype(int)).max() > 50
     np.testing.assert_array_equal(engine.render_frame(30), images[30])
     renderer.release()
+
+
+def test_two_characters_share_one_mesh_and_both_appear(ctx, nancy, applause, data_file):
+    from engine.render.renderer import BACKGROUND, Renderer
+
+    size = (200, 100)
+    renderer = Renderer(ctx, size)
+    engine = Engine(renderer)
+    width = float(np.ptp(nancy.bounds()[:, 0]))
+    sad = BapFileSource(data_file("bap/epfl_1998/sad.bap"))
+    engine.add_character(nancy, applause, placement=Placement.at(x=-1.5 * width))
+    engine.add_character(nancy, sad, start=0.5, placement=Placement.at(x=1.5 * width))
+    engine.frame_camera("front", aspect=2.0)
+    rgb = engine.render_frame(20)
+    assert ctx.error == "GL_NO_ERROR"
+    assert renderer.draw_calls <= 3  # one instanced draw + shadow + floor, not one per character
+    body = np.abs(rgb.astype(float) - np.array(BACKGROUND) * 255).sum(axis=2) > 60
+    upper = body[: size[1] // 2]  # above the floor's horizon: only the figures differ there
+    assert upper[:, : size[0] // 2].mean() > 0.01 and upper[:, size[0] // 2 :].mean() > 0.01
+    renderer.release()
