@@ -119,6 +119,8 @@ class X3DReader:
         parent = self.stack[-1] if self.stack else None
         if len(self.stack) > self.max_depth:
             raise self._error(loc, f"elements nested deeper than {self.max_depth} (max_depth)")
+        if parent is None and tag != "X3D":
+            raise self._error(loc, f"not an X3D file: the root element is <{tag}>, not <X3D>")
         if parent is not None and parent.skip:
             self.stack.append(_Frame(tag, loc, skip=True))
             return
