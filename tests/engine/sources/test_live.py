@@ -92,3 +92,16 @@ def test_concurrent_producer_and_reader_see_consistent_frames():
     thread.join()
     assert src.newest().frame_number == n - 1
     assert seen == sorted(seen)
+
+
+def test_sampler_turns_the_newest_frame_into_a_pose(hanim_graph):
+    src = LiveSource(fps=25.0)
+    sampler = src.bind(hanim_graph)
+    rest = sampler.sample(0.0)
+    assert np.allclose(rest.rotations[..., 0], 1.0)  # nothing pushed yet: the rest pose
+    assert sampler.sample(1.0) is rest  # no new frame: the same pose, not recomputed
+    src.push(0, *frame(b50=17453))  # skullbase_tilt, 10°
+    pose = sampler.sample(2.0)
+    w = pose.rotations[0, hanim_graph.index("skullbase"), 0]
+    assert w == pytest.approx(np.cos(np.radians(10.0) / 2), abs=1e-4)
+    assert src.duration is None
