@@ -21,6 +21,7 @@ See docs/hanim-extraction.md.
 from __future__ import annotations
 
 import math
+import re
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -594,9 +595,8 @@ def _humanoid_name(humanoid: Node | None, scene: Scene) -> str:
     if humanoid is not None:
         for info in _get(humanoid, "info", []) or []:
             key, _, value = str(info).partition("=")
-            if key.strip() == "humanoidVersion" and value.strip():
+            # "Nancy V1.2b" names a body; a bare "2.0" (BoxMan) is only a spec version
+            if key.strip() == "humanoidVersion" and re.search(r"[A-Za-z]", value):
                 return value.strip()
-        if humanoid.def_name:
-            return humanoid.def_name
     stem = scene.file.replace("\\", "/").rsplit("/", 1)[-1]
     return stem.split(".")[0] or "humanoid"

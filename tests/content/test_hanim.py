@@ -298,3 +298,47 @@ def test_small_file_names_binding_and_loose_geometry():
 def test_a_file_without_a_humanoid_is_an_error():
     with pytest.raises(SnhcError, match="no H-Anim humanoid"):
         extract(parse_string("#VRML V2.0 utf8\nShape { geometry Box {} }", "box.wrl"))
+
+
+def test_standard_names_match_the_hanim_joint_table(data_file):
+    import csv
+
+    from content.names import STANDARD_JOINTS, STANDARD_SITES
+
+    with data_file("spec/hanim_joints.csv").open() as fh:
+        rows = list(csv.DictReader(fh))
+    joints = {r["name"] for r in rows if r["type"] == "joint"}
+    sites = {r["name"] for r in rows if r["type"] == "site"}
+    assert len(joints) == 89 and joints <= STANDARD_JOINTS
+    assert sites <= STANDARD_SITES
+    assert not STANDARD_JOINTS & STANDARD_SITES
+
+
+@pytest.mark.parametrize(
+    ("written", "standard"),
+    [
+        ("HumanoidRoot", "HumanoidRoot"),
+        ("humanoid_root", "HumanoidRoot"),  # HAnim 200x / X3D (BoxMan, NancyNativeTags)
+        ("hanim_HumanoidRoot", "HumanoidRoot"),  # dork's name field
+        ("hanim_l_knee", "l_knee"),  # a Visage-style DEF name
+        ("L_Shoulder", "l_shoulder"),
+        ("l_talocrural", "l_ankle"),  # ISO 19774
+        ("r_radiocarpal", "r_wrist"),
+        ("tail", None),
+    ],
+)
+def test_joint_name_resolution(written, standard):
+    from content.names import standard_joint_name
+
+    assert standard_joint_name(written) == standard
+
+
+def test_segment_name_resolution():
+    from content.names import segment_joint, standard_segment_name
+
+    assert standard_segment_name("l_upperleg") == "l_thigh"  # Dilbert
+    assert standard_segment_name("r_clavicule") == "r_clavicle"  # EPFL
+    assert standard_segment_name("hanim_c7") == "c7"
+    assert standard_segment_name("sacrum") == "sacrum"  # HAnim 200x root segment
+    assert segment_joint("l1") == "vl1" and segment_joint("l_index_distal") == "l_index3"
+    assert segment_joint("r_forefoot") == "r_metatarsal"
