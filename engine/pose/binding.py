@@ -16,6 +16,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from content.bap import BAPS, NUM_BAPS
+from content.errors import SnhcError
 from engine.pose import quat
 from engine.pose.graph import IDENTITY_SLOT, JointGraph
 
@@ -57,6 +58,8 @@ def _active_slots(slots: np.ndarray, active: np.ndarray) -> np.ndarray:
 def pose_from_values(graph: JointGraph, si_values: np.ndarray) -> Pose:
     """(N, 296) or (296,) BAP values in SI units (radians; metres for 181-183) -> Pose."""
     si = np.asarray(si_values, dtype=np.float64)
+    if si.shape[-1:] != (NUM_BAPS,) or si.ndim > 2:
+        raise ValueError(f"pose_from_values wants (N, {NUM_BAPS}) or ({NUM_BAPS},), got {si.shape}")
     si = si.reshape(-1, NUM_BAPS)
     per_bap = quat.from_axis_angle(_AXES, si)  # (N, 296, 4)
     identity = np.broadcast_to(quat.IDENTITY, (len(si), 1, 4))
@@ -71,6 +74,11 @@ class ClipBinding:
     """A clip bound to one body's graph: per-frame local rotations, sampled at any time."""
 
     def __init__(self, clip: BapClip, graph: JointGraph) -> None:
+        where = clip.source or clip.name or "clip"
+        if clip.num_frames == 0:
+            raise SnhcError(f"{where}: the animation has no frames")
+        if not clip.fps > 0:
+            raise SnhcError(f"{where}: frame rate {clip.fps} is not positive")
         self.clip = clip
         self.graph = graph
         self.fps = float(clip.fps)

@@ -4,7 +4,14 @@ import numpy as np
 import pytest
 
 from content.bap import BapClip, by_name
-from engine.pose import ClipBinding, JointGraph, forward_kinematics, joint_positions
+from content.errors import SnhcError
+from engine.pose import (
+    ClipBinding,
+    JointGraph,
+    forward_kinematics,
+    joint_positions,
+    pose_from_values,
+)
 
 ELBOW = by_name("l_elbow_flexion").number - 1
 TORSION = by_name("vc4_torsion").number - 1
@@ -107,3 +114,14 @@ def test_report_and_moved_joints_cover_what_the_clip_uses(nancy_graph):
     text = binding.report()
     assert "l_elbow <- BAP 38" in text and "folded into vl1: vt6 (BAP 89)" in text
     assert "dropped 1 BAPs (167): no joint on chain l_index" in text
+
+
+def test_empty_clip_bad_rate_and_bad_values_are_refused(nancy_graph):
+    empty = BapClip("3.1", "empty", 30, np.zeros((0, 296), np.int64), np.zeros((0, 296), bool),
+                    np.zeros(0, np.int64), 186, source="empty.bap")
+    with pytest.raises(SnhcError, match="empty.bap: the animation has no frames"):
+        ClipBinding(empty, nancy_graph)
+    with pytest.raises(SnhcError, match="frame rate 0"):
+        ClipBinding(_clip(0, l_elbow_flexion=[1, 2]), nancy_graph)
+    with pytest.raises(ValueError, match="186"):
+        pose_from_values(nancy_graph, np.zeros((2, 186)))
