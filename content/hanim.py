@@ -29,7 +29,7 @@ import numpy as np
 from content import geometry
 from content.errors import SnhcError
 from content.model import Body, Joint, Material, Segment
-from content.names import standard_joint_name, standard_segment_name
+from content.names import segment_joint, standard_joint_name, standard_segment_name
 from content.vrml.scene import Node, Scene
 
 HUMANOID = {"Humanoid", "HAnimHumanoid"}
@@ -200,6 +200,12 @@ class _Walker:
                         f"segment DEF {node.def_name} is named {written!r}; "
                         f"the name field is used"
                         + (f" (it hangs from {self.joints[joint].name})" if joint >= 0 else "")
+                    )
+                expected = segment_joint(std)
+                if expected and joint >= 0 and self.joints[joint].name != expected:
+                    self.warnings.append(
+                        f"segment {std!r} hangs from {self.joints[joint].name!r}; "
+                        f"H-Anim puts it under {expected!r} (bound where the file puts it)"
                     )
                 return std
         raw = written or node.def_name or f"segment{len(self.segments)}"

@@ -288,7 +288,8 @@ def test_small_file_names_binding_and_loose_geometry():
     assert any("'tail'" in w and "no standard" in w for w in conv.warnings)
     assert any("no Humanoid node" in w for w in conv.warnings)
     thigh = _segment(body, "l_thigh")
-    assert body.joints[thigh.joint].name == "sacroiliac"
+    assert body.joints[thigh.joint].name == "sacroiliac"  # bound where the file puts it
+    assert any("'l_thigh' hangs from 'sacroiliac'" in w and "'l_hip'" in w for w in conv.warnings)
     assert len(thigh.triangles) == 4  # the concave L hexagon
     assert np.allclose(thigh.positions[:, 1].min(), 2.0)
     loose = _segment(body, "sacroiliac_geometry")  # the Box directly under the joint
