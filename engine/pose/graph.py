@@ -92,6 +92,9 @@ class JointGraph:
         self.names = tuple(names)
         self.parents = np.asarray(parents, dtype=np.int32)
         self.centers = np.asarray(centers, dtype=np.float64).reshape(-1, 3)
+        if not len(self.parents) == len(self.centers) == len(self.names):
+            raise SnhcError(f"body {name!r}: {len(self.names)} joints but {len(self.parents)} "
+                            f"parents and {len(self.centers)} centres")
         self.order = order
         self.metres_per_unit = float(metres_per_unit)
         self.levels = _levels(self.parents)
@@ -115,8 +118,7 @@ class JointGraph:
         return self._index[joint]
 
     # -- the BAP -> joint table ---------------------------------------------------------------
-    def _target(self, joint: str) -> str | None:
-        present = frozenset(self._index)
+    def _target(self, joint: str, present: frozenset[str]) -> str | None:
         target = fold_target(joint, present)
         if target is None and joint == ROOT:  # a body rooted elsewhere: its first root moves
             target = self.names[int(self.roots[0])]
@@ -127,9 +129,10 @@ class JointGraph:
         self.folded: dict[int, str] = {}
         self.dropped: list[int] = []
         entries: dict[int, list[tuple[int, int, int]]] = {}
+        present = frozenset(self._index)
         for number in ROTATION_BAPS:
             source = BAPS[number - 1].joint
-            target = self._target(source)
+            target = self._target(source, present)
             if target is None:
                 self.dropped.append(number)
                 continue
