@@ -89,7 +89,7 @@ class Lexer:
         Returns (text, start offset, end offset). Raises if something other than numbers,
         commas, whitespace and comments comes before the ']'.
         """
-        assert self._peeked is None
+        self._peeked = None  # a peeked token is re-read as part of the run
         text = self.text
         start = pos = self.pos
         pieces = []

@@ -1,0 +1,178 @@
+"""Mutated, truncated and random input derived from the real models: the parser returns a
+Scene or raises a ParseError naming file, line and column. Nothing else, and never a hang."""
+
+from __future__ import annotations
+
+import random
+import signal
+from contextlib import contextmanager
+
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from content.errors import ParseError
+from content.vrml import Scene, parse_string
+
+HEAD = "#VRML V2.0 utf8\n"
+SOURCES = ["vrml/nancy_3name3d_v1.2b.wrl", "vrml/freewrl_hanim/decompressed/dork-extern.wrl",
+           "vrml/NancyPrototypes_xj3d.wrl", "vrml/freewrl_hanim/decompressed/SphereMan_1.1.wrl"]
+X3D_SOURCES = ["x3d/NancyNativeTags.x3d", "x3d/BoxMan.x3d"]
+TOKENS = ["{", "}", "[", "]", '"', "DEF", "USE", "PROTO", "EXTERNPROTO", "IS", "ROUTE", "TO",
+          "NULL", "TRUE", "#", "\n", "0x", "-", "1e999", ".", ",", "\\", "\x00", "Joint",
+          "Transform", "children", "field", "SFNode", "eventIn", "<", ">", "/>", "'", "&",
+          "<![CDATA[", "&amp;", "USE='", "DEF='", "containerField='", "<ProtoInstance>",
+          "<IS>", "<connect", "\u00e9", "\ud7ff", "\U0001f600"]
+
+
+class Hang(Exception):
+    pass
+
+
+@contextmanager
+def deadline(seconds: float):
+    def expire(signum, frame):
+        raise Hang(f"no answer after {seconds} s")
+
+    old = signal.signal(signal.SIGALRM, expire)
+    signal.setitimer(signal.ITIMER_REAL, seconds)
+    try:
+        yield
+    finally:
+        signal.setitimer(signal.ITIMER_REAL, 0)
+        signal.signal(signal.SIGALRM, old)
+
+
+def check(text: str, filename: str) -> str:
+    """Parse; return 'ok' or 'error', failing on anything other than a located ParseError."""
+    try:
+        with deadline(5.0):
+            scene = parse_string(text, filename)
+    except ParseError as exc:
+        assert exc.file == filename, (exc, text)
+        assert 1 <= exc.line <= text.count("\n") + 1 and exc.column >= 1, (exc, text)
+        return "error"
+    assert isinstance(scene, Scene)
+    assert all(isinstance(w, str) for w in scene.warnings)
+    return "ok"
+
+
+def mutate(rng: random.Random, text: str) -> str:
+    for _ in range(rng.randint(1, 3)):
+        i = rng.randrange(len(text) + 1)
+        j = min(len(text), i + rng.randint(0, 40))
+        op = rng.randrange(6)
+        if op == 0:
+            text = text[:i]  # truncate
+        elif op == 1:
+            text = text[:i] + text[j:]  # delete a span
+        elif op == 2:
+            text = text[:i] + rng.choice(TOKENS) + text[i:]  # insert a token
+        elif op == 3:
+            text = text[:i] + text[i:j] * rng.randint(2, 4) + text[j:]  # repeat a span
+        elif op == 4:
+            text = text[:i] + chr(rng.randrange(1, 0x3000)) + text[i + 1:]  # replace a char
+        else:
+            k = rng.randrange(len(text) + 1)  # move a span elsewhere
+            piece = text[i:j]
+            rest = text[:i] + text[j:]
+            text = rest[:k] + piece + rest[k:]
+    return text
+
+
+def balanced_end(text: str, open_at: int) -> int | None:
+    """Offset just past the '}' matching the '{' at open_at (strings and comments skipped)."""
+    depth, i = 0, open_at
+    while i < len(text):
+        ch = text[i]
+        if ch == '"':
+            i = text.find('"', i + 1)
+            while i > 0 and text[i - 1] == "\\":
+                i = text.find('"', i + 1)
+            if i < 0:
+                return None
+        elif ch == "#":
+            i = text.find("\n", i)
+            if i < 0:
+                return None
+        elif ch == "{":
+            depth += 1
+        elif ch == "}":
+            depth -= 1
+            if depth == 0:
+                return i + 1
+        i += 1
+    return None
+
+
+def whole_node(rng: random.Random, source: str) -> str:
+    """A complete node of the file (its type name up to its closing brace), if one is found."""
+    for _ in range(20):
+        brace = source.find("{", rng.randrange(len(source)))
+        if brace < 0:
+            continue
+        start = brace
+        while start > 0 and source[start - 1] in " \t":
+            start -= 1
+        while start > 0 and (source[start - 1].isalnum() or source[start - 1] == "_"):
+            start -= 1
+        end = balanced_end(source, brace)
+        if end is not None and end - start < 3000 and source[start:brace].strip():
+            return source[start:end]
+    return "Group {}"
+
+
+def vrml_case(rng: random.Random, source: str) -> str:
+    pick = rng.random()
+    if pick < 0.25:  # the file's own beginning: header and PROTO definitions
+        return mutate(rng, source[: rng.randint(200, 4000)])
+    if pick < 0.5:  # an arbitrary window of the file
+        start = rng.randrange(len(source))
+        return mutate(rng, HEAD + source[start:start + rng.randint(50, 1500)])
+    # A complete node, left intact a third of the time.
+    text = HEAD + whole_node(rng, source)
+    return text if rng.random() < 0.33 else mutate(rng, text)
+
+
+def x3d_case(rng: random.Random, lines: list[str]) -> str:
+    start = rng.randrange(len(lines))
+    body = "".join(lines[start:start + rng.randint(1, 30)])
+    return mutate(rng, "<X3D><Scene>\n" + body + "</Scene></X3D>")
+
+
+def test_seeded_mutations_of_real_models(shared_data):
+    rng = random.Random(20261213)
+    sources = [(shared_data / s).read_text("utf-8", "replace") for s in SOURCES]
+    x3d_lines = [(shared_data / s).read_text("utf-8").splitlines(keepends=True)
+                 for s in X3D_SOURCES]
+    outcomes = {"ok": 0, "error": 0}
+    for case in range(3000):
+        if case % 4 == 3:
+            text, name = x3d_case(rng, rng.choice(x3d_lines)), "fuzz.x3d"
+        else:
+            text, name = vrml_case(rng, rng.choice(sources)), "fuzz.wrl"
+        outcomes[check(text, name)] += 1
+    # Both outcomes occur many times: the cases reach deep into the grammar.
+    assert outcomes["ok"] > 300 and outcomes["error"] > 300, outcomes
+
+
+@settings(max_examples=300, deadline=None, derandomize=True,
+          suppress_health_check=[HealthCheck.too_slow])
+@given(st.lists(st.sampled_from(TOKENS + ["Group", "Shape", "point", "1", "2.5", '"s"', " "]),
+                max_size=60))
+def test_random_token_soup(tokens):
+    check(HEAD + " ".join(tokens), "soup.wrl")
+    check("<X3D><Scene>" + "".join(tokens) + "</Scene></X3D>", "soup.x3d")
+
+
+@settings(max_examples=200, deadline=None, derandomize=True)
+@given(st.text(max_size=300))
+def test_random_text(text):
+    check(text, "any.wrl")
+    check(HEAD + text, "any.wrl")
+
+
+@pytest.mark.parametrize("cut", range(0, 2000, 37))
+def test_every_truncation_of_a_proto_header(data_file, cut):
+    text = data_file("vrml/nancy_3name3d_v1.2b.wrl").read_text()[:cut]
+    check(text, "cut.wrl")
