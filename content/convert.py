@@ -55,7 +55,8 @@ def convert(path: str | Path, progress: Callable[[str], None] | None = None) -> 
         parse_s=round(parsed - start, 4),
         extract_s=round(time.perf_counter() - parsed, 4),
     )
-    return Conversion(body, result.mapped, list(scene.warnings) + result.warnings, stats, path)
+    # our findings first: the parser may add one line per missing Inline or EXTERNPROTO
+    return Conversion(body, result.mapped, result.warnings + list(scene.warnings), stats, path)
 
 
 # --- provenance --------------------------------------------------------------------------------
@@ -100,6 +101,16 @@ def _world_info(scene: Scene) -> tuple[str, list[str]]:
     return " ".join(title.split()), rights
 
 
+def _distinct(texts: list[str]) -> list[str]:
+    """Non-empty texts, dropping any that another one already contains (case-insensitive)."""
+    items = list(dict.fromkeys(t for t in texts if t))
+    return [
+        t
+        for t in items
+        if not any(t.lower() in o.lower() and t.lower() != o.lower() for o in items)
+    ]
+
+
 def provenance(path: Path, scene: Scene) -> dict[str, str]:
     """Source file name plus the authorship and rights text the file itself states."""
     out = {"source": path.name}
@@ -113,7 +124,7 @@ def provenance(path: Path, scene: Scene) -> dict[str, str]:
     rights += world_rights
     if path.suffix.lower() != ".x3d":  # XML comments are not rights statements in X3D files
         rights += _header_comments(path)
-    out["copyright"] = " | ".join(dict.fromkeys(r for r in rights if r))
+    out["copyright"] = " | ".join(_distinct(rights))
     out["usage"] = items.get("usageRestrictions", "")
     out["license"] = meta.get("license", "")
     out["humanoid_version"] = items.get("humanoidVersion", "")

@@ -17,12 +17,16 @@ from pathlib import Path
 
 # Files above this size show progress lines while they convert.
 _PROGRESS_BYTES = 1 << 20
+_SHOWN = 12  # warnings listed without --verbose
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("model", type=Path, help="the .wrl, .wrl.gz or .x3d model")
     parser.add_argument("-o", "--output", type=Path, required=True, help="pack folder to write")
     parser.add_argument("-q", "--quiet", action="store_true", help="print only errors")
+    parser.add_argument(
+        "-v", "--verbose", action="store_true", help=f"list all warnings, not just {_SHOWN}"
+    )
     parser.add_argument(
         "--progress", action="store_true", help="show progress even for a small file"
     )
@@ -32,7 +36,7 @@ def _progress(message: str) -> None:
     print(f"  ... {message}", file=sys.stderr, flush=True)
 
 
-def summary_lines(conv) -> list[str]:
+def summary_lines(conv, verbose: bool = False) -> list[str]:
     """The human-readable report of a Conversion."""
     s, body = conv.stats, conv.body
     lines = [
@@ -50,7 +54,10 @@ def summary_lines(conv) -> list[str]:
         lines += [f"    {src} -> {std}" for src, std in sorted(conv.mapped.items())]
     if conv.warnings:
         lines.append(f"  warnings ({len(conv.warnings)}):")
-        lines += [f"    {w}" for w in conv.warnings]
+        shown = conv.warnings if verbose else conv.warnings[:_SHOWN]
+        lines += [f"    {w}" for w in shown]
+        if len(shown) < len(conv.warnings):
+            lines.append(f"    ... and {len(conv.warnings) - len(shown)} more (--verbose)")
     rights = body.provenance.get("copyright") or body.provenance.get("license")
     if rights:
         lines.append(f"  rights     {rights}")
@@ -68,6 +75,6 @@ def run(args: argparse.Namespace) -> int:
         _progress(f"writing {args.output}")
     folder = save_pack(conv.body, args.output)
     if not args.quiet:
-        print("\n".join(summary_lines(conv)))
+        print("\n".join(summary_lines(conv, args.verbose)))
         print(f"wrote {folder}")
     return 0

@@ -39,7 +39,7 @@ def describe(body, *, joints: bool = False, segments: bool = False) -> list[str]
     if mapped:
         lines.append("mapped     " + ", ".join(f"{j.source_name}->{j.name}" for j in mapped))
     for key, value in body.provenance.items():
-        lines.append(f"{key:<10} {value}")
+        lines.append(f"{key:<10} {value}" if len(key) < 11 else f"{key}: {value}")
     if joints:
         lines.append("joints:")
         for j in body.joints:
