@@ -15,9 +15,11 @@ is ill-conditioned: the neck's stub alone sets the axis (20° mean error on the 
 docs/tracker.md). The head's axis is instead the line from the neck point (the neck row's
 centre) to the head band's centroid. A horizontal band of a tilted head is itself biased
 (about half the true angle), so the measurement is rotation-normalised: rotate the mask
-upright by the current estimate about the head centroid (kornia), measure the residual axis
-angle there, add it, and repeat (`ITERATIONS`). The fixed point is the angle at which the
-upright head is left/right balanced about its neck, where the band is unbiased.
+upright by the current estimate about the head centroid, measure the residual axis
+angle there, add it, and repeat (`ITERATIONS`). The mask is not resampled: its pixels are
+kept as weighted points, and each rotation only re-bins them into rotated rows. The fixed
+point is the angle at which the upright head is left/right balanced about its neck, where
+the band is unbiased.
 
 **Turn cue** (the paper's "tilt", Eq. 7): in the upright frame, the head's widths left and
 right of its centroid, summed over the band's rows. Each row is taken as one run of pixels,
@@ -35,7 +37,7 @@ from dataclasses import dataclass
 import torch
 import torch.nn.functional as F
 
-from tracker.moments import moments_from_rows, power_table, row_table
+from tracker.moments import moments_from_rows, power_table
 
 SHRINK = 0.85
 SHOULDER = 1.3
@@ -97,53 +99,71 @@ class _Axis:
     fallback: torch.Tensor
 
 
-def _axis(mask: torch.Tensor, xp: torch.Tensor, yp: torch.Tensor) -> _Axis:
-    """Head band, neck point, axis angle and width ratio of (B, H, W) soft masks."""
-    n, h, _ = mask.shape
-    rows = row_table(mask, xp)
-    count = rows[:, :, 0]
-    top, neck, fallback = find_neck(count)
-    y = torch.arange(h).expand(n, h)
-    band = ((y >= top.unsqueeze(1)) & (y < neck.unsqueeze(1))).double()
-    m = moments_from_rows(rows, yp, band)
-    area = m[:, 0, 0].clamp_min(1e-9)
-    cx, cy = m[:, 1, 0] / area, m[:, 0, 1] / area
-    neck_rows = rows.gather(1, neck.view(n, 1, 1).expand(n, 1, 3)).squeeze(1)
-    nx = torch.where(neck_rows[:, 0] > 0, neck_rows[:, 1] / neck_rows[:, 0].clamp_min(1e-9), cx)
-    ny = neck.double()
-    angle = torch.atan2(cx - nx, (ny - cy).clamp_min(1e-6))
-    mean_x = rows[:, :, 1] / count.clamp_min(1e-9)
-    half = (count - 1).clamp_min(0) / 2
-    used = band * (count >= MIN_ROW)
-    left = ((cx.unsqueeze(1) - (mean_x - half)).clamp_min(0) * used).sum(1)
-    right = (((mean_x + half) - cx.unsqueeze(1)).clamp_min(0) * used).sum(1)
-    ratio = left / right.clamp_min(1e-9)
-    return _Axis(cx, cy, nx, ny, angle, ratio, (neck - top).double(), fallback)
+class _Points:
+    """The reduced person masks as weighted points, binned into rows of any rotated frame."""
 
+    def __init__(self, mask: torch.Tensor) -> None:
+        self.frames, h, _ = mask.shape
+        idx = mask.nonzero()
+        self.b = idx[:, 0]
+        self.y, self.x = idx[:, 1].double(), idx[:, 2].double()
+        self.w = mask[idx[:, 0], idx[:, 1], idx[:, 2]].double()
+        self.offset, self.bins = h, 3 * h  # rows -h .. 2h-1 hold any rotation of the frame
+        self.y_powers = power_table(self.bins, torch.float64)
+        self.y_powers[:, 1] -= self.offset
+        self.y_powers[:, 2] = self.y_powers[:, 1] ** 2
 
-def _rotate(mask: torch.Tensor, angle: torch.Tensor, cx: torch.Tensor,
-            cy: torch.Tensor) -> torch.Tensor:
-    """Rotate (B, H, W) masks counter-clockwise on screen by `angle` rad about (cx, cy)."""
-    from kornia.geometry.transform import rotate
+    def rows(self, angle: torch.Tensor, cx: torch.Tensor, cy: torch.Tensor) -> torch.Tensor:
+        """(B, bins, 3) row table of the masks turned counter-clockwise by `angle` about c."""
+        c, s = torch.cos(angle), torch.sin(angle)
+        # screen counter-clockwise rotation (image y down) about c, as u = a·x + b·y + e
+        coef = torch.stack([c, s, cx - c * cx - s * cy, -s, c, cy + s * cx - c * cy], dim=1)
+        k = coef[self.b]
+        u = k[:, 0] * self.x + k[:, 1] * self.y + k[:, 2]
+        v = k[:, 3] * self.x + k[:, 4] * self.y + k[:, 5]
+        row = (v.round().long() + self.offset).clamp(0, self.bins - 1) + self.b * self.bins
+        wu = self.w * u
+        size = self.frames * self.bins
+        sums = [torch.bincount(row, weights=wt, minlength=size) for wt in (self.w, wu, wu * u)]
+        return torch.stack(sums, dim=1).view(self.frames, self.bins, 3)
 
-    centre = torch.stack([cx, cy], dim=1).float()
-    out = rotate(mask.unsqueeze(1), torch.rad2deg(angle).float(), centre, align_corners=True)
-    return out.squeeze(1)
+    def axis(self, angle: torch.Tensor, cx: torch.Tensor, cy: torch.Tensor) -> _Axis:
+        """Head band, neck point, axis angle and width ratio in the rotated frame."""
+        rows = self.rows(angle, cx, cy)
+        n, h, _ = rows.shape
+        count = rows[:, :, 0]
+        top, neck, fallback = find_neck(count)
+        y = torch.arange(h).expand(n, h)
+        band = ((y >= top.unsqueeze(1)) & (y < neck.unsqueeze(1))).double()
+        m = moments_from_rows(rows, self.y_powers, band)
+        area = m[:, 0, 0].clamp_min(1e-9)
+        hx, hy = m[:, 1, 0] / area, m[:, 0, 1] / area
+        at_neck = rows.gather(1, neck.view(n, 1, 1).expand(n, 1, 3)).squeeze(1)
+        nx = torch.where(at_neck[:, 0] > 0, at_neck[:, 1] / at_neck[:, 0].clamp_min(1e-9), hx)
+        ny = (neck - self.offset).double()
+        tilt = torch.atan2(hx - nx, (ny - hy).clamp_min(1e-6))
+        mean_x = rows[:, :, 1] / count.clamp_min(1e-9)
+        half = (count - 1).clamp_min(0) / 2
+        used = band * (count >= MIN_ROW)
+        left = ((hx.unsqueeze(1) - (mean_x - half)).clamp_min(0) * used).sum(1)
+        right = (((mean_x + half) - hx.unsqueeze(1)).clamp_min(0) * used).sum(1)
+        ratio = left / right.clamp_min(1e-9)
+        return _Axis(hx, hy, nx, ny, tilt, ratio, (neck - top).double(), fallback)
 
 
 def measure_head(person: torch.Tensor, iterations: int = ITERATIONS) -> Head:
     """Head centroid, neck, roll and turn ratio of (B, H, W) float person masks."""
-    _, h, w = person.shape
+    n, _, w = person.shape
     f = max(1, math.ceil(w / HEAD_WIDTH))
     mask = F.avg_pool2d(person.unsqueeze(1), f, ceil_mode=True).squeeze(1) if f > 1 else person
-    hs, ws = mask.shape[1:]
-    xp, yp = power_table(ws), power_table(hs)
-    first = _axis(mask, xp, yp)
+    points = _Points(mask)
+    zero = torch.zeros(n, dtype=torch.float64)
+    first = points.axis(zero, zero, zero)
     roll, cx, cy = first.angle, first.cx, first.cy
     last = first
     for _ in range(iterations):
         # rotating counter-clockwise by the clockwise roll makes the head upright
-        last = _axis(_rotate(mask, roll, cx, cy), xp, yp)
+        last = points.axis(roll, cx, cy)
         roll = roll + last.angle
     nx, ny = _unrotate(last.nx, last.ny, roll - last.angle, cx, cy)
     hx, hy = _unrotate(last.cx, last.cy, roll - last.angle, cx, cy)
@@ -161,5 +181,4 @@ def _unrotate(x: torch.Tensor, y: torch.Tensor, angle: torch.Tensor, cx: torch.T
     """Map a point of a frame rotated counter-clockwise by `angle` about (cx, cy) back."""
     dx, dy = x - cx, y - cy
     c, s = torch.cos(angle), torch.sin(angle)
-    # screen counter-clockwise by a (y down): (dx, dy) -> (c·dx + s·dy, −s·dx + c·dy)
     return cx + c * dx - s * dy, cy + s * dx + c * dy

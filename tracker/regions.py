@@ -7,9 +7,10 @@ is sequential, so this does the equivalent on a coarse block grid:
 1. The mask is cut into b×b blocks (b = width // 40: 4 px at 160x120, 16 px at 640x480) and a
    block is "on" when at least a quarter of its pixels are foreground. Isolated noise pixels
    never fill a block; this replaces a morphological opening.
-2. Connected components of the on-blocks (8-connected) by label propagation: every block takes
-   the largest label among its neighbours (a 3x3 max-pool) until nothing changes. The grid is
-   about 40x30, so this converges in a few dozen cheap steps, for a whole batch at once.
+2. Connected components of the on-blocks (4-connected), for a whole batch at once: every run
+   of on-blocks along a row takes its largest label, then every run along a column, and so
+   on until nothing changes. A blob converges in a few rounds (one per turn of its outline),
+   not in one step per block of its diameter as 3x3 max-pool propagation would.
 3. Each component's area is the number of foreground *pixels* in its blocks; the person is the
    largest component, provided it reaches `min_area` (a fraction of the frame). Otherwise the
    frame has no person.
@@ -19,6 +20,7 @@ is sequential, so this does the equivalent on a coarse block grid:
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import torch
@@ -30,7 +32,7 @@ BLOCK_FILL = 0.25  # fraction of a block's pixels that must be foreground
 
 @dataclass
 class Regions:
-    person: torch.Tensor  # (B, H, W) float32 0/1: the chosen region's pixels
+    person: torch.Tensor  # (B, H, W) bool: the chosen region's pixels
     found: torch.Tensor  # (B,) bool: a region passed the area threshold
     area: torch.Tensor  # (B,) int64: foreground pixels in the chosen region's blocks
     count: torch.Tensor  # (B,) int64: number of components on the block grid
@@ -47,21 +49,46 @@ def block_counts(mask: torch.Tensor, b: int) -> torch.Tensor:
     m = mask.to(torch.uint8)
     if (hb * b, wb * b) != (h, w):
         m = F.pad(m, (0, wb * b - w, 0, hb * b - h))
-    return m.view(n, hb, b, wb, b).sum(dim=(2, 4), dtype=torch.int32)
+    # two contiguous reductions are much faster than one over dims (2, 4)
+    cols = m.view(n, hb * b, wb, b).sum(dim=3, dtype=torch.int32)
+    return cols.view(n, hb, b, wb).sum(dim=2)
 
 
-def label_blocks(on: torch.Tensor, check_every: int = 8) -> torch.Tensor:
-    """(B, Hb, Wb) bool -> float32 labels: 0 off, else the component's largest block index + 1."""
+def _run_max(labels: torch.Tensor, dim: int) -> torch.Tensor:
+    """Give every run of non-zero labels along `dim` the run's largest label.
+
+    Cells of run k are lifted by k·big (big > any label), so a running maximum (cummax) can
+    never leak from an earlier run into a later one; the backward pass lowers them by k·big
+    instead. Forward and backward prefix maxima together give each cell its run's maximum.
+    """
+    big = float(labels.numel() + 1)
+    on = labels > 0
+    starts = on & ~F.pad(on.narrow(dim, 0, on.shape[dim] - 1), _pad_before(dim, on.dim()))
+    lift = torch.cumsum(starts, dim=dim).to(labels.dtype) * big
+    fwd = torch.cummax(torch.where(on, labels + lift, 0.0), dim=dim).values - lift
+    low = torch.where(on, labels - lift, -math.inf).flip(dim)
+    bwd = torch.cummax(low, dim=dim).values.flip(dim) + lift
+    return torch.where(on, torch.maximum(fwd, bwd), 0.0)
+
+
+def _pad_before(dim: int, ndim: int) -> tuple[int, ...]:
+    """F.pad widths that add one zero before index 0 of `dim`."""
+    pad = [0] * (2 * ndim)
+    pad[2 * (ndim - 1 - dim)] = 1
+    return tuple(pad)
+
+
+def label_blocks(on: torch.Tensor) -> torch.Tensor:
+    """(B, Hb, Wb) bool -> float64 labels (4-connected): 0 off, else the component's largest
+    block index + 1. Alternating row and column run maxima converge in a few rounds."""
     n, hb, wb = on.shape
-    onf = on.to(torch.float32).unsqueeze(1)
-    ids = torch.arange(1, hb * wb + 1, dtype=torch.float32).view(1, 1, hb, wb)
-    labels = ids * onf
+    ids = torch.arange(1, hb * wb + 1, dtype=torch.float64).view(1, hb, wb)
+    labels = ids * on
     while True:
         before = labels
-        for _ in range(check_every):
-            labels = F.max_pool2d(labels, 3, stride=1, padding=1) * onf
+        labels = _run_max(_run_max(labels, 2), 1)
         if torch.equal(labels, before):
-            return labels.squeeze(1)
+            return labels
 
 
 def person_region(mask: torch.Tensor, min_area: float = DEFAULT_MIN_AREA) -> Regions:
@@ -81,7 +108,19 @@ def person_region(mask: torch.Tensor, min_area: float = DEFAULT_MIN_AREA) -> Reg
     present = torch.zeros(n, cells + 1, dtype=torch.bool)
     present.scatter_(1, flat, True)
     count = present[:, 1:].sum(1)
-    chosen = (labels == best.view(n, 1, 1).float()) & found.view(n, 1, 1)
-    grown = F.max_pool2d(chosen.float().unsqueeze(1), 3, stride=1, padding=1).squeeze(1)
-    full = grown.repeat_interleave(b, 1).repeat_interleave(b, 2)[:, :h, :w]
-    return Regions(full * mask, found, best_area, count)
+    chosen = (labels == best.view(n, 1, 1).double()) & found.view(n, 1, 1)
+    grown = _grow(_grow(chosen, 1), 2)
+    hb, wb = grown.shape[1:]
+    if (hb * b, wb * b) != (h, w):
+        mask = F.pad(mask, (0, wb * b - w, 0, hb * b - h))
+    person = mask.view(n, hb, b, wb, b) & grown.view(n, hb, 1, wb, 1)
+    return Regions(person.view(n, hb * b, wb * b)[:, :h, :w], found, best_area, count)
+
+
+def _grow(cells: torch.Tensor, dim: int) -> torch.Tensor:
+    """Dilate a bool grid by one cell along `dim` (two passes make a 3x3 dilation)."""
+    k = cells.shape[dim]
+    out = cells.clone()
+    out.narrow(dim, 1, k - 1).logical_or_(cells.narrow(dim, 0, k - 1))
+    out.narrow(dim, 0, k - 1).logical_or_(cells.narrow(dim, 1, k - 1))
+    return out

@@ -1,0 +1,46 @@
+"""Head angles (camera view) -> head BAPs (the humanoid's frame), per bap-table.md.
+
+Camera-view angles: `roll_cw` is the head's clockwise tilt on screen, `turn_left` a turn of
+the nose towards image-left (radians). The BAPs are in the
+humanoid's frame (+X = its left, +Y up, +Z forward):
+
+- skullbase_roll (48), axis +Z: positive tilts the head towards the humanoid's right
+  shoulder (top of the head to −X);
+- skullbase_torsion (49), axis +Y: positive turns the nose towards the humanoid's left (+X).
+
+Nod (skullbase_tilt, 50) is not emitted: a silhouette shortens the same way for a nod up
+and a nod down, so its sign cannot be measured (docs/tracker.md).
+
+A camera facing the user shows the user's right on image-left. So, in a plain (unmirrored)
+image, a clockwise tilt moves the top of the head to the user's left: BAP 48 = −roll_cw, and
+a nose going to image-left goes to the user's right: BAP 49 = −turn_left. A mirrored
+("selfie") image flips both.
+Value = round(angle_rad × 1e5), the BAP rotation unit.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from content.bap import NUM_BAPS, by_name
+
+ROLL = by_name("skullbase_roll").number
+TORSION = by_name("skullbase_torsion").number
+UNIT = 1e-5  # rad per BAP unit
+NBAPS_OUT = 186  # head BAPs are standard ones: files are written with 186-token masks
+
+
+def head_mask() -> np.ndarray:
+    """(296,) bool: the BAPs the tracker sets."""
+    mask = np.zeros(NUM_BAPS, dtype=bool)
+    mask[[ROLL - 1, TORSION - 1]] = True
+    return mask
+
+
+def head_values(roll_cw: float, turn_left: float, mirrored: bool = False) -> np.ndarray:
+    """(296,) int64 BAP values for camera-view head angles in radians."""
+    side = 1.0 if mirrored else -1.0
+    values = np.zeros(NUM_BAPS, dtype=np.int64)
+    values[ROLL - 1] = round(side * roll_cw / UNIT)
+    values[TORSION - 1] = round(side * turn_left / UNIT)
+    return values

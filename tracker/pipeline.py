@@ -1,0 +1,175 @@
+"""The tracker: reference phase, then per frame mask → region → moments → head → BAPs.
+
+`Tracker.process(frames)` takes any number of frames at once; the tensor stages (mask,
+cleanup, moments, head) run on the whole batch, the per-frame tail (calibration, One-Euro
+filter, BAP values) is a few scalar operations. Offline code feeds batches; a live camera
+feeds one frame at a time. Per-stage time is accumulated in `timings`.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections import defaultdict
+from dataclasses import dataclass, field
+
+import numpy as np
+import torch
+
+from tracker.background import DEFAULT_ALPHA, DEFAULT_SIGMA_FLOOR, BackgroundModel, foreground
+from tracker.baps import head_mask, head_values
+from tracker.capture import DEFAULT_SIZE, Frame
+from tracker.head import measure_head
+from tracker.moments import moments_from_rows, power_table, row_table, shape_from_moments
+from tracker.regions import DEFAULT_MIN_AREA, person_region
+from tracker.smoothing import DEFAULT_BETA, DEFAULT_MIN_CUTOFF, OneEuroFilter
+
+STAGES = ("capture", "mask", "cleanup", "moments", "bap")
+TURN_FULL = 0.038  # head width asymmetry (Eq. 8) of a 90° turn: fitted on the composite
+
+
+@dataclass
+class TrackerConfig:
+    size: tuple[int, int] = DEFAULT_SIZE
+    reference_frames: int = 150  # the paper's N
+    alpha: float = DEFAULT_ALPHA  # Eq. 3 threshold in reference deviations
+    sigma_floor: float = DEFAULT_SIGMA_FLOOR  # grey levels
+    min_area: float = DEFAULT_MIN_AREA  # fraction of the frame
+    calibration_frames: int = 10  # frames with a person that define the Default Ratio
+    turn_full: float = TURN_FULL
+    mirrored: bool = False  # the image is a mirror ("selfie") view
+    min_cutoff: float = DEFAULT_MIN_CUTOFF  # One-Euro
+    beta: float = DEFAULT_BETA
+
+
+@dataclass
+class Observation:
+    """One analysed frame. Angles in radians, camera view; positions in analysis pixels."""
+
+    frame: int
+    t: float
+    found: bool
+    area: int = 0
+    cx: float = math.nan  # whole silhouette centroid (Eq. 5)
+    cy: float = math.nan
+    theta: float = math.nan  # whole silhouette orientation (Eq. 6)
+    head_cx: float = math.nan
+    head_cy: float = math.nan
+    neck_x: float = math.nan
+    neck_y: float = math.nan
+    roll: float = math.nan  # clockwise on screen, raw
+    ratio: float = math.nan  # head width left/right of its centroid
+    turn: float = math.nan  # nose towards image-left, raw (Eq. 8)
+    calibrated: bool = False  # the Default Ratio is known
+    raw: np.ndarray | None = None  # (296,) int64 BAP values from the raw angles
+    values: np.ndarray | None = None  # (296,) int64 BAP values after the One-Euro filter
+    mask: np.ndarray = field(default_factory=head_mask)
+
+
+def turn_angle(ratio: float, default_ratio: float, turn_full: float = TURN_FULL) -> float:
+    """Eq. 8: a head turned towards image-left is wider left of its centroid than at neutral.
+
+    The asymmetry d = (r − DR)/(r + DR) of the width ratio r against the Default Ratio DR
+    decides the side (d > 0: nose to image-left) and gives the angle asin(d / d₉₀).
+    """
+    d = (ratio - default_ratio) / (ratio + default_ratio)
+    return math.asin(max(-1.0, min(1.0, d / turn_full)))
+
+
+class Tracker:
+    """Stateful head tracker: feed frames in order (`process`), read `Observation`s."""
+
+    def __init__(self, config: TrackerConfig | None = None) -> None:
+        self.config = config or TrackerConfig()
+        w, h = self.config.size
+        self.background = BackgroundModel(h, w)
+        self._bounds: tuple[torch.Tensor, torch.Tensor] | None = None
+        self._xp, self._yp = power_table(w), power_table(h)
+        self.timings: dict[str, float] = defaultdict(float)
+        self.frames_timed = 0
+        self._filter = OneEuroFilter(self.config.min_cutoff, self.config.beta)
+        self.roll_zero = 0.0  # measured roll that counts as upright
+        self.recalibrate(roll=False)
+
+    @property
+    def reference_done(self) -> bool:
+        return self.background.n >= self.config.reference_frames
+
+    @property
+    def reference_needed(self) -> int:
+        return max(0, self.config.reference_frames - self.background.n)
+
+    def recalibrate(self, roll: bool = True) -> None:
+        """Take the next frames with a person as neutral: the Default Ratio, and (with `roll`)
+        the roll that counts as upright from now on."""
+        self._calib_ratios: list[float] = []
+        self._calib_rolls: list[float] = []
+        self._calib_roll = roll
+        self.default_ratio: float | None = None
+        self._filter.reset()
+
+    def process(self, frames: list[Frame]) -> list[Observation]:
+        """Analyse frames in order. Frames used as reference give no observation."""
+        if not frames:
+            return []
+        images = torch.from_numpy(np.stack([f.image for f in frames]))
+        take = min(self.reference_needed, len(frames))
+        if take:
+            self.background.add(images[:take])
+            frames, images = frames[take:], images[take:]
+        if not frames:
+            return []
+        return self._track(frames, images)
+
+    def _track(self, frames: list[Frame], images: torch.Tensor) -> list[Observation]:
+        cfg = self.config
+        if self._bounds is None:
+            self._bounds = self.background.thresholds(cfg.alpha, cfg.sigma_floor)
+        clock = time.perf_counter
+        t0 = clock()
+        fg = foreground(images, *self._bounds)
+        t1 = clock()
+        regions = person_region(fg, cfg.min_area)
+        t2 = clock()
+        person = regions.person.to(torch.float32)
+        whole = shape_from_moments(moments_from_rows(row_table(person, self._xp), self._yp))
+        head = measure_head(person)
+        t3 = clock()
+        cols = {k: v.tolist() for k, v in {
+            "found": regions.found, "area": regions.area, "cx": whole.cx, "cy": whole.cy,
+            "theta": whole.theta, "head_cx": head.cx, "head_cy": head.cy, "neck_x": head.neck_x,
+            "neck_y": head.neck_y, "roll": head.roll, "ratio": head.ratio}.items()}
+        out = [self._finish(f, {k: v[i] for k, v in cols.items()}) for i, f in enumerate(frames)]
+        t4 = clock()
+        for stage, dt in zip(STAGES[1:], (t1 - t0, t2 - t1, t3 - t2, t4 - t3), strict=True):
+            self.timings[stage] += dt
+        self.frames_timed += len(frames)
+        return out
+
+    def _finish(self, frame: Frame, m: dict) -> Observation:
+        """Calibration, Eq. 8, the filter and BAP values for one frame's measurements."""
+        if not m["found"] or not math.isfinite(m["roll"]) or not math.isfinite(m["ratio"]):
+            return Observation(frame.index, frame.t, False, area=int(m["area"]))
+        obs = Observation(frame.index, frame.t, True, **{k: v for k, v in m.items()
+                                                          if k != "found"})
+        if self.default_ratio is None:
+            self._calib_ratios.append(obs.ratio)
+            self._calib_rolls.append(obs.roll)
+            if len(self._calib_ratios) >= self.config.calibration_frames:
+                self.default_ratio = float(np.median(self._calib_ratios))
+                if self._calib_roll:
+                    self.roll_zero = float(np.median(self._calib_rolls))
+        obs.roll -= self.roll_zero
+        if self.default_ratio is not None:
+            obs.calibrated = True
+            obs.turn = turn_angle(obs.ratio, self.default_ratio, self.config.turn_full)
+        turn = obs.turn if obs.calibrated else 0.0
+        obs.raw = head_values(obs.roll, turn, self.config.mirrored)
+        roll_f, turn_f = self._filter(frame.t, [obs.roll, turn])
+        obs.values = head_values(float(roll_f), float(turn_f), self.config.mirrored)
+        return obs
+
+    def stage_ms(self) -> dict[str, float]:
+        """Mean milliseconds per tracked frame and stage."""
+        n = max(self.frames_timed, 1)
+        return {s: 1e3 * self.timings[s] / n for s in STAGES if s in self.timings}
