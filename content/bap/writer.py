@@ -110,14 +110,17 @@ class BapWriter:
         self.close()
 
 
-def write_bap(clip: BapClip, path: str | Path, *, nbaps: int | None = None) -> Path:
+def write_bap(clip: BapClip, path: str | Path, *, nbaps: int | None = None,
+              comments: tuple[str, ...] = ()) -> Path:
     """Write a whole clip as a standard file (3.1 for 186 BAPs, 3.2 for 296; default: the
-    clip's own `nbaps`). Reading the result back gives the same values, masks and numbers."""
+    clip's own `nbaps`), `comments` first as `#` lines. Reading the result back gives the same
+    values, masks and frame numbers."""
     nbaps = _check_nbaps(clip.nbaps if nbaps is None else nbaps)
     if clip.masks[:, nbaps:].any():
         raise SnhcError(f"{clip.source or 'the clip'} uses extension BAPs; write it with 296")
     path = Path(path)
-    lines = [f"{NOTE}\n{VERSIONS[nbaps]} {_check_name(clip.name)} {_fps_text(clip.fps)} "
+    head = "".join(f"# {c}\n" for c in comments)
+    lines = [f"{head}{NOTE}\n{VERSIONS[nbaps]} {_check_name(clip.name)} {_fps_text(clip.fps)} "
              f"{clip.num_frames}\n".encode("ascii")]
     for number, values, mask in zip(clip.frame_numbers, clip.values, clip.masks, strict=True):
         lines.append(_mask_line(mask[:nbaps]))
