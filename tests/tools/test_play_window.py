@@ -79,3 +79,45 @@ def test_without_a_display_play_points_to_render(data_file):
     assert done.returncode == 1
     assert "no display" in done.stderr and "snhc render" in done.stderr
     assert "Traceback" not in done.stderr
+
+
+LIVE = r"""
+import sys, threading, time
+import numpy as np
+from PIL import Image
+from engine.app import load_body, play_window
+from engine.sources.live import LiveSource
+
+src = LiveSource(fps=25.0, name="test stream")
+stop = threading.Event()
+
+def produce():  # a head that nods: BAP 50 skullbase_tilt, +-20 degrees
+    k = 0
+    while not stop.is_set():
+        values = np.zeros(296, np.int64); mask = np.zeros(296, bool)
+        values[49], mask[49] = int(34907 * np.sin(k / 5)), True
+        src.push(k, values, mask); k += 1; time.sleep(0.01)
+
+threading.Thread(target=produce, daemon=True).start()
+body, _ = load_body(sys.argv[1])
+player = play_window(src, body, size=(320, 240), screenshot=sys.argv[2], screenshot_frame=5,
+                     quit_after=1.5, report=False)
+stop.set()
+print(player.quit_reason, player.clock.frames, src.newest().serial > 0)
+"""
+
+
+@pytest.mark.window
+def test_a_live_source_plays_in_the_window(tmp_path, data_file):
+    from PIL import Image
+
+    need_tools()
+    shot = tmp_path / "live.png"
+    nancy = data_file("vrml/nancy_3name3d_v1.2b.wrl")
+    done = subprocess.run(["xvfb-run", "-a", "-s", "-screen 0 800x600x24", sys.executable, "-c",
+                           LIVE, str(nancy), str(shot)], cwd=REPO, capture_output=True,
+                          text=True, timeout=120, env={**os.environ, "OMP_NUM_THREADS": "1"})
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.split() == ["time", "limit", "None", "True"]
+    rgb = np.asarray(Image.open(shot).convert("RGB"))
+    assert rgb.reshape(-1, 3).std(axis=0).max() > 10
