@@ -703,7 +703,7 @@ def vrml_text(pieces: list[Piece]) -> str:
         "DEF Humanoid Humanoid {",
         f'  name "{NAME}"',
         '  version "1.1"',
-        f'  info [ "authorName=snhc project" "copyright={LICENCE}" ]',
+        f'  info [ "authorName=snhc project" "copyright={LICENCE}" "humanoidVersion={NAME}" ]',
         "  humanoidBody [",
         *joint_lines(children[None][0], 2),
         "  ]",
