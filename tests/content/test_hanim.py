@@ -343,3 +343,17 @@ def test_segment_name_resolution():
     assert standard_segment_name("sacrum") == "sacrum"  # HAnim 200x root segment
     assert segment_joint("l1") == "vl1" and segment_joint("l_index_distal") == "l_index3"
     assert segment_joint("r_forefoot") == "r_metatarsal"
+
+
+def test_dilbert_explicit_normals_agree_with_rewound_faces(model):
+    # Dilbert gives its own Normal nodes (with normalIndex) and 4 of its shapes are
+    # `ccw FALSE`: after re-winding, the author's normals and our face normals must agree.
+    body = model(FW + "dilbert_005.wrl").body
+    dots = np.concatenate(
+        [
+            np.einsum("tij,tj->ti", s.normals[s.triangles], s.face_normals).ravel()
+            for s in body.segments
+            if len(s.triangles)
+        ]
+    )
+    assert (dots > 0).mean() > 0.95
