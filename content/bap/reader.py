@@ -82,7 +82,7 @@ class BapFrameReader(Iterator[BapFrame]):
 
     `.header` is known once the header line has been read (after the first `next()`).
     Problems raise `ParseError` naming the line and the frame; with `lenient=True` a bad frame
-    is skipped instead, counted in `.skipped` and described in `.warnings` (see `finish`).
+    is skipped instead, counted in `.skipped` and summed up in `.warnings` at the end.
     """
 
     def __init__(self, lines: Iterable[str], *, file: str = "<stream>", lenient: bool = False,
@@ -398,6 +398,8 @@ def read_bap(path: str | Path, *, lenient: bool = False, unit: str = "standard",
     except _Fallback:
         header, nbaps, masks, values, numbers, comments, warnings = _read_lines(
             text, file, lenient)
+    if len(numbers) == 0:  # no mask to count: trust the version
+        nbaps = NUM_BAPS if header.version == "3.2" else NUM_STANDARD
     if layout != "standard":
         values, masks = _renumber(values, masks, layout, warnings)
     if unit == "vreng":
