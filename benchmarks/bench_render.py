@@ -78,21 +78,27 @@ def spread(palettes: np.ndarray, spacing: float) -> np.ndarray:
 
 
 def time_frames(renderer: Renderer, items_per_frame, camera: Camera, seconds: float,
-                skinning: bool = True) -> tuple[float, int]:
-    """Mean ms per frame (render + read_rgb) over at least `seconds`."""
+                skinning: bool = True) -> tuple[float, float, int]:
+    """Mean wall and process-CPU ms per frame (render + read_rgb) over at least `seconds`.
+
+    CPU time covers llvmpipe's threads too: on a shared machine it is steadier than wall time.
+    """
     for items in items_per_frame[:3]:  # warm-up: shader compile, first uploads
         renderer.render(items, camera, skinning=skinning)
         renderer.read_rgb()
-    n, start = 0, time.perf_counter()
+    n, start, cpu = 0, time.perf_counter(), time.process_time()
     while time.perf_counter() - start < seconds or n < 5:
         renderer.render(items_per_frame[n % len(items_per_frame)], camera, skinning=skinning)
         renderer.read_rgb()
         n += 1
-    return (time.perf_counter() - start) / n * 1000, n
+    wall = (time.perf_counter() - start) / n * 1000
+    return wall, (time.process_time() - cpu) / n * 1000, n
 
 
-def row(label: str, ms: float, n: int, extra: str = "") -> None:
-    print(f"{label:<48} {ms:8.2f} ms  {1000 / ms:7.1f} fps  ({n} frames){extra}")
+def row(label: str, timing: tuple[float, float, int], extra: str = "") -> None:
+    wall, cpu, n = timing
+    print(f"{label:<46} {wall:8.2f} ms {1000 / wall:7.1f} fps | CPU {cpu:8.2f} ms/frame"
+          f"  ({n} frames){extra}")
 
 
 def bench_body(ctx, name: str, body: Body, seconds: float) -> None:
@@ -109,13 +115,13 @@ def bench_body(ctx, name: str, body: Body, seconds: float) -> None:
         for skinning in (True, False):
             if skinning is False and shadows:
                 continue  # unskinned draws no shadow: compare like with like below
-            ms, n = time_frames(renderer, frames, cam, seconds, skinning)
-            results[(shadows, skinning)] = ms
+            timing = time_frames(renderer, frames, cam, seconds, skinning)
+            results[(shadows, skinning)] = timing
             row(f"{name}: {'skinned' if skinning else 'unskinned'}, "
-                f"shadow {'on' if shadows else 'off'}", ms, n)
+                f"shadow {'on' if shadows else 'off'}", timing)
         renderer.release()
-    ratio = results[(False, True)] / results[(False, False)]
-    print(f"{name}: skinned / unskinned frame time (no shadow) = {ratio:.2f}")
+    (w1, c1, _), (w0, c0, _) = results[(False, True)], results[(False, False)]
+    print(f"{name}: skinned / unskinned (no shadow): wall {w1 / w0:.2f}, CPU {c1 / c0:.2f}")
 
 
 def bench_crowd(ctx, name: str, body: Body, count: int, seconds: float) -> None:
@@ -128,17 +134,15 @@ def bench_crowd(ctx, name: str, body: Body, count: int, seconds: float) -> None:
         renderer = Renderer(ctx, SIZE, shadows=shadows)
         mesh = renderer.add_body(body)
         frames = [[(mesh, p)] for p in palettes]
-        ms, n = time_frames(renderer, frames, cam, seconds)
-        row(f"crowd {count}: shadow {'on' if shadows else 'off'}", ms, n,
-            f"  draw calls {renderer.draw_calls}")
+        row(f"crowd {count}: shadow {'on' if shadows else 'off'}",
+            time_frames(renderer, frames, cam, seconds), f"  draw calls {renderer.draw_calls}")
         renderer.release()
     # The same crowd as `count` separate draw calls (what instancing saves)
     renderer = Renderer(ctx, SIZE, shadows=False)
     meshes = [renderer.add_body(body)] * count
     frames = [[(m, p[i:i + 1]) for i, m in enumerate(meshes)] for p in palettes]
-    ms, n = time_frames(renderer, frames, cam, seconds)
-    row(f"crowd {count}: one draw per character, shadow off", ms, n,
-        f"  draw calls {renderer.draw_calls}")
+    row(f"crowd {count}: one draw per character, shadow off",
+        time_frames(renderer, frames, cam, seconds), f"  draw calls {renderer.draw_calls}")
     renderer.release()
 
 
