@@ -107,11 +107,11 @@ class Engine:
         return self.world.create(Light(tuple(float(v) for v in direction), color))
 
     def frame_camera(self, preset: str = "front", aspect: float = 4 / 3) -> Camera:
-        """A preset camera that frames every character at rest, made the scene's camera."""
+        """A preset camera that frames every character (`view_bounds`), made the scene's camera."""
         from engine.render.camera import Camera
 
         bounds = self.bounds()
-        camera = Camera.preset(preset, bounds, aspect=aspect)
+        camera = Camera.preset(preset, self.view_bounds(), aspect=aspect)
         self.set_camera(camera)
         if self.renderer is not None:  # the floor goes under every character, not the first
             from engine.render.renderer import Floor
@@ -158,6 +158,13 @@ class Engine:
             raise SnhcError("the scene has no characters")
         pts = np.concatenate(boxes)
         return np.stack([pts.min(axis=0), pts.max(axis=0)])
+
+    def view_bounds(self) -> np.ndarray:
+        """`bounds` grown by a share of the figure's height (more above, where raised hands go),
+        so that a camera framing it keeps the animation in view."""
+        bounds = self.bounds()
+        height = float(bounds[1, 1] - bounds[0, 1])
+        return bounds + np.array([[-0.1, -0.02, -0.1], [0.1, 0.18, 0.1]]) * height
 
     def report(self) -> list[str]:
         """What each body does with the BAPs it lacks joints for (the pose layer's fold rule)."""
@@ -311,7 +318,7 @@ def play_window(
         engine.add_character(body, source)
         if report:
             print("\n".join(engine.report()), flush=True)
-        engine.set_camera(win.frame(engine.bounds(), camera))
+        engine.set_camera(win.frame(engine.view_bounds(), camera))
         refresh = _refresh_rate(glfw)
         clock = engine.make_clock(speed=speed, loop=loop, display_fps=refresh)
         player = Player(engine, clock, source.name)

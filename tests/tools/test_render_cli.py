@@ -105,5 +105,5 @@ def test_demo_without_a_window_writes_a_video_and_a_contact_sheet(tmp_path, caps
     out = capsys.readouterr().out
     assert f"wrote {tmp_path / 'demo.mp4'}" in out
     assert f"wrote {tmp_path / 'demo-sheet.png'}" in out
-    frames = list(imageio.get_reader(str(tmp_path / "demo.mp4")))
+    frames = [f for f in imageio.get_reader(str(tmp_path / "demo.mp4"))]  # no list(): len is inf
     assert len(frames) > 1 and not_empty(frames[len(frames) // 2])
