@@ -417,15 +417,11 @@ def head_pieces() -> list[Piece]:
     ]
 
 
-def eye_pieces() -> list[Piece]:
-    out = []
-    for side in ("l", "r"):
-        x, y, z = c(f"{side}_eyeball_joint")
-        white = ellipsoid((x, y, z + 0.004), (0.0115, 0.0085, 0.011), m=12, rows=8)
-        iris = ellipsoid((x, y, z + 0.0145), (0.0055, 0.0055, 0.0025), m=10, rows=4)
-        out.append(Piece(f"{side}_eyeball", f"{side}_eyeball_joint",
-                         [("eye_white", white), ("iris", iris)]))
-    return out
+def left_eye() -> list[Piece]:
+    x, y, z = c("l_eyeball_joint")
+    white = ellipsoid((x, y, z + 0.004), (0.0115, 0.0085, 0.011), m=12, rows=8)
+    iris = ellipsoid((x, y, z + 0.0145), (0.0055, 0.0055, 0.0025), m=10, rows=4)
+    return [Piece("l_eyeball", "l_eyeball_joint", [("eye_white", white), ("iris", iris)])]
 
 
 def left_arm() -> list[Piece]:
@@ -512,8 +508,8 @@ def mirror(piece: Piece) -> Piece:
 
 def figure() -> list[Piece]:
     """Every segment of the avatar."""
-    left = left_arm() + left_leg()
-    return torso_pieces() + head_pieces() + eye_pieces() + left + [mirror(p) for p in left]
+    left = left_eye() + left_arm() + left_leg()
+    return torso_pieces() + head_pieces() + left + [mirror(p) for p in left]
 
 
 # --- VRML 2.0 ----------------------------------------------------------------------------------
