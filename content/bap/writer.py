@@ -35,6 +35,11 @@ def _check_name(name: str) -> str:
     return name
 
 
+def _comment_lines(comments: tuple[str, ...]) -> str:
+    """`#` lines; a newline inside a comment would start a record, so it becomes a space."""
+    return "".join("# " + " ".join(c.splitlines()) + "\n" for c in comments)
+
+
 def _check_nbaps(nbaps: int) -> int:
     if nbaps not in VERSIONS:
         raise SnhcError(f"a BAP file has 186 or 296 BAPs per mask, not {nbaps}")
@@ -78,7 +83,7 @@ class BapWriter:
         self.path = Path(path)
         self.nbaps = _check_nbaps(nbaps)
         self.frames_written = 0
-        head = "".join(f"# {c}\n" for c in comments) + NOTE + "\n"
+        head = _comment_lines(comments) + NOTE + "\n"
         prefix = f"{VERSIONS[nbaps]} {_check_name(name)} {_fps_text(fps)} "
         self._file = open(self.path, "wb")  # closed by close()
         self._file.write((head + prefix).encode("ascii"))
@@ -119,7 +124,7 @@ def write_bap(clip: BapClip, path: str | Path, *, nbaps: int | None = None,
     if clip.masks[:, nbaps:].any():
         raise SnhcError(f"{clip.source or 'the clip'} uses extension BAPs; write it with 296")
     path = Path(path)
-    head = "".join(f"# {c}\n" for c in comments)
+    head = _comment_lines(comments)
     lines = [f"{head}{NOTE}\n{VERSIONS[nbaps]} {_check_name(clip.name)} {_fps_text(clip.fps)} "
              f"{clip.num_frames}\n".encode("ascii")]
     for number, values, mask in zip(clip.frame_numbers, clip.values, clip.masks, strict=True):

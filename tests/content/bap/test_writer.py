@@ -76,3 +76,12 @@ def test_writer_rejects_what_a_file_cannot_hold(tmp_path):
             w.write_frame(0, np.ones(296), np.ones(296, dtype=bool))
         with pytest.raises(SnhcError, match="values"):
             w.write_frame(0, np.ones(100))
+
+
+def test_comments_cannot_break_the_records(tmp_path):
+    path = tmp_path / "c.bap"
+    with BapWriter(path, "c", 25, 186, comments=("two\nlines", "tracked from cam 0")) as w:
+        w.write_frame(0, np.zeros(186, dtype=int))
+    text = path.read_text()
+    assert text.startswith("# two lines\n# tracked from cam 0\n")
+    assert read_bap(path).warnings == []
