@@ -13,10 +13,10 @@ import re
 
 from content.errors import ParseError
 
-# Whitespace, commas (VRML treats them as whitespace) and comments to end of line.
-_SKIP = re.compile(r"(?:[\s,]+|#[^\n\r]*)*")
-# A punctuation mark, a complete string, or a word (identifier, number, keyword).
-_TOKEN = re.compile(r'[{}\[\]]|"(?:[^"\\]|\\.)*"|[^\s,#"{}\[\]]+', re.S)
+# Whitespace, commas (VRML treats them as whitespace) and comments to end of line, then a
+# punctuation mark, a complete string, or a word (identifier, number, keyword): one match.
+_TOKEN = re.compile(r'(?:[\s,]+|#[^\n\r]*)*([{}\[\]]|"(?:[^"\\]|\\.)*"|[^\s,#"{}\[\]]+)?',
+                    re.S)
 # The body of a bracketed numeric list up to the first character that is not part of it.
 _NUMBERS = re.compile(r"[^\]#\"{}\[]*")
 _COMMENT = re.compile(r"#[^\n\r]*")
@@ -53,22 +53,30 @@ class Lexer:
     def peek(self) -> tuple[str, int]:
         """The next token and its offset; ("", len) at the end of the text."""
         if self._peeked is None:
-            text = self.text
-            pos = _SKIP.match(text, self.pos).end()
-            if pos >= len(text):
-                self._peeked = ("", pos)
+            m = _TOKEN.match(self.text, self.pos)
+            tok = m.group(1)
+            if tok is None:
+                end = m.end()
+                if end < len(self.text):  # only an unclosed quote stops a token
+                    raise self.src.error("unterminated string", end)
+                self._peeked = ("", end)
             else:
-                m = _TOKEN.match(text, pos)
-                if m is None:
-                    raise self.src.error("unterminated string", pos)
-                self._peeked = (m.group(), pos)
+                self._peeked = (tok, m.start(1))
         return self._peeked
 
     def next(self) -> tuple[str, int]:
-        tok, pos = self.peek()
+        peeked = self._peeked
+        if peeked is None:
+            m = _TOKEN.match(self.text, self.pos)
+            tok = m.group(1)
+            if tok is not None:  # the common case, without building a peeked tuple
+                self.pos = m.end()
+                return tok, m.start(1)
+            peeked = self.peek()
         self._peeked = None
+        tok, pos = peeked
         self.pos = pos + len(tok)
-        return tok, pos
+        return peeked
 
     def expect(self, want: str, what: str = "") -> int:
         tok, pos = self.next()
