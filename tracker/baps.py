@@ -15,10 +15,13 @@ A camera facing the user shows the user's right on image-left. So, in a plain (u
 image, a clockwise tilt moves the top of the head to the user's left: BAP 48 = −roll_cw, and
 a nose going to image-left goes to the user's right: BAP 49 = −turn_left. A mirrored
 ("selfie") image flips both.
-Value = round(angle_rad × 1e5), the BAP rotation unit.
+Value = round(angle_rad × 1e5), the BAP rotation unit. Angles are clamped to what a neck
+can do (MAX_ROLL, MAX_TURN) so that a failed measurement cannot break the avatar's neck.
 """
 
 from __future__ import annotations
+
+import math
 
 import numpy as np
 
@@ -27,6 +30,8 @@ from content.bap import NUM_BAPS, by_name
 ROLL = by_name("skullbase_roll").number
 TORSION = by_name("skullbase_torsion").number
 UNIT = 1e-5  # rad per BAP unit
+MAX_ROLL = math.radians(60.0)
+MAX_TURN = math.radians(90.0)
 NBAPS_OUT = 186  # head BAPs are standard ones: files are written with 186-token masks
 
 
@@ -41,6 +46,10 @@ def head_values(roll_cw: float, turn_left: float, mirrored: bool = False) -> np.
     """(296,) int64 BAP values for camera-view head angles in radians."""
     side = 1.0 if mirrored else -1.0
     values = np.zeros(NUM_BAPS, dtype=np.int64)
-    values[ROLL - 1] = round(side * roll_cw / UNIT)
-    values[TORSION - 1] = round(side * turn_left / UNIT)
+    values[ROLL - 1] = round(side * _clamp(roll_cw, MAX_ROLL) / UNIT)
+    values[TORSION - 1] = round(side * _clamp(turn_left, MAX_TURN) / UNIT)
     return values
+
+
+def _clamp(angle: float, limit: float) -> float:
+    return max(-limit, min(limit, angle))

@@ -64,6 +64,8 @@ class Observation:
     raw: np.ndarray | None = None  # (296,) int64 BAP values from the raw angles
     values: np.ndarray | None = None  # (296,) int64 BAP values after the One-Euro filter
     mask: np.ndarray = field(default_factory=head_mask)
+    fg: np.ndarray | None = None  # (H, W) bool foreground mask, when the tracker keeps masks
+    person: np.ndarray | None = None  # (H, W) bool chosen region, when the tracker keeps masks
 
 
 def turn_angle(ratio: float, default_ratio: float, turn_full: float = TURN_FULL) -> float:
@@ -79,8 +81,9 @@ def turn_angle(ratio: float, default_ratio: float, turn_full: float = TURN_FULL)
 class Tracker:
     """Stateful head tracker: feed frames in order (`process`), read `Observation`s."""
 
-    def __init__(self, config: TrackerConfig | None = None) -> None:
+    def __init__(self, config: TrackerConfig | None = None, keep_masks: bool = False) -> None:
         self.config = config or TrackerConfig()
+        self.keep_masks = keep_masks  # attach the masks to each Observation (debug video)
         w, h = self.config.size
         self.background = BackgroundModel(h, w)
         self._bounds: tuple[torch.Tensor, torch.Tensor] | None = None
@@ -140,6 +143,9 @@ class Tracker:
             "theta": whole.theta, "head_cx": head.cx, "head_cy": head.cy, "neck_x": head.neck_x,
             "neck_y": head.neck_y, "roll": head.roll, "ratio": head.ratio}.items()}
         out = [self._finish(f, {k: v[i] for k, v in cols.items()}) for i, f in enumerate(frames)]
+        if self.keep_masks:
+            for obs, fg_i, person_i in zip(out, fg.numpy(), regions.person.numpy(), strict=True):
+                obs.fg, obs.person = fg_i, person_i
         t4 = clock()
         for stage, dt in zip(STAGES[1:], (t1 - t0, t2 - t1, t3 - t2, t4 - t3), strict=True):
             self.timings[stage] += dt

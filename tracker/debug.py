@@ -1,0 +1,81 @@
+"""The debug video: the analysed input with the mask, the chosen region, centroids and axes.
+
+Drawn at twice the analysis size (at least 320 px wide) so the overlays stay legible:
+foreground pixels outside the chosen region are tinted red (noise, shadows, reflections), the
+person's region green; a white cross marks the silhouette centroid with its Eq. 6 axis in
+yellow; the head axis (neck point → head centroid, the roll) is cyan. A status line gives
+the frame number, phase and the angles.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import cv2
+import numpy as np
+
+from content.errors import SnhcError
+from tracker.capture import Frame
+from tracker.pipeline import Observation
+
+FOURCC = {".mp4": "mp4v", ".avi": "MJPG", ".mkv": "MJPG"}
+
+
+class DebugVideo:
+    def __init__(self, path: str | Path, fps: float, size: tuple[int, int]) -> None:
+        self.path = Path(path)
+        code = FOURCC.get(self.path.suffix.lower())
+        if code is None:
+            raise SnhcError(f"{self.path}: debug video must be .mp4, .avi or .mkv")
+        self.scale = max(2, math.ceil(320 / size[0]))
+        self.size = (size[0] * self.scale, size[1] * self.scale)
+        self._writer = cv2.VideoWriter(str(self.path), cv2.VideoWriter_fourcc(*code), fps,
+                                       self.size)
+        if not self._writer.isOpened():
+            raise SnhcError(f"{self.path}: cannot write a video here")
+
+    def write(self, frame: Frame, obs: Observation | None, phase: str = "") -> None:
+        self._writer.write(draw(frame, obs, self.scale, phase))
+
+    def close(self) -> None:
+        self._writer.release()
+
+
+def draw(frame: Frame, obs: Observation | None, scale: int, phase: str = "") -> np.ndarray:
+    """The annotated frame (BGR, `scale` times the analysis size)."""
+    img = frame.image.astype(np.float32)
+    if obs is not None and obs.fg is not None and obs.person is not None:
+        noise = obs.fg & ~obs.person
+        img[noise] = 0.5 * img[noise] + (0, 0, 128)
+        img[obs.person] = 0.5 * img[obs.person] + (0, 110, 0)
+    big = cv2.resize(img.astype(np.uint8), None, fx=scale, fy=scale,
+                     interpolation=cv2.INTER_NEAREST)
+    text = f"{frame.index} {phase}"
+    if obs is not None and obs.found:
+        _axis(big, obs.cx, obs.cy, obs.theta, 40, (0, 255, 255), scale)
+        _cross(big, obs.cx, obs.cy, (255, 255, 255), scale)
+        p, q = _pt(obs.neck_x, obs.neck_y, scale), _pt(obs.head_cx, obs.head_cy, scale)
+        cv2.line(big, p, q, (255, 255, 0), 2)
+        _cross(big, obs.head_cx, obs.head_cy, (255, 255, 0), scale)
+        turn = math.degrees(obs.turn) if obs.calibrated else float("nan")
+        text += f" roll {math.degrees(obs.roll):+.1f} turn {turn:+.1f}"
+    elif obs is not None:
+        text += " no person"
+    cv2.putText(big, text, (4, 14), cv2.FONT_HERSHEY_SIMPLEX, 0.45, (255, 255, 255), 1,
+                cv2.LINE_AA)
+    return big
+
+
+def _pt(x: float, y: float, scale: int) -> tuple[int, int]:
+    return int(round((x + 0.5) * scale)), int(round((y + 0.5) * scale))
+
+
+def _cross(img: np.ndarray, x: float, y: float, color: tuple[int, int, int], scale: int) -> None:
+    cv2.drawMarker(img, _pt(x, y, scale), color, cv2.MARKER_CROSS, 4 * scale, 2)
+
+
+def _axis(img: np.ndarray, x: float, y: float, theta: float, length: float,
+          color: tuple[int, int, int], scale: int) -> None:
+    dx, dy = length * math.cos(theta), length * math.sin(theta)
+    cv2.line(img, _pt(x - dx, y - dy, scale), _pt(x + dx, y + dy, scale), color, 1, cv2.LINE_AA)
