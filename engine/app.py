@@ -194,13 +194,21 @@ class Engine:
         self.update(k / self.fps)
         return self.renderer.read_rgb()
 
-    def start(self) -> None:
+    def sources(self) -> list[AnimationSource]:
+        """Each distinct source once, in the order characters were added."""
+        found: dict[int, AnimationSource] = {}
         for _, _, anim in self.characters():
-            getattr(anim.source, "start", lambda: None)()
+            found.setdefault(id(anim.source), anim.source)
+        return list(found.values())
+
+    def start(self) -> None:
+        """Start every source (a live source starts its producer here)."""
+        for source in self.sources():
+            getattr(source, "start", lambda: None)()
 
     def close(self) -> None:
-        for _, _, anim in self.characters():
-            getattr(anim.source, "close", lambda: None)()
+        for source in self.sources():
+            getattr(source, "close", lambda: None)()
 
 
 def status_line(name: str, clock: Clock, display_fps: float) -> str:
@@ -332,7 +340,9 @@ def play_window(
         engine.start()
         clock.restart()  # start-up time is not animation time
         started, drawn = time.perf_counter(), 0
+        period = 1.0 / (refresh or 60.0)  # without vsync (Xvfb), do not spin faster than this
         while player.running and not win.should_close:
+            began = time.perf_counter()
             win.poll()
             line = player.frame()
             win.renderer.draw_text(line, (8, 8))
@@ -340,6 +350,9 @@ def play_window(
             if screenshot is not None and drawn == screenshot_frame:
                 _save_png(win.screenshot(), screenshot)
             win.swap()
+            spare = period - (time.perf_counter() - began)
+            if spare > 0.001:
+                time.sleep(spare)
             if quit_after is not None and time.perf_counter() - started > quit_after:
                 player.quit_reason = "time limit"
                 break

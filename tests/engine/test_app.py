@@ -184,13 +184,14 @@ def test_status_line_shows_file_frame_time_speed_fps():
 
 
 def test_the_player_path_never_imports_torch(data_file):
+    # a fresh process: load the commands, convert Nancy, render frame 0 headless
     code = (
         "import sys\n"
-        "from engine.app import Engine, load_body\n"
-        "from engine.sources import open_source\n"
-        "import tools.commands.play, tools.commands.render, tools.commands.demo\n"
-        "import engine.render.renderer\n"
-        f"src = open_source({str(data_file('bap/epfl_1998/applause.bap'))!r})\n"
+        "import tools.commands.play, tools.commands.demo\n"
+        "from tools.commands.render import build_engine\n"
+        f"engine, _ = build_engine({str(data_file('bap/epfl_1998/applause.bap'))!r}, "
+        f"{str(data_file('vrml/nancy_3name3d_v1.2b.wrl'))!r}, (64, 48), 'front', quiet=True)\n"
+        "assert engine.render_frame(0).std() > 0\n"
         "assert 'torch' not in sys.modules, 'torch imported'\n"
         "print('ok')\n"
     )

@@ -112,7 +112,11 @@ def run(args: argparse.Namespace) -> int:
     engine, source = build_engine(args.file, args.body, args.size, args.camera)
     frames = parse_frames(args.frames, engine.frames)
     sheet = sheet_path(out, kind, args.contact_sheet)
-    written = render_frames(engine, frames, out, kind, sheet)
+    engine.start()
+    try:
+        written = render_frames(engine, frames, out, kind, sheet)
+    finally:
+        engine.close()
     print(f"wrote {written} ({len(frames)} frames, {args.size[0]}x{args.size[1]}, "
           f"{engine.fps:g} fps)")
     if sheet is not None:
