@@ -29,7 +29,7 @@ if TYPE_CHECKING:
     from engine.render.camera import Camera
     from engine.render.renderer import Renderer
 
-VRML_SUFFIXES = (".wrl", ".wrz", ".x3d", ".gz")
+VRML_SUFFIXES = (".wrl", ".wrl.gz", ".wrz", ".x3d")
 
 
 def load_body(spec: str | Path | None) -> tuple[Body, list[str]]:
@@ -339,28 +339,33 @@ def play_window(
         win.on_key = on_key
         engine.start()
         clock.restart()  # start-up time is not animation time
-        started, drawn = time.perf_counter(), 0
-        period = 1.0 / (refresh or 60.0)  # without vsync (Xvfb), do not spin faster than this
-        while player.running and not win.should_close:
-            began = time.perf_counter()
-            win.poll()
-            line = player.frame()
-            win.renderer.draw_text(line, (8, 8))
-            drawn += 1
-            if screenshot is not None and drawn == screenshot_frame:
-                _save_png(win.screenshot(), screenshot)
-            win.swap()
-            spare = period - (time.perf_counter() - began)
-            if spare > 0.001:
-                time.sleep(spare)
-            if quit_after is not None and time.perf_counter() - started > quit_after:
-                player.quit_reason = "time limit"
-                break
+        _run_loop(win, player, 1.0 / (refresh or 60.0), screenshot, screenshot_frame, quit_after)
         player.quit_reason = player.quit_reason or "window closed"
         return player
     finally:
         engine.close()
         win.close()
+
+
+def _run_loop(win, player: Player, period: float, screenshot: Path | None,
+              screenshot_frame: int, quit_after: float | None) -> None:
+    """Poll, tick, draw, swap until Esc or close; never faster than one frame per `period`
+    (Xvfb has no vsync to hold the loop back)."""
+    started, drawn = time.perf_counter(), 0
+    while player.running and not win.should_close:
+        began = time.perf_counter()
+        win.poll()
+        win.renderer.draw_text(player.frame(), (8, 8))
+        drawn += 1
+        if screenshot is not None and drawn == screenshot_frame:
+            _save_png(win.screenshot(), screenshot)
+        win.swap()
+        spare = period - (time.perf_counter() - began)
+        if spare > 0.001:
+            time.sleep(spare)
+        if quit_after is not None and time.perf_counter() - started > quit_after:
+            player.quit_reason = "time limit"
+            return
 
 
 def _refresh_rate(glfw) -> float | None:
