@@ -31,6 +31,7 @@ class Conversion:
     warnings: list[str] = field(default_factory=list)
     stats: dict[str, float] = field(default_factory=dict)
     source: Path | None = None
+    sites: list = field(default_factory=list)  # content.hanim.Site landmarks
 
 
 def convert(path: str | Path, progress: Callable[[str], None] | None = None) -> Conversion:
@@ -56,7 +57,8 @@ def convert(path: str | Path, progress: Callable[[str], None] | None = None) -> 
         extract_s=round(time.perf_counter() - parsed, 4),
     )
     # our findings first: the parser may add one line per missing Inline or EXTERNPROTO
-    return Conversion(body, result.mapped, result.warnings + list(scene.warnings), stats, path)
+    warnings = result.warnings + list(scene.warnings)
+    return Conversion(body, result.mapped, warnings, stats, path, result.sites)
 
 
 # --- provenance --------------------------------------------------------------------------------

@@ -29,7 +29,12 @@ import numpy as np
 from content import geometry
 from content.errors import SnhcError
 from content.model import Body, Joint, Material, Segment
-from content.names import segment_joint, standard_joint_name, standard_segment_name
+from content.names import (
+    STANDARD_SITES,
+    segment_joint,
+    standard_joint_name,
+    standard_segment_name,
+)
 from content.vrml.scene import Node, Scene
 
 HUMANOID = {"Humanoid", "HAnimHumanoid"}
@@ -49,6 +54,22 @@ class Extraction:
     mapped: dict[str, str] = field(default_factory=dict)  # source name -> standard name
     warnings: list[str] = field(default_factory=list)
     stats: dict[str, int] = field(default_factory=dict)
+    sites: list[Site] = field(default_factory=list)
+
+
+@dataclass
+class Site:
+    """An H-Anim Site: a named landmark (end effector, viewpoint mount) on a joint."""
+
+    name: str  # the standard site name when it resolves, else as written
+    joint: int  # index of the enclosing joint (-1 outside the skeleton)
+    position: np.ndarray  # (3,) the site's origin in the body frame
+
+
+def _site_name(node: Node) -> str:
+    written = str(_get(node, "name", "") or "") or (node.def_name or "site")
+    bare = written[len("hanim_") :] if written.lower().startswith("hanim_") else written
+    return bare if bare in STANDARD_SITES else written
 
 
 # --- transforms ------------------------------------------------------------------------------
@@ -134,7 +155,7 @@ class _Walker:
         self.materials: list[Material] = []
         self._material_keys: dict[tuple, int] = {}
         self.mapped: dict[str, str] = {}
-        self.sites = 0
+        self.sites: list[Site] = []
         self.shapes = 0
         self.two_sided = 0
         self.skipped: dict[str, int] = {}
@@ -224,8 +245,9 @@ class _Walker:
                 self.warnings.append(f"segment {_label(node)} nested in a segment")
             self.segment(node, m, joint)
         elif kind in SITE:
-            self.sites += 1
-            self._children(_get(node, "children", []), m @ transform_matrix(node), joint, seg)
+            m_site = m @ transform_matrix(node)
+            self.sites.append(Site(_site_name(node), joint, m_site[:3, 3].copy()))
+            self._children(_get(node, "children", []), m_site, joint, seg)
         elif kind == "Transform":
             if _get(node, "visible", True):
                 self._children(_get(node, "children", []), m @ transform_matrix(node), joint, seg)
@@ -552,7 +574,7 @@ def extract(scene: Scene, name: str | None = None) -> Extraction:
         "segment_nodes": len(declared["Segment"]),
         "pieces": len(segments),
         "skinned": sum(1 for s in segments if s.skin_joints is not None),
-        "sites": walker.sites,
+        "sites": len(walker.sites),
         "shapes": walker.shapes,
         "two_sided": walker.two_sided,
         "vertices": sum(len(s.positions) for s in segments),
@@ -561,7 +583,7 @@ def extract(scene: Scene, name: str | None = None) -> Extraction:
         "mapped": len(walker.mapped),
         **{f"skipped_{k}": v for k, v in sorted(walker.skipped.items())},
     }
-    return Extraction(body, dict(walker.mapped), warnings, stats)
+    return Extraction(body, dict(walker.mapped), warnings, stats, walker.sites)
 
 
 def _placement_warnings(segments: list[Segment], joints: list[_JointRec]) -> list[str]:

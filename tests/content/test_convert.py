@@ -24,9 +24,25 @@ MODELS = sorted(
 FW = "vrml/freewrl_hanim/"
 
 
+@pytest.fixture(scope="session")
+def converted(shared_data):
+    """`converted(rel)` → Conversion, each file converted once per session."""
+    cache = {}
+
+    def get(rel: str):
+        if rel not in cache:
+            path = shared_data / rel
+            if not path.exists():
+                pytest.skip(f"missing {path}")
+            cache[rel] = convert(path)
+        return cache[rel]
+
+    return get
+
+
 @pytest.mark.parametrize("rel", MODELS or ["vrml/nancy_3name3d_v1.2b.wrl"])
-def test_every_model_converts(data_file, rel):
-    conv = convert(data_file(rel))
+def test_every_model_converts(converted, rel):
+    conv = converted(rel)
     body, stats = conv.body, conv.stats
     assert body.joints and body.joints[0].parent == -1
     assert all(0 <= j.parent < i for i, j in enumerate(body.joints) if i)  # parents first
@@ -57,10 +73,9 @@ def test_every_model_converts(data_file, rel):
         "surprise",
     ],
 )
-def test_gzipped_original_equals_its_decompressed_copy(data_file, name):
-    packed = data_file(f"{FW}{name}.wrl")
-    assert packed.read_bytes()[:2] == b"\x1f\x8b"
-    a, b = convert(packed), convert(data_file(f"{FW}decompressed/{name}.wrl"))
+def test_gzipped_original_equals_its_decompressed_copy(converted, data_file, name):
+    assert data_file(f"{FW}{name}.wrl").read_bytes()[:2] == b"\x1f\x8b"
+    a, b = converted(f"{FW}{name}.wrl"), converted(f"{FW}decompressed/{name}.wrl")
     assert {k: v for k, v in a.stats.items() if not k.endswith("_s")} == {
         k: v for k, v in b.stats.items() if not k.endswith("_s")
     }
@@ -68,23 +83,23 @@ def test_gzipped_original_equals_its_decompressed_copy(data_file, name):
     assert a.body.provenance["copyright"] == b.body.provenance["copyright"]
 
 
-def test_provenance_quotes_the_files_rights(data_file):
-    nancy = convert(data_file("vrml/nancy_3name3d_v1.2b.wrl")).body.provenance
+def test_provenance_quotes_the_files_rights(converted):
+    nancy = converted("vrml/nancy_3name3d_v1.2b.wrl").body.provenance
     assert "3Name3D" in nancy["copyright"] and nancy["author"] == "Cindy Ballreich"
-    assert convert(data_file("vrml/nancy_3name3d_v1.2b.wrl")).body.name == "Nancy V1.2b"
+    assert converted("vrml/nancy_3name3d_v1.2b.wrl").body.name == "Nancy V1.2b"
     assert nancy["usage"].startswith("Noncommercial usage is ok")
-    joe = convert(data_file(FW + "joe_1.1.wrl")).body.provenance
+    joe = converted(FW + "joe_1.1.wrl").body.provenance
     assert "copyright LIG/EPFL" in joe["copyright"]  # from the header comment block
     assert joe["usage"] == "Do not Remove those lines - Do not use in a commercial way"
-    dilbert = convert(data_file(FW + "dilbert_005.wrl")).body.provenance
+    dilbert = converted(FW + "dilbert_005.wrl").body.provenance
     assert "Copyright 1997 Protozoa Inc." in dilbert["copyright"]  # WorldInfo info text
-    boxman = convert(data_file("x3d/BoxMan.x3d")).body.provenance
+    boxman = converted("x3d/BoxMan.x3d").body.provenance
     assert boxman["copyright"] == "(C) 2000 James Smith - james@vapourtech.com"
     assert boxman["license"] == "../license.html"
 
 
-def test_report_counts_and_names(data_file):
-    conv = convert(data_file("x3d/BoxMan.x3d"))
+def test_report_counts_and_names(converted):
+    conv = converted("x3d/BoxMan.x3d")
     assert conv.mapped == {"humanoid_root": "HumanoidRoot"}
     assert conv.stats["skinned"] == 4 and conv.stats["sites"] == 5
     assert conv.stats["skipped_IndexedLineSet"] == 1  # the SkinLines wireframe

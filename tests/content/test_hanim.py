@@ -40,9 +40,9 @@ COUNTS = [
 ]
 
 
-@pytest.fixture(scope="module")
+@pytest.fixture(scope="session")
 def model(shared_data):
-    """`model(rel)` → Conversion, each file converted once per test session module."""
+    """`model(rel)` → Conversion, each file converted once per test session."""
     cache = {}
 
     def get(rel: str):
@@ -357,3 +357,25 @@ def test_dilbert_explicit_normals_agree_with_rewound_faces(model):
         ]
     )
     assert (dots > 0).mean() > 0.95
+
+
+def test_sites_are_located_from_the_files_translations(model):
+    # dork: `DEF hanim_skull_tip Site { translation 0 0.12 0 }` inside
+    # `hanim_skull_pos Transform { translation 0 1.74 0 }` under skullbase.
+    (tip,) = model(FW + "dork-proto.wrl").sites
+    assert tip.name == "skull_tip" and np.allclose(tip.position, [0, 1.86, 0])
+    body = model(FW + "dork-proto.wrl").body
+    assert body.joints[tip.joint].name == "skullbase"
+    # BoxMan: <HAnimSite name='skull_tip' translation='-0.0029 1.7771 0.0274'> and four more;
+    # the viewpoint holder site (containerField='viewpoints') is not part of the skeleton.
+    boxman = model("x3d/BoxMan.x3d")
+    sites = {s.name: s for s in boxman.sites}
+    assert sorted(sites) == [
+        "l_hand_tip",
+        "l_middistal_tip",
+        "r_hand_tip",
+        "r_middistal_tip",
+        "skull_tip",
+    ]
+    assert np.allclose(sites["l_hand_tip"].position, [0.1912, 0.6976, -0.0710])
+    assert boxman.body.joints[sites["r_middistal_tip"].joint].name == "r_midtarsal"
