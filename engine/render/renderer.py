@@ -220,6 +220,11 @@ class Renderer:
         if not arrays:
             return []
         width = 4 * max(p.shape[1] for p in arrays)
+        limit = self.ctx.info["GL_MAX_TEXTURE_SIZE"]
+        if width > limit or row > limit:
+            raise ValueError(f"{row} characters of up to {width // 4} joints exceed the palette "
+                             f"texture limit ({limit} rows, {limit // 4} joints): render fewer "
+                             "characters per frame")
         if self._palette is None or self._palette.width < width or self._palette.height < row:
             if self._palette is not None:
                 self._palette.release()
