@@ -43,8 +43,8 @@ def play_demo(args: argparse.Namespace) -> int:
     from engine.sources import open_source
 
     body, _ = load_body(args.body)
-    size = args.size if args.size != (640, 480) else (960, 720)
-    player = play_window(open_source(DEMO_BAP), body, size=size, camera=args.camera, loop=True)
+    player = play_window(open_source(DEMO_BAP), body, size=args.size, camera=args.camera,
+                         loop=True)
     print(f"quit: {player.quit_reason}")
     return 0
 

@@ -13,14 +13,17 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from tools.commands.render import add_scene_arguments, parse_size
+from tools.commands.render import add_scene_arguments
+
+KEYS_HELP = ("keys: space pause, left/right step, [ ] speed, Home restart, L loop, Esc quit; "
+             "mouse: drag orbit, right-drag pan, wheel zoom")
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("file", help="the .bap animation file (or NAME:ARG for a source plugin)")
-    add_scene_arguments(parser)
-    parser.set_defaults(size=parse_size("960x720"))
-    parser.add_argument("--speed", type=float, default=1.0, help="playback speed factor")
+    add_scene_arguments(parser, size="960x720")
+    parser.add_argument("--speed", type=float, default=1.0,
+                        help="playback speed factor, 1/8 to 8 (default 1)")
     parser.add_argument("--loop", action="store_true", help="loop the clip")
     # test hooks, not shown in --help
     parser.add_argument("--screenshot", type=Path, default=None, help=argparse.SUPPRESS)
@@ -31,16 +34,18 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 def run(args: argparse.Namespace) -> int:
     from content.errors import SnhcError
     from engine.app import NO_DISPLAY, has_display, load_body, play_window
+    from engine.clock import SPEED_MAX, SPEED_MIN
     from engine.sources import open_source
 
     if not has_display():  # say so before loading anything
         raise SnhcError(NO_DISPLAY)
-    if args.speed <= 0:
-        raise SnhcError(f"--speed must be positive, got {args.speed}")
+    if not SPEED_MIN <= args.speed <= SPEED_MAX:
+        raise SnhcError(f"--speed {args.speed:g} is outside {SPEED_MIN:g}..{SPEED_MAX:g}")
     source = open_source(args.file)
     body, warnings = load_body(args.body)
     for w in warnings:
         print(f"warning: {w}")
+    print(KEYS_HELP)
     player = play_window(source, body, size=args.size, camera=args.camera, speed=args.speed,
                          loop=args.loop, screenshot=args.screenshot,
                          screenshot_frame=args.screenshot_frame, quit_after=args.quit_after)

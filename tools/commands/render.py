@@ -32,16 +32,18 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--frames", default=None, metavar="A:B",
                         help="frames A (inclusive) to B (exclusive), as a Python slice")
     parser.add_argument("--contact-sheet", nargs="?", const="", default=None, metavar="PNG",
-                        help="also write a contact sheet of evenly spaced frames "
-                             "(default path: next to --out)")
+                        help="also write one PNG of evenly spaced frames "
+                             "(default path: OUT-sheet.png, or DIR/contact-sheet.png)")
 
 
-def add_scene_arguments(parser: argparse.ArgumentParser) -> None:
+def add_scene_arguments(parser: argparse.ArgumentParser, size: str = "640x480") -> None:
     """The options `snhc render`, `snhc play` and `snhc demo` share."""
     parser.add_argument("--body", default=None,
                         help="content pack, .wrl or .x3d (default: the built-in avatar)")
-    parser.add_argument("--size", default="640x480", type=parse_size, help="WIDTHxHEIGHT")
-    parser.add_argument("--camera", default="front", choices=CAMERAS)
+    parser.add_argument("--size", default=size, type=parse_size,
+                        help=f"WIDTHxHEIGHT in pixels (default {size})")
+    parser.add_argument("--camera", default="front", choices=CAMERAS,
+                        help="camera preset (default front); the window's mouse moves it")
 
 
 def parse_size(text: str) -> tuple[int, int]:
