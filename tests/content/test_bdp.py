@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 from hypothesis import given, settings
@@ -233,3 +235,22 @@ def test_error_not_utf8(tmp_path):
     with pytest.raises(ParseError) as info:
         read_bdp(path)
     assert "UTF-8" in info.value.message
+
+
+def test_worked_example_in_the_docs_reads():
+    doc = Path(__file__).resolve().parents[2] / "docs" / "bdp-format.md"
+    example = doc.read_text(encoding="utf-8").split("```\nBDP 1.0\n", 1)[1].split("```", 1)[0]
+    text = "BDP 1.0\n" + example
+    body = loads(text, str(doc))
+    assert dumps(body) == text  # the example is exactly what the writer produces
+    assert [j.name for j in body.joints] == ["HumanoidRoot", "sacroiliac"]
+    assert body.joints[1].source_name == "hips"
+    assert body.provenance["license"] == "CC0 1.0\nNo rights reserved."
+    belt = body.segments[1]
+    assert belt.skin_joints[0].tolist() == [0, 1, 0, 0]
+    assert belt.skin_weights[0].tolist() == [0.25, 0.75, 0.0, 0.0]
+    pelvis = body.segments[0]
+    centre = pelvis.positions.mean(axis=0)
+    outward = np.einsum("ij,ij->i", pelvis.face_normals,
+                        pelvis.positions[pelvis.triangles].mean(axis=1) - centre)
+    assert (outward > 0).all()
