@@ -70,8 +70,12 @@ class Renderer:
         framebuffer: moderngl.Framebuffer | None = None,
         shadows: bool = True,
         background: tuple[float, float, float] = BACKGROUND,
+        samples: int = 0,
     ) -> None:
+        """`samples` > 0 renders offscreen with that many MSAA samples (smooth edges, for
+        videos and stills; it costs fragment work on llvmpipe). A window asks glfw instead."""
         self.ctx = ctx
+        self.samples = samples
         self.shadows = shadows
         self.background = background
         self.floor: Floor | None = None  # set from the first body added, or by the caller
@@ -100,9 +104,11 @@ class Renderer:
         self.size = size
         if self._screen is None:
             self._release_offscreen()
-            self._color = self.ctx.renderbuffer(size, 4)
-            self._depth = self.ctx.depth_renderbuffer(size)
+            self._color = self.ctx.renderbuffer(size, 4, samples=self.samples)
+            self._depth = self.ctx.depth_renderbuffer(size, samples=self.samples)
             self._fbo = self.ctx.framebuffer([self._color], self._depth)
+            # A multisampled image is resolved into a plain one before it is read.
+            self._resolved = (self.ctx.simple_framebuffer(size) if self.samples else None)
         else:
             self._fbo = self._screen
         if hasattr(self, "_mask_fbo"):
@@ -194,7 +200,11 @@ class Renderer:
     def read_rgb(self) -> np.ndarray:
         """The current image as (H, W, 3) uint8, top row first."""
         w, h = self.size
-        raw = self._fbo.read(viewport=(0, 0, w, h), components=3, alignment=1)
+        source = self._fbo
+        if self._screen is None and self._resolved is not None:
+            self.ctx.copy_framebuffer(self._resolved, self._fbo)
+            source = self._resolved
+        raw = source.read(viewport=(0, 0, w, h), components=3, alignment=1)
         return np.frombuffer(raw, np.uint8).reshape(h, w, 3)[::-1].copy()
 
     def release(self) -> None:
@@ -274,8 +284,9 @@ class Renderer:
             # moderngl rebinds its current framebuffer after creating objects: it must not be
             # one we delete, or the next framebuffer created anywhere raises INVALID_OPERATION.
             self.ctx.detect_framebuffer(0).use()
-            for obj in (self._fbo, self._color, self._depth):
-                obj.release()
+            for obj in (self._fbo, self._color, self._depth, self._resolved):
+                if obj is not None:
+                    obj.release()
 
 
 def _mat(m: np.ndarray) -> bytes:

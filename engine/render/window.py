@@ -39,7 +39,9 @@ class Window:
         *,
         visible: bool = True,
         vsync: bool = True,
+        samples: int = 0,
     ) -> None:
+        """`samples` > 0 asks for a multisampled (antialiased) window framebuffer."""
         if not glfw.init():
             raise SnhcError("cannot open a window: glfw found no display (is DISPLAY set? "
                             "try xvfb-run, or the headless mode)")
@@ -47,7 +49,7 @@ class Window:
                             (glfw.OPENGL_PROFILE, glfw.OPENGL_CORE_PROFILE),
                             (glfw.OPENGL_FORWARD_COMPAT, True), (glfw.VISIBLE, visible),
                             (glfw.RED_BITS, 8), (glfw.GREEN_BITS, 8), (glfw.BLUE_BITS, 8),
-                            (glfw.DEPTH_BITS, 24)):
+                            (glfw.DEPTH_BITS, 24), (glfw.SAMPLES, samples)):
             glfw.window_hint(hint, value)
         self._win = glfw.create_window(int(size[0]), int(size[1]), title, None, None)
         if not self._win:

@@ -8,7 +8,7 @@ from boxbodies import box_corners, box_humanoid, rest_palettes, rotation_about
 from masks import at, bbox, body_mask, colour_mask
 
 from engine.render.camera import Camera
-from engine.render.renderer import LIGHT_DIR, Renderer
+from engine.render.renderer import BACKGROUND, LIGHT_DIR, Renderer
 
 SIZE = (320, 240)
 
@@ -207,3 +207,26 @@ def test_resize_changes_the_image_size(renderer, body):
     cam = Camera.preset("front", body.bounds(), 1.6)
     renderer.render([(handle, rest_palettes(body))], cam)
     assert renderer.read_rgb().shape == (100, 160, 3)
+
+
+def test_multisampling_smooths_the_silhouette_edges(ctx, body):
+    """With 4 samples, edge pixels blend body and background; without, they are one or other."""
+    cam = front(body)
+    images = {}
+    for samples in (0, 4):
+        renderer = Renderer(ctx, SIZE, shadows=False, samples=samples)
+        handle = renderer.add_body(body)
+        renderer.floor.visible = False
+        renderer.render([(handle, rest_palettes(body))], cam)
+        images[samples] = renderer.read_rgb().astype(int)
+        renderer.release()
+    bg = np.round(np.array(BACKGROUND) * 255)
+
+    def blended(img):  # neither the background nor a lit red face: a mix of both
+        green = img[..., 1]
+        return ((green < bg[1] - 20) & (green > 60) & (img[..., 0] > 100)).sum()
+
+    assert blended(images[4]) > 3 * blended(images[0]) + 50
+    # The body is where it was: the masks differ only along edges.
+    diff = body_mask(images[0].astype(np.uint8)) ^ body_mask(images[4].astype(np.uint8))
+    assert diff.sum() < 0.1 * body_mask(images[0].astype(np.uint8)).sum()
