@@ -269,6 +269,21 @@ def _normal_indices(
     return out
 
 
+def _valid_faces(faces: list[np.ndarray], num_coords: int) -> list[int]:
+    """Indices of the faces with at least 3 corners, all naming an existing coordinate."""
+    if not faces:
+        return []
+    lengths = np.array([len(f) for f in faces])
+    flat = np.concatenate(faces)
+    starts = np.r_[0, np.cumsum(lengths)[:-1]]
+    good = (
+        (lengths >= 3)
+        & (np.minimum.reduceat(flat, starts) >= 0)
+        & (np.maximum.reduceat(flat, starts) < num_coords)
+    )
+    return np.flatnonzero(good).tolist()
+
+
 def polygon_normals(coords: np.ndarray, faces: list[np.ndarray]) -> np.ndarray:
     """Unit normal of each polygon. For a triangle it is the cross product of two edge
     vectors; for a larger polygon the Newell sum, which is the same for a planar convex face
@@ -284,14 +299,16 @@ def polygon_normals(coords: np.ndarray, faces: list[np.ndarray]) -> np.ndarray:
 
 def _triangulate_faces(coords: np.ndarray, faces: list[np.ndarray]) -> tuple[np.ndarray, ...]:
     """Face-local corner numbers (T, 3) of every triangle, and the face (T,) it came from."""
-    corners, owner = [], []
-    for f, face in enumerate(faces):
-        local = triangulate_polygon(coords[face]) if len(face) > 3 else _TRIANGLE
+    lengths = np.array([len(f) for f in faces])
+    tri = np.flatnonzero(lengths == 3)  # the common case, in bulk
+    corners, owner = [np.tile(_TRIANGLE, (len(tri), 1))], [tri]
+    for f in np.flatnonzero(lengths > 3):
+        local = triangulate_polygon(coords[faces[f]])
         corners.append(local)
         owner.append(np.full(len(local), f))
-    local = np.concatenate(corners)
-    tri_face = np.concatenate(owner)
-    return local, tri_face
+    local, tri_face = np.concatenate(corners), np.concatenate(owner)
+    order = np.argsort(tri_face, kind="stable")  # keep the file's face order
+    return local[order], tri_face[order]
 
 
 _TRIANGLE = np.array([[0, 1, 2]], np.int64)
@@ -321,7 +338,7 @@ def indexed_face_set(
     if normals is not None and len(normals):
         normals = np.asarray(normals, np.float64).reshape(-1, 3)
         nidx = _normal_indices(faces, len(normals), normal_index, normal_per_vertex, warn)
-    ok = [k for k, f in enumerate(faces) if len(f) >= 3 and f.min() >= 0 and f.max() < len(coords)]
+    ok = _valid_faces(faces, len(coords))
     if len(ok) < len(faces):
         warn.append(
             f"{len(faces) - len(ok)} face(s) with fewer than 3 vertices or bad indices skipped"
@@ -332,11 +349,10 @@ def indexed_face_set(
     if not faces:
         return empty_mesh()
     pnormals = polygon_normals(coords, faces)
-    flat = [f for f, n in zip(faces, pnormals, strict=True) if n.any()]
-    if len(flat) < len(faces):
-        warn.append(f"{len(faces) - len(flat)} degenerate (zero-area) face(s) dropped")
-        keep = [k for k, n in enumerate(pnormals) if n.any()]
-        faces, pnormals = flat, pnormals[keep]
+    keep = np.flatnonzero(np.any(pnormals != 0, axis=1))
+    if len(keep) < len(faces):
+        warn.append(f"{len(faces) - len(keep)} degenerate (zero-area) face(s) dropped")
+        faces, pnormals = [faces[k] for k in keep], pnormals[keep]
         nidx = [nidx[k] for k in keep] if nidx is not None else None
     if not faces:
         return empty_mesh()
@@ -396,13 +412,11 @@ def sphere(radius: float = 1.0, stacks: int = 12, slices: int = 24) -> Mesh:
     t, p = np.meshgrid(theta, phi, indexing="ij")
     n = np.stack([np.sin(t) * np.sin(p), np.cos(t), np.sin(t) * np.cos(p)], axis=-1)
     n = n.reshape(-1, 3)
-    tris = []
     w = slices + 1
-    for i in range(stacks):
-        for j in range(slices):
-            a, b = i * w + j, (i + 1) * w + j
-            tris += [(a, b, b + 1), (a, b + 1, a + 1)]
-    return _from_grid(n * radius, n, np.array(tris))
+    i, j = np.meshgrid(np.arange(stacks), np.arange(slices), indexing="ij")
+    a, b = (i * w + j).ravel(), ((i + 1) * w + j).ravel()
+    tris = np.stack([np.stack([a, b, b + 1], 1), np.stack([a, b + 1, a + 1], 1)], 1)
+    return _from_grid(n * radius, n, tris.reshape(-1, 3))
 
 
 def _disc(y: float, radius: float, up: bool, slices: int) -> tuple[np.ndarray, ...]:
