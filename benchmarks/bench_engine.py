@@ -5,7 +5,8 @@
 1. CPU ms per frame in the animation + skeleton systems for 1, 100 and 1000 characters playing
    one .bap on one body (batched: one sample and one FK call per frame), and for 100 characters
    each with its own source (unbatched sampling) for comparison.
-2. Start-up to first frame: a fresh process that builds the engine and renders frame 0 headless,
+2. A whole headless frame (systems + render + readback) at 640x480 for 1 and 100 characters.
+3. Start-up to first frame: a fresh process that builds the engine and renders frame 0 headless,
    timed from before its first import; it also checks that torch was never imported.
 """
 
@@ -51,6 +52,32 @@ def systems_ms(body, source_for, count: int, frames: int) -> float:
     return (time.perf_counter() - t0) * 1000 / frames
 
 
+def frame_ms(body, source, count: int, frames: int) -> float:
+    """Mean ms per deterministic frame (render_frame: systems, draw, readback), headless."""
+    from engine.app import Engine
+    from engine.render.context import headless_context, release_context
+    from engine.render.renderer import Renderer
+    from engine.scene import Placement
+
+    ctx = headless_context((640, 480))
+    renderer = Renderer(ctx, (640, 480))
+    engine = Engine(renderer)
+    side = int(count ** 0.5 + 0.999)
+    width = float(body.bounds()[1, 0] - body.bounds()[0, 0]) * 1.5
+    for i in range(count):
+        engine.add_character(body, source, start=(i % 30) / 30.0, loop=True,
+                             placement=Placement.at(x=(i % side) * width, z=-(i // side) * width))
+    engine.frame_camera("three-quarter")
+    engine.render_frame(0)  # warm-up: upload, shader compile
+    t0 = time.perf_counter()
+    for k in range(frames):
+        engine.render_frame(k)
+    ms = (time.perf_counter() - t0) * 1000 / frames
+    renderer.release()
+    release_context(ctx)
+    return ms
+
+
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--body", default=str(DEFAULT_BODY))
@@ -75,6 +102,11 @@ def main() -> int:
     ms = systems_ms(body, lambda i: BapFileSource(clip=clip), 100, args.frames)
     print(f"    100 characters, own source each  : {ms:8.2f} ms  "
           f"({ms * 10:7.1f} us per character)")
+
+    print("whole headless frame, 640x480 (systems + render + readback):")
+    for count in (1, 100):
+        ms = frame_ms(body, shared, count, max(args.frames // 3, 5))
+        print(f"  {count:5d} characters: {ms:8.1f} ms  ({1000 / ms:5.1f} fps)")
 
     code = FIRST_FRAME.format(bap=args.bap, body=args.body)
     t0 = time.perf_counter()
