@@ -161,12 +161,15 @@ class BapFrameReader(Iterator[BapFrame]):
         (m_no, m_text), (v_no, v_text) = mask_line, values_line
         v_tokens = v_text.split()
         where = self._where(v_tokens)
-        mask_tokens = m_text.split()
-        bad = next((k for k, t in enumerate(mask_tokens) if t not in ("0", "1")), None)
-        if bad is not None:
-            raise ParseError(f"{where}: mask token {mask_tokens[bad]!r} is not 0 or 1",
-                             self.file, m_no, _token_column(m_text, bad))
-        count = len(mask_tokens)
+        bits = _grid_mask(m_text)
+        if bits is None:
+            mask_tokens = m_text.split()
+            bad = next((k for k, t in enumerate(mask_tokens) if t not in ("0", "1")), None)
+            if bad is not None:
+                raise ParseError(f"{where}: mask token {mask_tokens[bad]!r} is not 0 or 1",
+                                 self.file, m_no, _token_column(m_text, bad))
+            bits = np.array([t == "1" for t in mask_tokens], dtype=bool)
+        count = len(bits)
         if count not in MASK_LENGTHS:
             raise ParseError(f"{where}: the mask line has {count} tokens; expected 186 or 296",
                              self.file, m_no, 1)
@@ -174,7 +177,7 @@ class BapFrameReader(Iterator[BapFrame]):
             raise ParseError(f"{where}: the mask line has {count} tokens but earlier frames "
                              f"have {self.nbaps}", self.file, m_no, 1)
         mask = np.zeros(NUM_BAPS, dtype=bool)
-        mask[:count] = [t == "1" for t in mask_tokens]
+        mask[:count] = bits
         values = self._values(v_tokens, v_text, v_no, where)
         wanted = int(mask.sum())
         if len(values) - 1 != wanted:
@@ -193,12 +196,12 @@ class BapFrameReader(Iterator[BapFrame]):
     def _values(self, tokens: list[str], text: str, line: int, where: str) -> np.ndarray:
         if not tokens:
             raise ParseError(f"{where}: the values line is empty", self.file, line, 1)
-        k = next((k for k, t in enumerate(tokens) if not _is_int(t)), None)
-        if k is not None:
+        if _INT_LINE.match(text) is None:
+            k = next(k for k, t in enumerate(tokens) if not _is_int(t))
             what = "frame number" if k == 0 else "value"
             raise ParseError(f"{where}: {what} {tokens[k]!r} is not an integer",
                              self.file, line, _token_column(text, k))
-        return np.array([int(t) for t in tokens], dtype=np.int64)
+        return np.array(tokens, dtype=np.int64)
 
     def _convert(self, index: int, number: int, mask: np.ndarray, values: np.ndarray,
                  line: int) -> BapFrame:
@@ -225,6 +228,8 @@ class BapFrameReader(Iterator[BapFrame]):
 
 
 _INT = re.compile(r"[+-]?[0-9]+\Z")
+_INT_LINE = re.compile(r"[+-]?[0-9]+(?:\s+[+-]?[0-9]+)*\Z")
+_SHORTEST_MASK = 2 * NUM_STANDARD - 1  # characters of a single-spaced 186-token mask
 
 
 def _is_int(token: str) -> bool:
@@ -235,7 +240,20 @@ def _only_bits(text: str) -> bool:
     return set(text.split()) <= {"0", "1"}
 
 
+def _grid_mask(text: str) -> np.ndarray | None:
+    """The bits of a single-spaced mask line ("0 1 0 ..."), or None for any other line."""
+    if len(text) % 2 == 0:
+        return None
+    digits = text[0::2]  # plain string slicing: far cheaper than numpy for one short line
+    if text[1::2].count(" ") != len(text) // 2 or \
+            digits.count("0") + digits.count("1") != len(digits):
+        return None
+    return np.frombuffer(digits.encode("ascii"), dtype=np.uint8) == 49
+
+
 def _looks_like_mask(text: str) -> bool:
+    if len(text) < _SHORTEST_MASK:  # most values lines: no need to split them
+        return False
     tokens = text.split()
     return len(tokens) in MASK_LENGTHS and set(tokens) <= {"0", "1"}
 
