@@ -284,16 +284,15 @@ class _Walker:
         geom = _get(node, "geometry", None)
         if geom is None:
             return
-        mesh, coord = self.mesh(geom)
-        if mesh is None:
-            return
-        self.shapes += 1
-        piece = _Piece(mesh.transformed(m), self.material(node), coord)
         if seg is None:
             if joint < 0:
                 self._warn_once("geometry outside every joint is bound to the root joint")
             seg = self._loose(max(joint, 0))
-        seg.pieces.append(piece)
+        mesh, coord = self.mesh(geom, seg.name)
+        if mesh is None:
+            return
+        self.shapes += 1
+        seg.pieces.append(_Piece(mesh.transformed(m), self.material(node), coord))
 
     def _loose(self, joint: int) -> _SegmentRec:
         if joint not in self.loose:
@@ -302,7 +301,7 @@ class _Walker:
             self.warnings.append(f"geometry directly under joint outside a Segment → {name!r}")
         return self.loose[joint]
 
-    def mesh(self, geom: Node) -> tuple[geometry.Mesh | None, Node | None]:
+    def mesh(self, geom: Node, where: str) -> tuple[geometry.Mesh | None, Node | None]:
         kind = geom.type
         if kind == "IndexedFaceSet":
             coord = _get(geom, "coord", None)
@@ -311,6 +310,7 @@ class _Walker:
                 return None, None
             normal = _get(geom, "normal", None)
             vectors = _get(normal, "vector", None) if normal is not None else None
+            found: list[str] = []
             mesh = geometry.indexed_face_set(
                 points,
                 _get(geom, "coordIndex", []),
@@ -319,8 +319,9 @@ class _Walker:
                 normals=vectors,
                 normal_index=_get(geom, "normalIndex", None),
                 normal_per_vertex=bool(_get(geom, "normalPerVertex", True)),
-                warnings=self.warnings,
+                warnings=found,
             )
+            self.warnings += [f"segment {where!r}: {w}" for w in found]
             if not _get(geom, "solid", True):
                 # Two-sided: the renderer draws both faces (no culling), so nothing to add.
                 self.two_sided += 1
