@@ -25,9 +25,11 @@ pid=$!
 for _ in $(seq 1 600); do
   [ -f "$SHOT" ] && break; kill -0 $pid 2>/dev/null || break; sleep 0.05
 done
-wid=$(xdotool search --sync --limit 1 --name "snhc play")
-xdotool windowfocus --sync "$wid"
-for key in $KEYS; do xdotool key "$key"; sleep 0.1; done
+if kill -0 $pid 2>/dev/null; then
+  wid=$(timeout 20 xdotool search --sync --limit 1 --name "snhc play")
+  xdotool windowfocus --sync "$wid"
+  for key in $KEYS; do xdotool key "$key"; sleep 0.1; done
+fi
 wait $pid
 """
 
