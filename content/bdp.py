@@ -11,8 +11,8 @@ writer re-reads every float block it formats and falls back to the float64 `repr
 construction) for any value that would not come back identical.
 
 Speed: the numeric blocks are contiguous runs of lines whose length is known from the
-header, so each block is parsed in one `np.fromstring` call; only on an error are its lines
-examined one by one to report the bad line.
+header, so each block is one slice of the file's bytes parsed in one `np.fromstring` call;
+only on an error are its lines examined one by one to report the bad line.
 """
 
 from __future__ import annotations
@@ -127,20 +127,47 @@ def _int_rows(values: np.ndarray, cols: int) -> list[str]:
 def read_bdp(path: str | Path) -> Body:
     """Read a BDP file; a malformed one raises ParseError with its file and line."""
     path = Path(path)
+    data = path.read_bytes()
     try:
-        text = path.read_text(encoding="utf-8")
+        data.decode("utf-8")
     except UnicodeDecodeError as exc:
-        raise ParseError(f"not UTF-8 text ({exc.reason})", str(path), 1) from exc
-    return loads(text, str(path))
+        line = data[: exc.start].count(b"\n") + 1
+        raise ParseError(f"not UTF-8 text ({exc.reason})", str(path), line) from exc
+    return _Reader(_Lines(data), str(path)).body()
 
 
 def loads(text: str, filename: str = "<string>") -> Body:
     """Parse BDP text into a Body."""
-    return _Reader(text.splitlines(), filename).body()
+    return _Reader(_Lines(text.encode("utf-8")), filename).body()
+
+
+class _Lines:
+    """The lines of UTF-8 text, located once by their newlines: no object per line.
+
+    A numeric block is then one slice of the original bytes, handed to numpy as it is.
+    """
+
+    def __init__(self, data: bytes) -> None:
+        self.data = data
+        ends = np.flatnonzero(np.frombuffer(data, np.uint8) == 10)
+        if data and not data.endswith(b"\n"):
+            ends = np.append(ends, len(data))
+        self.ends = ends
+        self.starts = np.concatenate([[0], ends[:-1] + 1]) if len(ends) else ends
+
+    def __len__(self) -> int:
+        return len(self.ends)
+
+    def __getitem__(self, i: int) -> str:
+        return self.data[self.starts[i] : self.ends[i]].decode("utf-8")
+
+    def span(self, start: int, stop: int) -> bytes:
+        """The bytes of lines start .. stop - 1 (stop > start)."""
+        return self.data[self.starts[start] : self.ends[stop - 1]]
 
 
 class _Reader:
-    def __init__(self, lines: list[str], filename: str) -> None:
+    def __init__(self, lines: _Lines, filename: str) -> None:
         self.lines = lines
         self.file = filename
         self.pos = 0  # index of the next unread line = 1-based number of the line just read
@@ -194,7 +221,7 @@ class _Reader:
     # the sections
 
     def body(self) -> Body:
-        magic = self.lines[0].split() if self.lines else []  # the very first line, no comment
+        magic = self.lines[0].split() if len(self.lines) else []  # the first line, no comment
         self.pos = 1
         if len(magic) != 2 or magic[0] != MAGIC:
             raise self.error(f"not a BDP file: expected '{MAGIC} {VERSION}' on the first line")
@@ -214,9 +241,10 @@ class _Reader:
         nseg = self.count("segments")
         segments = [self.segment(len(joints), len(materials)) for _ in range(nseg)]
         self.keyword("end", 0)
-        for rest in self.lines[self.pos :]:
+        while self.pos < len(self.lines):
+            rest = self.lines[self.pos].strip()
             self.pos += 1
-            if rest.strip() and not rest.strip().startswith("#"):
+            if rest and not rest.startswith("#"):
                 raise self.error("text after 'end'")
         return Body(name, joints, segments, materials, mpu, provenance)
 
@@ -290,7 +318,7 @@ class _Reader:
         with warnings.catch_warnings():
             warnings.simplefilter("error")  # fromstring warns (not raises) on a bad token
             try:
-                flat = np.fromstring(" ".join(self.lines[start:stop]), dtype=dtype, sep=" ")
+                flat = np.fromstring(self.lines.span(start, stop), dtype=dtype, sep=" ")
             except (ValueError, DeprecationWarning):
                 flat = None
         if flat is None or flat.size != rows * cols:
