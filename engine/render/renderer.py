@@ -236,9 +236,10 @@ class Renderer:
                              f"texture limit ({limit} rows, {limit // 4} joints): render fewer "
                              "characters per frame")
         if self._palette is None or self._palette.width < width or self._palette.height < row:
+            old = (0, 0)
             if self._palette is not None:
+                old = self._palette.size
                 self._palette.release()
-            old = (self._palette.size if self._palette else (0, 0))
             self._palette = self.ctx.texture((max(width, old[0]), max(row, old[1], 1)), 4,
                                              dtype="f4")
             self._palette.filter = (moderngl.NEAREST, moderngl.NEAREST)

@@ -230,3 +230,19 @@ def test_multisampling_smooths_the_silhouette_edges(ctx, body):
     # The body is where it was: the masks differ only along edges.
     diff = body_mask(images[0].astype(np.uint8)) ^ body_mask(images[4].astype(np.uint8))
     assert diff.sum() < 0.1 * body_mask(images[0].astype(np.uint8)).sum()
+
+
+def test_palette_texture_grows_for_bigger_crowds_and_keeps_working(ctx, body):
+    renderer = Renderer(ctx, SIZE, shadows=False)
+    handle = renderer.add_body(body)
+    lo, hi = body.bounds()
+    cam = Camera.preset("front", [lo - (1.2, 0, 0), hi + (1.2, 0, 0)], SIZE[0] / SIZE[1])
+    for n in (1, 4, 2):  # grow, then a smaller frame in the grown texture
+        palettes = rest_palettes(body, n)
+        offsets = np.linspace(-1.2, 1.2, n) if n > 1 else np.zeros(1)
+        palettes[:, :, 0, 3] = offsets[:, None]
+        renderer.render([(handle, palettes)], cam)
+        heads = np.c_[offsets, np.full(n, 1.6), np.full(n, 0.1)]
+        assert at(body_mask(renderer.read_rgb()), cam.project(heads, SIZE)).all()
+    assert renderer._palette.height >= 4
+    renderer.release()
