@@ -19,13 +19,8 @@ from content.model import Body, Joint
 from engine.app import Engine, Player, status_line
 from engine.clock import Clock, ManualTime
 from engine.scene import Placement, Skeleton
+from engine.sources.bapfile import BapFileSource
 from engine.sources.live import LiveSource
-
-bap = pytest.importorskip("content.bap")
-if not hasattr(bap, "read_bap"):
-    pytest.skip("content.bap.read_bap has not landed yet", allow_module_level=True)
-pose_layer = pytest.importorskip("engine.pose")
-BapFileSource = pytest.importorskip("engine.sources.bapfile").BapFileSource
 
 
 @pytest.fixture(scope="module")
@@ -204,8 +199,9 @@ def test_the_player_path_never_imports_torch(data_file):
 # -- rendering a real body -------------------------------------------------------------------
 @pytest.fixture(scope="module")
 def nancy(shared_data) -> Body:
-    convert = pytest.importorskip("content.convert", reason="content.convert has not landed yet")
-    return convert.convert(shared_data / "vrml" / "nancy_3name3d_v1.2b.wrl").body
+    from content.convert import convert
+
+    return convert(shared_data / "vrml" / "nancy_3name3d_v1.2b.wrl").body
 
 
 def test_applause_on_nancy_renders_every_frame_without_gl_errors(ctx, nancy, applause):

@@ -7,8 +7,6 @@ import pytest
 
 from tools.cli import main
 
-pytest.importorskip("content.convert", reason="content.convert has not landed yet")
-
 
 @pytest.fixture
 def applause(data_file):
@@ -95,10 +93,6 @@ def test_demo_without_a_window_writes_a_video_and_a_contact_sheet(tmp_path, caps
                                                                   monkeypatch):
     import imageio.v2 as imageio
 
-    from tools.commands.demo import DEMO_BAP
-
-    if not DEMO_BAP.is_file():
-        pytest.skip(f"the demo animation has not landed yet: {DEMO_BAP}")
     monkeypatch.delenv("DISPLAY", raising=False)
     monkeypatch.delenv("WAYLAND_DISPLAY", raising=False)
     assert main(["demo", "--out", str(tmp_path), "--size", "160x120"]) == 0
