@@ -91,7 +91,20 @@ def _material_line(m: Material) -> str:
     return " ".join([_q(m.name), *(_f(v) for v in values)])
 
 
+def _check_shapes(s: Segment) -> None:
+    """A segment whose arrays disagree would write a file no reader accepts: refuse it here."""
+    v, t = len(s.positions), len(s.triangles)
+    want = {"positions": (v, 3), "normals": (v, 3), "triangles": (t, 3), "face_normals": (t, 3)}
+    if s.skin_joints is not None or s.skin_weights is not None:
+        want.update(skin_joints=(v, 4), skin_weights=(v, 4))
+    for field, shape in want.items():
+        got = np.shape(getattr(s, field))
+        if got != shape:
+            raise ValueError(f"segment {s.name!r}: {field} has shape {got}, expected {shape}")
+
+
 def _segment_lines(s: Segment) -> list[str]:
+    _check_shapes(s)
     skinned = s.skin_joints is not None
     v, t = len(s.positions), len(s.triangles)
     head = f"segment {_q(s.name)} joint {int(s.joint)} material {int(s.material)}"

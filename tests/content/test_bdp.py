@@ -138,6 +138,17 @@ def test_any_float32_positions_round_trip(positions):
     assert_same_body(body, loads(dumps(body)))
 
 
+def test_writer_refuses_inconsistent_arrays():
+    body = sample_body()
+    body.segments[0].normals = body.segments[0].normals[:3]
+    with pytest.raises(ValueError, match=r"'pelvis': normals has shape \(3, 3\), expected \(4, 3"):
+        dumps(body)
+    body = sample_body()
+    body.segments[1].skin_weights = None  # joints without weights
+    with pytest.raises(ValueError, match="skin_weights"):
+        dumps(body)
+
+
 def test_comments_and_blank_lines_between_records():
     text = dumps(sample_body()).replace("materials 2\n", "# the materials\n\nmaterials 2\n")
     text = text.replace("\nend\n", "\n  \n# done\nend\n# trailing comment\n")
