@@ -39,7 +39,7 @@ KEYS: dict[str, list[tuple[float, float]]] = {
     "r_shoulder_abduct": [(0.0, -6), (0.5, -6), (1.6, -100), (3.9, -100), (5.2, -6)],
     "r_shoulder_twisting": [(0.6, 0), (1.6, 90), (3.9, 90), (5.0, 0)],
     "r_shoulder_flexion": [(0.5, 0), (1.6, 15), (3.9, 15), (5.2, 0)],
-    "r_elbow_flexion": [(0.5, 0), (1.6, 90), (3.9, 90), (5.2, 8), (7.6, 0)],
+    "r_elbow_flexion": [(0.5, 0), (1.6, 75), (3.9, 75), (5.2, 8), (7.6, 0)],
     "r_wrist_flexion": [(1.2, 0), (1.8, -10), (3.8, -10), (4.6, 0)],
     # the left arm relaxes a little away from the body and back
     "l_shoulder_abduct": [(0.0, 6), (2.0, 9), (6.0, 9), (7.6, 6)],
@@ -52,7 +52,7 @@ KEYS: dict[str, list[tuple[float, float]]] = {
 # the wave: r_elbow_flexion +- WAVE_DEG at WAVE_HZ between these times (amplitude eased)
 WAVE = (1.7, 3.8)
 WAVE_HZ = 1.6
-WAVE_DEG = 22.0
+WAVE_DEG = 20.0
 # the torso sway: a slow roll shared by the lumbar and thoracic spine
 SWAY = {"vl3_roll": 2.5, "vt6_roll": 2.0}
 SWAY_PERIOD = 4.0
