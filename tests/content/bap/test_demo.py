@@ -61,5 +61,7 @@ def test_on_the_default_avatar_the_right_hand_waves_beside_the_head(demo):
     assert swings.sum() >= 4  # the hand goes side to side: a wave
     face = world[:, graph.index("skullbase"), :3, :3] @ np.array([0.0, 0.0, 1.0])
     assert (face[waving, 0] < -0.3).all()  # looking toward the waving hand
+    nods = face[(times > 4.3) & (times < 6.2), 1]
+    assert nods.min() < -0.25 and (np.diff(np.sign(np.diff(nods))) > 0).sum() == 2  # 2 nods
     assert np.allclose(wrist[0], wrist[-1], atol=0.01)  # the arm comes back down
     assert wrist[-1, 1] < shoulder[-1, 1] - 0.4
