@@ -194,3 +194,12 @@ def test_irregular_spacing_reads_like_single_spacing(tmp_path):
     assert clip.values[:, 40 - 1].tolist() == [-34, -34]
     frames = list(iter_bap_frames(path.read_text().splitlines()))
     assert np.array_equal(np.array([f.values for f in frames]), clip.values)
+
+
+def test_n2068_layout_option_renumbers(tmp_path):
+    # N2068: 48 is l_pinky1_flexion (fingers 48-97), 98 is c1roll, 170 is the root's vertical
+    path = write(tmp_path, "3.1 draft 10 1", mask(186, 48, 98, 170), "0 1 2 3")
+    clip = read_bap(path, layout="n2068")
+    moved = {int(n): int(clip.values[0, n - 1]) for n in clip.moving()}
+    assert moved == {by_name("l_pinky1_flexion").number: 1, by_name("vc1_roll").number: 2,
+                     by_name("HumanoidRoot_tr_vertical").number: 3}

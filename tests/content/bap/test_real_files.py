@@ -108,3 +108,12 @@ def test_vreng_2024_sit_is_already_renumbered(data_file):
     assert clip.nbaps == 186 and set(clip.moving()) & {181, 182}
     assert not any("layout" in w for w in clip.warnings)
     assert any("unit='vreng'" in w for w in clip.warnings)
+
+
+def test_streaming_applies_the_same_options(data_file):
+    path = data_file("bap/vreng_2020/sit.bap")
+    clip = read_bap(path, unit="vreng", layout="vreng-old")
+    with open(path, encoding="latin-1") as f:
+        frames = list(iter_bap_frames(f, unit="vreng", layout="vreng-old"))
+    assert np.array_equal(np.array([fr.values for fr in frames]), clip.values)
+    assert np.array_equal(np.array([fr.mask for fr in frames]), clip.masks)
