@@ -196,6 +196,9 @@ def _parse_sf(lex: Lexer, ftype: str, warn: Warn) -> object:
     if size is None:
         tok, pos = lex.peek()
         raise lex.src.error(f"field type {ftype} has no value syntax here", pos)
+    fast = lex.floats(size)  # one regex match for the whole vector
+    if fast is not None:
+        return fast
     values = []
     for _ in range(size):
         tok, pos = lex.word("a number")

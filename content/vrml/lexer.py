@@ -15,13 +15,17 @@ from content.errors import ParseError
 
 # Whitespace, commas (VRML treats them as whitespace) and comments to end of line, then a
 # punctuation mark, a complete string, or a word (identifier, number, keyword): one match.
-_TOKEN = re.compile(r'(?:[\s,]+|#[^\n\r]*)*([{}\[\]]|"(?:[^"\\]|\\.)*"|[^\s,#"{}\[\]]+)?',
-                    re.S)
+_TOKEN = re.compile(r"(?:[\s,]++|#[^\n\r]*+)*+"
+                    r'([{}\[\]]|"[^"\\]*+(?:\\.[^"\\]*+)*+"|[^\s,#"{}\[\]]++)?', re.S)
 # The body of a bracketed numeric list up to the first character that is not part of it.
-_NUMBERS = re.compile(r"[^\]#\"{}\[]*")
+_NUMBERS = re.compile(r"[^\]#\"{}\[]*+")
 _COMMENT = re.compile(r"#[^\n\r]*")
 
 PUNCT = frozenset("{}[]")
+# Possessive quantifiers: a failed match must not backtrack through long runs of blanks.
+_GAP = r"(?:[\s,]++|#[^\n\r]*+)*+"
+_NUMBER = r"([-+]?+(?:\d++(?:\.\d*+)?+|\.\d++)(?:[eE][-+]?+\d++)?+)(?![^\s,#\"{}\[\]])"
+_VECTORS = {k: re.compile((_GAP + _NUMBER) * k) for k in (2, 3, 4)}
 
 
 class Source:
@@ -77,6 +81,16 @@ class Lexer:
         tok, pos = peeked
         self.pos = pos + len(tok)
         return peeked
+
+    def floats(self, count: int) -> tuple[float, ...] | None:
+        """The next `count` tokens as floats if they are all plain decimal numbers, else None
+        (nothing consumed: the caller then reads them one by one, for a precise error)."""
+        m = _VECTORS[count].match(self.text, self.pos)  # self.pos is before any peeked token
+        if m is None:
+            return None
+        self._peeked = None
+        self.pos = m.end()
+        return tuple(map(float, m.groups()))
 
     def expect(self, want: str, what: str = "") -> int:
         tok, pos = self.next()

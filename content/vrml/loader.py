@@ -7,6 +7,7 @@ folder, are refused with a warning.
 
 from __future__ import annotations
 
+import os
 import re
 import sys
 import zlib
@@ -171,7 +172,7 @@ class Loader:
         if self.root is None:
             self._warn(loc, f"{what}: no model folder to resolve {urls} in (not loaded)")
             return None
-        base = Path(loc[0]).parent
+        base = os.path.dirname(os.path.abspath(loc[0]))
         reasons = []
         for url in urls:
             path_part, _, fragment = url.partition("#")
@@ -180,18 +181,24 @@ class Loader:
                 continue
             if not path_part:
                 continue
-            candidate = (base / path_part).resolve()
-            if not candidate.is_relative_to(self.root):
+            joined = os.path.normpath(os.path.join(base, path_part))
+            if not self._inside(joined):
                 reasons.append(f"refused {url!r}: it leaves the model folder")
-            elif not candidate.is_file():
+            elif not os.path.isfile(joined):
                 reasons.append(f"{url!r} not found")
+            elif not self._inside(os.path.realpath(joined)):  # a symbolic link out of it
+                reasons.append(f"refused {url!r}: it leaves the model folder")
             else:
                 refused = [r for r in reasons if r.startswith("refused")]
                 if refused:
                     self._warn(loc, f"{what}: " + "; ".join(refused))
-                return candidate, fragment
+                return Path(os.path.realpath(joined)), fragment
         self._warn(loc, f"{what} not loaded: " + ("; ".join(reasons) or "no URL"))
         return None
+
+    def _inside(self, path: str) -> bool:
+        root = str(self.root)
+        return path == root or path.startswith(root.rstrip(os.sep) + os.sep)
 
     def _load_nested(self, path: Path, loc: Loc) -> Scene | None:
         if path in self.scenes:

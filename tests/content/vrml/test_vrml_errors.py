@@ -121,3 +121,15 @@ def test_x3d_errors_and_warnings_have_locations():
     assert scene.roots[0].fields["children"][0].fields["a"] == "1"
     with pytest.raises(ParseError, match="root element is <svg>"):
         parse_string("<svg/>", "d.x3d")
+
+
+@pytest.mark.parametrize("text", [
+    HEAD + "Transform { translation 1" + " ,\n" * 100_000 + "x }",
+    HEAD + "Transform { rotation 0 1 0" + " " * 100_000 + "# c\n" * 1000,
+    HEAD + 'WorldInfo { title "' + "\\\\ a " * 100_000,
+    HEAD + "Coordinate { point [" + " 1.5" * 100_000 + " 1e5e5 ] }",
+    HEAD + "Group {" * 2 + "#" * 100_000,
+])
+def test_long_runs_fail_fast(text):
+    with pytest.raises(ParseError):
+        parse_string(text, "long.wrl")

@@ -122,3 +122,14 @@ def test_inline_cycles_stop_with_a_warning(tmp_path):
     inner = scene.roots[0].body[0]
     assert inner.type == "Inline" and inner.body is None
     assert any("cycle" in w for w in scene.warnings)
+
+
+def test_a_symbolic_link_out_of_the_model_folder_is_refused(tmp_path):
+    (tmp_path / "outside.wrl").write_text(HEAD + "Group {}")
+    model_dir = tmp_path / "model"
+    model_dir.mkdir()
+    (model_dir / "link.wrl").symlink_to(tmp_path / "outside.wrl")
+    (model_dir / "m.wrl").write_text(HEAD + 'Inline { url "link.wrl" }')
+    scene = parse_file(model_dir / "m.wrl")
+    assert scene.roots[0].body is None
+    assert any("leaves the model folder" in w for w in scene.warnings)
