@@ -40,5 +40,5 @@ void main() {
 
     vec3 color = diffuse.rgb * (ambient + key * KEY + fill * FILL)
                + specular.rgb * highlight * KEY + emissive.rgb;
-    f_color = vec4(color, 1.0);
+    f_color = vec4(color, emissive.a);   // alpha = 1 - transparency
 }

@@ -33,16 +33,29 @@ class MeshData:
     materials: np.ndarray  # (M, MATERIAL_TEXELS, 4) float32, see material_table
     num_joints: int
     bounds: np.ndarray  # (2, 3) rest-pose bounds
+    opaque_indices: int  # indices[:opaque_indices] are opaque, the rest (see-through) after
 
 
 def mesh_data(body: Body) -> MeshData:
-    """Concatenate the segments of `body` into one vertex and one index array."""
+    """Concatenate the segments of `body` into one vertex and one index array.
+
+    Opaque segments come first so that see-through ones can be drawn after them, blended.
+    """
     if not body.joints:
         raise ValueError(f"body {body.name!r} has no joints to skin to")
-    parts, indices, base = [], [], 0
-    for seg in body.segments:
+    n_mat = max(len(body.materials), 1)
+    if any(not 0 <= seg.material < n_mat for seg in body.segments):
+        raise ValueError(f"body {body.name!r}: a segment uses a material that does not exist")
+    see_through = [bool(body.materials and body.materials[s.material].transparency > 0)
+                   for s in body.segments]
+    order = sorted(range(len(body.segments)), key=lambda i: see_through[i])
+    parts, indices, base, opaque = [], [], 0, 0
+    for i in order:
+        seg = body.segments[i]
         if len(seg.positions) == 0 or len(seg.triangles) == 0:
             continue
+        if not see_through[i]:
+            opaque += seg.triangles.size
         parts.append(_segment_vertices(seg))
         indices.append(np.asarray(seg.triangles, dtype=np.uint32).reshape(-1) + base)
         base += len(seg.positions)
@@ -55,6 +68,7 @@ def mesh_data(body: Body) -> MeshData:
         materials=material_table(body.materials),
         num_joints=len(body.joints),
         bounds=body.bounds(),
+        opaque_indices=opaque,
     )
 
 

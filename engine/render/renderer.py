@@ -35,6 +35,7 @@ class MeshHandle:
     num_vertices: int
     num_triangles: int
     bounds: np.ndarray  # (2, 3) rest-pose bounds
+    opaque_indices: int  # the index range [0, opaque) is opaque; [opaque, 3 T) is see-through
     vao: moderngl.VertexArray = field(repr=False)
     shadow_vao: moderngl.VertexArray = field(repr=False)
     flat_vao: moderngl.VertexArray = field(repr=False)  # unskinned, for comparisons
@@ -123,8 +124,6 @@ class Renderer:
         data = mesh_data(body)
         if len(data.vertices) == 0:
             raise ValueError(f"body {body.name!r} has no triangles to draw")
-        if int(data.vertices["material"].max()) >= len(data.materials):
-            raise ValueError(f"body {body.name!r}: a segment uses a material that does not exist")
         vbo = self.ctx.buffer(data.vertices.tobytes())
         ibo = self.ctx.buffer(data.indices.tobytes())
         content = [(vbo, VERTEX_FORMAT, *VERTEX_ATTRIBUTES)]
@@ -136,6 +135,7 @@ class Renderer:
         handle = MeshHandle(
             name=body.name, num_joints=data.num_joints, num_vertices=len(data.vertices),
             num_triangles=len(data.indices) // 3, bounds=data.bounds,
+            opaque_indices=data.opaque_indices,
             vao=self.ctx.vertex_array(self._lit, content, ibo, 4),
             shadow_vao=self.ctx.vertex_array(self._shadow, shadow_content, ibo, 4),
             flat_vao=self.ctx.vertex_array(self._flat, flat_content, ibo, 4),
@@ -178,15 +178,31 @@ class Renderer:
         self._fbo.clear(*self.background, 1.0, depth=1.0)
         ctx.enable(moderngl.DEPTH_TEST)
         ctx.disable(moderngl.CULL_FACE | moderngl.BLEND)
+        self._draw_bodies(batches, skinning, see_through=False)
+        self._draw_floor(vp)
+        if any(h.opaque_indices < 3 * h.num_triangles for h, _, _ in batches):
+            # See-through segments last, blended over everything, without writing depth.
+            ctx.enable(moderngl.BLEND)
+            ctx.blend_func = moderngl.SRC_ALPHA, moderngl.ONE_MINUS_SRC_ALPHA
+            self._fbo.depth_mask = False
+            self._draw_bodies(batches, skinning, see_through=True)
+            self._fbo.depth_mask = True
+            ctx.disable(moderngl.BLEND)
+
+    def _draw_bodies(self, batches, skinning: bool, see_through: bool) -> None:
         for handle, first, count in batches:
+            start, end = handle.opaque_indices, 3 * handle.num_triangles
+            if not see_through:
+                start, end = 0, start
+            if end == start:
+                continue
             handle.materials.use(1)
             if skinning:
                 self._lit["u_first_instance"] = first
-                handle.vao.render(instances=count)
+                handle.vao.render(vertices=end - start, first=start, instances=count)
             else:
-                handle.flat_vao.render()
+                handle.flat_vao.render(vertices=end - start, first=start)
             self.draw_calls += 1
-        self._draw_floor(vp)
 
     def draw_text(self, text: str, pos: tuple[int, int] = (8, 8), scale: int = 1) -> None:
         """Draw one line of text over the last frame; `pos` = top-left corner in pixels."""

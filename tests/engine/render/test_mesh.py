@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from boxbodies import GREEN, box_humanoid
+from boxbodies import GREEN, RED, box_humanoid
 
 from content.model import Body, Material
 from engine.render.mesh import VERTEX_DTYPE, material_table, mesh_data
@@ -62,3 +62,21 @@ def test_a_vertex_bound_to_a_missing_joint_is_refused():
         mesh_data(body)
     with pytest.raises(ValueError, match="no joints"):
         mesh_data(Body("empty", [], [], []))
+
+
+def test_see_through_segments_go_last():
+    body = box_humanoid()
+    body.materials[RED] = Material("glass", diffuse=(0.9, 0.1, 0.1), transparency=0.5)
+    data = mesh_data(body)
+    reds = [s for s in body.segments if s.material == RED]
+    assert data.opaque_indices == len(data.indices) - 36 * len(reds)
+    tail = data.indices[data.opaque_indices:]
+    assert (data.vertices["material"][tail] == RED).all()
+    assert (data.vertices["material"][data.indices[:data.opaque_indices]] != RED).all()
+
+
+def test_a_segment_with_a_missing_material_is_refused():
+    body = box_humanoid()
+    body.segments[0].material = 7
+    with pytest.raises(ValueError, match="material"):
+        mesh_data(body)

@@ -4,9 +4,10 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from boxbodies import box_corners, box_humanoid, rest_palettes, rotation_about
+from boxbodies import box_corners, box_humanoid, box_segment, rest_palettes, rotation_about
 from masks import at, bbox, body_mask, colour_mask
 
+from content.model import Body, Joint, Material
 from engine.render.camera import Camera
 from engine.render.renderer import BACKGROUND, LIGHT_DIR, Renderer
 
@@ -245,4 +246,29 @@ def test_palette_texture_grows_for_bigger_crowds_and_keeps_working(ctx, body):
         heads = np.c_[offsets, np.full(n, 1.6), np.full(n, 0.1)]
         assert at(body_mask(renderer.read_rgb()), cam.project(heads, SIZE)).all()
     assert renderer._palette.height >= 4
+    renderer.release()
+
+
+def test_see_through_material_blends_over_what_is_behind_it(ctx):
+    """A half-transparent red box in front of an opaque blue one lets the blue show through."""
+    glass = Material("glass", diffuse=(0.9, 0.1, 0.1), transparency=0.5)
+    wall = Material("wall", diffuse=(0.1, 0.1, 0.9))
+    body = Body("panes", [Joint("HumanoidRoot", -1, np.zeros(3))],
+                [box_segment("front", 0, 0, (-0.5, 0.5, 0.2), (0.1, 1.5, 0.3)),
+                 box_segment("back", 0, 1, (-0.1, 0.5, -0.5), (0.5, 1.5, -0.4))],
+                [glass, wall])
+    # On black, what shows through the glass is only what is behind it.
+    renderer = Renderer(ctx, SIZE, shadows=False, background=(0.0, 0.0, 0.0))
+    handle = renderer.add_body(body)
+    renderer.floor.visible = False
+    cam = Camera.preset("front", body.bounds(), SIZE[0] / SIZE[1])
+    renderer.render([(handle, rest_palettes(body))], cam)
+    img = renderer.read_rgb().astype(int)
+    (c1, r1), (c2, r2), (c3, r3) = cam.project(
+        [(-0.3, 1.0, 0.3), (0.0, 1.0, 0.3), (0.3, 1.0, -0.4)], SIZE).astype(int)
+    glass_only, overlap, wall_only = img[r1, c1], img[r2, c2], img[r3, c3]
+    assert renderer.draw_calls == 2  # the opaque part, then the see-through part (no floor)
+    assert glass_only[0] > glass_only[2] + 20 and glass_only.max() < 200  # dim red
+    assert overlap[2] > glass_only[2] + 30  # the blue wall shows through the glass
+    assert overlap[0] > wall_only[0] + 30  # and the glass tints it red
     renderer.release()
