@@ -180,7 +180,17 @@ class Engine:
         return lines
 
     def make_clock(self, **kw) -> Clock:
-        return Clock(self.fps, self.frames, **kw)
+        """The scene's playback clock (at the scene's rate and length), kept in the world as the
+        component of a scene entity so that any system can read where playback is."""
+        for entity, _ in list(self.world.query(Clock)):
+            self.world.destroy(entity)
+        clock = Clock(self.fps, self.frames, **kw)
+        self.world.create(clock)
+        return clock
+
+    @property
+    def clock(self) -> Clock | None:
+        return self.world.single(Clock)
 
     # -- running -------------------------------------------------------------------------
     def update(self, t: float) -> None:

@@ -146,6 +146,7 @@ def test_player_keys_drive_the_clock(skeleton, applause):
     engine.add_character(skeleton, applause)
     wall = ManualTime()
     player = Player(engine, engine.make_clock(now=wall), "applause.bap", now=wall)
+    assert engine.clock is player.clock and engine.clock.frames == 59
     player.frame()
     player.on_key("space")
     assert player.clock.paused
