@@ -189,7 +189,9 @@ class Parser:
         if self.depth > self.max_depth:
             raise self.src.error(f"nodes nested deeper than {self.max_depth} (max_depth)", pos)
         self.budget.spend(loc)
-        lex.expect("{", f" after {type_name}")
+        tok, tpos = lex.next()
+        if tok != "{":
+            raise self.src.error(f"expected '{{' after {type_name}, found {describe(tok)}", tpos)
         proto = self._find_proto(type_name)
         spec = proto.spec if proto else self.specs.get(type_name)
         if spec is None:
@@ -201,7 +203,10 @@ class Parser:
         if def_name is not None:  # visible to USE inside its own fields (e.g. Script)
             self.scopes[-1].defs[def_name] = node
         self._node_body(node, spec, known=type_name in self.specs or proto is not None)
-        lex.expect("}", f" to close {type_name}")
+        tok, end = lex.next()
+        if tok != "}":
+            raise self.src.error(f"expected '}}' to close {type_name}, found {describe(tok)}",
+                                 end)
         self.depth -= 1
         if proto is not None and len(self.scopes) == 1:
             # Inside a PROTO body instances stay templates: they are built at clone time.
@@ -219,7 +224,10 @@ class Parser:
             if tok in ("PROTO", "EXTERNPROTO", "ROUTE"):
                 self._statement()
                 continue
-            name, pos = lex.word(f"a field name in {node.type}")
+            name, pos = lex.next()
+            if name in PUNCT or name[0] == '"':
+                raise self.src.error(f"expected a field name in {node.type}, found "
+                                     f"{describe(name)}", pos)
             if node.type == "Script" and name in _INTERFACE_KINDS:
                 self._script_decl(node, spec, name, pos)
                 continue

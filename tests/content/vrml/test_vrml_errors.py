@@ -133,3 +133,8 @@ def test_x3d_errors_and_warnings_have_locations():
 def test_long_runs_fail_fast(text):
     with pytest.raises(ParseError):
         parse_string(text, "long.wrl")
+
+
+def test_missing_brace_after_a_node_type():
+    err = error_of(HEAD + "Group\n  Shape {}")
+    assert (err.line, err.column) == (3, 3) and "expected '{' after Group" in err.message
