@@ -134,7 +134,10 @@ class Clock:
             self._anchor(start)
 
     def toggle_pause(self) -> None:
-        self.resume() if self._paused else self.pause()
+        if self._paused:
+            self.resume()
+        else:
+            self.pause()
 
     def seek(self, t: float) -> None:
         """Jump to animation time t (wrapped when looping, clamped otherwise)."""
