@@ -265,13 +265,16 @@ def loft(axis, u_ref, keys, lo: float, hi: float, m: int = 28, step: float = 0.0
     axes = frame(np.asarray(axis, float), np.asarray(u_ref, float))
     t, u, v = axes
     ks = np.asarray(keys, float)
+    lo, hi = max(lo, ks[0, 0]), min(hi, ks[-1, 0])
     a, b = max(lo - overlap, ks[0, 0]), min(hi + overlap, ks[-1, 0])
-    s = np.linspace(a, b, max(3, int(math.ceil((b - a) / step)) + 1))
+    fine = step / 2  # the tuck-in needs a few rings to stay smooth
+    parts = [_steps(a, lo, fine), _steps(lo, hi, step), _steps(hi, b, fine)]
+    s = np.unique(np.concatenate(parts))  # rings at lo and hi exactly
     prof = smooth(ks[:, 0], ks[:, 1:], s)
-    shrink = np.ones_like(s)
-    if overlap > 0:  # inside the neighbour: shrink by up to 3 % so it stays hidden
-        past = np.clip((lo - s) / overlap, 0, 1) + np.clip((s - hi) / overlap, 0, 1)
-        shrink -= 0.03 * past
+    # Past lo and hi the part tucks inside its neighbour, by up to 1.5 %; the quadratic start
+    # keeps its surface (and normals) smooth where the neighbour takes over.
+    past = np.clip((lo - s) / overlap, 0, 1) + np.clip((s - hi) / overlap, 0, 1) if overlap else 0
+    shrink = 1.0 - 0.015 * np.square(past)
     centre = s[:, None] * t + prof[:, 0:1] * u + prof[:, 1:2] * v
     ru, rv = prof[:, 2] * shrink, prof[:, 3] * shrink
     d0, f0 = _dome(cap, caps[0] * float(min(ru[0], rv[0])))
@@ -280,6 +283,11 @@ def loft(axis, u_ref, keys, lo: float, hi: float, m: int = 28, step: float = 0.0
     rus = np.concatenate([ru[0] * f0[::-1], ru, ru[-1] * f1])
     rvs = np.concatenate([rv[0] * f0[::-1], rv, rv[-1] * f1])
     return rings_mesh(centres, rus, rvs, axes, m, power)
+
+
+def _steps(a: float, b: float, step: float) -> np.ndarray:
+    """Evenly spaced points from a to b inclusive, at most `step` apart."""
+    return np.linspace(a, b, max(2, int(math.ceil((b - a) / step)) + 1)) if b > a else np.array([a])
 
 
 def ellipsoid(centre, radii, m: int = 20, rows: int = 12) -> Mesh:
@@ -397,7 +405,7 @@ def torso_pieces() -> list[Piece]:
     for seg, joint, lo, hi in TORSO_PIECES:
         overlap = 0.0 if seg == "pelvis" else 0.02
         caps = (0.6 if seg == "pelvis" else 0.3, 0.3)
-        mesh = loft(Y, X, keys, lo, hi, m=28, step=0.02, power=2.3, overlap=overlap,
+        mesh = loft(Y, X, keys, lo, hi, m=26, step=0.025, power=2.3, overlap=overlap,
                     caps=caps)
         out.append(Piece(seg, joint, [("trousers" if seg == "pelvis" else "shirt", mesh)]))
     return out
@@ -410,7 +418,7 @@ def head_pieces() -> list[Piece]:
             for s in (1, -1)]
     hair = ellipsoid((0.0, 1.672, -0.042), (0.081, 0.095, 0.1), m=24, rows=12)
     neck = limb((0.0, 1.49, -0.012), (0.0, 1.62, 0.004), [(0, 0.056, 0.052), (1, 0.053, 0.05)],
-                m=24, rows=6, caps=(0.5, 0.5))
+                m=20, rows=4, caps=(0.5, 0.5))
     return [
         Piece("c4", "vc4", [("skin", neck)]),
         Piece("skull", "skullbase", [("skin", merge([head, nose, *ears])), ("hair", hair)]),
@@ -429,7 +437,7 @@ def left_arm() -> list[Piece]:
     sh, el, wr = c("l_shoulder"), c("l_elbow"), c("l_wrist")
     clavicle = limb((0.04, 1.48, -0.035), (0.16, 1.455, -0.035),
                     [(0, 0.032, 0.032), (1, 0.032, 0.038)], m=14, rows=4)
-    scapula = ellipsoid((0.168, 1.447, -0.031), (0.058, 0.046, 0.058), m=18, rows=10)
+    scapula = ellipsoid((0.168, 1.447, -0.031), (0.058, 0.046, 0.058), m=16, rows=8)
     upper = limb(sh, el, [(-0.02, 0.047, 0.048), (0.25, 0.045, 0.047), (0.6, 0.040, 0.042),
                           (1.0, 0.036, 0.037)], m=18, rows=8)
     sleeve = limb(sh, el, [(-0.03, 0.053, 0.054), (0.2, 0.052, 0.053), (0.42, 0.05, 0.051)],
@@ -442,7 +450,7 @@ def left_arm() -> list[Piece]:
     palm_keys = [(-0.862, wr[0], wr[2], 0.019, 0.028), (-0.84, 0.2025, centre_z - 0.004,
                  0.018, 0.038), (-0.795, 0.2025, centre_z, 0.016, 0.046),
                  (-0.768, 0.202, centre_z, 0.0135, 0.045)]
-    palm = loft((0.0, -1.0, 0.0), X, palm_keys, -0.862, -0.768, m=20, step=0.012, power=2.6,
+    palm = loft((0.0, -1.0, 0.0), X, palm_keys, -0.862, -0.768, m=16, step=0.012, power=2.6,
                 caps=(0.5, 0.4))
     pieces = [
         Piece("l_clavicle", "l_sternoclavicular", [("shirt", clavicle)]),
@@ -486,14 +494,14 @@ def left_leg() -> list[Piece]:
     thigh = limb(hip, knee, [(-0.12, 0.074, 0.078), (0.0, 0.090, 0.094), (0.3, 0.083, 0.085),
                              (0.7, 0.066, 0.068), (1.0, 0.057, 0.060)], m=20, rows=10)
     calf = limb(knee, ankle, [(0.0, 0.056, 0.058), (0.25, 0.058, 0.062), (0.6, 0.047, 0.049),
-                              (0.86, 0.042, 0.043)], m=20, rows=8, caps=(1.0, 0.3))
+                              (0.94, 0.044, 0.046)], m=20, rows=8, caps=(1.0, 0.3))
     pieces = [Piece("l_thigh", "l_hip", [("trousers", thigh)]),
               Piece("l_calf", "l_knee", [("trousers", calf)])]
     for seg, joint, lo, hi in SHOE_PIECES:
         ends = (0.9 if seg == "hindfoot" else 0.3, 0.9 if seg == "forefoot" else 0.3)
         keys = [(z, x, y, a, b) for z, x, y, a, b in SHOE]
         overlap = 0.012
-        mesh = loft(Z, X, keys, lo, hi, m=16, step=0.02, power=2.6, overlap=overlap, caps=ends)
+        mesh = loft(Z, X, keys, lo, hi, m=14, step=0.02, power=2.6, overlap=overlap, caps=ends)
         pieces.append(Piece(f"l_{seg}", f"l_{joint}", [("shoes", mesh)]))
     return pieces
 
