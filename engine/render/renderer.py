@@ -42,6 +42,11 @@ class MeshHandle:
     materials: moderngl.Texture = field(repr=False)
     buffers: tuple = field(repr=False, default=())
 
+    def release(self) -> None:
+        """Free the GPU objects (e.g. when the app loads another model)."""
+        for obj in (self.vao, self.shadow_vao, self.flat_vao, self.materials, *self.buffers):
+            obj.release()
+
 
 @dataclass
 class Floor:

@@ -272,3 +272,15 @@ def test_see_through_material_blends_over_what_is_behind_it(ctx):
     assert overlap[2] > glass_only[2] + 30  # the blue wall shows through the glass
     assert overlap[0] > wall_only[0] + 30  # and the glass tints it red
     renderer.release()
+
+
+def test_a_released_mesh_frees_its_buffers_and_another_can_be_added(ctx, body):
+    renderer = Renderer(ctx, SIZE, shadows=False)
+    first = renderer.add_body(body)
+    vbo = first.buffers[0]
+    first.release()
+    assert type(vbo.mglo).__name__ == "InvalidObject"  # moderngl marks released objects
+    second = renderer.add_body(body)
+    renderer.render([(second, rest_palettes(body))], front(body))
+    assert body_mask(renderer.read_rgb()).sum() > 1000
+    renderer.release()
