@@ -5,6 +5,8 @@ from __future__ import annotations
 import random
 
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from engine.clock import SPEED_MAX, Clock, ManualTime
 
@@ -195,3 +197,51 @@ def test_live_clock_has_no_end():
     clock, wall = make(frames=None)
     wall.advance(1e4)
     assert clock.duration is None and clock.time == pytest.approx(1e4)
+
+
+OPS = st.one_of(
+    st.tuples(st.just("advance"), st.floats(0.0, 0.5)),
+    st.tuples(st.just("pause"), st.none()),
+    st.tuples(st.just("resume"), st.none()),
+    st.tuples(st.just("seek"), st.floats(-1.0, 3.0)),
+    st.tuples(st.just("speed"), st.sampled_from([0.25, 0.5, 1.0, 2.0, 4.0])),
+    st.tuples(st.just("step"), st.sampled_from([-1, 1])),
+    st.tuples(st.just("tick"), st.none()),
+)
+
+
+@settings(max_examples=150, deadline=None)
+@given(ops=st.lists(OPS, max_size=40), loop=st.booleans())
+def test_any_sequence_of_controls_keeps_the_clock_consistent(ops, loop):
+    clock, wall = make(fps=30.0, frames=45, loop=loop)
+    for op, arg in ops:
+        before, playing = clock.time, not clock.paused
+        if op == "advance":
+            wall.advance(arg)
+            expected = before + arg * clock.speed
+            if playing and not loop and expected < 44 / 30:
+                assert clock.time == pytest.approx(expected, abs=1e-9)  # no drift, no jump
+            if playing and loop:  # the same phase on the 1.5 s loop
+                gap = (clock.time - expected) % 1.5
+                assert min(gap, 1.5 - gap) < 1e-9
+            if not playing:
+                assert clock.time == before
+        elif op == "pause":
+            clock.pause()
+        elif op == "resume":
+            clock.resume()
+        elif op == "seek":
+            clock.seek(arg)
+        elif op == "speed":
+            clock.set_speed(arg)
+        elif op == "step":
+            clock.step(arg)
+            assert clock.paused
+            assert clock.time == pytest.approx(clock.frame / 30)
+        else:
+            tick = clock.tick()
+            assert tick.dropped <= max(tick.advanced - 1, 0)
+            assert 0.0 <= tick.alpha <= 1.0
+        assert 0 <= clock.frame <= 44
+        assert 0.0 <= clock.time < 1.5
+        assert clock.paused or not clock.finished
