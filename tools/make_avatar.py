@@ -754,7 +754,7 @@ def direct_body(pieces: list[Piece]) -> Body:
     for p in pieces:
         for k, (mat, mesh) in enumerate(p.shapes):
             fn, vn = vertex_normals(mesh.positions, mesh.triangles)
-            name = p.name if k == 0 else f"{p.name}.{k}"
+            name = p.name if k == 0 else f"{p.name}.{k + 1}"  # as content.hanim names them
             segments.append(Segment(name, index[p.joint], names.index(mat),
                                     mesh.positions.astype(np.float32), vn.astype(np.float32),
                                     mesh.triangles.astype(np.uint32), fn.astype(np.float32)))

@@ -132,6 +132,21 @@ def test_committed_files_are_up_to_date(pieces):
     assert dumps(body) == (DEFAULT_PACK / BODY_FILE).read_text(encoding="utf-8")
 
 
+def test_pipeline_keeps_the_authored_geometry(pieces):
+    """The pack (VRML -> convert) holds the shapes as authored, to the file's 0.1 mm."""
+    authored = ma.direct_body(pieces)
+    packed = load_pack(DEFAULT_PACK)
+    by_name = {s.name: s for s in packed.segments}
+    assert sorted(by_name) == sorted(s.name for s in authored.segments)
+    for seg in authored.segments:
+        got = by_name[seg.name]
+        assert packed.joints[got.joint].name == authored.joints[seg.joint].name
+        assert packed.materials[got.material].name == authored.materials[seg.material].name
+        assert np.array_equal(got.triangles, seg.triangles), seg.name
+        assert np.abs(got.positions - seg.positions).max() <= 0.5e-4 + 1e-7, seg.name
+        assert np.einsum("ij,ij->i", got.normals, seg.normals).min() > 0.99, seg.name
+
+
 def test_build_writes_a_pack(tmp_path, pieces):
     body = ma.build(tmp_path / "a.wrl", tmp_path / "pack")
     assert (tmp_path / "pack" / "manifest.json").is_file()
