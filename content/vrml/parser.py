@@ -15,7 +15,7 @@ from typing import Protocol
 from content.vrml import fields as F
 from content.vrml.lexer import PUNCT, Lexer, Source, describe
 from content.vrml.nodes import vrml97_specs
-from content.vrml.protos import Budget, IsRef, ProtoDef, adopt, instantiate
+from content.vrml.protos import Budget, IsRef, ProtoDef, adopt, instantiate, is_field_target
 from content.vrml.scene import FieldDecl, Loc, Node, NodeSpec, Route, Scene
 
 _HEADER = re.compile(r"#(VRML|X3D) V(\d+\.\d+) (\S+)")
@@ -266,9 +266,7 @@ class Parser:
         elif decl.type != iface.type:
             self.warn(f"IS {target!r}: {iface.type} mapped to {decl.type} {name!r}", tpos)
             return
-        if iface.kind in ("field", "exposedField") and (
-            decl is None or decl.kind in ("field", "exposedField")
-        ):
+        if iface.kind in ("field", "exposedField") and is_field_target(decl, name):
             node.fields[name] = IsRef(target)
 
     def _script_decl(self, node: Node, spec: NodeSpec, kind: str, pos: int) -> None:

@@ -13,7 +13,7 @@ from dataclasses import dataclass, field
 from typing import NamedTuple
 
 from content.errors import ParseError
-from content.vrml.scene import Loc, Node, NodeSpec, Route
+from content.vrml.scene import FieldDecl, Loc, Node, NodeSpec, Route
 
 
 class IsRef(NamedTuple):
@@ -33,6 +33,14 @@ class ProtoDef:
     routes: list[Route] = field(default_factory=list)
     url: list[str] | None = None
     source: str | None = None  # for a resolved EXTERNPROTO: the file and name it came from
+
+
+def is_field_target(decl: FieldDecl | None, name: str) -> bool:
+    """Whether an IS on body field `name` maps a value, not an event (set_x, x_changed).
+
+    `decl` is None for a field of an unknown node type, whose IS is kept as a value.
+    """
+    return decl is None or (decl.kind in ("field", "exposedField") and decl.name == name)
 
 
 class Budget:

@@ -16,7 +16,7 @@ from xml.parsers import expat
 from content.errors import ParseError
 from content.vrml import fields as F
 from content.vrml.nodes import x3d_specs
-from content.vrml.protos import Budget, IsRef, ProtoDef, adopt, instantiate
+from content.vrml.protos import Budget, IsRef, ProtoDef, adopt, instantiate, is_field_target
 from content.vrml.scene import FieldDecl, Loc, Node, NodeSpec, Route, Scene
 
 _KINDS = {"inputOutput": "exposedField", "initializeOnly": "field", "inputOnly": "eventIn",
@@ -393,8 +393,7 @@ class X3DReader:
             self._warn(loc, f"IS {proto_field!r}: no such field in PROTO {parent.proto.name}")
         elif decl is not None and decl.type != iface.type:
             self._warn(loc, f"IS {proto_field!r}: {iface.type} mapped to {decl.type}")
-        elif iface.kind in ("field", "exposedField") and (
-                decl is None or decl.kind in ("field", "exposedField")):
+        elif iface.kind in ("field", "exposedField") and is_field_target(decl, node_field):
             owner.node.fields[node_field] = IsRef(proto_field)
         return _Frame(tag, loc, skip=True)
 

@@ -133,3 +133,13 @@ def test_a_symbolic_link_out_of_the_model_folder_is_refused(tmp_path):
     scene = parse_file(model_dir / "m.wrl")
     assert scene.roots[0].body is None
     assert any("leaves the model folder" in w for w in scene.warnings)
+
+
+def test_event_is_mappings_do_not_become_fields():
+    scene = parse_string(HEAD + """PROTO J [ exposedField SFVec3f t 0 0 0
+                                           exposedField SFRotation r 0 0 1 0 ]
+        { Transform { set_translation IS t  rotation_changed IS r  scale IS t } }
+        J { t 1 2 3 }""")
+    body = scene.roots[0].body[0]
+    assert "set_translation" not in body.fields and "rotation_changed" not in body.fields
+    assert body.fields["translation"] == (0.0, 0.0, 0.0) and body.fields["scale"] == (1, 2, 3)
