@@ -212,7 +212,7 @@ def rings_mesh(centres, ru, rv, axes, m: int, power: float = 2.0) -> Mesh:
 
 
 def smooth(xs, ys, x: np.ndarray) -> np.ndarray:
-    """Cubic Hermite (Catmull-Rom tangents) through the keys (xs, ys); ys may be (K, d)."""
+    """Cubic Hermite curve through the keys (xs, ys), finite-difference tangents; ys (K, d)."""
     xs, ys = np.asarray(xs, float), np.asarray(ys, float)
     slope = np.gradient(ys, xs, axis=0)
     i = np.clip(np.searchsorted(xs, x) - 1, 0, len(xs) - 2)
@@ -226,7 +226,7 @@ def smooth(xs, ys, x: np.ndarray) -> np.ndarray:
 
 
 def _dome(n: int, flat: float) -> tuple[np.ndarray, np.ndarray]:
-    """Offsets (0 .. 1 outward) and radius factors (1 .. 0) of a cap's rings, pole last."""
+    """Offsets (0 .. `flat`, outward) and radius factors (1 .. 0) of a cap's rings, pole last."""
     phi = np.linspace(0.0, math.pi / 2, n + 1)[1:]
     return np.sin(phi) * flat, np.cos(phi)
 
@@ -321,8 +321,7 @@ MATERIALS = {  # name: diffuse, specular, shininess
     "shoes": ((0.16, 0.11, 0.08), (0.3, 0.28, 0.26), 0.35),
 }
 
-Y, Z = (0.0, 1.0, 0.0), (0.0, 0.0, 1.0)
-X = (1.0, 0.0, 0.0)
+X, Y, Z = (1.0, 0.0, 0.0), (0.0, 1.0, 0.0), (0.0, 0.0, 1.0)
 
 # The torso as one loft along +Y: (y, centre x, centre -z, half width, half depth). The
 # frame is (t, u, v) = (+Y, +X, -Z), so the depth offset is given along -Z.
@@ -396,6 +395,7 @@ class Piece:
 
 
 def c(name: str) -> np.ndarray:
+    """The default centre of a joint or site."""
     return CENTRES[name]
 
 
@@ -433,7 +433,6 @@ def left_eye() -> list[Piece]:
 
 
 def left_arm() -> list[Piece]:
-    sc, ac = c("l_sternoclavicular"), c("l_acromioclavicular")
     sh, el, wr = c("l_shoulder"), c("l_elbow"), c("l_wrist")
     clavicle = limb((0.04, 1.48, -0.035), (0.16, 1.455, -0.035),
                     [(0, 0.032, 0.032), (1, 0.032, 0.038)], m=14, rows=4)
@@ -444,12 +443,15 @@ def left_arm() -> list[Piece]:
                   m=18, rows=4, caps=(1.0, 0.08))
     fore = limb(el, wr, [(0.0, 0.036, 0.039), (0.22, 0.038, 0.043), (0.65, 0.027, 0.034),
                          (1.0, 0.021, 0.029)], m=18, rows=8)
-    # the palm hangs below the wrist: thickness along x, width along z
-    centre_z = (c("l_index1")[2] + c("l_pinky1")[2]) / 2
-    # (frame: t = -Y, u = +X, v = +Z)
-    palm_keys = [(-0.862, wr[0], wr[2], 0.019, 0.028), (-0.84, 0.2025, centre_z - 0.004,
-                 0.018, 0.038), (-0.795, 0.2025, centre_z, 0.016, 0.046),
-                 (-0.768, 0.202, centre_z, 0.0135, 0.045)]
+    # The palm hangs below the wrist. Its loft frame is (t, u, v) = (-Y, +X, +Z), so the keys
+    # are (-y, x, z, half thickness, half width); it widens to the knuckles.
+    mid = (c("l_index1")[2] + c("l_pinky1")[2]) / 2
+    palm_keys = [
+        (-0.862, wr[0], wr[2], 0.019, 0.028),
+        (-0.840, 0.2025, mid - 0.004, 0.018, 0.038),
+        (-0.795, 0.2025, mid, 0.016, 0.046),
+        (-0.768, 0.2020, mid, 0.0135, 0.045),
+    ]
     palm = loft((0.0, -1.0, 0.0), X, palm_keys, -0.862, -0.768, m=16, step=0.012, power=2.6,
                 caps=(0.5, 0.4))
     pieces = [
@@ -459,7 +461,6 @@ def left_arm() -> list[Piece]:
         Piece("l_forearm", "l_elbow", [("skin", fore)]),
         Piece("l_hand", "l_wrist", [("skin", palm)]),
     ]
-    del sc, ac
     return pieces + left_fingers()
 
 
