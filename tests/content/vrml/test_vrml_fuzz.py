@@ -4,6 +4,7 @@ Scene or raises a ParseError naming file, line and column. Nothing else, and nev
 from __future__ import annotations
 
 import random
+import re
 import signal
 from contextlib import contextmanager
 
@@ -12,7 +13,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from content.errors import ParseError
-from content.vrml import Scene, parse_string
+from content.vrml import Scene, parse_file, parse_string
 
 HEAD = "#VRML V2.0 utf8\n"
 SOURCES = ["vrml/nancy_3name3d_v1.2b.wrl", "vrml/freewrl_hanim/decompressed/dork-extern.wrl",
@@ -134,10 +135,32 @@ def vrml_case(rng: random.Random, source: str) -> str:
     return text if rng.random() < 0.33 else mutate(rng, text)
 
 
+def whole_element(rng: random.Random, lines: list[str]) -> str:
+    """A complete element of a pretty-printed X3D file (one tag per line), found by depth."""
+    for _ in range(20):
+        start = rng.randrange(len(lines))
+        m = re.match(r"\s*<([A-Za-z]\w*)", lines[start])
+        if m is None or m.group(1) in ("X3D", "Scene", "head"):
+            continue
+        depth = 0
+        for end in range(start, min(len(lines), start + 200)):
+            line = lines[end].strip()
+            if line.startswith("</"):
+                depth -= 1
+            elif line.startswith("<") and not line.startswith("<!--"):
+                depth += 0 if line.endswith("/>") else 1
+            if depth == 0:
+                return "".join(lines[start:end + 1])
+    return "<Group/>"
+
+
 def x3d_case(rng: random.Random, lines: list[str]) -> str:
-    start = rng.randrange(len(lines))
-    body = "".join(lines[start:start + rng.randint(1, 30)])
-    return mutate(rng, "<X3D><Scene>\n" + body + "</Scene></X3D>")
+    if rng.random() < 0.4:  # an arbitrary run of lines
+        start = rng.randrange(len(lines))
+        body = "".join(lines[start:start + rng.randint(1, 30)])
+        return mutate(rng, "<X3D><Scene>\n" + body + "</Scene></X3D>")
+    text = "<X3D><Scene>\n" + whole_element(rng, lines) + "</Scene></X3D>"
+    return text if rng.random() < 0.33 else mutate(rng, text)
 
 
 def test_seeded_mutations_of_real_models(shared_data):
@@ -176,3 +199,31 @@ def test_random_text(text):
 def test_every_truncation_of_a_proto_header(data_file, cut):
     text = data_file("vrml/nancy_3name3d_v1.2b.wrl").read_text()[:cut]
     check(text, "cut.wrl")
+
+
+def test_mutated_gzip_files(shared_data, tmp_path):
+    """Flipped, cut and inserted bytes in a real gzipped model: ParseError or a Scene."""
+    packed = (shared_data / "vrml/freewrl_hanim/surprise.wrl").read_bytes()
+    rng = random.Random(7)
+    path = tmp_path / "m.wrl"
+    outcomes = {"ok": 0, "error": 0}
+    for _ in range(300):
+        data = bytearray(packed)
+        for _ in range(rng.randint(1, 4)):
+            i = rng.randrange(len(data))
+            op = rng.randrange(3)
+            if op == 0:
+                data[i] = rng.randrange(256)
+            elif op == 1:
+                del data[i:]
+            else:
+                data[i:i] = bytes(rng.randrange(256) for _ in range(rng.randint(1, 8)))
+        path.write_bytes(bytes(data))
+        try:
+            with deadline(5.0):
+                parse_file(path)
+            outcomes["ok"] += 1
+        except ParseError as exc:
+            assert exc.file == str(path) and exc.line >= 1 and exc.column >= 1, exc
+            outcomes["error"] += 1
+    assert outcomes["error"] > 200, outcomes
