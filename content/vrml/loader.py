@@ -36,14 +36,17 @@ def parse_file(path: str | Path, *, max_bytes: int = MAX_BYTES, max_depth: int =
     return loader.load(path)
 
 
-def parse_string(text: str, filename: str = "<string>", *, max_depth: int = MAX_DEPTH,
-                 max_nodes: int = MAX_NODES, base_dir: str | Path | None = None) -> Scene:
-    """Parse VRML97 (or X3D XML, if it starts with '<') text.
+def parse_string(text: str, filename: str = "<string>", *, max_bytes: int = MAX_BYTES,
+                 max_depth: int = MAX_DEPTH, max_nodes: int = MAX_NODES,
+                 base_dir: str | Path | None = None) -> Scene:
+    """Parse VRML97 text (or X3D XML, if it starts with '<' or the name ends in .x3d).
 
     Inline/EXTERNPROTO URLs are resolved inside `base_dir` when it is given.
     """
-    loader = Loader(Path(base_dir) if base_dir else None, len(text) * 4 + 16, max_depth,
-                    max_nodes)
+    if len(text) > max_bytes:
+        raise ParseError(f"text is {len(text)} characters, over the {max_bytes} limit "
+                         "(max_bytes)", filename, 1, 1)
+    loader = Loader(Path(base_dir) if base_dir else None, max_bytes, max_depth, max_nodes)
     return loader.parse_text(text, filename)
 
 
@@ -92,7 +95,7 @@ def gunzip(data: bytes, name: str, max_bytes: int) -> bytes:
 def decode(data: bytes, name: str) -> tuple[str, str | None]:
     """UTF-8 text; text that is not valid UTF-8 is read as Latin-1, with a warning."""
     try:
-        return data.decode("utf-8").removeprefix("\ufeff"), None
+        return data.decode("utf-8"), None
     except UnicodeDecodeError as exc:
         line = data.count(b"\n", 0, exc.start) + 1
         column = exc.start - (data.rfind(b"\n", 0, exc.start) + 1) + 1
@@ -123,6 +126,7 @@ class Loader:
             self.active.pop()
 
     def parse_text(self, text: str, filename: str) -> Scene:
+        text = text.removeprefix("\ufeff")
         with _recursion_room(self.max_depth):
             try:
                 if text.lstrip()[:1] == "<" or filename.lower().endswith(".x3d"):

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import pytest
 
-from content.errors import ParseError
+from content.errors import ParseError, SnhcError
 from content.vrml import parse_file, parse_string
 
 HEAD = "#VRML V2.0 utf8\n"
@@ -143,3 +143,38 @@ def test_event_is_mappings_do_not_become_fields():
     body = scene.roots[0].body[0]
     assert "set_translation" not in body.fields and "rotation_changed" not in body.fields
     assert body.fields["translation"] == (0.0, 0.0, 0.0) and body.fields["scale"] == (1, 2, 3)
+
+
+def test_x3d_inline_and_extern_proto_to_a_local_vrml_file(tmp_path):
+    (tmp_path / "joint.wrl").write_text(HEAD + JOINT)
+    (tmp_path / "part.x3d").write_text("<X3D><Scene><Shape DEF='S'><Box/></Shape></Scene></X3D>")
+    model = tmp_path / "m.x3d"
+    model.write_text("""<X3D><Scene>
+      <ExternProtoDeclare name='Joint' url='"http://x.org/j.wrl#Joint" "joint.wrl#Joint"'>
+        <field name='name' type='SFString' accessType='inputOutput'/>
+      </ExternProtoDeclare>
+      <ProtoInstance name='Joint' DEF='J'><fieldValue name='name' value='l_hip'/>
+        <fieldValue name='children'><Inline url='"part.x3d"'/></fieldValue></ProtoInstance>
+    </Scene></X3D>""")
+    scene = parse_file(model)
+    joint = scene.defs["J"]
+    assert joint.fields["name"] == "l_hip" and joint.body[0].type == "Transform"
+    inline = joint.fields["children"][0]
+    assert inline.body[0].type == "Shape" and inline.body[0].fields["geometry"].type == "Box"
+    assert joint.body[0].fields["children"][0] is inline
+    assert any("refused network" in w for w in scene.warnings)
+
+
+def test_x3d_classic_encoding_header_is_read_with_a_warning():
+    scene = parse_string("#X3D V3.3 utf8\nPROFILE Immersive\nCOMPONENT H-Anim:1\n"
+                         'META "title" "x"\nGroup {}', "c.x3dv")
+    assert [n.type for n in scene.roots] == ["Group"]
+    assert scene.warnings == ["c.x3dv:1:1: X3D classic encoding: read with the VRML97 grammar"]
+
+
+def test_byte_order_mark_and_missing_files(tmp_path):
+    assert parse_string("\ufeff" + HEAD + "Group {}").roots[0].type == "Group"
+    with pytest.raises(SnhcError, match="cannot read"):
+        parse_file(tmp_path / "absent.wrl")
+    with pytest.raises(ParseError, match="max_bytes"):
+        parse_string(HEAD + "Group {}", max_bytes=10)
