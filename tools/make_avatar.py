@@ -316,6 +316,7 @@ MATERIALS = {  # name: diffuse, specular, shininess
     "hair": ((0.24, 0.15, 0.09), (0.1, 0.08, 0.06), 0.2),
     "eye_white": ((0.93, 0.92, 0.9), (0.3, 0.3, 0.3), 0.5),
     "iris": ((0.2, 0.13, 0.08), (0.4, 0.4, 0.4), 0.6),
+    "lips": ((0.72, 0.4, 0.38), (0.15, 0.1, 0.1), 0.2),
     "shirt": ((0.22, 0.43, 0.68), (0.05, 0.05, 0.06), 0.08),
     "trousers": ((0.19, 0.21, 0.28), (0.04, 0.04, 0.05), 0.08),
     "shoes": ((0.16, 0.11, 0.08), (0.3, 0.28, 0.26), 0.35),
@@ -413,15 +414,19 @@ def torso_pieces() -> list[Piece]:
 
 def head_pieces() -> list[Piece]:
     head = loft(Y, X, HEAD, 1.50, 1.76, m=28, step=0.014, power=2.0, caps=(0.6, 0.5))
-    nose = ellipsoid((0.0, 1.603, 0.078), (0.0095, 0.018, 0.012), m=12, rows=8)
+    nose = ellipsoid((0.0, 1.6, 0.076), (0.0105, 0.016, 0.013), m=12, rows=8)
     ears = [ellipsoid((s * 0.076, 1.625, 0.0), (0.011, 0.028, 0.017), m=12, rows=8)
             for s in (1, -1)]
     hair = ellipsoid((0.0, 1.672, -0.042), (0.081, 0.095, 0.1), m=24, rows=12)
+    brows = [ellipsoid((s * 0.03, 1.649, 0.058), (0.016, 0.0035, 0.006), m=10, rows=4)
+             for s in (1, -1)]
+    mouth = ellipsoid((0.0, 1.562, 0.078), (0.018, 0.0045, 0.008), m=12, rows=4)
     neck = limb((0.0, 1.49, -0.012), (0.0, 1.62, 0.004), [(0, 0.056, 0.052), (1, 0.053, 0.05)],
                 m=20, rows=4, caps=(0.5, 0.5))
     return [
         Piece("c4", "vc4", [("skin", neck)]),
-        Piece("skull", "skullbase", [("skin", merge([head, nose, *ears])), ("hair", hair)]),
+        Piece("skull", "skullbase", [("skin", merge([head, nose, *ears])),
+                                     ("hair", merge([hair, *brows])), ("lips", mouth)]),
     ]
 
 
