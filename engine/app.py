@@ -89,6 +89,17 @@ class Engine:
             placement or Placement(),
         )
 
+    def add_lineup(self, body: Body, entries: list[tuple[AnimationSource, float]]) -> list[Entity]:
+        """Characters side by side along x (centred on 0), one per (source, start time)."""
+        lo, hi = body.bounds()
+        # room for arms held out sideways: at least half the figure's height apart
+        spacing = max(1.5 * float(hi[0] - lo[0]), 0.5 * float(hi[1] - lo[1]))
+        middle = (len(entries) - 1) / 2
+        return [self.add_character(body, source, start=start,
+                                   placement=Placement.at(x=(i - middle) * spacing)
+                                   if len(entries) > 1 else None)
+                for i, (source, start) in enumerate(entries)]
+
     def graph_for(self, body: Body):
         from engine.pose import JointGraph
 
@@ -309,6 +320,7 @@ def play_window(
     screenshot_frame: int = 10,
     quit_after: float | None = None,
     report: bool = True,
+    also: list[tuple[AnimationSource, float]] = (),
 ) -> Player:
     """Play `source` on `body` in a glfw window until Esc or close; returns the player.
 
@@ -318,7 +330,8 @@ def play_window(
     Only the window's GLX context is created here (never EGL in the same process; see
     platform-notes.md). `screenshot` saves the drawn frame number `screenshot_frame` (status
     line included) as a PNG; `quit_after` stops after that many wall seconds. Both are test hooks.
-    `report` prints what the body does with the BAPs (driven, folded, dropped) first.
+    `report` prints what the body does with the BAPs (driven, folded, dropped) first. `also`
+    adds more characters beside the first, each a (source, start time in seconds).
     """
     import glfw
 
@@ -333,7 +346,7 @@ def play_window(
                         "out/clip.mp4") from exc
     engine = Engine(win.renderer)
     try:
-        engine.add_character(body, source)
+        engine.add_lineup(body, [(source, 0.0), *also])
         if report:
             print("\n".join(engine.report()), flush=True)
         engine.set_camera(win.frame(engine.view_bounds(), camera))

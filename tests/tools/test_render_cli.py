@@ -101,3 +101,34 @@ def test_demo_without_a_window_writes_a_video_and_a_contact_sheet(tmp_path, caps
     assert f"wrote {tmp_path / 'demo-sheet.png'}" in out
     frames = [f for f in imageio.get_reader(str(tmp_path / "demo.mp4"))]  # no list(): len is inf
     assert len(frames) > 1 and not_empty(frames[len(frames) // 2])
+
+
+def test_with_adds_characters_side_by_side_each_from_its_start(tmp_path, applause, data_file,
+                                                               capsys, ctx):
+    from PIL import Image
+
+    from tools.commands.render import parse_also
+
+    assert parse_also("a.bap@1.5") == ("a.bap", 1.5)
+    assert parse_also("odd@name.bap") == ("odd@name.bap", 0.0)
+    welcome = data_file("bap/epfl_1998/welcome.bap")  # 52 frames at 10 fps: 5.2 s
+    bof = data_file("bap/epfl_1998/bof.bap")
+    folder = tmp_path / "three"
+    assert main(["render", applause, "--with", f"{welcome}@0.5", "--with", str(bof),
+                 "--out", f"{folder}/", "--frames", "150", "--size", "240x120"]) == 0
+    assert "outside the clip's frames 0:171" in _frames_error(applause, welcome, capsys)
+    rgb = np.asarray(Image.open(folder / "frame_00150.png").convert("RGB")).astype(int)
+    from engine.render.renderer import BACKGROUND
+
+    sky = rgb[: rgb.shape[0] // 3]  # above the horizon only figures differ from the sky
+    figure_columns = (np.abs(sky - np.array(BACKGROUND) * 255).sum(axis=2) > 60).any(axis=0)
+    columns = np.flatnonzero(figure_columns)
+    groups = 1 + np.count_nonzero(np.diff(columns) > 12)  # a hand held out is closer than that
+    assert groups == 3, "three figures side by side"
+
+
+def _frames_error(applause, welcome, capsys) -> str:
+    """The scene's length, as the error for one frame too many reports it (0.5 s + 5.2 s)."""
+    capsys.readouterr()
+    main(["render", applause, "--with", f"{welcome}@0.5", "--out", "x.gif", "--frames", "0:999"])
+    return capsys.readouterr().err

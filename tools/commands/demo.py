@@ -43,8 +43,9 @@ def play_demo(args: argparse.Namespace) -> int:
     from engine.sources import open_source
 
     body, _ = load_body(args.body)
+    also = [(open_source(file), start) for file, start in args.also]
     player = play_window(open_source(DEMO_BAP), body, size=args.size, camera=args.camera,
-                         loop=True)
+                         loop=True, also=also)
     print(f"quit: {player.quit_reason}")
     return 0
 
@@ -54,7 +55,8 @@ def render_demo(args: argparse.Namespace) -> int:
 
     out = Path(args.out) / "demo.mp4"
     sheet = Path(args.out) / "demo-sheet.png"
-    engine, _ = build_engine(str(DEMO_BAP), args.body, args.size, args.camera, quiet=True)
+    engine, _ = build_engine(str(DEMO_BAP), args.body, args.size, args.camera, quiet=True,
+                             also=args.also)
     frames = parse_frames(None, engine.frames)
     render_frames(engine, frames, out, "mp4", sheet)
     print(f"wrote {out} ({len(frames)} frames, {args.size[0]}x{args.size[1]}, "

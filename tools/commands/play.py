@@ -42,13 +42,15 @@ def run(args: argparse.Namespace) -> int:
     if not SPEED_MIN <= args.speed <= SPEED_MAX:
         raise SnhcError(f"--speed {args.speed:g} is outside {SPEED_MIN:g}..{SPEED_MAX:g}")
     source = open_source(args.file)
+    also = [(open_source(file), start) for file, start in args.also]
     body, warnings = load_body(args.body)
     for w in warnings:
         print(f"warning: {w}")
     print(KEYS_HELP)
     player = play_window(source, body, size=args.size, camera=args.camera, speed=args.speed,
                          loop=args.loop, screenshot=args.screenshot,
-                         screenshot_frame=args.screenshot_frame, quit_after=args.quit_after)
+                         screenshot_frame=args.screenshot_frame, quit_after=args.quit_after,
+                         also=also)
     clock = player.clock
     paused = " (paused)" if clock.paused else ""
     print(f"quit: {player.quit_reason} at frame {clock.frame}{paused}; {clock.ticks} frames "

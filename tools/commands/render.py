@@ -38,6 +38,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def add_scene_arguments(parser: argparse.ArgumentParser, size: str = "640x480") -> None:
     """The options `snhc render`, `snhc play` and `snhc demo` share."""
+    parser.add_argument("--with", dest="also", action="append", default=[], type=parse_also,
+                        metavar="FILE.bap[@START]",
+                        help="one more character beside the first, playing FILE from START "
+                             "seconds (repeatable)")
     parser.add_argument("--body", default=None,
                         help="content pack, .wrl or .x3d (default: the built-in avatar)")
     parser.add_argument("--size", default=size, type=parse_size,
@@ -54,6 +58,17 @@ def parse_size(text: str) -> tuple[int, int]:
     if not (16 <= w <= 8192 and 16 <= h <= 8192):
         raise argparse.ArgumentTypeError(f"size {text!r}: each side must be 16..8192 pixels")
     return w, h
+
+
+def parse_also(text: str) -> tuple[str, float]:
+    """'clip.bap@1.5' -> ('clip.bap', 1.5); without '@START' the start is 0."""
+    file, sep, start = text.rpartition("@")
+    if sep:
+        try:
+            return file, float(start)
+        except ValueError:
+            pass
+    return text, 0.0
 
 
 def parse_frames(text: str | None, total: int | None) -> range:
@@ -82,13 +97,16 @@ def parse_frames(text: str | None, total: int | None) -> range:
 
 
 def build_engine(file: str, body_spec: str | None, size: tuple[int, int], camera: str,
-                 ctx=None, framebuffer=None, quiet: bool = False):
-    """Engine + renderer with one character playing `file` on the chosen body."""
+                 ctx=None, framebuffer=None, quiet: bool = False,
+                 also: list[tuple[str, float]] = ()):
+    """Engine + renderer with a character playing `file` on the chosen body (and one more per
+    (file, start) in `also`, side by side)."""
     from engine.app import Engine, load_body
     from engine.render.renderer import Renderer
     from engine.sources import open_source
 
-    source = open_source(file)
+    entries = [(open_source(file), 0.0), *((open_source(f), start) for f, start in also)]
+    source = entries[0][0]
     body, warnings = load_body(body_spec)
     if ctx is None:
         from engine.render.context import headless_context
@@ -96,7 +114,7 @@ def build_engine(file: str, body_spec: str | None, size: tuple[int, int], camera
         ctx = headless_context(size)
     renderer = Renderer(ctx, size, framebuffer=framebuffer)
     engine = Engine(renderer)
-    engine.add_character(body, source)
+    engine.add_lineup(body, entries)
     engine.frame_camera(camera, aspect=size[0] / size[1])
     if not quiet:
         for w in warnings:
@@ -111,7 +129,7 @@ def run(args: argparse.Namespace) -> int:
     if kind == "mp4" and (args.size[0] % 2 or args.size[1] % 2):
         w, h = args.size
         raise SnhcError(f"an .mp4 needs an even width and height, not {w}x{h}")
-    engine, source = build_engine(args.file, args.body, args.size, args.camera)
+    engine, source = build_engine(args.file, args.body, args.size, args.camera, also=args.also)
     frames = parse_frames(args.frames, engine.frames)
     sheet = sheet_path(out, kind, args.contact_sheet)
     engine.start()
