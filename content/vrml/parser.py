@@ -15,7 +15,15 @@ from typing import Protocol
 from content.vrml import fields as F
 from content.vrml.lexer import PUNCT, Lexer, Source, describe
 from content.vrml.nodes import vrml97_specs
-from content.vrml.protos import Budget, IsRef, ProtoDef, adopt, instantiate, is_field_target
+from content.vrml.protos import (
+    Budget,
+    IsRef,
+    ProtoDef,
+    adopt,
+    fresh_defaults,
+    instantiate,
+    is_field_target,
+)
 from content.vrml.scene import FieldDecl, Loc, Node, NodeSpec, Route, Scene
 
 _HEADER = re.compile(r"#(VRML|X3D) V(\d+\.\d+) (\S+)")
@@ -210,6 +218,7 @@ class Parser:
         self.depth -= 1
         if proto is not None and len(self.scopes) == 1:
             # Inside a PROTO body instances stay templates: they are built at clone time.
+            fresh_defaults(proto, node.fields, self.budget)
             node.body = instantiate(proto, node.fields, self.budget)
         elif type_name == "Inline" and self.resolver is not None and len(self.scopes) == 1:
             node.body = self.resolver.inline(node.fields["url"], loc)

@@ -110,3 +110,28 @@ def adopt(proto: ProtoDef, found: ProtoDef) -> list[str]:
     proto.routes = found.routes
     proto.source = f"{found.loc[0]}#{found.name}"
     return problems
+
+
+def fresh_defaults(proto: ProtoDef, values: dict[str, object], budget: Budget) -> None:
+    """Give an instance its own copy of node-valued interface defaults it did not set
+    (each instance of `field SFNode x Group {}` has its own Group)."""
+    for name, decl in proto.spec.fields.items():
+        default, value = decl.default, values.get(name)
+        if isinstance(default, Node) and value is default:
+            values[name] = _copy(default, budget)
+        elif _same_nodes(value, default):
+            values[name] = [_copy(n, budget) for n in default]
+
+
+def _same_nodes(value: object, default: object) -> bool:
+    """Whether an MFNode value is still its (non-empty) default list, node for node."""
+    if not (isinstance(default, list) and default and isinstance(default[0], Node)):
+        return False
+    return isinstance(value, list) and len(value) == len(default) and all(
+        a is b for a, b in zip(value, default, strict=True))
+
+
+def _copy(node: Node, budget: Budget) -> Node:
+    """A deep copy of a node (a one-node PROTO body with no interface)."""
+    holder = ProtoDef("", NodeSpec("", {}, {}), [node], node.loc)
+    return instantiate(holder, {}, budget)[0]

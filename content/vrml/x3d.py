@@ -16,7 +16,15 @@ from xml.parsers import expat
 from content.errors import ParseError
 from content.vrml import fields as F
 from content.vrml.nodes import x3d_specs
-from content.vrml.protos import Budget, IsRef, ProtoDef, adopt, instantiate, is_field_target
+from content.vrml.protos import (
+    Budget,
+    IsRef,
+    ProtoDef,
+    adopt,
+    fresh_defaults,
+    instantiate,
+    is_field_target,
+)
 from content.vrml.scene import FieldDecl, Loc, Node, NodeSpec, Route, Scene
 
 _KINDS = {"inputOutput": "exposedField", "initializeOnly": "field", "inputOnly": "eventIn",
@@ -351,6 +359,7 @@ class X3DReader:
             self._attach(node, frame.container, frame.loc)
             return
         if not self._in_proto_body():
+            fresh_defaults(frame.proto, node.fields, self.budget)
             node.body = instantiate(frame.proto, node.fields, self.budget)
         self._attach(node, frame.container, frame.loc)
 

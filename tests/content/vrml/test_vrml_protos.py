@@ -178,3 +178,18 @@ def test_byte_order_mark_and_missing_files(tmp_path):
         parse_file(tmp_path / "absent.wrl")
     with pytest.raises(ParseError, match="max_bytes"):
         parse_string(HEAD + "Group {}", max_bytes=10)
+
+
+def test_node_defaults_are_copied_per_instance():
+    scene = parse_string(HEAD + """PROTO P [ field SFNode look Material { shininess 0.5 }
+                                           field MFNode parts [ Box {} ] ]
+        { Shape { appearance Appearance { material IS look }
+                  geometry Group { children IS parts } } }
+        P {}  P {}  P { parts [] }""")
+    a, b, c = scene.roots
+    assert a.fields["look"] is not b.fields["look"]
+    assert a.fields["look"].fields["shininess"] == 0.5
+    assert a.body[0].fields["appearance"].fields["material"] is a.fields["look"]
+    assert a.fields["parts"][0] is not b.fields["parts"][0] and c.fields["parts"] == []
+    assert scene.protos["P"].spec.fields["look"].default not in (a.fields["look"],
+                                                                b.fields["look"])
