@@ -497,8 +497,10 @@ def left_fingers() -> list[Piece]:
 
 def left_leg() -> list[Piece]:
     hip, knee, ankle = c("l_hip"), c("l_knee"), c("l_ankle")
-    thigh = limb(hip, knee, [(-0.12, 0.074, 0.078), (0.0, 0.090, 0.094), (0.3, 0.083, 0.085),
-                             (0.7, 0.066, 0.068), (1.0, 0.057, 0.060)], m=20, rows=10)
+    # The thigh's top is a hemisphere centred on the hip joint: a ball that stays inside the
+    # pelvis however the hip turns.
+    thigh = limb(hip, knee, [(0.0, 0.087, 0.087), (0.3, 0.083, 0.085), (0.7, 0.066, 0.068),
+                             (1.0, 0.057, 0.060)], m=20, rows=10)
     calf = limb(knee, ankle, [(0.0, 0.056, 0.058), (0.25, 0.058, 0.062), (0.6, 0.047, 0.049),
                               (0.94, 0.044, 0.046)], m=20, rows=8, caps=(1.0, 0.3))
     pieces = [Piece("l_thigh", "l_hip", [("trousers", thigh)]),
