@@ -234,7 +234,8 @@ class _Reader:
     # the sections
 
     def body(self) -> Body:
-        magic = self.lines[0].split() if len(self.lines) else []  # the first line, no comment
+        # the very first line (no comment before it; a UTF-8 byte order mark is tolerated)
+        magic = self.lines[0].lstrip("\ufeff").split() if len(self.lines) else []
         self.pos = 1
         if len(magic) != 2 or magic[0] != MAGIC:
             raise self.error(f"not a BDP file: expected '{MAGIC} {VERSION}' on the first line")

@@ -155,6 +155,12 @@ def test_comments_and_blank_lines_between_records():
     assert_same_body(sample_body(), loads(text))
 
 
+def test_byte_order_mark_and_crlf_are_tolerated(tmp_path):
+    path = tmp_path / "windows.bdp"
+    path.write_bytes(b"\xef\xbb\xbf" + dumps(sample_body()).replace("\n", "\r\n").encode())
+    assert_same_body(sample_body(), read_bdp(path))
+
+
 def line_of(text: str, needle: str, nth: int = 0) -> int:
     """1-based number of the `nth` line that starts with `needle`."""
     hits = [i + 1 for i, ln in enumerate(text.splitlines()) if ln.startswith(needle)]
