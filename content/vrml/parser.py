@@ -82,6 +82,7 @@ class Parser:
         self.depth = 0
         self.scopes = [_Scope()]
         self.specs = vrml97_specs()
+        self.x3d_classic = False  # '#X3D' header: PROFILE, COMPONENT, META, UNIT are skipped
 
     # -- entry point -------------------------------------------------------------------
 
@@ -101,6 +102,7 @@ class Parser:
             raise self.src.error(f"VRML {version} is not supported (only VRML97, V2.0)", 0)
         if encoding != "utf8":
             raise self.src.error(f"unsupported encoding {encoding!r} (only utf8)", m.start(3))
+        self.x3d_classic = kind == "X3D"
         if kind == "X3D":
             self.warn("X3D classic encoding: read with the VRML97 grammar", 0)
 
@@ -133,7 +135,7 @@ class Parser:
             self._externproto()
         elif tok == "ROUTE":
             self._route()
-        elif tok in _X3D_STATEMENTS:
+        elif tok in _X3D_STATEMENTS and self.x3d_classic:
             self.lex.next()
             for _ in range(_X3D_STATEMENTS[tok]):
                 self.lex.next()
@@ -244,17 +246,13 @@ class Parser:
             if lex.peek()[0] == "IS":
                 self._is(node, name, decl, pos, known)
             elif decl is None or decl.kind not in ("field", "exposedField"):
-                if known:
-                    what = "an event" if decl else "unknown field"
-                    self.warn(
-                        f"{what} {name!r} in {node.type} given a value (ignored)"
-                        if decl
-                        else f"{what} {name!r} in {node.type} (ignored)",
-                        pos,
-                    )
-                    self._any_value()
+                value = self._any_value()  # its type is unknown: guessed from the syntax
+                if not known:
+                    node.fields[name] = value
+                elif decl is None:
+                    self.warn(f"unknown field {name!r} in {node.type} (ignored)", pos)
                 else:
-                    node.fields[name] = self._any_value()
+                    self.warn(f"event {name!r} of {node.type} given a value (ignored)", pos)
             else:
                 node.fields[name] = self._value(decl.type)
 
