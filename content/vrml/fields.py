@@ -15,7 +15,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from content.vrml.lexer import PUNCT, Lexer, Source, describe
+from content.vrml.lexer import Lexer, Source, describe
 
 Warn = Callable[[str, int], None]
 
@@ -224,20 +224,15 @@ def _parse_image(lex: Lexer) -> Image:
     return Image(width, height, comps, np.array(pixels, dtype=np.int64))
 
 
-def looks_like_value_start(tok: str) -> bool:
-    """True if a token can begin a field value of an unknown type (used to skip values)."""
-    return bool(tok) and (tok in PUNCT or tok[0] in '"+-.0123456789' or tok in _BOOLS)
-
-
 def parse_text(text: str, ftype: str, src_name: str, warn: Warn) -> object:
     """Parse a value written as free text (X3D attributes, node-spec defaults).
 
     MF values may come without brackets and hold any number of values.
     """
-    src = Source(text, src_name)
-    lex = Lexer(src)
     if ftype == "SFString":
         return text
+    src = Source(text, src_name)
+    lex = Lexer(src)
     if ftype in ("MFString", "MFBool", "MFImage"):
         if ftype == "MFString" and '"' not in text:  # X3D files sometimes omit the quotes
             body = text.strip()
