@@ -31,6 +31,9 @@ _KINDS = {"inputOutput": "exposedField", "initializeOnly": "field", "inputOnly":
           "outputOnly": "eventOut", "exposedField": "exposedField", "field": "field",
           "eventIn": "eventIn", "eventOut": "eventOut"}
 _IGNORED_ATTRS = {"class", "id", "style", "containerField", "DEF", "USE"}
+# Elements that are statements, not nodes: each has a _start_<tag> and maybe an _end_<tag>.
+_STATEMENTS = {"Scene", "field", "fieldValue", "ProtoDeclare", "ProtoInterface", "ProtoBody",
+               "ExternProtoDeclare", "ProtoInstance", "IS", "connect", "ROUTE"}
 _IGNORED_ELEMENTS = {"component", "unit", "IMPORT", "EXPORT", "X3D", "head", "meta"}
 
 
@@ -132,7 +135,7 @@ class X3DReader:
         if parent is not None and parent.skip:
             self.stack.append(_Frame(tag, loc, skip=True))
             return
-        handler = getattr(self, "_start_" + tag, None)
+        handler = getattr(self, "_start_" + tag) if tag in _STATEMENTS else None
         if tag == "X3D":
             self.seen_x3d = True
         if handler is not None:
@@ -151,7 +154,7 @@ class X3DReader:
         frame = self.stack.pop()
         if frame.skip and frame.node is None:
             return
-        handler = getattr(self, "_end_" + tag, None)
+        handler = getattr(self, "_end_" + tag, None) if tag in _STATEMENTS else None
         if handler is not None:
             handler(frame)
         elif frame.node is not None:

@@ -138,3 +138,9 @@ def test_long_runs_fail_fast(text):
 def test_missing_brace_after_a_node_type():
     err = error_of(HEAD + "Group\n  Shape {}")
     assert (err.line, err.column) == (3, 3) and "expected '{' after Group" in err.message
+
+
+def test_x3d_elements_named_like_reader_internals_are_just_unknown_nodes():
+    scene = parse_string("<X3D><Scene><node/><field_/><_end/></Scene></X3D>", "n.x3d")
+    assert [n.type for n in scene.roots] == ["node", "field_", "_end"]
+    assert len(scene.warnings) == 3

@@ -23,7 +23,8 @@ TOKENS = ["{", "}", "[", "]", '"', "DEF", "USE", "PROTO", "EXTERNPROTO", "IS", "
           "NULL", "TRUE", "#", "\n", "0x", "-", "1e999", ".", ",", "\\", "\x00", "Joint",
           "Transform", "children", "field", "SFNode", "eventIn", "<", ">", "/>", "'", "&",
           "<![CDATA[", "&amp;", "USE='", "DEF='", "containerField='", "<ProtoInstance>",
-          "<IS>", "<connect", "\u00e9", "\ud7ff", "\U0001f600"]
+          "<IS>", "<connect", "<node>", "<field>", "<Scene>", "</X3D>", "\u00e9", "\ud7ff",
+          "\U0001f600"]
 
 
 class Hang(Exception):
