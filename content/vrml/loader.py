@@ -93,7 +93,13 @@ def gunzip(data: bytes, name: str, max_bytes: int) -> bytes:
 
 
 def decode(data: bytes, name: str) -> tuple[str, str | None]:
-    """UTF-8 text; text that is not valid UTF-8 is read as Latin-1, with a warning."""
+    """UTF-8 text (UTF-16 with a byte order mark, as some X3D editors write it); text that
+    is not valid UTF-8 is read as Latin-1, with a warning."""
+    if data[:2] in (b"\xff\xfe", b"\xfe\xff"):
+        try:
+            return data.decode("utf-16"), None
+        except UnicodeDecodeError:
+            raise ParseError("bad UTF-16 text", name, 1, 1) from None
     try:
         return data.decode("utf-8"), None
     except UnicodeDecodeError as exc:

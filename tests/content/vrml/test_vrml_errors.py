@@ -144,3 +144,10 @@ def test_x3d_elements_named_like_reader_internals_are_just_unknown_nodes():
     scene = parse_string("<X3D><Scene><node/><field_/><_end/></Scene></X3D>", "n.x3d")
     assert [n.type for n in scene.roots] == ["node", "field_", "_end"]
     assert len(scene.warnings) == 3
+
+
+def test_utf16_x3d_file(tmp_path):
+    path = tmp_path / "u.x3d"
+    path.write_bytes("<X3D><Scene><WorldInfo title='caf\u00e9'/></Scene></X3D>".encode("utf-16"))
+    scene = parse_file(path)
+    assert scene.roots[0].fields["title"] == "caf\u00e9" and scene.warnings == []
