@@ -4,11 +4,15 @@ Roll is measured on the head alone (the whole silhouette's axis follows shoulder
 
 **Head band.** The head is the band of rows from the top of the silhouette down to the neck,
 found from the width profile n(y) (mask pixels per row, smoothed over 3 rows), batched:
-top = the first row at least 2 px wide; the chin is passed at the first row where the width
-falls below SHRINK x its running maximum (that maximum is the head width w); the shoulders
-start at the first row after it wider than SHOULDER·w; the neck is the narrowest row between.
-Where no narrowing exists (hair down to the shoulders, a whole person far away) the head is the
-top HEAD_FALLBACK of the silhouette's height.
+top = the first row at least 2 px wide; (a) the chin is passed at the first row narrower
+than SHRINK x the widest row above it (that width is the head's, w); the shoulders start at
+the first row below wider than SHOULDER·w; the neck is the narrowest row between. (b) When
+the head leans into the shoulders with no chin narrowing first, w is the widest row down to
+the depth at which the band is HEAD_ASPECT x as tall as it is wide, the shoulders start at
+the first row wider than SHOULDER·w, and the neck is the narrowest row between the head's
+widest row and them. The neck is the higher of the two. Where no shoulders show (a head
+alone in the frame, hair down to the shoulders) the head is the top HEAD_FALLBACK of the
+silhouette's height.
 
 **Roll.** A silhouette head is nearly round, so the paper's Eq. 6 orientation of the head band
 is ill-conditioned: the neck's stub alone sets the axis (20° mean error on the composite, see
@@ -19,7 +23,8 @@ upright by the current estimate about the head centroid, measure the residual ax
 angle there, add it, and repeat (`ITERATIONS`). The mask is not resampled: its pixels are
 kept as weighted points, and each rotation only re-bins them into rotated rows. The fixed
 point is the angle at which the upright head is left/right balanced about its neck, where
-the band is unbiased.
+the band is unbiased. A frame whose residual jumps (more than DIVERGE and twice the last)
+stops iterating: the rotated band has latched onto an arm or a reflection.
 
 **Turn cue** (the paper's "tilt", Eq. 7): in the upright frame, the head's widths left and
 right of its centroid, summed over the band's rows. Each row is taken as one run of pixels,
@@ -39,12 +44,16 @@ import torch.nn.functional as F
 
 from tracker.moments import moments_from_rows, power_table
 
-SHRINK = 0.85
-SHOULDER = 1.3
+SHRINK = 0.85  # below the chin: a row this much narrower than the widest above it
+SHOULDER = 1.3  # shoulders: a row this much wider than the head
+HEAD_ASPECT = 0.8  # a head is at least this tall for its width
+MIN_HEAD_ROWS = 4
 HEAD_FALLBACK = 0.3
 MIN_ROW = 2.0  # px: a row narrower than this is not part of the silhouette
 ITERATIONS = 4
+DIVERGE = math.radians(8.0)  # a residual above this and twice the last stops a frame
 HEAD_WIDTH = 160  # px: the head is measured at most this wide
+MAX_ROLL = math.radians(60.0)  # a neck rolls less: larger estimates are kept from running off
 
 
 @dataclass
@@ -74,13 +83,30 @@ def find_neck(widths: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor, torch.T
     inside = smooth >= MIN_ROW
     top = _first(inside)
     bottom = h - 1 - _first(inside.flip(1))
+    inf = torch.full_like(smooth, float("inf"))
+    # (a) below the chin: the first row narrower than SHRINK x the widest row above it
     run_max = torch.cummax(smooth, dim=1).values
     chin = _first((smooth < SHRINK * run_max) & (y > top.unsqueeze(1) + 2) & (run_max >= 4))
-    head_w = run_max.gather(1, chin.clamp_max(h - 1).unsqueeze(1))
+    head_w = run_max.gather(1, chin.clamp(max=h - 1).unsqueeze(1))
     shoulder = _first((y > chin.unsqueeze(1)) & (smooth > SHOULDER * head_w))
     band = (y >= chin.unsqueeze(1)) & (y < shoulder.unsqueeze(1))
-    neck = torch.where(band, smooth, torch.full_like(smooth, float("inf"))).argmin(dim=1)
-    fallback = (chin >= h) | (shoulder >= h)
+    neck = torch.where(band, smooth, inf).argmin(dim=1)
+    neck = torch.where(shoulder >= h, torch.full_like(neck, h), neck)
+    # (b) no chin before the shoulders (a head leaning into them): the shoulders start at the
+    # first row wider than SHOULDER x the head, whose width is that of the widest row down to
+    # where the band is HEAD_ASPECT x as tall as it is wide
+    depth = y - top.unsqueeze(1)
+    square = _first((depth > MIN_HEAD_ROWS) & (depth >= HEAD_ASPECT * run_max))
+    head_w = run_max.gather(1, square.clamp(max=h - 1).unsqueeze(1))
+    shoulder = _first((y > square.unsqueeze(1)) & (smooth > SHOULDER * head_w))
+    widest = torch.where((y >= top.unsqueeze(1)) & (y <= square.unsqueeze(1)), smooth,
+                         -inf).argmax(dim=1)
+    below = (y >= widest.unsqueeze(1)) & (y < shoulder.unsqueeze(1))
+    neck_b = torch.where(below, smooth, inf).argmin(dim=1)
+    neck_b = torch.where((square >= h) | (shoulder >= h), torch.full_like(neck, h), neck_b)
+    neck = torch.minimum(neck, neck_b)
+    shoulder = neck  # h where neither finds a neck
+    fallback = shoulder >= h
     height = (bottom - top + 1).clamp_min(1)
     guess = top + (HEAD_FALLBACK * height).round().long()
     neck = torch.where(fallback, guess, neck).clamp(max=h - 1)
@@ -159,21 +185,28 @@ def measure_head(person: torch.Tensor, iterations: int = ITERATIONS) -> Head:
     points = _Points(mask)
     zero = torch.zeros(n, dtype=torch.float64)
     first = points.axis(zero, zero, zero)
-    roll, cx, cy = first.angle, first.cx, first.cy
-    last = first
+    roll, cx, cy = first.angle.clamp(-MAX_ROLL, MAX_ROLL), first.cx, first.cy
+    # Each pass measures the residual tilt in the frame made upright by the estimate so far.
+    # The first pass underestimates by about half, so a sound residual is at most about the
+    # last one; a frame whose residual jumps (the rotated band latched onto an arm or a
+    # reflection) keeps its last estimate instead of running away.
+    active = torch.ones_like(first.fallback)
+    previous = first.angle.abs()
     for _ in range(iterations):
-        # rotating counter-clockwise by the clockwise roll makes the head upright
-        last = points.axis(roll, cx, cy)
-        roll = roll + last.angle
-    nx, ny = _unrotate(last.nx, last.ny, roll - last.angle, cx, cy)
-    hx, hy = _unrotate(last.cx, last.cy, roll - last.angle, cx, cy)
+        residual = points.axis(roll, cx, cy).angle
+        active &= ~(residual.abs() > (2 * previous).clamp_min(DIVERGE))
+        roll = torch.where(active, (roll + residual).clamp(-MAX_ROLL, MAX_ROLL), roll)
+        previous = torch.where(active, residual.abs(), previous)
+    last = points.axis(roll, cx, cy)
+    nx, ny = _unrotate(last.nx, last.ny, roll, cx, cy)
+    hx, hy = _unrotate(last.cx, last.cy, roll, cx, cy)
     scale = float(f)
 
     def to_analysis(v: torch.Tensor) -> torch.Tensor:
         return (v + 0.5) * scale - 0.5  # pixel centres of the reduced grid
 
-    return Head(to_analysis(hx), to_analysis(hy), to_analysis(nx), to_analysis(ny), roll,
-                last.ratio, last.height * scale, first.fallback)
+    return Head(to_analysis(hx), to_analysis(hy), to_analysis(nx), to_analysis(ny),
+                roll, last.ratio, last.height * scale, first.fallback)
 
 
 def _unrotate(x: torch.Tensor, y: torch.Tensor, angle: torch.Tensor, cx: torch.Tensor,

@@ -25,7 +25,7 @@ from tracker.regions import DEFAULT_MIN_AREA, person_region
 from tracker.smoothing import DEFAULT_BETA, DEFAULT_MIN_CUTOFF, OneEuroFilter
 
 STAGES = ("capture", "mask", "cleanup", "moments", "bap")
-TURN_FULL = 0.038  # head width asymmetry (Eq. 8) of a 90° turn: fitted on the composite
+TURN_FULL = 0.028  # head width asymmetry (Eq. 8) of a 90° turn: fitted on the composite
 
 
 @dataclass

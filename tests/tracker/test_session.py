@@ -1,0 +1,67 @@
+"""A run over real video ends cleanly and leaves a valid .bap, whatever happens."""
+
+import pytest
+
+from content.bap import read_bap
+from tracker.capture import VideoSource
+from tracker.pipeline import Tracker, TrackerConfig
+from tracker.session import run_tracking
+
+
+def _run(path, out, **kw):
+    return run_tracking(VideoSource(path), Tracker(TrackerConfig()), out=out, **kw)
+
+
+def test_a_truncated_video_keeps_every_tracked_frame(wallflower_clip, tmp_path):
+    clip = wallflower_clip(487, 690)  # 150 reference frames, the person from 637
+    cut = tmp_path / "cut.avi"
+    data = clip.read_bytes()
+    cut.write_bytes(data[: int(len(data) * 0.85)])
+    report = _run(cut, tmp_path / "h.bap")
+    assert report.broken and "ended early" in report.problem()
+    bap = read_bap(tmp_path / "h.bap")
+    assert len(bap.frame_numbers) == report.tracked > 0
+    assert bap.fps == 15 and bap.masks[:, 47:49].all()
+    # frames are numbered by the clip's frame index: the person enters at 637 - 487 = 150
+    assert bap.frame_numbers[0] >= 150
+
+
+def test_an_interrupted_run_leaves_a_readable_file(wallflower_clip, tmp_path):
+    clip = wallflower_clip(487, 690)
+    seen = []
+
+    def interrupt(obs):
+        seen.append(obs.frame)
+        if len(seen) == 30:
+            raise KeyboardInterrupt
+
+    report = _run(clip, tmp_path / "h.bap", on_observation=interrupt, batch=8)
+    assert report.stopped and report.problem() is None
+    bap = read_bap(tmp_path / "h.bap", lenient=True)
+    assert len(bap.frame_numbers) == report.tracked <= 30
+    assert bap.frame_numbers.tolist() == [f for f in seen if f in set(bap.frame_numbers)]
+
+
+def test_a_person_who_never_appears(wallflower_clip, tmp_path):
+    report = _run(wallflower_clip(0, 230), tmp_path / "h.bap")  # empty room only
+    assert report.tracked == 0 and report.missing == 80
+    assert "no person was found" in report.problem()
+    assert len(read_bap(tmp_path / "h.bap").frame_numbers) == 0
+
+
+def test_a_video_shorter_than_the_reference_phase(wallflower_clip, tmp_path):
+    report = _run(wallflower_clip(0, 40), tmp_path / "h.bap")
+    assert "during the reference phase" in report.problem()
+
+
+@pytest.mark.parametrize("batch", [1, 32])
+def test_batch_size_does_not_change_the_result(wallflower_clip, tmp_path, batch):
+    clip = wallflower_clip(487, 690)
+    report = _run(clip, tmp_path / f"h{batch}.bap", batch=batch)
+    bap = read_bap(tmp_path / f"h{batch}.bap")
+    ref_path = tmp_path / "ref.bap"
+    if not ref_path.exists():
+        _run(clip, ref_path, batch=7)
+    ref = read_bap(ref_path)
+    assert report.tracked == len(ref.frame_numbers)
+    assert (bap.values == ref.values).all()
