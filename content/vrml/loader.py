@@ -19,6 +19,7 @@ from content.vrml.lexer import Source
 from content.vrml.parser import Parser
 from content.vrml.protos import Budget, ProtoDef
 from content.vrml.scene import Loc, Node, Scene
+from content.vrml.x3d import X3DReader
 
 MAX_BYTES = 64 << 20
 MAX_DEPTH = 256
@@ -26,6 +27,7 @@ MAX_NODES = 2_000_000
 MAX_FILES = 256  # external files one model may pull in
 
 _SCHEME = re.compile(r"^[A-Za-z][A-Za-z0-9+.-]*:")
+_XML_START = re.compile(r"\s*<")
 
 
 def parse_file(path: str | Path, *, max_bytes: int = MAX_BYTES, max_depth: int = MAX_DEPTH,
@@ -135,9 +137,7 @@ class Loader:
         text = text.removeprefix("\ufeff")
         with _recursion_room(self.max_depth):
             try:
-                if text.lstrip()[:1] == "<" or filename.lower().endswith(".x3d"):
-                    from content.vrml.x3d import X3DReader
-
+                if _XML_START.match(text) or filename.lower().endswith(".x3d"):
                     reader = X3DReader(text, filename, self, self.budget, self.warnings,
                                        self.max_depth)
                     return reader.parse()
