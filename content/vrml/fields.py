@@ -91,18 +91,18 @@ def default_value(ftype: str) -> object:
 def parse_value(lex: Lexer, ftype: str, warn: Warn) -> object:
     """Parse one field value of a non-node type from the token stream."""
     if ftype.startswith("SF"):
-        return _parse_sf(lex, ftype, warn)
+        return _parse_sf(lex, ftype)
     tok, pos = lex.peek()
     if ftype in ("MFString", "MFBool", "MFImage"):
         sf = "SF" + ftype[2:]
         if tok != "[":
-            return [_parse_sf(lex, sf, warn)]
+            return [_parse_sf(lex, sf)]
         lex.next()
         values = []
         while lex.peek()[0] != "]":
             if not lex.peek()[0]:
                 raise lex.src.error("unterminated '[' list", pos)
-            values.append(_parse_sf(lex, sf, warn))
+            values.append(_parse_sf(lex, sf))
         lex.next()
         return values
     width = value_width(ftype)
@@ -173,37 +173,45 @@ def unquote(tok: str) -> str:
     return _UNESCAPE.sub(r"\1", tok[1:-1])
 
 
-def _parse_sf(lex: Lexer, ftype: str, warn: Warn) -> object:
-    if ftype == "SFString":
-        tok, pos = lex.next()
-        if not tok.startswith('"'):
-            raise lex.src.error(f"expected a quoted string, found {describe(tok)}", pos)
-        return unquote(tok)
-    if ftype == "SFBool":
-        tok, pos = lex.next()
-        if tok not in _BOOLS:
-            raise lex.src.error(f"expected TRUE or FALSE, found {describe(tok)}", pos)
-        return _BOOLS[tok]
-    if ftype == "SFInt32":
-        tok, pos = lex.word("an integer")
-        return parse_int(tok, lex.src, pos)
-    if ftype in SCALAR_FLOAT:
-        tok, pos = lex.word("a number")
-        return parse_float(tok, lex.src, pos)
-    if ftype == "SFImage":
-        return _parse_image(lex)
-    size = VECTOR_SIZE.get(ftype)
-    if size is None:
-        tok, pos = lex.peek()
-        raise lex.src.error(f"field type {ftype} has no value syntax here", pos)
-    fast = lex.floats(size)  # one regex match for the whole vector
-    if fast is not None:
-        return fast
-    values = []
-    for _ in range(size):
-        tok, pos = lex.word("a number")
-        values.append(parse_float(tok, lex.src, pos))
-    return tuple(values)
+def _sf_string(lex: Lexer) -> str:
+    tok, pos = lex.next()
+    if not tok.startswith('"'):
+        raise lex.src.error(f"expected a quoted string, found {describe(tok)}", pos)
+    return unquote(tok)
+
+
+def _sf_bool(lex: Lexer) -> bool:
+    tok, pos = lex.next()
+    if tok not in _BOOLS:
+        raise lex.src.error(f"expected TRUE or FALSE, found {describe(tok)}", pos)
+    return _BOOLS[tok]
+
+
+def _sf_int(lex: Lexer) -> int:
+    tok, pos = lex.word("an integer")
+    return parse_int(tok, lex.src, pos)
+
+
+def _sf_float(lex: Lexer) -> float:
+    tok, pos = lex.word("a number")
+    return parse_float(tok, lex.src, pos)
+
+
+def _vector_reader(size: int) -> Callable[[Lexer], tuple[float, ...]]:
+    def read(lex: Lexer) -> tuple[float, ...]:
+        fast = lex.floats(size)  # one regex match for the whole vector
+        if fast is not None:
+            return fast
+        return tuple(_sf_float(lex) for _ in range(size))  # slow path: a precise error
+
+    return read
+
+
+def _parse_sf(lex: Lexer, ftype: str) -> object:
+    reader = _SF_READERS.get(ftype)
+    if reader is None:
+        raise lex.src.error(f"field type {ftype} has no value syntax here", lex.peek()[1])
+    return reader(lex)
 
 
 _MAX_IMAGE_PIXELS = 1 << 24
@@ -224,6 +232,13 @@ def _parse_image(lex: Lexer) -> Image:
     return Image(width, height, comps, np.array(pixels, dtype=np.int64))
 
 
+_SF_READERS: dict[str, Callable[[Lexer], object]] = {
+    "SFString": _sf_string, "SFBool": _sf_bool, "SFInt32": _sf_int, "SFImage": _parse_image,
+    **{t: _sf_float for t in SCALAR_FLOAT},
+    **{t: _vector_reader(k) for t, k in VECTOR_SIZE.items()},
+}
+
+
 def parse_text(text: str, ftype: str, src_name: str, warn: Warn) -> object:
     """Parse a value written as free text (X3D attributes, node-spec defaults).
 
@@ -242,7 +257,7 @@ def parse_text(text: str, ftype: str, src_name: str, warn: Warn) -> object:
         else:
             values = []
             while lex.peek()[0]:
-                values.append(_parse_sf(lex, "SF" + ftype[2:], warn))
+                values.append(_parse_sf(lex, "SF" + ftype[2:]))
         _expect_end(lex, ftype)
         return values
     if is_mf(ftype):
@@ -253,7 +268,7 @@ def parse_text(text: str, ftype: str, src_name: str, warn: Warn) -> object:
             start, end = text.index("[") + 1, text.rindex("]")
         flat = to_numbers(text[start:end], src, start, end, ftype == "MFInt32")
         return shape_numbers(flat, width, ftype, 0, warn)
-    value = _parse_sf(lex, ftype, warn)
+    value = _parse_sf(lex, ftype)
     _expect_end(lex, ftype)
     return value
 
