@@ -15,7 +15,6 @@ import pytest
 
 os.environ.setdefault("OMP_NUM_THREADS", "1")
 WALLFLOWER = "video/wallflower/MovedObject_b00000-b00900_ffv1.avi"
-PERSON_ENTERS = 637  # the dataset's script: "00637 - John enters scene"
 
 
 @pytest.fixture(scope="session", autouse=True)

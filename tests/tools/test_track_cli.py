@@ -1,0 +1,72 @@
+"""`snhc track` end to end on real video, through the real command-line entry point."""
+
+import subprocess
+import sys
+
+import pytest
+
+from content.bap import read_bap
+from tools.cli import main
+
+WALLFLOWER = "video/wallflower/MovedObject_b00000-b00900_ffv1.avi"
+
+
+def _snhc(*args: str) -> subprocess.CompletedProcess:
+    return subprocess.run([sys.executable, "-m", "tools.cli", "track", *args],
+                          capture_output=True, text=True, timeout=240)
+
+
+def test_track_writes_a_bap_and_a_debug_video(data_file, tmp_path):
+    out, dbg = tmp_path / "head.bap", tmp_path / "dbg.mp4"
+    done = _snhc(str(data_file(WALLFLOWER)), "--start", "487", "--out", str(out),
+                 "--debug-video", str(dbg), "--verbose")
+    assert done.returncode == 0, done.stderr
+    assert "person first found at frame 6" in done.stdout  # 637..641
+    assert "ms per frame: capture" in done.stdout and "moments" in done.stdout
+    clip = read_bap(out)
+    assert clip.fps == 15 and clip.nbaps == 186 and not clip.warnings
+    assert 637 <= clip.frame_numbers[0] <= 641 and clip.frame_numbers[-1] == 900
+    assert clip.masks[:, 47:49].all() and not clip.masks[:, :47].any()
+    import cv2
+
+    video = cv2.VideoCapture(str(dbg))
+    assert int(video.get(cv2.CAP_PROP_FRAME_COUNT)) == 901 - 487
+    assert int(video.get(cv2.CAP_PROP_FRAME_WIDTH)) == 320
+
+
+def test_a_broken_video_ends_with_a_message_and_a_valid_file(data_file, tmp_path):
+    cut = tmp_path / "cut.avi"
+    data = data_file(WALLFLOWER).read_bytes()
+    cut.write_bytes(data[: int(len(data) * 0.77)])  # stops soon after John walks in
+    out = tmp_path / "head.bap"
+    done = _snhc(str(cut), "--start", "487", "--out", str(out))
+    assert done.returncode == 1
+    assert "error: " in done.stderr and "ended early" in done.stderr
+    assert "Traceback" not in done.stderr
+    clip = read_bap(out)
+    assert 0 < len(clip.frame_numbers) and clip.frame_numbers[0] >= 637
+
+
+@pytest.mark.parametrize("args, message", [
+    ([], "give a VIDEO file or --camera N"),
+    (["x.mp4", "--camera", "0"], "give a VIDEO file or --camera N"),
+    (["missing.mp4"], "no such video file"),
+    (["--camera", "57"], "camera could not be opened"),
+    (["v.mp4", "--size", "160"], "bad size"),
+    (["v.mp4", "--alpha", "-1"], "--alpha must be positive"),
+])
+def test_user_mistakes_are_one_line_errors(args, message, tmp_path, capsys, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "v.mp4").write_bytes(b"")
+    assert main(["track", *args]) == 1
+    err = capsys.readouterr().err
+    assert message in err and "Traceback" not in err
+
+
+def test_help_describes_the_command(capsys):
+    with pytest.raises(SystemExit):
+        main(["track", "--help"])
+    text = capsys.readouterr().out
+    for option in ("--camera", "--out", "--play", "--size", "--reference-frames", "--alpha",
+                   "--debug-video"):
+        assert option in text

@@ -1,0 +1,79 @@
+"""The tracker on real footage: Wallflower MovedObject and the composite with exact truth."""
+
+import csv
+import math
+
+import cv2
+import numpy as np
+import pytest
+
+from tracker.capture import VideoSource
+from tracker.pipeline import Tracker, TrackerConfig
+
+PERSON_ENTERS = 637  # the dataset script: "00637 - John enters scene"
+
+
+def _track(path, start: int, stop: int, **config):
+    src = VideoSource(path)
+    src.skip(start)
+    tracker = Tracker(TrackerConfig(**config), keep_masks=True)
+    out = []
+    while src.index < stop and (frames := src.read_batch(min(32, stop - src.index))):
+        out += tracker.process(frames)
+    return out
+
+
+def test_wallflower_person_appears_at_637_and_the_head_is_tracked(wallflower):
+    # reference 400-549 (empty room), so frames 550-636 test for false alarms on real noise
+    obs = _track(wallflower, 400, 800)
+    assert obs[0].frame == 550
+    assert not [o.frame for o in obs if o.found and o.frame < PERSON_ENTERS]
+    first = next(o.frame for o in obs if o.found)
+    assert PERSON_ENTERS <= first <= 641
+    seated = [o for o in obs if 700 <= o.frame < 800]
+    assert all(o.found for o in seated)
+    # John sits at the table: his silhouette's centroid barely moves...
+    cx = np.array([o.cx for o in seated])
+    cy = np.array([o.cy for o in seated])
+    assert cx.std() < 3 and cy.std() < 3
+    # ...and the head centroid is on his silhouette, above the body centroid, nearly upright
+    off = [cv2.distanceTransform((~o.person).astype(np.uint8), cv2.DIST_L2, 3)[
+        round(o.head_cy), round(o.head_cx)] for o in seated]
+    # px from the nearest pixel of his silhouette; the rest latch onto the table's reflection
+    # of him, which joins his region (docs/tracker.md)
+    assert np.mean(np.array(off) <= 2.0) > 0.8
+    assert np.median([o.cy - o.head_cy for o in seated]) > 20
+    assert np.median(np.abs(np.degrees([o.roll for o in seated]))) < 10
+
+
+@pytest.fixture(scope="module")
+def composite_run(composite):
+    obs = _track(composite / "composite.avi", 0, 10_000)
+    with open(composite / "gt.csv") as fh:
+        gt = {int(r["frame"]): r for r in csv.DictReader(fh)}
+    masks = np.load(composite / "masks.npz")["masks"]
+    return obs, gt, masks
+
+
+def test_composite_mask_and_roll_against_exact_truth(composite_run):
+    obs, gt, masks = composite_run
+    assert all(gt[o.frame]["person"] == "1" for o in obs)  # tracking starts after the reference
+    assert all(o.found for o in obs)
+    iou = [(o.person & masks[o.frame]).sum() / (o.person | masks[o.frame]).sum() for o in obs]
+    assert np.mean(iou) > 0.95
+    err = np.array([math.degrees(o.roll) - float(gt[o.frame]["gt_roll_deg"]) for o in obs])
+    assert np.abs(err).mean() < 2.0  # the issue's aim
+    assert np.percentile(np.abs(err), 95) < 5.0
+    ys, xs = np.mgrid[0:120, 0:160]
+    for o in obs[::10]:
+        m = masks[o.frame]
+        assert math.hypot(o.cx - xs[m].mean(), o.cy - ys[m].mean()) < 1.0  # Eq. 5 centroid
+        assert m[round(o.head_cy), round(o.head_cx)]
+
+
+def test_composite_turn_follows_the_reference_yaw(composite_run):
+    obs, gt, _ = composite_run
+    pairs = [(math.degrees(o.turn), float(gt[o.frame]["gt_yaw_ref_deg"]))
+             for o in obs if o.calibrated]
+    turn, yaw = np.array(pairs).T
+    assert np.corrcoef(turn, yaw)[0, 1] > 0.6
