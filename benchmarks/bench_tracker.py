@@ -204,8 +204,9 @@ def main() -> int:
     torch.set_num_threads(1)
     cv2.setNumThreads(1)
     print(f"torch {torch.__version__}, OpenCV {cv2.__version__}, one thread each\n")
-    for size in ((160, 120), (640, 480)):
-        print("\n".join(bench(args.data, size, args.frames, args.repeat)))
+    with torch.inference_mode():  # as in Tracker.process
+        for size in ((160, 120), (640, 480)):
+            print("\n".join(bench(args.data, size, args.frames, args.repeat)))
     return 0
 
 

@@ -8,7 +8,9 @@ A pixel is foreground when any channel deviates from μ by more than α·max(σ,
 (Eq. 3, plus a floor so perfectly still pixels do not flicker on one grey level of noise).
 Inputs are integers, so the test is folded into two uint8 thresholds per channel:
 x > μ + ασ  ⇔  x > floor(μ + ασ)  and  x < μ − ασ  ⇔  x < ceil(μ − ασ).
-The per-frame test is then two uint8 comparisons, with no float arithmetic at all.
+With lo <= hi, "lo <= x <= hi" is one comparison in wrapping uint8 arithmetic:
+(x − lo) mod 256 <= hi − lo. The per-frame test is a subtraction and a comparison per
+channel, with no float arithmetic at all.
 """
 
 from __future__ import annotations
@@ -17,6 +19,7 @@ import torch
 
 DEFAULT_ALPHA = 4.0
 DEFAULT_SIGMA_FLOOR = 2.0  # grey levels
+CHUNK = 16  # frames summed at once
 
 
 class BackgroundModel:
@@ -30,10 +33,12 @@ class BackgroundModel:
 
     def add(self, frames: torch.Tensor) -> None:
         """Accumulate (H, W, C) or (B, H, W, C) uint8 frames."""
-        x = frames.reshape(-1, *self.shape).to(torch.float64)
-        self.s += x.sum(0)
-        self.sq += (x * x).sum(0)
-        self.n += x.shape[0]
+        frames = frames.reshape(-1, *self.shape)
+        for chunk in frames.split(CHUNK):  # int32 sums are exact; bounded temporary memory
+            x = chunk.to(torch.int32)
+            self.s += x.sum(0)
+            self.sq += (x * x).sum(0)
+        self.n += frames.shape[0]
 
     @property
     def mean(self) -> torch.Tensor:
@@ -57,5 +62,8 @@ class BackgroundModel:
 
 def foreground(frames: torch.Tensor, lo: torch.Tensor, hi: torch.Tensor) -> torch.Tensor:
     """(B, H, W, C) uint8 -> (B, H, W) bool: some channel lies outside [lo, hi] (Eq. 3)."""
-    outside = (frames < lo) | (frames > hi)
-    return outside.any(dim=-1)
+    outside = torch.sub(frames, lo).gt_(hi - lo)  # uint8 0/1; the subtraction wraps
+    fg = outside[..., 0]
+    for c in range(1, outside.shape[-1]):
+        fg = fg | outside[..., c]  # faster than .any(-1) over 3 channels
+    return fg.bool()

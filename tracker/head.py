@@ -50,7 +50,7 @@ HEAD_ASPECT = 0.8  # a head is at least this tall for its width
 MIN_HEAD_ROWS = 4
 HEAD_FALLBACK = 0.3
 MIN_ROW = 2.0  # px: a row narrower than this is not part of the silhouette
-ITERATIONS = 4
+ITERATIONS = 3
 DIVERGE = math.radians(8.0)  # a residual above this and twice the last stops a frame
 HEAD_WIDTH = 160  # px: the head is measured at most this wide
 MAX_ROLL = math.radians(60.0)  # a neck rolls less: larger estimates are kept from running off
@@ -74,11 +74,20 @@ def _first(cond: torch.Tensor) -> torch.Tensor:
     return torch.where(cond.any(dim=1), idx, torch.full_like(idx, cond.shape[1]))
 
 
+def _smooth3(x: torch.Tensor) -> torch.Tensor:
+    """Mean over 3 neighbouring rows (2 at the ends), along dim 1."""
+    total = x.clone()
+    total[:, 1:] += x[:, :-1]
+    total[:, :-1] += x[:, 1:]
+    count = torch.full_like(x[:1], 3.0)
+    count[:, 0] = count[:, -1] = 2.0
+    return total / count
+
+
 def find_neck(widths: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
     """(B, H) row widths -> (top, neck, fallback) per frame; the band is top <= y < neck."""
     n, h = widths.shape
-    smooth = F.avg_pool1d(widths.unsqueeze(1).float(), 3, stride=1, padding=1,
-                          count_include_pad=False).squeeze(1).double()
+    smooth = _smooth3(widths.double())
     y = torch.arange(h).expand(n, h)
     inside = smooth >= MIN_ROW
     top = _first(inside)
@@ -181,7 +190,7 @@ def measure_head(person: torch.Tensor, iterations: int = ITERATIONS) -> Head:
     """Head centroid, neck, roll and turn ratio of (B, H, W) float person masks."""
     n, _, w = person.shape
     f = max(1, math.ceil(w / HEAD_WIDTH))
-    mask = F.avg_pool2d(person.unsqueeze(1), f, ceil_mode=True).squeeze(1) if f > 1 else person
+    mask = _reduce(person, f) if f > 1 else person
     points = _Points(mask)
     zero = torch.zeros(n, dtype=torch.float64)
     first = points.axis(zero, zero, zero)
@@ -207,6 +216,16 @@ def measure_head(person: torch.Tensor, iterations: int = ITERATIONS) -> Head:
 
     return Head(to_analysis(hx), to_analysis(hy), to_analysis(nx), to_analysis(ny),
                 roll, last.ratio, last.height * scale, first.fallback)
+
+
+def _reduce(mask: torch.Tensor, f: int) -> torch.Tensor:
+    """(B, H, W) -> (B, ceil(H/f), ceil(W/f)) mean over f×f blocks (a soft mask)."""
+    n, h, w = mask.shape
+    hb, wb = -(-h // f), -(-w // f)
+    if (hb * f, wb * f) != (h, w):
+        mask = F.pad(mask, (0, wb * f - w, 0, hb * f - h))
+    cols = mask.reshape(n, hb * f, wb, f).sum(dim=3)
+    return cols.view(n, hb, f, wb).sum(dim=2) / (f * f)
 
 
 def _unrotate(x: torch.Tensor, y: torch.Tensor, angle: torch.Tensor, cx: torch.Tensor,

@@ -111,6 +111,7 @@ class Tracker:
         self.default_ratio: float | None = None
         self._filter.reset()
 
+    @torch.inference_mode()
     def process(self, frames: list[Frame]) -> list[Observation]:
         """Analyse frames in order. Frames used as reference give no observation."""
         if not frames:

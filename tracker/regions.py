@@ -46,7 +46,7 @@ def block_counts(mask: torch.Tensor, b: int) -> torch.Tensor:
     """(B, H, W) bool -> (B, ceil(H/b), ceil(W/b)) foreground pixels per block."""
     n, h, w = mask.shape
     hb, wb = -(-h // b), -(-w // b)
-    m = mask.to(torch.uint8)
+    m = mask.view(torch.uint8)  # no copy
     if (hb * b, wb * b) != (h, w):
         m = F.pad(m, (0, wb * b - w, 0, hb * b - h))
     # two contiguous reductions are much faster than one over dims (2, 4)
