@@ -201,14 +201,15 @@ def measure_head(person: torch.Tensor, iterations: int = ITERATIONS) -> Head:
     # reflection) keeps its last estimate instead of running away.
     active = torch.ones_like(first.fallback)
     previous = first.angle.abs()
+    last, measured_at = first, torch.zeros_like(roll)
     for _ in range(iterations):
-        residual = points.axis(roll, cx, cy).angle
+        last, measured_at = points.axis(roll, cx, cy), roll  # positions and ratio come from
+        residual = last.angle  # the last pass, nearly upright, mapped back by its own angle
         active &= ~(residual.abs() > (2 * previous).clamp_min(DIVERGE))
         roll = torch.where(active, (roll + residual).clamp(-MAX_ROLL, MAX_ROLL), roll)
         previous = torch.where(active, residual.abs(), previous)
-    last = points.axis(roll, cx, cy)
-    nx, ny = _unrotate(last.nx, last.ny, roll, cx, cy)
-    hx, hy = _unrotate(last.cx, last.cy, roll, cx, cy)
+    nx, ny = _unrotate(last.nx, last.ny, measured_at, cx, cy)
+    hx, hy = _unrotate(last.cx, last.cy, measured_at, cx, cy)
     scale = float(f)
 
     def to_analysis(v: torch.Tensor) -> torch.Tensor:

@@ -49,7 +49,7 @@ class TrackReport:
         return None
 
     def summary(self) -> str:
-        return (f"{self.source}: {self.frames_read} frames read, {self.reference_frames} "
+        return (f"{self.frames_read} frames read, {self.reference_frames} "
                 f"reference, {self.tracked} tracked, {self.missing} without a person; "
                 f"{self.ended}")
 

@@ -63,6 +63,14 @@ def test_user_mistakes_are_one_line_errors(args, message, tmp_path, capsys, monk
     assert message in err and "Traceback" not in err
 
 
+def test_play_without_a_display_says_so(data_file, capsys, monkeypatch):
+    monkeypatch.delenv("DISPLAY", raising=False)
+    monkeypatch.delenv("WAYLAND_DISPLAY", raising=False)
+    assert main(["track", str(data_file(WALLFLOWER)), "--play"]) == 1
+    err = capsys.readouterr().err
+    assert "no display" in err and "snhc track VIDEO --out" in err
+
+
 def test_help_describes_the_command(capsys):
     with pytest.raises(SystemExit):
         main(["track", "--help"])
