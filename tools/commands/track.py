@@ -41,6 +41,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--batch", type=int, default=32, help="frames analysed at once (files)")
     parser.add_argument("--verbose", "-v", action="store_true",
                         help="print the cost per stage (capture, mask, cleanup, moments, bap)")
+    # test hooks for --play, not shown in --help
+    parser.add_argument("--screenshot", type=Path, default=None, help=argparse.SUPPRESS)
+    parser.add_argument("--quit-after", type=float, default=None, help=argparse.SUPPRESS)
 
 
 def _config(args: argparse.Namespace):
@@ -113,7 +116,8 @@ def _play(args, spec, config, out: Path | None) -> int:
     body, warnings = load_body(args.body)
     for w in warnings:
         print(f"warning: {w}")
-    player = play_window(source, body, report=args.verbose)
+    player = play_window(source, body, report=args.verbose, screenshot=args.screenshot,
+                         screenshot_frame=60, quit_after=args.quit_after)
     print(f"quit: {player.quit_reason}; {source.superseded} tracked frames superseded")
     if source.report is not None:
         _print_report(source.report, out, args)
