@@ -61,8 +61,8 @@ class Engine:
             from engine.render import renderer as rig
 
             self.world.systems.append(RenderSystem(renderer))
-            self.add_light(tuple(rig.LIGHT_DIR))  # key
-            self.add_light(tuple(rig.FILL_DIR), (0.35, 0.35, 0.4))  # fill
+            for direction, color in rig.DEFAULT_LIGHTS:  # key, then fill
+                self.add_light(direction, color)
         self._graphs: dict[int, object] = {}  # id(body) -> JointGraph, shared by equal bodies
         self._samplers: dict[tuple[int, int], object] = {}
 
@@ -115,7 +115,13 @@ class Engine:
 
     def add_light(self, direction: tuple[float, float, float],
                   color: tuple[float, float, float] = (1.0, 1.0, 1.0)) -> Entity:
-        return self.world.create(Light(tuple(float(v) for v in direction), color))
+        """A directional light (the direction it travels); the first light is the key, which
+        casts the shadow. `world.destroy(entity)` takes a light away."""
+        return self.world.create(Light(tuple(float(v) for v in direction),
+                                       tuple(float(v) for v in color)))
+
+    def lights(self) -> list[tuple[Entity, Light]]:
+        return list(self.world.query(Light))
 
     def frame_camera(self, preset: str = "front", aspect: float = 4 / 3) -> Camera:
         """A preset camera that frames every character (`view_bounds`), made the scene's camera."""

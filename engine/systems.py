@@ -98,9 +98,7 @@ class RenderSystem:
             if skel.palette is not None:
                 groups.setdefault(id(mesh), (mesh, []))[1].append(skel.palette)
         items = [(mesh, np.stack(palettes)) for mesh, palettes in groups.values()]
-        lights = [light for _, light in world.query(Light)]
-        # The renderer's key and fill lights are fixed today; a renderer that takes the
-        # scene's lights gets them here.
-        if lights and hasattr(self.renderer, "set_lights"):
-            self.renderer.set_lights([(light.direction, light.color) for light in lights])
+        # The scene's lights, in creation order (the first is the key); none: ambient only.
+        self.renderer.set_lights([(light.direction, light.color)
+                                  for _, light in world.query(Light)])
         self.renderer.render(items, view.camera)

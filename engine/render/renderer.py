@@ -6,6 +6,7 @@ uploading every palette of the frame into one float texture. See docs/rendering.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import moderngl
@@ -21,6 +22,11 @@ BACKGROUND = (0.78, 0.82, 0.88)
 # three-quarter views the shadow falls beside the figure, behind its left side, not under it.
 LIGHT_DIR = np.array([0.4, -0.75, -0.55])  # the direction the key light travels
 FILL_DIR = np.array([-0.6, -0.2, -0.5])  # a weak fill from the other side
+KEY_COLOR = (0.78, 0.75, 0.7)
+FILL_COLOR = (0.22, 0.25, 0.3)
+# (direction travelled, RGB colour), key first: the lights until `set_lights` says otherwise
+DEFAULT_LIGHTS = ((tuple(LIGHT_DIR), KEY_COLOR), (tuple(FILL_DIR), FILL_COLOR))
+MAX_LIGHTS = 4  # the size of the shader's light arrays
 SHADOW_STRENGTH = 0.45
 FLOOR_EXTENT = 12.0  # floor half-size, in body heights
 FLOOR_TILE = 0.25  # checker square, in body heights
@@ -87,8 +93,10 @@ class Renderer:
         self.floor: Floor | None = None  # set from the first body added, or by the caller
         self.draw_calls = 0  # draw calls made by the last `render`, floor included
         self._screen = framebuffer
-        self._lit = program(ctx, "skin.vert.glsl", "lit.frag.glsl", SKINNING=1, SHADOW=0)
-        self._flat = program(ctx, "skin.vert.glsl", "lit.frag.glsl", SKINNING=0, SHADOW=0)
+        self._lit = program(ctx, "skin.vert.glsl", "lit.frag.glsl", SKINNING=1, SHADOW=0,
+                            MAX_LIGHTS=MAX_LIGHTS)
+        self._flat = program(ctx, "skin.vert.glsl", "lit.frag.glsl", SKINNING=0, SHADOW=0,
+                             MAX_LIGHTS=MAX_LIGHTS)
         self._shadow = program(ctx, "skin.vert.glsl", "shadow.frag.glsl", SKINNING=1, SHADOW=1)
         self._floor_prog = program(ctx, "floor.vert.glsl", "floor.frag.glsl")
         corners = np.array([-1, -1, 1, -1, -1, 1, 1, 1], np.float32)
@@ -98,6 +106,8 @@ class Renderer:
             mode=moderngl.TRIANGLE_STRIP)
         self._palette: moderngl.Texture | None = None
         self._text = None
+        self.lights: list[tuple[np.ndarray, np.ndarray]] = []
+        self.set_lights(DEFAULT_LIGHTS)
         self.size = (0, 0)
         self.resize(size)
 
@@ -150,6 +160,27 @@ class Renderer:
             self.floor = Floor.under(data.bounds)
         return handle
 
+    def set_lights(self, lights) -> None:
+        """Light the scene with directional `lights`: (direction travelled, RGB colour) pairs.
+
+        The first is the key light: it also gives the specular highlight and, when it travels
+        downward, casts the floor shadow. No lights leave only the hemisphere ambient.
+        """
+        lights = list(lights)
+        if len(lights) > MAX_LIGHTS:
+            raise ValueError(f"{len(lights)} lights: the renderer takes at most {MAX_LIGHTS}")
+        checked = []
+        for direction, color in lights:
+            d = np.asarray(direction, dtype=np.float64).reshape(-1)
+            c = np.asarray(color, dtype=np.float64).reshape(-1)
+            length = float(np.linalg.norm(d)) if d.shape == (3,) else 0.0
+            if not (math.isfinite(length) and length > 0):
+                raise ValueError(f"a light direction must be a non-zero 3-vector, got {direction}")
+            if c.shape != (3,) or not np.isfinite(c).all():
+                raise ValueError(f"a light colour must be an RGB triple, got {color}")
+            checked.append((d / length, c))
+        self.lights = checked
+
     # -- drawing -----------------------------------------------------------------------------
     def render(
         self,
@@ -168,7 +199,7 @@ class Renderer:
         vp = _mat(camera.view_projection())
         self._set_uniforms(vp, camera)
         ctx = self.ctx
-        if self.shadows and skinning and self.floor is not None and self.floor.visible:
+        if self._casts_shadow() and skinning:
             self._mask_fbo.use()
             self._mask_fbo.clear(0.0, 0.0, 0.0, 0.0)
             ctx.disable(moderngl.DEPTH_TEST | moderngl.CULL_FACE | moderngl.BLEND)
@@ -273,16 +304,27 @@ class Renderer:
         self._palette.use(0)
         return batches
 
+    def _casts_shadow(self) -> bool:
+        """Shadows on, a visible floor, and a key light that travels downward onto it."""
+        floor = self.floor
+        return bool(self.shadows and floor is not None and floor.visible and self.lights
+                    and self.lights[0][0][1] < -1e-3)
+
     def _set_uniforms(self, vp: bytes, camera: Camera) -> None:
-        light = LIGHT_DIR / np.linalg.norm(LIGHT_DIR)
-        fill = FILL_DIR / np.linalg.norm(FILL_DIR)
         floor_y = self.floor.y if self.floor else 0.0
+        dirs = np.zeros((MAX_LIGHTS, 3), np.float32)
+        colors = np.zeros((MAX_LIGHTS, 3), np.float32)
+        for i, (d, c) in enumerate(self.lights):
+            dirs[i], colors[i] = d, c
+        key = tuple(dirs[0]) if self.lights else (0.0, -1.0, 0.0)
         for prog in (self._lit, self._flat, self._shadow):
             _set(prog, "u_view_projection", vp)
             _set(prog, "u_palette", 0)
             _set(prog, "u_materials", 1)
-            _set(prog, "u_light_dir", tuple(light))
-            _set(prog, "u_fill_dir", tuple(fill))
+            _set(prog, "u_num_lights", len(self.lights))
+            _set(prog, "u_light_dirs", dirs.tobytes())
+            _set(prog, "u_light_colors", colors.tobytes())
+            _set(prog, "u_light_dir", key)  # the shadow pass slides vertices along the key
             _set(prog, "u_eye", tuple(camera.eye))
             _set(prog, "u_floor_y", floor_y)
 

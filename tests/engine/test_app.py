@@ -246,3 +246,32 @@ def test_two_characters_share_one_mesh_and_both_appear(ctx, nancy, applause, dat
     upper = body[: size[1] // 2]  # above the floor's horizon: only the figures differ there
     assert upper[:, : size[0] // 2].mean() > 0.01 and upper[:, size[0] // 2 :].mean() > 0.01
     renderer.release()
+
+
+def test_the_scenes_light_entities_light_the_picture(ctx, nancy, applause):
+    from engine.render.renderer import DEFAULT_LIGHTS, Renderer
+    from engine.scene import Light
+
+    size = (160, 120)
+    renderer = Renderer(ctx, size)
+    engine = Engine(renderer)
+    engine.add_character(nancy, applause)
+    engine.frame_camera("front", aspect=size[0] / size[1])
+    assert [(light.direction, light.color) for _, light in engine.lights()] == [
+        tuple(map(tuple, map(np.asarray, pair))) for pair in DEFAULT_LIGHTS]
+    default = engine.render_frame(10).astype(int)
+    (key_entity, _), _ = engine.lights()
+    engine.world.add(key_entity, Light((0.0, -1.0, 0.0), (0.2, 0.2, 2.0)))  # blue, overhead
+    blue = engine.render_frame(10).astype(int)
+    assert renderer.lights[0][0] == pytest.approx((0.0, -1.0, 0.0))
+    # above the horizon (the image's middle row in a level front view) only the body is lit
+    changed = np.abs(blue - default).max(axis=2) > 30
+    changed[size[1] // 2:] = False
+    assert changed.mean() > 0.01
+    blueness = (blue[changed, 2] - blue[changed, 0]).mean()
+    assert blueness > (default[changed, 2] - default[changed, 0]).mean() + 40
+    for entity, _ in engine.lights():
+        engine.world.destroy(entity)
+    engine.render_frame(10)
+    assert renderer.lights == [] and renderer.draw_calls == 2  # no lights, no shadow pass
+    renderer.release()

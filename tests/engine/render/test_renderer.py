@@ -9,7 +9,7 @@ from masks import at, bbox, body_mask, colour_mask
 
 from content.model import Body, Joint, Material
 from engine.render.camera import Camera
-from engine.render.renderer import BACKGROUND, LIGHT_DIR, Renderer
+from engine.render.renderer import BACKGROUND, DEFAULT_LIGHTS, LIGHT_DIR, Renderer
 
 SIZE = (320, 240)
 
@@ -194,6 +194,70 @@ def test_floor_is_under_the_feet_and_shadowed(ctx, body):
     assert darker[row, col]
     assert not (body_mask(lit.astype(np.uint8)) & darker).any()  # ... never the body
     renderer.release()
+
+
+def test_set_lights_moves_the_light_and_its_shadow(ctx, body):
+    """A key light from the humanoid's left instead of its right: the left face of the skull
+    brightens, and the shadow goes to the other side of the figure."""
+    renderer = Renderer(ctx, SIZE)
+    handle = renderer.add_body(body)
+    above = Camera.preset("front", body.bounds(), SIZE[0] / SIZE[1])
+    above.pitch = 0.3  # from in front and above: the floor shows on both sides
+    above.frame(body.bounds())
+    side = Camera.preset("three-quarter", body.bounds(), SIZE[0] / SIZE[1])
+
+    def render(cam, shadows=True):
+        renderer.shadows = shadows
+        renderer.render([(handle, rest_palettes(body))], cam)
+        return renderer.read_rgb().astype(int)
+
+    def shadow_side():  # mean column of the darkened floor pixels, from the image centre
+        cols = np.nonzero((render(above, False).sum(axis=2) - render(above).sum(axis=2)) > 60)[1]
+        assert len(cols) > 100
+        return cols.mean() - SIZE[0] / 2
+
+    def skull_left_red():  # the skull's left face (+X), seen in the three-quarter view
+        col, row = side.project([(0.1, 1.625, 0.0)], SIZE)[0].astype(int)
+        return render(side)[row, col, 0]
+
+    key = np.array(LIGHT_DIR)
+    renderer.set_lights([(key, (1.0, 1.0, 1.0))])  # travels toward +X: from the right
+    right_shadow, right_red = shadow_side(), skull_left_red()
+    renderer.set_lights([(key * (-1, 1, 1), (1.0, 1.0, 1.0))])  # from the left
+    left_shadow, left_red = shadow_side(), skull_left_red()
+    assert left_red > right_red + 20
+    # in a front view +X is the image's right: the shadow falls where the light travels
+    assert right_shadow > 10 and left_shadow < -10
+    renderer.release()
+
+
+def test_no_lights_leave_the_ambient_only_and_cast_no_shadow(ctx, body):
+    renderer = Renderer(ctx, SIZE)
+    handle = renderer.add_body(body)
+    cam = Camera.preset("three-quarter", body.bounds(), SIZE[0] / SIZE[1])
+    renderer.render([(handle, rest_palettes(body))], cam)
+    lit = renderer.read_rgb().astype(int)
+    assert renderer.draw_calls == 3  # shadow, body, floor
+    renderer.set_lights([])
+    renderer.render([(handle, rest_palettes(body))], cam)
+    dark = renderer.read_rgb().astype(int)
+    assert renderer.draw_calls == 2  # no shadow pass
+    mask = body_mask(lit.astype(np.uint8))
+    assert dark[mask].sum() < 0.8 * lit[mask].sum()  # the bodies are darker
+    renderer.set_lights(DEFAULT_LIGHTS)
+    renderer.render([(handle, rest_palettes(body))], cam)
+    np.testing.assert_array_equal(renderer.read_rgb(), lit)
+    renderer.release()
+
+
+@pytest.mark.parametrize("lights, message", [
+    ([((0, 0, 0), (1, 1, 1))], "non-zero 3-vector"),
+    ([((0, -1, 0), (1, 1))], "RGB triple"),
+    ([((0, -1, 0), (1, 1, 1))] * 5, "at most 4"),
+])
+def test_bad_lights_are_refused(renderer, lights, message):
+    with pytest.raises(ValueError, match=message):
+        renderer.set_lights(lights)
 
 
 def test_palettes_of_the_wrong_shape_are_refused(renderer, body):
