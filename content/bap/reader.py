@@ -29,6 +29,8 @@ from content.errors import ParseError, SnhcError
 log = logging.getLogger("snhc.bap")
 
 MASK_LENGTHS = (NUM_STANDARD, NUM_BAPS)
+VALUE_LIMIT = 2**31 - 1  # Visage reads values with %d: anything larger is not a BAP value
+FAP_MASK_LENGTH = 68  # a .fap file (face animation) has the same layout with 68 FAPs
 UNITS = ("standard", "vreng")
 LAYOUT_NAMES = ("standard", *LAYOUTS)
 
@@ -96,6 +98,7 @@ class BapFrameReader(Iterator[BapFrame]):
         self.nbaps: int | None = None
         self.warnings: list[str] = []
         self.skipped = 0
+        self.skipped_lines: list[int] = []  # the line of each skipped problem
         self.comments: list[str] = []
         self._first_problem = ""
         self._lines = enumerate(lines, 1)
@@ -150,6 +153,7 @@ class BapFrameReader(Iterator[BapFrame]):
         if not self.lenient:
             raise exc
         self.skipped += 1
+        self.skipped_lines.append(exc.line)
         self._first_problem = self._first_problem or str(exc)
 
     def _orphan(self, mask_line: tuple[int, str], next_line: int) -> None:
@@ -171,8 +175,10 @@ class BapFrameReader(Iterator[BapFrame]):
             bits = np.array([t == "1" for t in mask_tokens], dtype=bool)
         count = len(bits)
         if count not in MASK_LENGTHS:
-            raise ParseError(f"{where}: the mask line has {count} tokens; expected 186 or 296",
-                             self.file, m_no, 1)
+            fap = (f"; with version {self.header.version} this is a .fap (face animation) "
+                   "file, not a BAP file" if count == FAP_MASK_LENGTH and self._is_fap() else "")
+            raise ParseError(f"{where}: the mask line has {count} tokens; expected 186 or "
+                             f"296{fap}", self.file, m_no, 1)
         if self.nbaps is not None and count != self.nbaps:
             raise ParseError(f"{where}: the mask line has {count} tokens but earlier frames "
                              f"have {self.nbaps}", self.file, m_no, 1)
@@ -189,6 +195,9 @@ class BapFrameReader(Iterator[BapFrame]):
         self._index += 1
         return frame
 
+    def _is_fap(self) -> bool:
+        return self.header is not None and self.header.version.startswith("2.")
+
     def _where(self, v_tokens: list[str]) -> str:
         number = v_tokens[0] if v_tokens else "?"
         return f"frame index {self._index} (frame number {number})"
@@ -201,6 +210,12 @@ class BapFrameReader(Iterator[BapFrame]):
             what = "frame number" if k == 0 else "value"
             raise ParseError(f"{where}: {what} {tokens[k]!r} is not an integer",
                              self.file, line, _token_column(text, k))
+        big = next((k for k, t in enumerate(tokens) if abs(int(t)) > VALUE_LIMIT), None)
+        if big is not None:
+            what = "frame number" if big == 0 else "value"
+            raise ParseError(f"{where}: {what} {tokens[big]} is out of range (a 32-bit integer, "
+                             f"at most {VALUE_LIMIT} in size)", self.file, line,
+                             _token_column(text, big))
         return np.array(tokens, dtype=np.int64)
 
     def _convert(self, index: int, number: int, mask: np.ndarray, values: np.ndarray,
@@ -223,8 +238,11 @@ class BapFrameReader(Iterator[BapFrame]):
                    f"values line")
             self._skip(ParseError(msg, self.file, mask_line[0], 1))
         if self.skipped:
-            self.warnings.append(f"skipped {self.skipped} malformed frame(s) (lenient); the "
-                                 f"first: {self._first_problem}")
+            lines = ", ".join(map(str, self.skipped_lines[:10]))
+            more = ", ..." if self.skipped > 10 else ""
+            at = "line" if self.skipped == 1 else "lines"
+            self.warnings.append(f"skipped {self.skipped} malformed frame(s) (lenient) at {at} "
+                                 f"{lines}{more}; the first: {self._first_problem}")
 
 
 _INT = re.compile(r"[+-]?[0-9]+\Z")
@@ -338,8 +356,8 @@ def _bulk_values(lines: list[str], wanted: np.ndarray) -> tuple[np.ndarray, np.n
     if (counts != wanted + 1).any():
         raise _Fallback
     flat = np.fromstring(text, dtype=np.int64, sep=" ") if len(text) else np.zeros(0, np.int64)
-    if len(flat) != counts.sum():
-        raise _Fallback
+    if len(flat) != counts.sum() or (flat > VALUE_LIMIT).any() or (flat < -VALUE_LIMIT).any():
+        raise _Fallback  # np.fromstring saturates a too-large value: the line parser names it
     firsts = np.cumsum(counts) - counts
     keep = np.ones(len(flat), dtype=bool)
     keep[firsts] = False

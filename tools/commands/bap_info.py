@@ -64,6 +64,8 @@ def run(args: argparse.Namespace) -> int:
     except ParseError as exc:
         failed = exc
         clip = read_bap(args.file, lenient=True, **options)  # still raises on a broken header
+        if clip.num_frames == 0:  # nothing readable to describe (a .fap file, say)
+            raise
         print(f"error: {exc}\n(the file is described from a lenient read)")
     print("\n".join(describe(clip)))
     print("  problems:" + ("" if clip.warnings else " none"))

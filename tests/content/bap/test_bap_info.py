@@ -42,3 +42,20 @@ def test_a_missing_file_is_one_clear_line(tmp_path, capsys):
     err = capsys.readouterr().err
     assert err.startswith("snhc bap-info: error: ") and "cannot read the file" in err
     assert "Traceback" not in err
+
+
+def test_a_face_animation_file_is_one_clear_line(data_file, capsys):
+    assert main(["bap-info", str(data_file("bap/vreng_2020/anger.fap"))]) == 1
+    captured = capsys.readouterr()
+    assert captured.out == ""
+    assert captured.err.startswith("snhc bap-info: error: ") and ".fap (face animation)" in \
+        captured.err and "Traceback" not in captured.err
+
+
+def test_a_value_out_of_range_is_named(tmp_path, capsys):
+    path = tmp_path / "big.bap"
+    path.write_text("3.1 x 30 1\n" + " ".join(["1"] + ["0"] * 185) + "\n0 99999999999\n")
+    assert main(["bap-info", str(path)]) == 1
+    captured = capsys.readouterr()
+    assert "big.bap:3:3: frame index 0 (frame number 0): value 99999999999 is out of range" in \
+        captured.err

@@ -80,6 +80,13 @@ def test_mask_length_is_counted_not_taken_from_the_version(tmp_path):
          ["frame index 0 (frame number 0)", "1 values", "selects 2"]),
         (["3.1 s 10 1", mask(186, 1, 2), "0 5 1.5"], 3, 5, ["value '1.5' is not an integer"]),
         (["3.1 s 10 1", mask(186, 1), "x 5"], 3, 1, ["frame number 'x' is not an integer"]),
+        # beyond int64: np.fromstring would saturate it silently; beyond int32: no BAP value
+        (["3.1 s 10 1", mask(186, 1), "0 99999999999999999999999"], 3, 3,
+         ["value 99999999999999999999999 is out of range"]),
+        (["3.1 s 10 1", mask(186, 1), "0 -2147483648"], 3, 3, ["out of range", "2147483647"]),
+        (["3.1 s 10 1", mask(186, 1), "4294967296 5"], 3, 1, ["frame number 4294967296 is out"]),
+        (["2.1 face 10 1", mask(68, 1), "0 5"], 2, 1,
+         ["68 tokens", "with version 2.1 this is a .fap (face animation) file"]),
         (["3.1 s 10 2", mask(186, 1), "0 5", mask(186, 1)], 4, 1,
          ["truncated", "frame index 1", "no values line"]),
         (["3.1 s 10 2", mask(186, 1), "0 5", mask(296, 1), "1 6"], 4, 1,
@@ -110,7 +117,8 @@ def test_lenient_skips_bad_frames_and_counts_them(tmp_path):
     assert clip.frame_numbers.tolist() == [0, 3]
     assert clip.values[:, 0].tolist() == [5, 5]  # the skipped frame 1 changed nothing
     assert clip.values[:, 1].tolist() == [0, 9]
-    assert any("skipped 2 malformed frame(s)" in w for w in clip.warnings)
+    assert any("skipped 2 malformed frame(s) (lenient) at lines 4, 7;" in w
+               for w in clip.warnings)
     assert any("184 tokens" in w for w in clip.warnings)
 
 
@@ -203,3 +211,11 @@ def test_n2068_layout_option_renumbers(tmp_path):
     moved = {int(n): int(clip.values[0, n - 1]) for n in clip.moving()}
     assert moved == {by_name("l_pinky1_flexion").number: 1, by_name("vc1_roll").number: 2,
                      by_name("HumanoidRoot_tr_vertical").number: 3}
+
+
+def test_the_largest_32_bit_values_read(tmp_path):
+    path = write(tmp_path, "3.1 s 10 1", mask(186, 1, 2), "0 2147483647 -2147483647")
+    clip = read_bap(path)
+    assert clip.values[0, :2].tolist() == [2147483647, -2147483647]
+    with open(path) as f:
+        assert list(iter_bap_frames(f))[0].values[:2].tolist() == [2147483647, -2147483647]

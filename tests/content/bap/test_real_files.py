@@ -43,13 +43,24 @@ def test_every_file_reads_or_fails_clearly(shared_data):
     assert failed == MALFORMED
 
 
-def test_the_malformed_sweeps_read_leniently(data_file):
+def test_the_malformed_sweeps_read_leniently(shared_data, data_file):
+    for name in MALFORMED:  # every one: the 188-token line 2 and the 184-token line 4 skipped
+        clip = read_bap(shared_data / name, lenient=True)
+        assert clip.num_frames == 35 and clip.frame_numbers[0] == 2, name
+        assert any(w.startswith("skipped 2 malformed frame(s) (lenient) at lines 2, 4;")
+                   for w in clip.warnings), name
     clip = read_bap(data_file("bap/vreng_2020/c1_roll.bap"), lenient=True)
     assert clip.num_frames == 35  # 37 declared, the 188- and 184-token frames skipped
-    assert clip.frame_numbers[0] == 2
-    assert any("skipped 2 malformed frame(s)" in w for w in clip.warnings)
     # 48 in VREng's old numbering is C1_ROLL = standard skullbase_roll's slot
     assert clip.moving().tolist() == [48]
+
+
+def test_face_animation_files_are_named_as_such(shared_data):
+    faps = sorted((shared_data / "bap").glob("*/*.fap"))
+    assert len(faps) > 20
+    for path in faps:
+        with pytest.raises(ParseError, match=r"68 tokens.* this is a \.fap \(face animation\)"):
+            read_bap(path)
 
 
 def test_bulk_and_streaming_readers_agree_on_every_readable_file(shared_data):
