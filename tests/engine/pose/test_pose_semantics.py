@@ -92,6 +92,48 @@ def test_applause_bends_both_elbows_about_90_with_forearms_forward(body, play):
     assert gap.min() < 0.6 * gap[0]
 
 
+def _palms(played: Played, world: np.ndarray | None = None):
+    """(F, 3) palm centres (8 cm below each wrist at rest) and (F, 3) palm normals, per side.
+    H-Anim rest pose: the arms hang with the palms to the thighs (left -X, right +X)."""
+    world = played.world if world is None else world
+    down = np.array([0.0, -0.08, 0.0]) / played.body.metres_per_unit
+    out = {}
+    for side, normal in (("l", [-1.0, 0.0, 0.0]), ("r", [1.0, 0.0, 0.0])):
+        j = played.graph.index(f"{side}_wrist")
+        centre = transform_points(world, j, (played.graph.centers[j] + down)[None])[:, 0]
+        out[side] = (centre * played.body.metres_per_unit, world[:, j, :3, :3] @ normal)
+    return out
+
+
+def test_applause_palms_meet_in_front_of_the_chest(body, play):
+    """Both elbow twistings are negative (-83 / -84.5 deg): not mirrored, so one forearm
+    pronates and the other supinates, and the hands clap one onto the other (docs/bap-files.md)."""
+    played = play(body, "applause")
+    palms = _palms(played)
+    (lc, ln), (rc, rn) = palms["l"], palms["r"]
+    gap = np.linalg.norm(lc - rc, axis=-1)
+    k = int(np.argmin(gap))
+    assert gap[k] < 0.45 * gap[0], f"palms {gap[0]:.3f} -> {gap[k]:.3f} m apart"
+    assert ln[k] @ rn[k] < -0.9, "the palms face each other"
+    assert ln[k][1] > 0.7 and rn[k][1] < -0.7, "left palm up, right palm down onto it"
+    root = played.at(played.graph.names[int(played.graph.roots[0])])[k]
+    middle = (lc[k] + rc[k]) / 2 - root
+    assert abs(middle[0]) < 0.03 and middle[2] > 0.25, f"hands meet at {middle.round(2)}"
+
+
+def test_greta_order_would_clap_off_to_the_side(hanim_body, play):
+    """The reason for the default order: with R = Rz·Ry·Rx (twist after flexion) the same
+    applause values swing both forearms to the humanoid's left and the hands never meet."""
+    played = play(hanim_body, "applause")
+    greta = JointGraph.from_body(hanim_body, order="zyx")
+    binding = ClipBinding(played.clip, greta)
+    world = forward_kinematics(greta, Pose(binding.rotations, binding.translation))
+    (lc, _), (rc, _) = _palms(played, world).values()
+    gap = np.linalg.norm(lc - rc, axis=-1)
+    assert gap.min() > 0.6 * gap[0]
+    assert ((lc + rc) / 2)[np.argmin(gap), 0] > 0.15  # off to the left
+
+
 def test_sad_brings_the_head_forward_and_down(body, play):
     played = play(body, "sad")
     assert played.clip.num_frames == 194
