@@ -31,7 +31,7 @@ ROLL = by_name("skullbase_roll").number
 TORSION = by_name("skullbase_torsion").number
 UNIT = 1e-5  # rad per BAP unit
 MAX_ROLL = math.radians(60.0)
-MAX_TURN = math.radians(90.0)
+MAX_TURN = math.radians(70.0)
 NBAPS_OUT = 186  # head BAPs are standard ones: files are written with 186-token masks
 
 

@@ -25,6 +25,7 @@ from tracker.regions import DEFAULT_MIN_AREA, person_region
 from tracker.smoothing import DEFAULT_BETA, DEFAULT_MIN_CUTOFF, OneEuroFilter
 
 STAGES = ("capture", "mask", "cleanup", "moments", "bap")
+STILL = 0.01  # calibration frames: the silhouette centroid moves under 1% of the width
 TURN_FULL = 0.028  # head width asymmetry (Eq. 8) of a 90° turn: fitted on the composite
 
 
@@ -35,7 +36,7 @@ class TrackerConfig:
     alpha: float = DEFAULT_ALPHA  # Eq. 3 threshold in reference deviations
     sigma_floor: float = DEFAULT_SIGMA_FLOOR  # grey levels
     min_area: float = DEFAULT_MIN_AREA  # fraction of the frame
-    calibration_frames: int = 10  # frames with a person that define the Default Ratio
+    calibration_frames: int = 10  # still frames with a person that define the Default Ratio
     turn_full: float = TURN_FULL
     mirrored: bool = False  # the image is a mirror ("selfie") view
     min_cutoff: float = DEFAULT_MIN_CUTOFF  # One-Euro
@@ -108,6 +109,7 @@ class Tracker:
         self._calib_ratios: list[float] = []
         self._calib_rolls: list[float] = []
         self._calib_roll = roll
+        self._last_seen: tuple[int, float, float] | None = None
         self.default_ratio: float | None = None
         self._filter.reset()
 
@@ -159,7 +161,8 @@ class Tracker:
             return Observation(frame.index, frame.t, False, area=int(m["area"]))
         obs = Observation(frame.index, frame.t, True, **{k: v for k, v in m.items()
                                                           if k != "found"})
-        if self.default_ratio is None:
+        still = self._still(obs)
+        if self.default_ratio is None and still:
             self._calib_ratios.append(obs.ratio)
             self._calib_rolls.append(obs.roll)
             if len(self._calib_ratios) >= self.config.calibration_frames:
@@ -175,6 +178,15 @@ class Tracker:
         roll_f, turn_f = self._filter(frame.t, [obs.roll, turn])
         obs.values = head_values(float(roll_f), float(turn_f), self.config.mirrored)
         return obs
+
+    def _still(self, obs: Observation) -> bool:
+        """The person barely moved since the last frame with a person (a neutral pose is
+        held still; someone walking in is not neutral)."""
+        last, self._last_seen = self._last_seen, (obs.frame, obs.cx, obs.cy)
+        if last is None or obs.frame - last[0] > 2:
+            return False
+        limit = STILL * self.config.size[0] * (obs.frame - last[0])
+        return math.hypot(obs.cx - last[1], obs.cy - last[2]) <= limit
 
     def stage_ms(self) -> dict[str, float]:
         """Mean milliseconds per tracked frame and stage."""

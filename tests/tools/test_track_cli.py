@@ -91,23 +91,23 @@ def test_play_drives_the_avatar_live_in_a_window(data_file, tmp_path):
     if shutil.which("xvfb-run") is None:
         pytest.skip("xvfb-run not found (apt-get install -y xvfb xauth)")
     cap = cv2.VideoCapture(str(data_file(WALLFLOWER)))
-    for _ in range(607):
+    for _ in range(622):
         cap.grab()
     clip = tmp_path / "clip.avi"
     out = cv2.VideoWriter(str(clip), cv2.VideoWriter_fourcc(*"FFV1"), 15, (160, 120))
-    for _ in range(607, 720):  # 30 empty frames, then John from 637
+    for _ in range(622, 720):  # 15 empty frames, then John from 637
         out.write(cap.read()[1])
     out.release()
     bap, shot = tmp_path / "live.bap", tmp_path / "shot.png"
     env = {**os.environ, "OMP_NUM_THREADS": "1"}
     done = subprocess.run(
         ["xvfb-run", "-a", "-s", "-screen 0 800x600x24", sys.executable, "-m", "tools.cli",
-         "track", str(clip), "--play", "--reference-frames", "30", "--out", str(bap),
-         "--screenshot", str(shot), "--quit-after", "7"],
+         "track", str(clip), "--play", "--reference-frames", "15", "--out", str(bap),
+         "--screenshot", str(shot), "--quit-after", "5"],
         env=env, capture_output=True, text=True, timeout=120)
     assert done.returncode == 0, done.stdout + done.stderr
     assert "quit: time limit" in done.stdout
     clip_read = read_bap(bap, lenient=True)
     assert len(clip_read.frame_numbers) > 10  # tracked live while the window ran
-    assert clip_read.frame_numbers[0] >= 637 - 607
+    assert clip_read.frame_numbers[0] >= 637 - 622
     assert shot.is_file()

@@ -29,7 +29,7 @@ def test_mirrored_view_flips_left_and_right():
 def test_impossible_angles_are_clamped():
     v = head_values(math.radians(170.0), math.radians(-200.0))
     assert abs(v[47]) == round(math.radians(60) * 1e5)
-    assert abs(v[48]) == round(math.radians(90) * 1e5)
+    assert abs(v[48]) == round(math.radians(70) * 1e5)
 
 
 def test_written_values_read_back(tmp_path):

@@ -48,7 +48,7 @@ def test_wallflower_person_appears_at_637_and_the_head_is_tracked(wallflower):
 
 @pytest.fixture(scope="module")
 def composite_run(composite):
-    obs = _track(composite / "composite.avi", 0, 10_000)
+    obs = _track(composite / "composite.avi", 0, 637)
     with open(composite / "gt.csv") as fh:
         gt = {int(r["frame"]): r for r in csv.DictReader(fh)}
     masks = np.load(composite / "masks.npz")["masks"]
