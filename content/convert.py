@@ -37,6 +37,8 @@ class Conversion:
 def convert(path: str | Path, progress: Callable[[str], None] | None = None) -> Conversion:
     """Read a VRML 2.0 (.wrl, gzipped or not) or X3D (.x3d) H-Anim model into a Body."""
     path = Path(path)
+    if path.is_dir():
+        raise SnhcError(f"{path}: is a folder; give a model file (.wrl, .wrl.gz or .x3d)")
     if not path.is_file():
         raise SnhcError(f"{path}: no such file")
     say = progress or (lambda message: None)

@@ -27,7 +27,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from content import geometry
-from content.errors import SnhcError
+from content.errors import ParseError, SnhcError
 from content.model import Body, Joint, Material, Segment
 from content.names import (
     STANDARD_SITES,
@@ -171,7 +171,7 @@ class _Walker:
         self.found.add(id(node))
         t = np.asarray(_get(node, "translation", (0, 0, 0)), float)
         c = np.asarray(_get(node, "center", (0, 0, 0)), float)
-        center = (m @ np.r_[t + c, 1.0])[:3]
+        center = _finite((m @ np.r_[t + c, 1.0])[:3], node)
         name, source = self._joint_name(node)
         index = len(self.joints)
         self.joints.append(_JointRec(node, name, parent, center, source))
@@ -245,7 +245,7 @@ class _Walker:
                 self.warnings.append(f"segment {_label(node)} nested in a segment")
             self.segment(node, m, joint)
         elif kind in SITE:
-            m_site = m @ transform_matrix(node)
+            m_site = _finite(m @ transform_matrix(node), node)
             self.sites.append(Site(_site_name(node), joint, m_site[:3, 3].copy()))
             self._children(_get(node, "children", []), m_site, joint, seg)
         elif kind == "Transform":
@@ -292,7 +292,10 @@ class _Walker:
         if mesh is None:
             return
         self.shapes += 1
-        seg.pieces.append(_Piece(mesh.transformed(m), self.material(node), coord))
+        _finite(m, node)
+        placed = mesh.transformed(m)
+        _finite(placed.positions, node)
+        seg.pieces.append(_Piece(placed, self.material(node), coord))
 
     def _loose(self, joint: int) -> _SegmentRec:
         if joint not in self.loose:
@@ -387,6 +390,14 @@ def _primitive(geom: Node) -> geometry.Mesh:
         side=bool(_get(geom, "side", True)),
         bottom=bool(_get(geom, "bottom", True)),
     )
+
+
+def _finite(values: np.ndarray, node: Node) -> np.ndarray:
+    """`values`, if every number is finite: huge scales and translations can overflow."""
+    if not np.isfinite(values).all():
+        raise ParseError(f"{node.type}: coordinates overflow here (scale or translation too "
+                         "large)", *node.loc)
+    return values
 
 
 def _label(node: Node) -> str:
@@ -534,8 +545,9 @@ def extract(scene: Scene, name: str | None = None) -> Extraction:
         m, roots = np.eye(4), _top_joints(scene)
         if roots:
             warnings.append("no Humanoid node; using the top-level Joint nodes")
-    for node in roots:
-        walker.visit(node, m, -1, None)
+    with np.errstate(over="ignore", invalid="ignore"):  # `_finite` reports overflows
+        for node in roots:
+            walker.visit(node, m, -1, None)
     if not walker.joints:
         raise SnhcError(f"{scene.file}: no H-Anim humanoid (no Humanoid or Joint node) found")
     if sum(1 for j in walker.joints if j.parent < 0) > 1:

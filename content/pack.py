@@ -39,8 +39,6 @@ def save_pack(body: Body, path: str | Path) -> Path:
     folder = Path(path)
     if folder.exists() and not folder.is_dir():
         raise SnhcError(f"{folder}: a content pack is a folder, and this is a file")
-    folder.mkdir(parents=True, exist_ok=True)
-    write_bdp(body, folder / BODY_FILE)
     manifest = {
         "format": FORMAT,
         "version": VERSION,
@@ -51,20 +49,28 @@ def save_pack(body: Body, path: str | Path) -> Path:
         "provenance": dict(body.provenance),
     }
     text = json.dumps(manifest, indent=2, ensure_ascii=False) + "\n"
-    (folder / MANIFEST).write_text(text, encoding="utf-8")
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+        write_bdp(body, folder / BODY_FILE)
+        (folder / MANIFEST).write_text(text, encoding="utf-8")
+    except OSError as exc:  # a read-only place, a file where a folder should be, a full disk
+        raise SnhcError(f"{folder}: cannot write the pack ({exc.strerror or exc})") from exc
     return folder
 
 
 def read_manifest(path: str | Path) -> dict:
     """The manifest of a pack, given its folder or its manifest file (checked, not resolved)."""
     path = Path(path)
+    if not path.exists():
+        raise SnhcError(f"{path}: no such pack folder or file")
     file = path / MANIFEST if path.is_dir() else path
     if not file.is_file():
         raise SnhcError(f"{path}: not a content pack (no {MANIFEST})")
     try:
         manifest = json.loads(file.read_text(encoding="utf-8"))
     except (json.JSONDecodeError, UnicodeDecodeError) as exc:
-        raise SnhcError(f"{file}: not a valid manifest ({exc})") from exc
+        hint = "" if file.suffix == ".json" else " (a model file? `snhc convert` makes a pack)"
+        raise SnhcError(f"{file}: not a valid manifest ({exc}){hint}") from exc
     if not isinstance(manifest, dict) or manifest.get("format") != FORMAT:
         raise SnhcError(f"{file}: not a content pack manifest (format is not {FORMAT!r})")
     if manifest.get("version") != VERSION:

@@ -9,6 +9,7 @@ SFNode/MFNode values are parsed by the parser, which knows about nodes.
 
 from __future__ import annotations
 
+import math
 import re
 from collections.abc import Callable
 from typing import NamedTuple
@@ -36,6 +37,7 @@ FIELD_TYPES = frozenset(
 )
 
 _UNESCAPE = re.compile(r"\\(.)", re.S)
+_DECIMAL = re.compile(r"[-+]?(?:\d+(?:\.\d*)?|\.\d+)(?:[eE][-+]?\d+)?")
 _BOOLS = {"TRUE": True, "FALSE": False, "true": True, "false": False}
 
 
@@ -135,10 +137,13 @@ def to_numbers(run: str, src: Source, start: int, end: int, integer: bool) -> np
     """Convert a run of numbers in bulk; on failure, find the bad token for the error."""
     parts = run.replace(",", " ").split()
     try:
-        return np.array(parts, dtype=np.int64 if integer else np.float64)
+        values = np.array(parts, dtype=np.int64 if integer else np.float64)
+        if integer or np.isfinite(values).all():
+            return values
     except (ValueError, OverflowError):
         pass
-    # Slow path: hex integers are legal; anything else is an error at its own position.
+    # Slow path: hex integers are legal; anything else (including the "nan", "inf" and
+    # overflowing decimals numpy accepts) is an error at its own position.
     out = []
     for m in re.finditer(r"#[^\n\r]*|[^\s,#]+", src.text[start:end]):
         tok = m.group()
@@ -163,10 +168,13 @@ def parse_int(tok: str, src: Source, pos: int) -> int:
 
 
 def parse_float(tok: str, src: Source, pos: int) -> float:
-    try:
-        return float(tok)
-    except ValueError:
-        raise src.error(f"expected a number, found {describe(tok)}", pos) from None
+    # VRML numbers are decimals: Python's float() also takes "nan", "inf" and "infinity".
+    if not _DECIMAL.fullmatch(tok):
+        raise src.error(f"expected a number, found {describe(tok)}", pos)
+    value = float(tok)
+    if not math.isfinite(value):
+        raise src.error(f"number out of range: {describe(tok)}", pos)
+    return value
 
 
 def unquote(tok: str) -> str:

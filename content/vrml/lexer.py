@@ -9,6 +9,7 @@ makes large meshes fast. Positions are character offsets; `Source.loc` turns the
 from __future__ import annotations
 
 import bisect
+import math
 import re
 
 from content.errors import ParseError
@@ -88,9 +89,12 @@ class Lexer:
         m = _VECTORS[count].match(self.text, self.pos)  # self.pos is before any peeked token
         if m is None:
             return None
+        values = tuple(map(float, m.groups()))
+        if not all(map(math.isfinite, values)):  # 1e999: the slow path reports it
+            return None
         self._peeked = None
         self.pos = m.end()
-        return tuple(map(float, m.groups()))
+        return values
 
     def expect(self, want: str, what: str = "") -> int:
         tok, pos = self.next()

@@ -118,6 +118,8 @@ def test_progress_is_reported(data_file):
 def test_missing_file_and_bad_input_are_user_errors(tmp_path):
     with pytest.raises(SnhcError, match="no such file"):
         convert(tmp_path / "nobody.wrl")
+    with pytest.raises(SnhcError, match="is a folder"):
+        convert(tmp_path)
     empty = tmp_path / "empty.wrl.gz"
     with gzip.open(empty, "wt") as fh:
         fh.write("#VRML V2.0 utf8\nGroup {}\n")

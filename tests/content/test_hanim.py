@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 from content.convert import convert
-from content.errors import SnhcError
+from content.errors import ParseError, SnhcError
 from content.hanim import extract, rotation_matrix
 from content.vrml import parse_string
 
@@ -294,6 +294,21 @@ def test_small_file_names_binding_and_loose_geometry():
     assert np.allclose(thigh.positions[:, 1].min(), 2.0)
     loose = _segment(body, "sacroiliac_geometry")  # the Box directly under the joint
     assert body.joints[loose.joint].name == "sacroiliac"
+
+
+@pytest.mark.parametrize(
+    ("old", "new", "where"),
+    [  # finite numbers whose product overflows: a located error, not a numpy exception
+        ('name "tail"', 'name "tail" children Transform { scale 1e300 1e300 1e300 '
+         "children Shape { geometry Box { size 1e300 1e300 1e300 } } }", "Shape"),
+        ('name "tail"', 'name "tail" translation 1e308 0 0 center 1e308 0 0', "Joint"),
+    ],
+)
+def test_overflowing_transforms_are_a_parse_error(old, new, where):
+    text = MINI.replace(old, new)
+    with pytest.raises(ParseError, match=f"{where}: coordinates overflow") as err:
+        extract(parse_string(text, "big.wrl"))
+    assert err.value.file == "big.wrl" and err.value.line > 1 and err.value.column > 1
 
 
 def test_a_file_without_a_humanoid_is_an_error():

@@ -32,6 +32,12 @@ def error_of(text: str, **kw) -> ParseError:
     (HEAD + "ROUTE a TO b.c", 2, 7, "node.event"),
     (HEAD + "Switch { whichChoice 1.5 }", 2, 22, "integer"),
     (HEAD + "} Group {}", 2, 1, "node type"),
+    # Python's float() takes these; VRML numbers are decimals and must stay finite.
+    (HEAD + "Transform { translation nan 0 0 }", 2, 25, "expected a number, found 'nan'"),
+    (HEAD + "Transform { scale 1 inf 1 }", 2, 21, "found 'inf'"),
+    (HEAD + "Transform { translation 1e999 0 0 }", 2, 25, "out of range: '1e999'"),
+    (HEAD + "Coordinate { point [ 0 0 0, 1 -1e400 0 ] }", 2, 31, "out of range"),
+    (HEAD + "Material { transparency Infinity }", 2, 25, "a number"),
 ])
 def test_errors_name_line_and_column(text, line, column, words):
     err = error_of(text)
