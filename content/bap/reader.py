@@ -210,12 +210,13 @@ class BapFrameReader(Iterator[BapFrame]):
             what = "frame number" if k == 0 else "value"
             raise ParseError(f"{where}: {what} {tokens[k]!r} is not an integer",
                              self.file, line, _token_column(text, k))
-        big = next((k for k, t in enumerate(tokens) if abs(int(t)) > VALUE_LIMIT), None)
-        if big is not None:
-            what = "frame number" if big == 0 else "value"
-            raise ParseError(f"{where}: {what} {tokens[big]} is out of range (a 32-bit integer, "
-                             f"at most {VALUE_LIMIT} in size)", self.file, line,
-                             _token_column(text, big))
+        if max(map(len, tokens)) >= 10:  # only a token of 10+ characters can be too large
+            for k, token in enumerate(tokens):
+                if abs(int(token)) > VALUE_LIMIT:
+                    what = "frame number" if k == 0 else "value"
+                    raise ParseError(f"{where}: {what} {token} is out of range (a 32-bit "
+                                     f"integer, at most {VALUE_LIMIT} in size)", self.file,
+                                     line, _token_column(text, k))
         return np.array(tokens, dtype=np.int64)
 
     def _convert(self, index: int, number: int, mask: np.ndarray, values: np.ndarray,
