@@ -24,22 +24,6 @@ MODELS = sorted(
 FW = "vrml/freewrl_hanim/"
 
 
-@pytest.fixture(scope="session")
-def converted(shared_data):
-    """`converted(rel)` → Conversion, each file converted once per session."""
-    cache = {}
-
-    def get(rel: str):
-        if rel not in cache:
-            path = shared_data / rel
-            if not path.exists():
-                pytest.skip(f"missing {path}")
-            cache[rel] = convert(path)
-        return cache[rel]
-
-    return get
-
-
 @pytest.mark.parametrize("rel", MODELS or ["vrml/nancy_3name3d_v1.2b.wrl"])
 def test_every_model_converts(converted, rel):
     conv = converted(rel)

@@ -12,7 +12,6 @@ import xml.etree.ElementTree as ET
 import numpy as np
 import pytest
 
-from content.convert import convert
 from content.errors import ParseError, SnhcError
 from content.hanim import extract, rotation_matrix
 from content.vrml import parse_string
@@ -41,19 +40,9 @@ COUNTS = [
 
 
 @pytest.fixture(scope="session")
-def model(shared_data):
-    """`model(rel)` → Conversion, each file converted once per test session."""
-    cache = {}
-
-    def get(rel: str):
-        if rel not in cache:
-            path = shared_data / rel
-            if not path.exists():
-                pytest.skip(f"missing {path}")
-            cache[rel] = convert(path)
-        return cache[rel]
-
-    return get
+def model(converted):
+    """`model(rel)` → Conversion (the shared, session-cached `converted`)."""
+    return converted
 
 
 def _joint(body, name):
