@@ -30,6 +30,7 @@ if TYPE_CHECKING:
     from engine.render.renderer import Renderer
 
 VRML_SUFFIXES = (".wrl", ".wrl.gz", ".wrz", ".x3d")
+VIEW_SAMPLES = 240  # frames of a clip at which `Engine.view_points` poses the characters
 
 
 def load_body(spec: str | Path | None) -> tuple[Body, list[str]]:
@@ -50,6 +51,34 @@ def load_body(spec: str | Path | None) -> tuple[Body, list[str]]:
     return load_pack(path), []
 
 
+def joint_box_corners(body: Body) -> tuple[np.ndarray, np.ndarray]:
+    """(K, 4) homogeneous corners of the rest-pose box around each joint's vertices (8 per
+    joint that has any; a skin vertex counts for its heaviest joint) and (K,) their joints."""
+    joints, points = [], []
+    for seg in body.segments:
+        if len(seg.positions) == 0:
+            continue
+        if seg.skin_joints is None:
+            owner = np.full(len(seg.positions), seg.joint)
+        else:
+            heaviest = np.argmax(seg.skin_weights, axis=1)
+            owner = np.asarray(seg.skin_joints)[np.arange(len(heaviest)), heaviest]
+        joints.append(owner)
+        points.append(np.asarray(seg.positions, dtype=np.float64))
+    if not points:  # no geometry: the joint centres themselves
+        centers = np.asarray([j.center for j in body.joints], dtype=np.float64)
+        return np.c_[centers, np.ones(len(centers))], np.arange(len(centers))
+    owner, pts = np.concatenate(joints), np.concatenate(points)
+    corners, which = [], []
+    for j in np.unique(owner):
+        mine = pts[owner == j]
+        lo, hi = mine.min(axis=0), mine.max(axis=0)
+        corners += [(x, y, z, 1.0) for x in (lo[0], hi[0]) for y in (lo[1], hi[1])
+                    for z in (lo[2], hi[2])]
+        which += [int(j)] * 8
+    return np.array(corners), np.array(which)
+
+
 class Engine:
     """A scene and its systems. Without a renderer it animates only (benchmarks, tests)."""
 
@@ -65,6 +94,7 @@ class Engine:
                 self.add_light(direction, color)
         self._graphs: dict[int, object] = {}  # id(body) -> JointGraph, shared by equal bodies
         self._samplers: dict[tuple[int, int], object] = {}
+        self._corners: dict[int, tuple[np.ndarray, np.ndarray]] = {}  # id(body) -> joint boxes
 
     # -- building the scene --------------------------------------------------------------
     def add_character(
@@ -124,11 +154,13 @@ class Engine:
         return list(self.world.query(Light))
 
     def frame_camera(self, preset: str = "front", aspect: float = 4 / 3) -> Camera:
-        """A preset camera that frames every character (`view_bounds`), made the scene's camera."""
+        """A preset camera that keeps every character in view over the whole animation
+        (`view_points`), made the scene's camera."""
         from engine.render.camera import Camera
 
         bounds = self.bounds()
-        camera = Camera.preset(preset, self.view_bounds(), aspect=aspect)
+        points = self.view_points()
+        camera = Camera.preset(preset, _box(points), aspect=aspect, points=points)
         self.set_camera(camera)
         if self.renderer is not None:  # the floor goes under every character, not the first
             from engine.render.renderer import Floor
@@ -176,12 +208,41 @@ class Engine:
         pts = np.concatenate(boxes)
         return np.stack([pts.min(axis=0), pts.max(axis=0)])
 
-    def view_bounds(self) -> np.ndarray:
-        """`bounds` grown by a share of the figure's height (more above, where raised hands go),
-        so that a camera framing it keeps the animation in view."""
-        bounds = self.bounds()
-        height = float(bounds[1, 1] - bounds[0, 1])
-        return bounds + np.array([[-0.1, -0.02, -0.1], [0.1, 0.18, 0.1]]) * height
+    def view_points(self, samples: int = VIEW_SAMPLES) -> np.ndarray:
+        """(K, 3) scene points a camera should keep in view to show the whole animation.
+
+        For clips: every character's geometry at up to `samples` evenly spaced frames of the
+        scene (every frame of a shorter one), each joint's vertices standing in as the 8
+        corners of their box. A live source has no future to look at: the corners of its rest
+        box grown by a share of the figure's height (more above, where raised hands go).
+        """
+        if self.duration is None:
+            bounds = self.bounds()
+            height = float(bounds[1, 1] - bounds[0, 1])
+            lo, hi = bounds + np.array([[-0.1, -0.02, -0.1], [0.1, 0.18, 0.1]]) * height
+            return np.array([[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1])
+                             for z in (lo[2], hi[2])])
+        from engine.pose import forward_kinematics, skinning_matrices
+
+        frames = self.frames
+        times = np.linspace(0.0, (frames - 1) / self.fps, min(frames, samples))
+        points = []
+        for _, char, skel, anim, place in self.world.query(Character, Skeleton, Animation,
+                                                            Placement):
+            key = id(char.body)
+            if key not in self._corners:
+                self._corners[key] = joint_box_corners(char.body)
+            corners, joints = self._corners[key]
+            pose = anim.sampler.sample(np.maximum(times - anim.start, 0.0), loop=anim.loop)
+            palettes = skinning_matrices(skel.graph, forward_kinematics(skel.graph, pose))
+            posed = np.einsum("skij,kj->ski", palettes[:, joints], corners)
+            points.append((posed.reshape(-1, 4) @ place.as_matrix().T)[:, :3])
+        return np.concatenate(points)
+
+    def view_bounds(self, samples: int = VIEW_SAMPLES) -> np.ndarray:
+        """(2, 3) box around `view_points`."""
+        pts = self.view_points(samples)
+        return np.stack([pts.min(axis=0), pts.max(axis=0)])
 
     def report(self) -> list[str]:
         """What each body does with the BAPs it lacks joints for (the pose layer's fold rule)."""
@@ -355,7 +416,8 @@ def play_window(
         engine.add_lineup(body, [(source, 0.0), *also])
         if report:
             print("\n".join(engine.report()), flush=True)
-        engine.set_camera(win.frame(engine.view_bounds(), camera))
+        points = engine.view_points()
+        engine.set_camera(win.frame(_box(points), camera, points=points))
         refresh = _refresh_rate(glfw)
         clock = engine.make_clock(speed=speed, loop=loop, display_fps=refresh)
         player = Player(engine, clock, source.name)
@@ -395,6 +457,10 @@ def _run_loop(win, player: Player, period: float, screenshot: Path | None,
         if quit_after is not None and time.perf_counter() - started > quit_after:
             player.quit_reason = "time limit"
             return
+
+
+def _box(points: np.ndarray) -> np.ndarray:
+    return np.stack([points.min(axis=0), points.max(axis=0)])
 
 
 def _refresh_rate(glfw) -> float | None:

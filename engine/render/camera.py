@@ -33,29 +33,35 @@ class Camera:
 
     @classmethod
     def preset(
-        cls, name: str, bounds: np.ndarray, aspect: float = 4.0 / 3.0, margin: float = 1.1
+        cls, name: str, bounds: np.ndarray, aspect: float = 4.0 / 3.0, margin: float = 1.1,
+        *, points: np.ndarray | None = None,
     ) -> Camera:
-        """A camera from preset `name` that frames the box `bounds` ((2, 3) min, max)."""
+        """A camera from preset `name` that frames the box `bounds` ((2, 3) min, max); with
+        `points` ((K, 3), inside `bounds`), close enough that just those stay in view."""
         if name not in PRESETS:
             raise ValueError(f"unknown camera preset {name!r}; choose from {sorted(PRESETS)}")
         yaw, pitch = PRESETS[name]
         lo, hi = np.asarray(bounds, dtype=np.float64)
         cam = cls(target=(lo + hi) / 2, distance=1.0, yaw=yaw, pitch=pitch, aspect=aspect)
-        cam.frame(bounds, margin)
+        cam.frame(bounds, margin, points=points)
         return cam
 
-    def frame(self, bounds: np.ndarray, margin: float = 1.1) -> None:
-        """Aim at the centre of `bounds` and pick the distance at which every corner is in view.
+    def frame(self, bounds: np.ndarray, margin: float = 1.1, *,
+              points: np.ndarray | None = None) -> None:
+        """Aim at the centre of `bounds` and pick the distance at which every corner of it (or
+        every one of `points`, a tighter fit for a figure that is not a box) is in view.
 
-        For a corner at camera-space offset (x, y, z) from the target (z toward the eye), it is
+        For a point at camera-space offset (x, y, z) from the target (z toward the eye), it is
         in view when |x| <= (d - z) tan(fov_x / 2) and |y| <= (d - z) tan(fov_y / 2).
         """
         lo, hi = np.asarray(bounds, dtype=np.float64)
         self.target = (lo + hi) / 2
-        corners = np.array([[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1])
-                            for z in (lo[2], hi[2])]) - self.target
+        if points is None:
+            points = [[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1])
+                      for z in (lo[2], hi[2])]
+        offsets = np.asarray(points, dtype=np.float64).reshape(-1, 3) - self.target
         right, up, back = self.basis()
-        x, y, z = corners @ right, corners @ up, corners @ back
+        x, y, z = offsets @ right, offsets @ up, offsets @ back
         ty = math.tan(self.fov_y / 2)
         tx = ty * self.aspect
         need = np.maximum(z + np.abs(x) * margin / tx, z + np.abs(y) * margin / ty)

@@ -93,10 +93,12 @@ class Window:
     def set_title(self, title: str) -> None:
         glfw.set_window_title(self._win, title)
 
-    def frame(self, bounds: np.ndarray, preset: str = "three-quarter") -> Camera:
-        """Point the camera at `bounds` (call on load); the floor goes under them too."""
+    def frame(self, bounds: np.ndarray, preset: str = "three-quarter", *,
+              points: np.ndarray | None = None) -> Camera:
+        """Point the camera at `bounds` (call on load), close enough to keep all of them (or
+        all `points` inside them) in view: see `Camera.frame`."""
         w, h = self.framebuffer_size
-        self.camera = Camera.preset(preset, bounds, w / max(h, 1))
+        self.camera = Camera.preset(preset, bounds, w / max(h, 1), points=points)
         return self.camera
 
     def draw(self, items: list, text: str | None = None) -> None:

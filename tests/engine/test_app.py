@@ -11,6 +11,7 @@ import csv
 import math
 import subprocess
 import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -21,6 +22,8 @@ from engine.clock import Clock, ManualTime
 from engine.scene import Placement, Skeleton
 from engine.sources.bapfile import BapFileSource
 from engine.sources.live import LiveSource
+
+REPO = Path(__file__).resolve().parents[2]
 
 
 @pytest.fixture(scope="module")
@@ -274,4 +277,33 @@ def test_the_scenes_light_entities_light_the_picture(ctx, nancy, applause):
         engine.world.destroy(entity)
     engine.render_frame(10)
     assert renderer.lights == [] and renderer.draw_calls == 2  # no lights, no shadow pass
+    renderer.release()
+
+
+@pytest.mark.parametrize("preset", ["front", "side", "three-quarter"])
+@pytest.mark.parametrize("who", ["nancy", "default"])
+def test_the_camera_frames_the_whole_animation_and_the_figure_fills_the_height(
+        ctx, nancy, applause, preset, who):
+    """Over the clip, the figure stays inside the picture and spans most of its height."""
+    from content.pack import DEFAULT_PACK, load_pack
+    from engine.render.renderer import BACKGROUND, Renderer
+
+    demo = REPO / "content" / "default" / "demo.bap"
+    body, source = (nancy, applause) if who == "nancy" else (load_pack(DEFAULT_PACK),
+                                                             BapFileSource(demo))
+    size = (160, 120)
+    renderer = Renderer(ctx, size, shadows=False)
+    engine = Engine(renderer)
+    engine.add_character(body, source)
+    engine.frame_camera(preset, aspect=size[0] / size[1])
+    renderer.floor.visible = False
+    background = np.round(np.array(BACKGROUND) * 255)
+    seen = np.zeros(size[::-1], bool)
+    for k in range(0, engine.frames, max(engine.frames // 20, 1)):
+        figure = np.abs(engine.render_frame(k).astype(float) - background).max(axis=2) > 3
+        assert not (figure[0].any() or figure[-1].any() or figure[:, 0].any()
+                    or figure[:, -1].any()), f"frame {k} leaves the picture"
+        seen |= figure
+    rows = np.nonzero(seen.any(axis=1))[0]
+    assert rows[-1] - rows[0] + 1 > 0.8 * size[1]
     renderer.release()
