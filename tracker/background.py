@@ -1,7 +1,7 @@
 """The reference background model (paper Eq. 1-3) and the per-pixel foreground test.
 
 During the reference phase the model keeps, per pixel and channel, the running sums
-S = Σx and Sq = Σx² (float64: 150 frames of 255² fit exactly), never a stack of frames.
+S = Σx and Sq = Σx² (exact int32: up to MAX_FRAMES frames of 255²), never a stack of frames.
 Then mean μ = S/N and σ = sqrt(Sq/N − μ²) (the paper's Eq. 2 drops the 1/N inside the root).
 
 A pixel is foreground when any channel deviates from μ by more than α·max(σ, σ_floor)
@@ -19,7 +19,7 @@ import torch
 
 DEFAULT_ALPHA = 4.0
 DEFAULT_SIGMA_FLOOR = 2.0  # grey levels
-CHUNK = 16  # frames summed at once
+MAX_FRAMES = (2**31 - 1) // 255**2  # 33025 reference frames keep Sq exact in int32
 
 
 class BackgroundModel:
@@ -28,26 +28,28 @@ class BackgroundModel:
     def __init__(self, height: int, width: int, channels: int = 3) -> None:
         self.shape = (height, width, channels)
         self.n = 0
-        self.s = torch.zeros(self.shape, dtype=torch.float64)
-        self.sq = torch.zeros(self.shape, dtype=torch.float64)
+        self.s = torch.zeros(self.shape, dtype=torch.int32)
+        self.sq = torch.zeros(self.shape, dtype=torch.int32)
 
     def add(self, frames: torch.Tensor) -> None:
         """Accumulate (H, W, C) or (B, H, W, C) uint8 frames."""
         frames = frames.reshape(-1, *self.shape)
-        for chunk in frames.split(CHUNK):  # int32 sums are exact; bounded temporary memory
-            x = chunk.to(torch.int32)
-            self.s += x.sum(0)
-            self.sq += (x * x).sum(0)
-        self.n += frames.shape[0]
+        if self.n + len(frames) > MAX_FRAMES:
+            raise ValueError(f"at most {MAX_FRAMES} reference frames")
+        for frame in frames:  # one frame at a time: in place, no temporaries of the batch
+            x = frame.to(torch.int32)
+            self.s.add_(x)
+            self.sq.addcmul_(x, x)
+        self.n += len(frames)
 
     @property
     def mean(self) -> torch.Tensor:
-        return self.s / max(self.n, 1)
+        return self.s.double() / max(self.n, 1)
 
     @property
     def std(self) -> torch.Tensor:
         mean = self.mean
-        return (self.sq / max(self.n, 1) - mean * mean).clamp_min(0).sqrt()
+        return (self.sq.double() / max(self.n, 1) - mean * mean).clamp_min(0).sqrt()
 
     def thresholds(self, alpha: float = DEFAULT_ALPHA,
                    sigma_floor: float = DEFAULT_SIGMA_FLOOR) -> tuple[torch.Tensor, torch.Tensor]:

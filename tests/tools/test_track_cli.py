@@ -54,6 +54,7 @@ def test_a_broken_video_ends_with_a_message_and_a_valid_file(data_file, tmp_path
     (["--camera", "57"], "camera could not be opened"),
     (["v.mp4", "--size", "160"], "bad size"),
     (["v.mp4", "--alpha", "-1"], "--alpha must be positive"),
+    (["v.mp4", "--reference-frames", "0"], "--reference-frames must be within 1..33025"),
 ])
 def test_user_mistakes_are_one_line_errors(args, message, tmp_path, capsys, monkeypatch):
     monkeypatch.chdir(tmp_path)

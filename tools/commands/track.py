@@ -47,11 +47,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def _config(args: argparse.Namespace):
+    from tracker.background import MAX_FRAMES
     from tracker.capture import parse_size
     from tracker.pipeline import TrackerConfig
 
-    if args.reference_frames < 1:
-        raise SnhcError(f"--reference-frames must be at least 1, got {args.reference_frames}")
+    if not 1 <= args.reference_frames <= MAX_FRAMES:
+        raise SnhcError(f"--reference-frames must be within 1..{MAX_FRAMES}, "
+                        f"got {args.reference_frames}")
     config = TrackerConfig(size=parse_size(args.size), reference_frames=args.reference_frames,
                            mirrored=args.mirrored)
     if args.alpha is not None:
