@@ -114,7 +114,7 @@ class BapFrameReader(Iterator[BapFrame]):
             raise StopIteration
         mask_line: tuple[int, str] | None = None
         for line_no, raw in self._lines:
-            text = raw.strip()
+            text = _without_bom(raw.strip()) if line_no == 1 else raw.strip()
             if not text or text[0] == "#":
                 if text:
                     self.comments.append(text)
@@ -249,6 +249,11 @@ class BapFrameReader(Iterator[BapFrame]):
 _INT = re.compile(r"[+-]?[0-9]+\Z")
 _INT_LINE = re.compile(r"[+-]?[0-9]+(?:\s+[+-]?[0-9]+)*\Z")
 _SHORTEST_MASK = 2 * NUM_STANDARD - 1  # characters of a single-spaced 186-token mask
+
+
+def _without_bom(text: str) -> str:
+    """A byte order mark, decoded (U+FEFF) or read as latin-1 bytes, is not part of line 1."""
+    return text.removeprefix("\ufeff").removeprefix("\xef\xbb\xbf")
 
 
 def _is_int(token: str) -> bool:
@@ -425,7 +430,7 @@ def read_bap(path: str | Path, *, lenient: bool = False, unit: str = "standard",
     _check_options(unit, layout)
     path = Path(path)
     try:
-        text = path.read_text(encoding="latin-1")
+        text = _without_bom(path.read_text(encoding="latin-1"))
     except OSError as exc:
         raise SnhcError(f"{path}: cannot read the file: {exc.strerror}") from None
     file = str(path)

@@ -1,7 +1,11 @@
 """Describe a .bap animation file: its header, duration, which BAPs move (by name) with their
 ranges in degrees (rotations) or mm (translations), and the problems found.
 
-A file that fails the strict reader is described from a lenient read, after the error.
+A file that fails the strict reader is described from a lenient read, after the error, and
+the exit status is 1 (0 when it reads cleanly; warnings are listed as problems). A warning
+that suggests unit='vreng' or layout='vreng-old' means: try --unit vreng / --layout vreng-old.
+
+Example: snhc bap-info ../shared/data/bap/vreng_2020/sit.bap --unit vreng --layout vreng-old
 """
 
 from __future__ import annotations
@@ -24,7 +28,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="value unit: standard (1e-5 rad, mm) or vreng (VREng's 3.2 unit, "
                              "1e5 = 180 deg)")
     parser.add_argument("--layout", choices=LAYOUT_NAMES, default="standard",
-                        help="BAP numbering of the file, converted to the standard one")
+                        help="BAP numbering of the file, converted to the standard one: n2068 "
+                             "(the 1998 draft), vreng-old (VREng before 2024: root at 170-175)")
 
 
 def describe(clip: BapClip) -> list[str]:

@@ -219,3 +219,18 @@ def test_the_largest_32_bit_values_read(tmp_path):
     assert clip.values[0, :2].tolist() == [2147483647, -2147483647]
     with open(path) as f:
         assert list(iter_bap_frames(f))[0].values[:2].tolist() == [2147483647, -2147483647]
+
+
+@pytest.mark.parametrize("encode", [
+    lambda t: b"\xef\xbb\xbf" + t.encode(),  # UTF-8 byte order mark
+    lambda t: t.replace("\n", "\r\n").encode(),  # Windows line ends
+])
+def test_byte_order_mark_and_crlf(tmp_path, encode):
+    text = "\n".join(["3.1 s 10 1", mask(186, 1), "0 5"]) + "\n"
+    path = tmp_path / "t.bap"
+    path.write_bytes(encode(text))
+    clip = read_bap(path)
+    assert (clip.version, clip.warnings, clip.values[0, 0]) == ("3.1", [], 5)
+    with open(path, encoding="utf-8") as f:  # a decoded BOM on a stream
+        frames = iter_bap_frames(f)
+        assert next(frames).values[0] == 5 and frames.header.version == "3.1"
