@@ -120,15 +120,25 @@ class Engine:
         )
 
     def add_lineup(self, body: Body, entries: list[tuple[AnimationSource, float]]) -> list[Entity]:
-        """Characters side by side along x (centred on 0), one per (source, start time)."""
+        """Characters side by side along x (centred on 0), one per (source, start time), spaced
+        so that over the whole scene no two reach into each other (arms held out included)."""
+        entities = [self.add_character(body, source, start=start) for source, start in entries]
+        if len(entities) < 2:
+            return entities
+        times = self._view_times()
+        extents = []
+        for entity in entities:
+            x = self._posed_points(entity, times)[:, 0]
+            extents.append((float(x.min()), float(x.max())))
         lo, hi = body.bounds()
-        # room for arms held out sideways: at least half the figure's height apart
-        spacing = max(1.5 * float(hi[0] - lo[0]), 0.5 * float(hi[1] - lo[1]))
-        middle = (len(entries) - 1) / 2
-        return [self.add_character(body, source, start=start,
-                                   placement=Placement.at(x=(i - middle) * spacing)
-                                   if len(entries) > 1 else None)
-                for i, (source, start) in enumerate(entries)]
+        gap = 0.15 * float(hi[1] - lo[1])
+        # neighbours i, i+1 clear each other when x_{i+1} - x_i >= right reach of i - left of i+1
+        reach = max(extents[i][1] - extents[i + 1][0] for i in range(len(extents) - 1))
+        spacing = max(reach + gap, 1.5 * float(hi[0] - lo[0]))
+        middle = (len(entities) - 1) / 2
+        for i, entity in enumerate(entities):
+            self.world.add(entity, Placement.at(x=(i - middle) * spacing))
+        return entities
 
     def graph_for(self, body: Body):
         from engine.pose import JointGraph
@@ -222,22 +232,29 @@ class Engine:
             lo, hi = bounds + np.array([[-0.1, -0.02, -0.1], [0.1, 0.18, 0.1]]) * height
             return np.array([[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1])
                              for z in (lo[2], hi[2])])
+        times = self._view_times(samples)
+        return np.concatenate([self._posed_points(entity, times)
+                               for entity, _ in self.world.query(Character)])
+
+    def _view_times(self, samples: int = VIEW_SAMPLES) -> np.ndarray:
+        """Up to `samples` evenly spaced frame times over the scene (all its frames if fewer)."""
+        frames = self.frames or 1
+        return np.linspace(0.0, (frames - 1) / self.fps, min(frames, samples))
+
+    def _posed_points(self, entity: Entity, times: np.ndarray) -> np.ndarray:
+        """(K, 3) scene-frame corners of one character's joint boxes, posed at each of `times`."""
         from engine.pose import forward_kinematics, skinning_matrices
 
-        frames = self.frames
-        times = np.linspace(0.0, (frames - 1) / self.fps, min(frames, samples))
-        points = []
-        for _, char, skel, anim, place in self.world.query(Character, Skeleton, Animation,
-                                                            Placement):
-            key = id(char.body)
-            if key not in self._corners:
-                self._corners[key] = joint_box_corners(char.body)
-            corners, joints = self._corners[key]
-            pose = anim.sampler.sample(np.maximum(times - anim.start, 0.0), loop=anim.loop)
-            palettes = skinning_matrices(skel.graph, forward_kinematics(skel.graph, pose))
-            posed = np.einsum("skij,kj->ski", palettes[:, joints], corners)
-            points.append((posed.reshape(-1, 4) @ place.as_matrix().T)[:, :3])
-        return np.concatenate(points)
+        char, skel = self.world.get(entity, Character), self.world.get(entity, Skeleton)
+        anim, place = self.world.get(entity, Animation), self.world.get(entity, Placement)
+        key = id(char.body)
+        if key not in self._corners:
+            self._corners[key] = joint_box_corners(char.body)
+        corners, joints = self._corners[key]
+        pose = anim.sampler.sample(np.maximum(times - anim.start, 0.0), loop=anim.loop)
+        palettes = skinning_matrices(skel.graph, forward_kinematics(skel.graph, pose))
+        posed = np.einsum("skij,kj->ski", palettes[:, joints], corners).reshape(-1, 4)
+        return (posed @ place.as_matrix().T)[:, :3]
 
     def view_bounds(self, samples: int = VIEW_SAMPLES) -> np.ndarray:
         """(2, 3) box around `view_points`."""
