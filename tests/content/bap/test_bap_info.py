@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import re
+
 from tools.cli import main
 
 
@@ -59,3 +61,25 @@ def test_a_value_out_of_range_is_named(tmp_path, capsys):
     captured = capsys.readouterr()
     assert "big.bap:3:3: frame index 0 (frame number 0): value 99999999999 is out of range" in \
         captured.err
+
+
+def test_every_real_file_gets_a_summary_or_one_error_line(shared_data, capsys):
+    """All 291 files of the three folders (.bap, .fap, .bap.31, ...): never a traceback."""
+    files = sorted(p for folder in ("epfl_1998", "vreng_2020", "vreng_head")
+                   for p in (shared_data / "bap" / folder).iterdir())
+    assert len(files) > 280
+    codes = {}
+    for path in files:
+        code = main(["bap-info", str(path)])
+        out, err = capsys.readouterr()
+        codes[code] = codes.get(code, 0) + 1
+        if code == 0:
+            assert err == "" and "moving BAPs: " in out and " fps, " in out, path
+        elif path.suffix == ".fap" or path.name == "reset.bap.old":  # no frame reads
+            assert out == "" and err.count("\n") == 1, path
+            assert re.match(rf"snhc bap-info: error: {re.escape(str(path))}:\d+:1: frame index 0",
+                            err), path
+            assert path.suffix != ".fap" or ".fap (face animation)" in err, path
+        else:  # the malformed sweeps: the error, then a lenient description
+            assert out.startswith("error: ") and "moving BAPs: 1" in out, path
+    assert codes == {0: 116, 1: 147 + 1 + 27}  # + reset.bap.old, + the .fap files
