@@ -135,32 +135,42 @@ class _Axis:
 
 
 class _Points:
-    """The reduced person masks as weighted points, binned into rows of any rotated frame."""
+    """The reduced person masks as weighted points, binned into rows of any rotated frame.
+
+    Points are padded per frame to (B, P) coordinate arrays (weight 0 in the padding), so each
+    rotation is a few batched element-wise operations and three index-adds.
+    """
 
     def __init__(self, mask: torch.Tensor) -> None:
         self.frames, h, _ = mask.shape
         idx = mask.nonzero()
-        self.b = idx[:, 0]
-        self.y, self.x = idx[:, 1].double(), idx[:, 2].double()
-        self.w = mask[idx[:, 0], idx[:, 1], idx[:, 2]].double()
+        b = idx[:, 0]
+        counts = torch.bincount(b, minlength=self.frames)
+        pos = torch.arange(len(b)) - (torch.cumsum(counts, 0) - counts)[b]
+        size = max(1, int(counts.max())) if len(b) else 1
+        self.x, self.y, self.w = (torch.zeros(self.frames, size) for _ in range(3))
+        self.x[b, pos] = idx[:, 2].float()
+        self.y[b, pos] = idx[:, 1].float()
+        self.w[b, pos] = mask[b, idx[:, 1], idx[:, 2]].float()
         self.offset, self.bins = h, 3 * h  # rows -h .. 2h-1 hold any rotation of the frame
+        self.base = (torch.arange(self.frames) * self.bins).view(-1, 1)
         self.y_powers = power_table(self.bins, torch.float64)
         self.y_powers[:, 1] -= self.offset
         self.y_powers[:, 2] = self.y_powers[:, 1] ** 2
 
     def rows(self, angle: torch.Tensor, cx: torch.Tensor, cy: torch.Tensor) -> torch.Tensor:
         """(B, bins, 3) row table of the masks turned counter-clockwise by `angle` about c."""
-        c, s = torch.cos(angle), torch.sin(angle)
-        # screen counter-clockwise rotation (image y down) about c, as u = a·x + b·y + e
-        coef = torch.stack([c, s, cx - c * cx - s * cy, -s, c, cy + s * cx - c * cy], dim=1)
-        k = coef[self.b]
-        u = k[:, 0] * self.x + k[:, 1] * self.y + k[:, 2]
-        v = k[:, 3] * self.x + k[:, 4] * self.y + k[:, 5]
-        row = (v.round().long() + self.offset).clamp(0, self.bins - 1) + self.b * self.bins
+        c, s = torch.cos(angle).float().view(-1, 1), torch.sin(angle).float().view(-1, 1)
+        cx, cy = cx.float().view(-1, 1), cy.float().view(-1, 1)
+        # screen counter-clockwise rotation about c (image y points down)
+        u = torch.addcmul(torch.addcmul(cx - c * cx - s * cy, self.x, c), self.y, s)
+        v = torch.addcmul(torch.addcmul(cy + s * cx - c * cy, self.x, -s), self.y, c)
+        row = v.round_().long().clamp_(0, self.bins - 1).add_(self.base).view(-1)
         wu = self.w * u
-        size = self.frames * self.bins
-        sums = [torch.bincount(row, weights=wt, minlength=size) for wt in (self.w, wu, wu * u)]
-        return torch.stack(sums, dim=1).view(self.frames, self.bins, 3)
+        table = torch.zeros(3, self.frames * self.bins)
+        for k, weight in enumerate((self.w, wu, wu * u)):
+            table[k].index_add_(0, row, weight.view(-1))
+        return table.T.double().view(self.frames, self.bins, 3)
 
     def axis(self, angle: torch.Tensor, cx: torch.Tensor, cy: torch.Tensor) -> _Axis:
         """Head band, neck point, axis angle and width ratio in the rotated frame."""
