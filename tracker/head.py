@@ -165,7 +165,7 @@ class _Points:
         # screen counter-clockwise rotation about c (image y points down)
         u = torch.addcmul(torch.addcmul(cx - c * cx - s * cy, self.x, c), self.y, s)
         v = torch.addcmul(torch.addcmul(cy + s * cx - c * cy, self.x, -s), self.y, c)
-        row = v.round_().long().clamp_(0, self.bins - 1).add_(self.base).view(-1)
+        row = v.round_().long().add_(self.offset).clamp_(0, self.bins - 1).add_(self.base).view(-1)
         wu = self.w * u
         table = torch.zeros(3, self.frames * self.bins)
         for k, weight in enumerate((self.w, wu, wu * u)):
