@@ -4,7 +4,8 @@ Run from the repository root: `.venv/bin/python -m content.bap.generate_tables`.
 never reads ../shared at run time; it reads the two CSV files this script writes next to it:
 
 * `bap_table.csv`: one row per BAP (1..296) with the facts the player needs, the signed
-  rotation axis taken from the Visage `BAPRotationAxis[]` column, and the sources and caveats.
+  rotation axis taken from the Visage `BAPRotationAxis[]` column (but see AXIS_OVERRIDES), and
+  the sources and caveats.
 * `legacy_layouts.csv`: the N2068-era (169/175) and VREng pre-2024 numberings, index -> standard.
 """
 
@@ -24,6 +25,15 @@ TABLE_COLUMNS = ["number", "name", "alt_names", "joint", "kind", "dof", "axis", 
 TRANSLATION_AXIS = {"4": "+X", "5": "+Y", "6": "+Z"}
 UNITS = {"1e-5 rad": "1e-5 rad", "mm (see notes)": "mm", "application-defined": "application"}
 LAYOUT_KEYS = {"N2068": "n2068", "VREng pre-2024-06": "vreng-old"}
+# Where real data overrules the Visage axis (docs/bap-files.md, "Two questioned signs"):
+# EPFL curious.bap sets rt_body_tilt = -sacroiliac_tilt in every frame (frame 79: -53911 and
+# +53911), which keeps the legs planted under a 30.9 degree forward lean only if both turn
+# about the same axis, -X; with Visage's +X the unanimated right foot rises 0.35 m.
+AXIS_OVERRIDES = {
+    "186": ("-X", "axis -X, not Visage's +X: EPFL curious.bap (philippedax/vreng@93ec3365 "
+                  "data/bap/curious.bap) sets it to minus sacroiliac_tilt in every frame, a "
+                  "forward lean with the legs planted only if both turn about -X"),
+}
 
 
 def _alt_names(field: str) -> str:
@@ -40,6 +50,10 @@ def table_row(src: dict[str, str]) -> dict[str, str]:
         axis = src["visage_axis"]
     else:
         axis = ""
+    notes = src["notes"]
+    if src["number"] in AXIS_OVERRIDES:
+        axis, why = AXIS_OVERRIDES[src["number"]]
+        notes = f"{why}. Research note: {notes}"
     return {
         "number": src["number"],
         "name": src["name"],
@@ -53,7 +67,7 @@ def table_row(src: dict[str, str]) -> dict[str, str]:
         "bqp": src["bqp_standard"],
         "unit": UNITS[src["unit"]],
         "description": src["description"],
-        "notes": src["notes"],
+        "notes": notes,
         "sources": src["sources"],
     }
 

@@ -4,8 +4,9 @@ The rows live in `bap_table.csv` next to this module (generated once from the pr
 tables by `generate_tables.py`). Conventions (docs/bap-files.md):
 
 * rotation BAPs: file value x 1e-5 = radians, about `axis`, a signed unit vector in the H-Anim
-  body frame (+X the humanoid's left, +Y up, +Z forward) taken from Visage `BAPRotationAxis[]`;
-  the same axis serves left and right joints (no mirroring).
+  body frame (+X the humanoid's left, +Y up, +Z forward) taken from Visage `BAPRotationAxis[]`
+  (except rt_body_tilt, -X on the EPFL data: `generate_tables.AXIS_OVERRIDES`); the same axis
+  serves left and right joints (no mirroring).
 * translation BAPs 181-183 (HumanoidRoot): file value = millimetres along `axis`.
 * extension BAPs 187-296: content-defined; no joint, no axis, passed through unscaled.
 """

@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 from content.bap import BAPS, LAYOUTS, NUM_BAPS, NUM_STANDARD, UNIT_SI, by_name
+from content.bap.generate_tables import AXIS_OVERRIDES
 
 
 def test_296_baps_numbered_in_order():
@@ -117,4 +118,16 @@ def test_committed_table_matches_the_research_table(shared_data):
         assert row["bqp_standard"] == str(b.bqp) and row["bap_group"] == str(b.group)
         if b.kind == "rotation":
             sign = -1 if row["visage_axis"][0] == "-" else 1
+            if str(b.number) in AXIS_OVERRIDES:  # real data overrules Visage here (documented)
+                sign = -sign
             assert b.axis["XYZ".index(row["visage_axis"][1])] == sign
+
+
+def test_rt_body_tilt_turns_about_minus_x_like_every_other_tilt():
+    """EPFL curious.bap (not in ../shared/data; philippedax/vreng@93ec3365) sets
+    rt_body_tilt = -sacroiliac_tilt in every frame: the legs stay put only if both turn about
+    the same axis. tests/engine/pose/test_pose_fk.py checks the pose this gives."""
+    assert set(AXIS_OVERRIDES) == {"186"}
+    assert by_name("HumanoidRoot_rt_body_tilt").axis.tolist() == [-1, 0, 0]
+    assert by_name("sacroiliac_tilt").axis.tolist() == [-1, 0, 0]
+    assert {tuple(b.axis) for b in BAPS if b.dof == "tilt"} == {(-1.0, 0.0, 0.0)}

@@ -1,6 +1,7 @@
 """Forward kinematics: identity at rest, exact joint positions, units, folding, many characters."""
 
 import numpy as np
+import pytest
 
 from content.bap import by_name
 from engine.pose import (
@@ -150,3 +151,32 @@ def test_joint_rotation_order_is_the_documented_product():
         }
         expected = multiply(multiply(factor[order[0]], factor[order[1]]), factor[order[2]])
         np.testing.assert_allclose(to_matrix(q), to_matrix(expected), atol=1e-12)
+
+
+# EPFL curious.bap frame 79 (philippedax/vreng@93ec3365 data/bap/curious.bap; not in
+# ../shared/data), file values in 1e-5 rad: a lean forward to look at something.
+CURIOUS_79 = {"sacroiliac_tilt": 53911, "l_hip_flexion": 30570, "l_hip_abduct": 5576,
+              "l_hip_twisting": -37799, "l_knee_flexion": -39521, "l_ankle_flexion": 11876,
+              "vc4_tilt": -47094, "HumanoidRoot_rt_body_tilt": -53911}
+
+
+def test_body_tilt_leans_forward_over_planted_legs(hanim_body, nancy_body):
+    """rt_body_tilt = -sacroiliac_tilt: the trunk leans 30.9 deg forward and the right leg,
+    which no BAP of its own moves, stays where it stood (with Visage's +X axis the right ankle
+    would rise 0.35 m: the body would lie tilted in the air)."""
+    si = np.zeros(296)
+    for name, value in CURIOUS_79.items():
+        si[by_name(name).number - 1] = value * 1e-5
+    for body in (hanim_body, nancy_body):
+        graph = JointGraph.from_body(body)
+        world = forward_kinematics(graph, pose_from_values(graph, si))
+        moved = joint_positions(graph, world)[0] - graph.centers
+        # the right leg is not turned at all; it only shifts because the pelvis pivots about
+        # the sacroiliac centre and the body about the root centre (8 cm on Nancy)
+        assert np.allclose(world[0, graph.index("r_hip"), :3, :3], np.eye(3), atol=1e-9)
+        ankle = moved[graph.index("r_ankle")]
+        assert abs(ankle[1]) < 0.02 and np.linalg.norm(ankle) < 0.1, ankle.round(3)
+        head = moved[graph.index("skullbase")]
+        assert head[2] > 0.3 and head[1] < -0.05  # forward and down
+        up = world[0, graph.index("vl1"), :3, :3] @ [0.0, 1.0, 0.0]
+        assert np.degrees(np.arctan2(up[2], up[1])) == pytest.approx(30.9, abs=0.1)
