@@ -132,3 +132,24 @@ def _frames_error(applause, welcome, capsys) -> str:
     capsys.readouterr()
     main(["render", applause, "--with", f"{welcome}@0.5", "--out", "x.gif", "--frames", "0:999"])
     return capsys.readouterr().err
+
+
+def test_readme_images_keep_third_party_renders_apart(tmp_path, ctx, nancy, applause):
+    """tools/make_readme_images.py: the project's own pictures in one folder, Nancy elsewhere."""
+    from PIL import Image
+
+    from tools.make_readme_images import render_all
+
+    own, third = tmp_path / "images", tmp_path / "third"
+    written = list(render_all(ctx, (160, 120), own, third))
+    assert sorted(p.name for p in own.iterdir()) == ["demo-sheet.png", "lineup.png", "player.png"]
+    assert sorted(p.name for p in third.iterdir()) == ["applause-nancy-sheet.png",
+                                                       "applause-nancy.png"]
+    assert sum("third-party" in str(w) for w in written) == 2
+    sheet = np.asarray(Image.open(own / "demo-sheet.png").convert("RGB"))
+    assert sheet.shape == (3 * 60, 4 * 80, 3)  # 12 half-size frames, 4 a row
+    player = np.asarray(Image.open(own / "player.png").convert("RGB")).astype(int)
+    assert not_empty(player.astype(np.uint8))
+    top = player[:20, :100]  # the status line's box and glyphs
+    # white glyphs on a box that halves the background behind it
+    assert (top.min(axis=2) > 230).sum() > 20 and (top.max(axis=2) < 130).sum() > 200
