@@ -98,9 +98,12 @@ def _check_shapes(s: Segment) -> None:
     if s.skin_joints is not None or s.skin_weights is not None:
         want.update(skin_joints=(v, 4), skin_weights=(v, 4))
     for field, shape in want.items():
-        got = np.shape(getattr(s, field))
+        values = getattr(s, field)
+        got = np.shape(values)
         if got != shape:
             raise ValueError(f"segment {s.name!r}: {field} has shape {got}, expected {shape}")
+        if not np.isfinite(np.asarray(values, np.float32)).all():  # no reader would accept it
+            raise ValueError(f"segment {s.name!r}: {field} holds a value that is not finite")
 
 
 def _segment_lines(s: Segment) -> list[str]:
@@ -218,9 +221,12 @@ class _Reader:
 
     def number(self, token: str, what: str) -> float:
         try:
-            return float(token)
+            value = float(token)
         except ValueError:
             raise self.error(f"{what}: expected a number, found {token!r}") from None
+        if not np.isfinite(value):
+            raise self.error(f"{what}: not a finite number: {token!r}")
+        return value
 
     def integer(self, token: str, what: str, lo: int = -(2**63), hi: int = 2**63) -> int:
         try:
@@ -337,7 +343,13 @@ class _Reader:
                 flat = None
         if flat is None or flat.size != rows * cols:
             raise self.bad_line(word, start, stop, cols, dtype)
-        return flat.reshape(rows, cols)
+        flat = flat.reshape(rows, cols)
+        if flat.dtype.kind == "f":
+            bad = np.flatnonzero(~np.isfinite(flat).all(axis=1))
+            if len(bad):
+                line = start + int(bad[0]) + 1
+                raise self.error(f"{word}: not a finite number in {self.lines[line - 1]!r}", line)
+        return flat
 
     def bad_line(self, word: str, start: int, stop: int, cols: int, dtype: type) -> ParseError:
         convert = int if np.dtype(dtype).kind == "i" else float

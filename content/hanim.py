@@ -392,9 +392,12 @@ def _primitive(geom: Node) -> geometry.Mesh:
     )
 
 
+_LARGEST = float(np.finfo(np.float32).max)  # a Body holds float32 positions
+
+
 def _finite(values: np.ndarray, node: Node) -> np.ndarray:
-    """`values`, if every number is finite: huge scales and translations can overflow."""
-    if not np.isfinite(values).all():
+    """`values`, if every number fits a float32: huge scales and translations overflow."""
+    if not (np.abs(values) <= _LARGEST).all():  # also false for nan
         raise ParseError(f"{node.type}: coordinates overflow here (scale or translation too "
                          "large)", *node.loc)
     return values
@@ -532,6 +535,11 @@ def _rigid_segments(rec: _SegmentRec) -> list[Segment]:
 
 def extract(scene: Scene, name: str | None = None) -> Extraction:
     """The Body of the scene's (first) humanoid, with names mapped and a report."""
+    with np.errstate(over="ignore", invalid="ignore"):  # `_finite` reports what overflows
+        return _extract(scene, name)
+
+
+def _extract(scene: Scene, name: str | None) -> Extraction:
     warnings: list[str] = []
     walker = _Walker(warnings)
     humanoids = find_humanoids(scene)
@@ -545,9 +553,8 @@ def extract(scene: Scene, name: str | None = None) -> Extraction:
         m, roots = np.eye(4), _top_joints(scene)
         if roots:
             warnings.append("no Humanoid node; using the top-level Joint nodes")
-    with np.errstate(over="ignore", invalid="ignore"):  # `_finite` reports overflows
-        for node in roots:
-            walker.visit(node, m, -1, None)
+    for node in roots:
+        walker.visit(node, m, -1, None)
     if not walker.joints:
         raise SnhcError(f"{scene.file}: no H-Anim humanoid (no Humanoid or Joint node) found")
     if sum(1 for j in walker.joints if j.parent < 0) > 1:

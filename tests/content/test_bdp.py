@@ -149,6 +149,34 @@ def test_writer_refuses_inconsistent_arrays():
         dumps(body)
 
 
+def test_writer_refuses_values_that_are_not_finite():
+    body = sample_body()
+    body.segments[0].positions = body.segments[0].positions.copy()
+    body.segments[0].positions[1, 2] = np.nan
+    with pytest.raises(ValueError, match="'pelvis': positions holds a value that is not finite"):
+        dumps(body)
+
+
+@pytest.mark.parametrize("bad", ["nan", "inf", "-1e39"])  # -1e39 overflows a float32
+def test_error_number_that_is_not_finite_names_its_line(bad):
+    text = dumps(sample_body())
+    lines = text.splitlines()
+    at = line_of(text, "normals") + 1
+    lines[at - 1] = f"0.0 {bad} 0.0"
+    err = parse_error("\n".join(lines))
+    assert err.line == at and "normals: not a finite number" in err.message
+
+
+@pytest.mark.parametrize("bad", ["nan", "-inf"])
+def test_error_scalar_that_is_not_finite(bad):
+    text = dumps(sample_body())
+    lines = text.splitlines()
+    at = line_of(text, '"HumanoidRoot"')
+    lines[at - 1] = lines[at - 1].replace(" 0.0 ", f" {bad} ", 1)
+    err = parse_error("\n".join(lines))
+    assert err.line == at and "joint centre: not a finite number" in err.message
+
+
 def test_comments_and_blank_lines_between_records():
     text = dumps(sample_body()).replace("materials 2\n", "# the materials\n\nmaterials 2\n")
     text = text.replace("\nend\n", "\n  \n# done\nend\n# trailing comment\n")
