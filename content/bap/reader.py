@@ -476,6 +476,10 @@ def _inspect(header: BapHeader, nbaps: int, masks: np.ndarray, numbers: np.ndarr
         k = int(np.flatnonzero(np.diff(numbers) <= 0)[0]) + 1
         found.append(f"frame numbers do not increase (frame index {k}: {numbers[k - 1]} -> "
                      f"{numbers[k]})")
+    if unit == "vreng" and header.version != "3.2":
+        found.append(f"unit='vreng' is VREng's unit for 3.2 files; VREng reads version "
+                     f"{header.version!r} rotations in the standard unit (1e-5 rad), so scaling "
+                     f"them by pi was probably wrong")
     if unit == "standard" and header.version == "3.2" and _looks_vreng(masks, values, comments):
         found.append("this looks like a VREng-authored 3.2 file: VREng reads 3.2 values in its "
                      "own unit (1e5 = 180 degrees); if so, read it with unit='vreng'")

@@ -128,3 +128,8 @@ def test_streaming_applies_the_same_options(data_file):
         frames = list(iter_bap_frames(f, unit="vreng", layout="vreng-old"))
     assert np.array_equal(np.array([fr.values for fr in frames]), clip.values)
     assert np.array_equal(np.array([fr.mask for fr in frames]), clip.masks)
+
+
+def test_the_vreng_unit_on_a_3_1_file_is_flagged(data_file):
+    clip = read_bap(data_file("bap/epfl_1998/applause.bap"), unit="vreng")
+    assert any("unit='vreng' is VREng's unit for 3.2 files" in w for w in clip.warnings)
