@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Iterator
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, NamedTuple
 
@@ -110,7 +111,7 @@ class Scene:
     defs: dict[str, Node] = field(default_factory=dict)  # the file's DEF names
     meta: dict[str, str] = field(default_factory=dict)  # X3D <meta name content>
 
-    def walk(self):
+    def walk(self) -> Iterator[Node]:
         """Every node reachable from the roots once (USE'd nodes are visited once).
 
         PROTO instances are visited with their interface fields; their bodies are not
