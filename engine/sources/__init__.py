@@ -45,5 +45,9 @@ def open_source(spec: str | Path) -> AnimationSource:
         return cls(arg) if arg else cls()
     path = Path(arg if sep and name == "bap" else text)
     if not path.is_file():
-        raise SnhcError(f"{path}: no such animation file")
+        hint = ""
+        if sep and name != "bap" and len(name) > 1:  # a plugin name, not a drive letter
+            hint = (f" (nor a source plugin {name!r}; registered: "
+                    f"{', '.join(sorted(plugins)) or 'none'})")
+        raise SnhcError(f"{path}: no such animation file{hint}")
     return source_class("bap")(path)

@@ -71,6 +71,9 @@ def test_gif_and_png_frames_match_the_deterministic_mode(tmp_path, applause, nan
     [
         (["--frames", "50:99"], "outside the clip's frames 0:59"),
         (["--frames", "x"], "is not A:B"),
+        (["--frames", "5:2"], "selects no frames"),
+        (["--frames=-1:2"], "outside the clip's frames 0:59"),
+        (["--body", "nobody.wrl"], "no such body"),
         (["--out", "clip.avi"], "give a .mp4, a .gif or a folder"),
         (["--size", "161x120", "--out", "odd.mp4"], "even width and height"),
     ],
@@ -80,8 +83,9 @@ def test_user_mistakes_are_one_clear_message(tmp_path, applause, nancy, capsys, 
     monkeypatch.chdir(tmp_path)
     argv = ["render", applause, "--body", nancy, "--out", "x.mp4", *extra]
     assert main(argv) == 1
-    err = capsys.readouterr().err
+    out, err = capsys.readouterr()
     assert message in err and "Traceback" not in err
+    assert "<- BAP" not in out  # the mistake comes before the long BAP report, not after it
 
 
 def test_missing_bap_file(tmp_path, capsys):

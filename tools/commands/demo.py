@@ -51,7 +51,7 @@ def play_demo(args: argparse.Namespace) -> int:
 
 
 def render_demo(args: argparse.Namespace) -> int:
-    from tools.commands.render import build_engine, parse_frames, render_frames
+    from tools.commands.render import build_engine, parse_frames, plural, render_frames
 
     out = Path(args.out) / "demo.mp4"
     sheet = Path(args.out) / "demo-sheet.png"
@@ -59,7 +59,7 @@ def render_demo(args: argparse.Namespace) -> int:
                              also=args.also)
     frames = parse_frames(None, engine.frames)
     render_frames(engine, frames, out, "mp4", sheet)
-    print(f"wrote {out} ({len(frames)} frames, {args.size[0]}x{args.size[1]}, "
+    print(f"wrote {out} ({plural(len(frames), 'frame')}, {args.size[0]}x{args.size[1]}, "
           f"{engine.fps:g} fps)")
     print(f"wrote {sheet} (contact sheet)")
     return 0

@@ -89,10 +89,10 @@ def parse_frames(text: str | None, total: int | None) -> range:
         raise SnhcError(f"--frames {text!r} is not A:B (frame numbers)") from None
     if stop is None:
         raise SnhcError("a live source has no end: give --frames A:B with B")
-    if total is not None and not (0 <= start < stop <= total):
+    if stop <= start:
+        raise SnhcError(f"--frames {text!r} selects no frames (B must be greater than A)")
+    if start < 0 or (total is not None and stop > total):
         raise SnhcError(f"--frames {text!r} is outside the clip's frames 0:{total}")
-    if start < 0 or stop <= start:
-        raise SnhcError(f"--frames {text!r} selects no frames")
     return range(start, stop)
 
 
@@ -119,8 +119,6 @@ def build_engine(file: str, body_spec: str | None, size: tuple[int, int], camera
     if not quiet:
         for w in warnings:
             print(f"warning: {w}", file=sys.stderr)
-        for line in engine.report():
-            print(line)
     return engine, source
 
 
@@ -131,17 +129,22 @@ def run(args: argparse.Namespace) -> int:
         raise SnhcError(f"an .mp4 needs an even width and height, not {w}x{h}")
     engine, source = build_engine(args.file, args.body, args.size, args.camera, also=args.also)
     frames = parse_frames(args.frames, engine.frames)
+    print("\n".join(engine.report()))  # what the body does with the BAPs it lacks joints for
     sheet = sheet_path(out, kind, args.contact_sheet)
     engine.start()
     try:
         written = render_frames(engine, frames, out, kind, sheet)
     finally:
         engine.close()
-    print(f"wrote {written} ({len(frames)} frames, {args.size[0]}x{args.size[1]}, "
+    print(f"wrote {written} ({plural(len(frames), 'frame')}, {args.size[0]}x{args.size[1]}, "
           f"{engine.fps:g} fps)")
     if sheet is not None:
         print(f"wrote {sheet} (contact sheet)")
     return 0
+
+
+def plural(n: int, word: str) -> str:
+    return f"{n} {word}" if n == 1 else f"{n} {word}s"
 
 
 def sheet_path(out: Path, kind: str, option: str | None) -> Path | None:
