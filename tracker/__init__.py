@@ -1,0 +1,6 @@
+"""Camera/video head tracker: background model → person region → moments → head BAPs.
+
+Importing the package imports nothing heavy; torch comes with `tracker.pipeline` and the
+modules it uses. `tracker.live.TrackerSource` (the `snhc.sources` plugin) imports torch only
+in its tracking thread. See docs/tracker.md.
+"""

@@ -64,6 +64,13 @@ def test_user_mistakes_are_one_line_errors(args, message, tmp_path, capsys, monk
     assert message in err and "Traceback" not in err
 
 
+def test_an_absent_camera_leaves_an_empty_valid_file(tmp_path, capsys):
+    out = tmp_path / "cam.bap"
+    assert main(["track", "--camera", "57", "--out", str(out)]) == 1
+    assert "camera could not be opened" in capsys.readouterr().err
+    assert len(read_bap(out).frame_numbers) == 0
+
+
 def test_play_without_a_display_says_so(data_file, capsys, monkeypatch):
     monkeypatch.delenv("DISPLAY", raising=False)
     monkeypatch.delenv("WAYLAND_DISPLAY", raising=False)

@@ -96,7 +96,13 @@ def run(args: argparse.Namespace) -> int:
     from tracker.session import run_tracking
 
     torch.set_num_threads(1)
-    source = VideoSource(spec, config.size)
+    try:
+        source = VideoSource(spec, config.size)
+    except SnhcError as exc:
+        if out is None:
+            raise
+        _empty_bap(out)  # every ending leaves a valid file, even when nothing could be read
+        raise SnhcError(f"{exc} ({out} is valid, 0 frames)") from None
     source.skip(args.start)
     report = run_tracking(source, Tracker(config), out=out, debug_video=args.debug_video,
                           batch=args.batch)
@@ -105,6 +111,13 @@ def run(args: argparse.Namespace) -> int:
     if problem:
         raise SnhcError(f"{problem} ({out or 'no file'} is valid, {report.tracked} frames)")
     return 0
+
+
+def _empty_bap(out: Path) -> None:
+    from content.bap import BapWriter
+    from tracker.baps import NBAPS_OUT
+
+    BapWriter(out, "snhc_head", 30.0, NBAPS_OUT).close()
 
 
 def _play(args, spec, config, out: Path | None) -> int:
