@@ -2,6 +2,9 @@
 
   .venv/bin/python benchmarks/bench_engine.py [--body BODY] [--bap FILE] [--frames N]
 
+Without --body/--bap: Nancy playing EPFL's applause.bap, then the built-in avatar playing the
+project's demo.bap.
+
 1. CPU ms per frame in the animation + skeleton systems for 1, 100 and 1000 characters playing
    one .bap on one body (batched: one sample and one FK call per frame), and for 100 characters
    each with its own source (unbatched sampling) for comparison.
@@ -25,6 +28,7 @@ REPO = Path(__file__).resolve().parent.parent
 DATA = Path(os.environ.get("SNHC_SHARED_DATA", REPO.parent / "shared" / "data"))
 DEFAULT_BAP = DATA / "bap" / "epfl_1998" / "applause.bap"
 DEFAULT_BODY = DATA / "vrml" / "nancy_3name3d_v1.2b.wrl"
+DEMO_BAP = REPO / "content" / "default" / "demo.bap"
 
 FIRST_FRAME = """
 import time, sys
@@ -78,46 +82,56 @@ def frame_ms(body, source, count: int, frames: int) -> float:
     return ms
 
 
-def main() -> int:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--body", default=str(DEFAULT_BODY))
-    parser.add_argument("--bap", default=str(DEFAULT_BAP))
-    parser.add_argument("--frames", type=int, default=30)
-    args = parser.parse_args()
-
+def bench(body_spec: str | None, bap: str, frames: int) -> bool:
+    """Print every figure for one body and clip; True if torch was imported on the way."""
     from content.bap import read_bap
     from engine.app import load_body
     from engine.sources.bapfile import BapFileSource
 
-    body, _ = load_body(args.body)
-    clip = read_bap(args.bap)
-    shared = BapFileSource(args.bap)
-    print(f"body {body.name}: {len(body.joints)} joints; clip {Path(args.bap).name}: "
-          f"{len(clip.values)} frames at {clip.fps:g} fps; {args.frames} frames timed")
+    body, _ = load_body(body_spec)
+    clip = read_bap(bap)
+    shared = BapFileSource(bap)
+    print(f"\n## body {body.name}: {len(body.joints)} joints; clip {Path(bap).name}: "
+          f"{len(clip.values)} frames at {clip.fps:g} fps; {frames} frames timed")
     print("animation + skeleton systems, CPU ms per frame:")
     for count in (1, 100, 1000):
-        ms = systems_ms(body, lambda i: shared, count, args.frames)
+        ms = systems_ms(body, lambda i: shared, count, frames)
         print(f"  {count:5d} characters, one shared clip : {ms:8.2f} ms  "
               f"({ms * 1000 / count:7.1f} us per character)")
-    ms = systems_ms(body, lambda i: BapFileSource(clip=clip), 100, args.frames)
+    ms = systems_ms(body, lambda i: BapFileSource(clip=clip), 100, frames)
     print(f"    100 characters, own source each  : {ms:8.2f} ms  "
           f"({ms * 10:7.1f} us per character)")
 
     print("whole headless frame, 640x480 (systems + render + readback):")
     for count in (1, 100):
-        ms = frame_ms(body, shared, count, max(args.frames // 3, 5))
+        ms = frame_ms(body, shared, count, max(frames // 3, 5))
         print(f"  {count:5d} characters: {ms:8.1f} ms  ({1000 / ms:5.1f} fps)")
 
-    code = FIRST_FRAME.format(bap=args.bap, body=args.body)
+    code = FIRST_FRAME.format(bap=bap, body=body_spec)
     t0 = time.perf_counter()
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                          cwd=REPO, check=True)
     total = (time.perf_counter() - t0) * 1000
     inner, torch_loaded = out.stdout.split()
-    print(f"start-up to first frame (640x480, headless, {Path(args.body).name}): "
-          f"{inner} ms after interpreter start, {total:.0f} ms with it; "
-          f"torch imported: {torch_loaded}")
-    return 1 if torch_loaded == "True" else 0
+    name = Path(body_spec).name if body_spec else "the built-in pack"
+    print(f"start-up to first frame (640x480, headless, {name}): {inner} ms after interpreter "
+          f"start, {total:.0f} ms with it; torch imported: {torch_loaded}")
+    return torch_loaded == "True"
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--body", default=None, help="a pack, .wrl or .x3d (default: Nancy "
+                        "with applause.bap, then the built-in avatar with demo.bap)")
+    parser.add_argument("--bap", default=None, help="the clip (default: as above)")
+    parser.add_argument("--frames", type=int, default=30)
+    args = parser.parse_args()
+    if args.body or args.bap:
+        runs = [(args.body, args.bap or str(DEFAULT_BAP))]
+    else:
+        runs = [(str(DEFAULT_BODY), str(DEFAULT_BAP)), (None, str(DEMO_BAP))]
+    torch_seen = [bench(body, bap, args.frames) for body, bap in runs]
+    return 1 if any(torch_seen) else 0
 
 
 if __name__ == "__main__":

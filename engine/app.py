@@ -31,6 +31,7 @@ if TYPE_CHECKING:
 
 VRML_SUFFIXES = (".wrl", ".wrl.gz", ".wrz", ".x3d")
 VIEW_SAMPLES = 240  # frames of a clip at which `Engine.view_points` poses the characters
+MIN_VIEW_SAMPLES = 12
 
 
 def load_body(spec: str | Path | None) -> tuple[Body, list[str]]:
@@ -222,8 +223,9 @@ class Engine:
         """(K, 3) scene points a camera should keep in view to show the whole animation.
 
         For clips: every character's geometry at up to `samples` evenly spaced frames of the
-        scene (every frame of a shorter one), each joint's vertices standing in as the 8
-        corners of their box. A live source has no future to look at: the corners of its rest
+        scene (every frame of a shorter one; N characters share them, but get at least
+        `MIN_VIEW_SAMPLES` each), each joint's vertices standing in as the 8 corners of their
+        box. A live source has no future to look at: the corners of its rest
         box grown by a share of the figure's height (more above, where raised hands go).
         """
         if self.duration is None:
@@ -232,9 +234,10 @@ class Engine:
             lo, hi = bounds + np.array([[-0.1, -0.02, -0.1], [0.1, 0.18, 0.1]]) * height
             return np.array([[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1])
                              for z in (lo[2], hi[2])])
-        times = self._view_times(samples)
-        return np.concatenate([self._posed_points(entity, times)
-                               for entity, _ in self.world.query(Character)])
+        entities = [entity for entity, _ in self.world.query(Character)]
+        # a crowd shares the budget (its box is set by its outer members, with the margin)
+        times = self._view_times(max(samples // len(entities), MIN_VIEW_SAMPLES))
+        return np.concatenate([self._posed_points(entity, times) for entity in entities])
 
     def _view_times(self, samples: int = VIEW_SAMPLES) -> np.ndarray:
         """Up to `samples` evenly spaced frame times over the scene (all its frames if fewer)."""
