@@ -29,7 +29,8 @@ from content.errors import ParseError, SnhcError
 log = logging.getLogger("snhc.bap")
 
 MASK_LENGTHS = (NUM_STANDARD, NUM_BAPS)
-VALUE_LIMIT = 2**31 - 1  # Visage reads values with %d: anything larger is not a BAP value
+MAX_DIGITS = 10  # 32-bit values (Visage reads them with %d) have at most 10 digits
+VALUE_LIMIT = 10**MAX_DIGITS - 1  # so the bulk parser never meets a value int64 cannot hold
 FAP_MASK_LENGTH = 68  # a .fap file (face animation) has the same layout with 68 FAPs
 UNITS = ("standard", "vreng")
 LAYOUT_NAMES = ("standard", *LAYOUTS)
@@ -205,18 +206,13 @@ class BapFrameReader(Iterator[BapFrame]):
     def _values(self, tokens: list[str], text: str, line: int, where: str) -> np.ndarray:
         if not tokens:
             raise ParseError(f"{where}: the values line is empty", self.file, line, 1)
-        if _INT_LINE.match(text) is None:
+        if _INT_LINE.match(text) is None:  # the regular expression also bounds the digits
             k = next(k for k, t in enumerate(tokens) if not _is_int(t))
             what = "frame number" if k == 0 else "value"
-            raise ParseError(f"{where}: {what} {tokens[k]!r} is not an integer",
-                             self.file, line, _token_column(text, k))
-        if max(map(len, tokens)) >= 10:  # only a token of 10+ characters can be too large
-            for k, token in enumerate(tokens):
-                if abs(int(token)) > VALUE_LIMIT:
-                    what = "frame number" if k == 0 else "value"
-                    raise ParseError(f"{where}: {what} {token} is out of range (a 32-bit "
-                                     f"integer, at most {VALUE_LIMIT} in size)", self.file,
-                                     line, _token_column(text, k))
+            problem = "is not an integer" if _INT.match(tokens[k]) is None else \
+                f"has more than {MAX_DIGITS} digits: not a BAP value"
+            raise ParseError(f"{where}: {what} {tokens[k]!r} {problem}", self.file, line,
+                             _token_column(text, k))
         return np.array(tokens, dtype=np.int64)
 
     def _convert(self, index: int, number: int, mask: np.ndarray, values: np.ndarray,
@@ -247,7 +243,8 @@ class BapFrameReader(Iterator[BapFrame]):
 
 
 _INT = re.compile(r"[+-]?[0-9]+\Z")
-_INT_LINE = re.compile(r"[+-]?[0-9]+(?:\s+[+-]?[0-9]+)*\Z")
+_BAP_INT = rf"[+-]?0*[0-9]{{1,{MAX_DIGITS}}}"  # leading zeros do not count, as for the bulk
+_INT_LINE = re.compile(rf"{_BAP_INT}(?:\s+{_BAP_INT})*\Z")
 _SHORTEST_MASK = 2 * NUM_STANDARD - 1  # characters of a single-spaced 186-token mask
 
 
@@ -257,7 +254,8 @@ def _without_bom(text: str) -> str:
 
 
 def _is_int(token: str) -> bool:
-    return _INT.match(token) is not None  # stricter than int(): no "1_000", no spaces
+    """An integer of at most MAX_DIGITS digits (stricter than int(): no "1_000", no spaces)."""
+    return _INT.match(token) is not None and len(token.lstrip("+-").lstrip("0")) <= MAX_DIGITS
 
 
 def _only_bits(text: str) -> bool:

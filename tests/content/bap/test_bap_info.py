@@ -59,8 +59,8 @@ def test_a_value_out_of_range_is_named(tmp_path, capsys):
     path.write_text("3.1 x 30 1\n" + " ".join(["1"] + ["0"] * 185) + "\n0 99999999999\n")
     assert main(["bap-info", str(path)]) == 1
     captured = capsys.readouterr()
-    assert "big.bap:3:3: frame index 0 (frame number 0): value 99999999999 is out of range" in \
-        captured.err
+    assert ("big.bap:3:3: frame index 0 (frame number 0): value '99999999999' has more than 10 "
+            "digits") in captured.err
 
 
 def test_every_real_file_gets_a_summary_or_one_error_line(shared_data, capsys):

@@ -80,11 +80,12 @@ def test_mask_length_is_counted_not_taken_from_the_version(tmp_path):
          ["frame index 0 (frame number 0)", "1 values", "selects 2"]),
         (["3.1 s 10 1", mask(186, 1, 2), "0 5 1.5"], 3, 5, ["value '1.5' is not an integer"]),
         (["3.1 s 10 1", mask(186, 1), "x 5"], 3, 1, ["frame number 'x' is not an integer"]),
-        # beyond int64: np.fromstring would saturate it silently; beyond int32: no BAP value
+        # beyond int64 np.fromstring would saturate it silently; 32-bit values have <= 10 digits
         (["3.1 s 10 1", mask(186, 1), "0 99999999999999999999999"], 3, 3,
-         ["value 99999999999999999999999 is out of range"]),
-        (["3.1 s 10 1", mask(186, 1), "0 -2147483648"], 3, 3, ["out of range", "2147483647"]),
-        (["3.1 s 10 1", mask(186, 1), "4294967296 5"], 3, 1, ["frame number 4294967296 is out"]),
+         ["value '99999999999999999999999' has more than 10 digits: not a BAP value"]),
+        (["3.1 s 10 1", mask(186, 1), "0 -12345678901"], 3, 3, ["'-12345678901' has more than"]),
+        (["3.1 s 10 1", mask(186, 1), "12345678901 5"], 3, 1,
+         ["frame number '12345678901' has more than 10 digits"]),
         (["2.1 face 10 1", mask(68, 1), "0 5"], 2, 1,
          ["68 tokens", "with version 2.1 this is a .fap (face animation) file"]),
         (["3.1 s 10 2", mask(186, 1), "0 5", mask(186, 1)], 4, 1,
@@ -213,12 +214,13 @@ def test_n2068_layout_option_renumbers(tmp_path):
                      by_name("HumanoidRoot_tr_vertical").number: 3}
 
 
-def test_the_largest_32_bit_values_read(tmp_path):
-    path = write(tmp_path, "3.1 s 10 1", mask(186, 1, 2), "0 2147483647 -2147483647")
+def test_values_of_ten_digits_read(tmp_path):
+    path = write(tmp_path, "3.1 s 10 1", mask(186, 1, 2, 3, 4),
+                 "0 2147483647 -2147483648 +9999999999 -000000000007")
     clip = read_bap(path)
-    assert clip.values[0, :2].tolist() == [2147483647, -2147483647]
+    assert clip.values[0, :4].tolist() == [2147483647, -2147483648, 9999999999, -7]
     with open(path) as f:
-        assert list(iter_bap_frames(f))[0].values[:2].tolist() == [2147483647, -2147483647]
+        assert list(iter_bap_frames(f))[0].values[:4].tolist() == clip.values[0, :4].tolist()
 
 
 @pytest.mark.parametrize("encode", [
