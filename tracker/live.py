@@ -33,7 +33,8 @@ class TrackerSource(LiveSource):
 
     def __init__(self, spec: str | int = "0", *, config: TrackerConfig | None = None,
                  out: str | Path | None = None, debug_video: str | Path | None = None,
-                 start_frame: int = 0, realtime: bool = True) -> None:
+                 csv: str | Path | None = None, start_frame: int = 0,
+                 realtime: bool = True) -> None:
         from tracker.capture import DEFAULT_SIZE, VideoSource
 
         self.spec = parse_spec(spec)
@@ -41,7 +42,7 @@ class TrackerSource(LiveSource):
         self._source = VideoSource(self.spec, size)  # fails now, in the caller, if absent
         self._source.skip(start_frame)
         super().__init__(fps=self._source.fps, name=f"tracker: {self._source.name}")
-        self.config, self.out, self.debug_video = config, out, debug_video
+        self.config, self.out, self.debug_video, self.csv = config, out, debug_video, csv
         self.realtime = realtime  # play a file at its own speed (False: as fast as it tracks)
         self.report: TrackReport | None = None
         self.error: str | None = None
@@ -81,7 +82,8 @@ class TrackerSource(LiveSource):
         self.tracker = Tracker(self.config)
         try:
             self.report = run_tracking(self._source, self.tracker, out=self.out,
-                                       debug_video=self.debug_video, on_observation=self._push,
+                                       debug_video=self.debug_video, csv=self.csv,
+                                       on_observation=self._push,
                                        realtime=self.realtime, batch=1, stop=self._stop)
             self.error = self.report.problem()
         except Exception as exc:  # the thread must say why it died, never take the app down

@@ -60,12 +60,16 @@ def run_tracking(
     *,
     out: str | Path | None = None,
     debug_video: str | Path | None = None,
+    csv: str | Path | None = None,
     on_observation: Callable[[Observation], None] | None = None,
     batch: int = 32,
     realtime: bool = False,
     stop: threading.Event | None = None,
 ) -> TrackReport:
     """Track `source` to the end (or until `stop` is set); see the module docstring.
+
+    Outputs (each optional): the .bap `out`, the `debug_video`, the per-frame measurement
+    table `csv` (raw and filtered values, tracker.table), and `on_observation(obs)`.
 
     `batch` frames are analysed at once (use 1 for a camera: lowest latency). `realtime`
     paces a file at its own frame rate (for the live player).
@@ -82,6 +86,11 @@ def run_tracking(
 
         debug = DebugVideo(debug_video, source.fps, tracker.config.size)
         tracker.keep_masks = True
+    table = None
+    if csv:
+        from tracker.table import MeasurementTable
+
+        table = MeasurementTable(csv)
     batch = 1 if source.is_camera or realtime else max(1, batch)
     started = time.perf_counter()
     capture_s = 0.0
@@ -106,6 +115,8 @@ def run_tracking(
                 _record(report, obs)
                 if obs.found and writer is not None:
                     writer.write_frame(obs.frame, obs.values, obs.mask)
+                if table is not None:
+                    table.write(obs)
                 if on_observation is not None:
                     on_observation(obs)
                 if debug is not None:
@@ -118,6 +129,8 @@ def run_tracking(
             writer.close()
         if debug is not None:
             debug.close()
+        if table is not None:
+            table.close()
         source.close()
     if stop is not None and stop.is_set():
         report.stopped, report.ended = True, report.ended or "stopped"

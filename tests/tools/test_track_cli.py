@@ -17,9 +17,9 @@ def _snhc(*args: str) -> subprocess.CompletedProcess:
 
 
 def test_track_writes_a_bap_and_a_debug_video(data_file, tmp_path):
-    out, dbg = tmp_path / "head.bap", tmp_path / "dbg.mp4"
+    out, dbg, table = tmp_path / "head.bap", tmp_path / "dbg.mp4", tmp_path / "t.csv"
     done = _snhc(str(data_file(WALLFLOWER)), "--start", "487", "--out", str(out),
-                 "--debug-video", str(dbg), "--verbose")
+                 "--debug-video", str(dbg), "--csv", str(table), "--verbose")
     assert done.returncode == 0, done.stderr
     assert "person first found at frame 6" in done.stdout  # 637..641
     assert "ms per frame: capture" in done.stdout and "moments" in done.stdout
@@ -32,6 +32,16 @@ def test_track_writes_a_bap_and_a_debug_video(data_file, tmp_path):
     video = cv2.VideoCapture(str(dbg))
     assert int(video.get(cv2.CAP_PROP_FRAME_COUNT)) == 901 - 487
     assert int(video.get(cv2.CAP_PROP_FRAME_WIDTH)) == 320
+    # the table: one row per frame after the reference, raw BAPs beside the filtered ones
+    import csv
+
+    with open(table) as fh:
+        rows = list(csv.DictReader(fh))
+    assert [int(r["frame"]) for r in rows] == list(range(637, 901))
+    found = [r for r in rows if r["found"] == "1"]
+    assert len(found) == len(clip.frame_numbers)
+    assert [int(r["bap48"]) for r in found] == clip.values[:, 47].tolist()
+    assert any(r["bap48_raw"] != r["bap48"] for r in found)
 
 
 def test_a_broken_video_ends_with_a_message_and_a_valid_file(data_file, tmp_path):

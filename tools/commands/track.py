@@ -38,6 +38,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="the input is a mirror (selfie) view: swap the head's left and right")
     parser.add_argument("--debug-video", type=Path, default=None, metavar="DBG.mp4",
                         help="write the input with mask, region, centroid and axes drawn on it")
+    parser.add_argument("--csv", type=Path, default=None, metavar="TABLE.csv",
+                        help="per-frame measurements: raw and filtered angles and BAPs")
     parser.add_argument("--batch", type=int, default=32, help="frames analysed at once (files)")
     parser.add_argument("--verbose", "-v", action="store_true",
                         help="print the cost per stage (capture, mask, cleanup, moments, bap)")
@@ -105,7 +107,7 @@ def run(args: argparse.Namespace) -> int:
         raise SnhcError(f"{exc} ({out} is valid, 0 frames)") from None
     source.skip(args.start)
     report = run_tracking(source, Tracker(config), out=out, debug_video=args.debug_video,
-                          batch=args.batch)
+                          csv=args.csv, batch=args.batch)
     _print_report(report, out, args)
     problem = report.problem()
     if problem:
@@ -127,7 +129,7 @@ def _play(args, spec, config, out: Path | None) -> int:
     if not has_display():
         raise SnhcError(NO_DISPLAY + "; or track to a file: snhc track VIDEO --out head.bap")
     source = TrackerSource(spec, config=config, out=out, debug_video=args.debug_video,
-                           start_frame=args.start)
+                           csv=args.csv, start_frame=args.start)
     body, warnings = load_body(args.body)
     for w in warnings:
         print(f"warning: {w}")
@@ -147,8 +149,9 @@ def _print_report(report, out: Path | None, args: argparse.Namespace) -> None:
         print(f"person first found at frame {report.first_found}")
     if out is not None:
         print(f"wrote {out} ({report.tracked} frames at {report.fps:g} fps)")
-    if args.debug_video is not None:
-        print(f"wrote {args.debug_video}")
+    for extra in (args.debug_video, args.csv):
+        if extra is not None:
+            print(f"wrote {extra}")
     if args.verbose and report.stage_ms:
         cost = ", ".join(f"{k} {v:.3f}" for k, v in report.stage_ms.items())
         print(f"ms per frame: {cost}")

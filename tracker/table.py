@@ -1,0 +1,44 @@
+"""The per-frame measurement table (`snhc track --csv`): raw and filtered values side by side.
+
+One row per analysed frame after the reference phase (frames without a person included, with
+found=0 and empty measurements). Angles in degrees in the camera view (roll clockwise on
+screen, turn with the nose towards image-left), positions in analysis pixels, BAP values in
+file units (1e-5 rad) before (`raw`) and after the One-Euro filter. Format: docs/tracker.md.
+"""
+
+from __future__ import annotations
+
+import csv
+import math
+from pathlib import Path
+
+from tracker.pipeline import Observation
+
+COLUMNS = ("frame", "t", "found", "area", "cx", "cy", "theta_deg", "head_cx", "head_cy",
+           "roll_deg", "turn_deg", "ratio", "bap48_raw", "bap49_raw", "bap48", "bap49")
+
+
+class MeasurementTable:
+    def __init__(self, path: str | Path) -> None:
+        self._file = open(path, "w", newline="")  # closed by close()
+        self._csv = csv.writer(self._file)
+        self._csv.writerow(COLUMNS)
+
+    def write(self, obs: Observation) -> None:
+        if not obs.found:
+            self._csv.writerow([obs.frame, f"{obs.t:.4f}", 0, obs.area] + [""] * 12)
+        else:
+            turn = _deg(obs.turn) if obs.calibrated else ""
+            raw, val = obs.raw, obs.values
+            self._csv.writerow([
+                obs.frame, f"{obs.t:.4f}", 1, obs.area, f"{obs.cx:.2f}", f"{obs.cy:.2f}",
+                _deg(obs.theta), f"{obs.head_cx:.2f}", f"{obs.head_cy:.2f}", _deg(obs.roll),
+                turn, f"{obs.ratio:.4f}", raw[47], raw[48], val[47], val[48]])
+        self._file.flush()
+
+    def close(self) -> None:
+        self._file.close()
+
+
+def _deg(rad: float) -> str:
+    return f"{math.degrees(rad):.2f}"
