@@ -14,6 +14,7 @@ from types import TracebackType
 import numpy as np
 
 from content.bap.clip import BapClip
+from content.bap.reader import VALUE_LIMIT
 from content.bap.table import NUM_BAPS, NUM_STANDARD
 from content.errors import SnhcError
 
@@ -70,9 +71,22 @@ def _frame_arrays(values, mask, nbaps: int) -> tuple[np.ndarray, np.ndarray]:
     if mask[nbaps:].any():
         raise SnhcError(f"a {VERSIONS[nbaps]} file has {nbaps} BAPs; extension BAPs "
                         f"{np.flatnonzero(mask[nbaps:])[:5] + nbaps + 1} are masked")
-    if values.dtype.kind == "f":
-        values = np.rint(values)
-    return mask[:nbaps], values[:nbaps][mask[:nbaps]].astype(np.int64)
+    masked = values[:nbaps][mask[:nbaps]]
+    if masked.dtype.kind == "f":
+        if not np.isfinite(masked).all():
+            raise SnhcError("a masked BAP value is not a finite number")
+        masked = np.rint(masked)
+    return mask[:nbaps], _checked(masked)
+
+
+def _checked(values: np.ndarray, what: str = "BAP value") -> np.ndarray:
+    """-> int64 values that a reader accepts: at most 10 digits (`reader.VALUE_LIMIT`).
+    Compared before the cast, where a float beyond int64 would wrap around."""
+    big = (values > VALUE_LIMIT) | (values < -VALUE_LIMIT)
+    if np.any(big):
+        raise SnhcError(f"{what} {np.asarray(values)[big].flat[0]:.0f} has more than 10 digits: "
+                        f"no .bap reader accepts it")
+    return np.asarray(values).astype(np.int64)
 
 
 class BapWriter:
@@ -95,6 +109,7 @@ class BapWriter:
         """One frame: `values` (186 or 296,) in file units; `mask` selects what is written
         (all BAPs when None). Flushed at once, so a reader can follow the file live."""
         mask, masked = _frame_arrays(values, mask, self.nbaps)
+        number = int(_checked(np.array([number]), "frame number")[0])
         self._file.write(_mask_line(mask) + _values_line(number, masked))
         self._file.flush()
         self.frames_written += 1
@@ -123,6 +138,8 @@ def write_bap(clip: BapClip, path: str | Path, *, nbaps: int | None = None,
     nbaps = _check_nbaps(clip.nbaps if nbaps is None else nbaps)
     if clip.masks[:, nbaps:].any():
         raise SnhcError(f"{clip.source or 'the clip'} uses extension BAPs; write it with 296")
+    _checked(clip.values[:, :nbaps][clip.masks[:, :nbaps]])
+    _checked(clip.frame_numbers, "frame number")
     path = Path(path)
     head = _comment_lines(comments)
     lines = [f"{head}{NOTE}\n{VERSIONS[nbaps]} {_check_name(clip.name)} {_fps_text(clip.fps)} "

@@ -76,6 +76,21 @@ def test_writer_rejects_what_a_file_cannot_hold(tmp_path):
             w.write_frame(0, np.ones(296), np.ones(296, dtype=bool))
         with pytest.raises(SnhcError, match="values"):
             w.write_frame(0, np.ones(100))
+        # values no reader accepts are refused, not written as garbage (NaN cast to int64)
+        for bad in (np.nan, np.inf, 1e12, -2**63):
+            values = np.zeros(186, dtype=type(bad) if isinstance(bad, int) else float)
+            values[31] = bad
+            with pytest.raises(SnhcError, match="finite|more than 10 digits"):
+                w.write_frame(0, values)
+        with pytest.raises(SnhcError, match="frame number 12345678901 has more than 10 digits"):
+            w.write_frame(12345678901, np.zeros(186))
+        w.write_frame(1, np.full(186, -9999999999.4))  # the largest magnitude, rounded
+    back = read_bap(tmp_path / "x.bap")
+    assert back.frame_numbers.tolist() == [1] and (back.values[0, :186] == -9999999999).all()
+    clip = read_bap(tmp_path / "x.bap")
+    clip.values[0, 0] = 10**10
+    with pytest.raises(SnhcError, match="BAP value 10000000000 has more than 10 digits"):
+        write_bap(clip, tmp_path / "y.bap")
 
 
 def test_comments_cannot_break_the_records(tmp_path):
