@@ -101,7 +101,13 @@ def _world_info(scene: Scene) -> tuple[str, list[str]]:
             continue
         title = title or str(node.fields.get("title") or "").strip()
         for entry in node.fields.get("info") or []:
-            rights += [ln.strip() for ln in str(entry).splitlines() if _RIGHTS.search(ln)]
+            lines = [ln.strip() for ln in str(entry).splitlines()]
+            for k, line in enumerate(lines):
+                if not _RIGHTS.search(line):
+                    continue
+                if line.endswith(":") and k + 1 < len(lines):  # "Copyright:" heads the terms
+                    line = f"{line} {lines[k + 1]}".strip()
+                rights.append(line)
     return " ".join(title.split()), rights
 
 

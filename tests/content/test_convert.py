@@ -77,6 +77,8 @@ def test_provenance_quotes_the_files_rights(converted):
     assert joe["usage"] == "Do not Remove those lines - Do not use in a commercial way"
     dilbert = converted(FW + "dilbert_005.wrl").body.provenance
     assert "Copyright 1997 Protozoa Inc." in dilbert["copyright"]  # WorldInfo info text
+    # a heading line ending in ':' is kept with the terms on the line after it
+    assert "HANIM 1.1 Scene Graph Copyright: Just don't sell it for $$$..." in dilbert["copyright"]
     boxman = converted("x3d/BoxMan.x3d").body.provenance
     assert boxman["copyright"] == "(C) 2000 James Smith - james@vapourtech.com"
     assert boxman["license"] == "../license.html"
