@@ -208,14 +208,21 @@ def nancy(shared_data) -> Body:
     return convert(shared_data / "vrml" / "nancy_3name3d_v1.2b.wrl").body
 
 
-def test_applause_on_nancy_renders_every_frame_without_gl_errors(ctx, nancy, applause):
-    from engine.render.renderer import BACKGROUND, Renderer
+def one_character_scene(ctx, body, source, preset="front", size=(160, 120), shadows=True):
+    """A renderer and an engine with one character, framed by `preset`."""
+    from engine.render.renderer import Renderer
 
-    size = (160, 120)
-    renderer = Renderer(ctx, size)
+    renderer = Renderer(ctx, size, shadows=shadows)
     engine = Engine(renderer)
-    engine.add_character(nancy, applause)
-    engine.frame_camera("front", aspect=size[0] / size[1])
+    engine.add_character(body, source)
+    engine.frame_camera(preset, aspect=size[0] / size[1])
+    return engine, renderer
+
+
+def test_applause_on_nancy_renders_every_frame_without_gl_errors(ctx, nancy, applause):
+    from engine.render.renderer import BACKGROUND
+
+    engine, renderer = one_character_scene(ctx, nancy, applause)
     background = np.array(BACKGROUND) * 255
     images = []
     for k in range(engine.frames):
@@ -252,14 +259,11 @@ def test_two_characters_share_one_mesh_and_both_appear(ctx, nancy, applause, dat
 
 
 def test_the_scenes_light_entities_light_the_picture(ctx, nancy, applause):
-    from engine.render.renderer import DEFAULT_LIGHTS, Renderer
+    from engine.render.renderer import DEFAULT_LIGHTS
     from engine.scene import Light
 
     size = (160, 120)
-    renderer = Renderer(ctx, size)
-    engine = Engine(renderer)
-    engine.add_character(nancy, applause)
-    engine.frame_camera("front", aspect=size[0] / size[1])
+    engine, renderer = one_character_scene(ctx, nancy, applause, size=size)
     assert [(light.direction, light.color) for _, light in engine.lights()] == [
         tuple(map(tuple, map(np.asarray, pair))) for pair in DEFAULT_LIGHTS]
     default = engine.render_frame(10).astype(int)
@@ -286,16 +290,13 @@ def test_the_camera_frames_the_whole_animation_and_the_figure_fills_the_height(
         ctx, nancy, applause, preset, who):
     """Over the clip, the figure stays inside the picture and spans most of its height."""
     from content.pack import DEFAULT_PACK, load_pack
-    from engine.render.renderer import BACKGROUND, Renderer
+    from engine.render.renderer import BACKGROUND
 
     demo = REPO / "content" / "default" / "demo.bap"
     body, source = (nancy, applause) if who == "nancy" else (load_pack(DEFAULT_PACK),
                                                              BapFileSource(demo))
     size = (160, 120)
-    renderer = Renderer(ctx, size, shadows=False)
-    engine = Engine(renderer)
-    engine.add_character(body, source)
-    engine.frame_camera(preset, aspect=size[0] / size[1])
+    engine, renderer = one_character_scene(ctx, body, source, preset, size, shadows=False)
     renderer.floor.visible = False
     background = np.round(np.array(BACKGROUND) * 255)
     seen = np.zeros(size[::-1], bool)
