@@ -42,9 +42,28 @@ def test_gzipped_x3d_and_skinned_models_convert(data_file, tmp_path, capsys):
     assert "(4 skinned)" in capsys.readouterr().out
 
 
-@pytest.mark.parametrize("args", [["convert", "nowhere.wrl", "-o", "x"], ["info", "nowhere"]])
-def test_user_errors_are_one_line(args, tmp_path, capsys, monkeypatch):
+@pytest.mark.parametrize(
+    ("args", "words"),
+    [
+        (["convert", "nowhere.wrl", "-o", "x"], "nowhere.wrl: no such file"),
+        (["convert", ".", "-o", "x"], "is a folder; give a model file"),
+        (["convert", "cut.wrl", "-o", "x"], "cut.wrl:2:"),  # line and column of the cut
+        (["convert", "box.wrl", "-o", "x"], "no H-Anim humanoid"),
+        (["convert", "root.wrl", "-o", "file.txt/pack"], "cannot write the pack"),
+        (["info", "nowhere"], "nowhere: no such pack folder or file"),
+        (["info", "box.wrl"], "not a valid manifest"),
+    ],
+)
+def test_user_errors_are_one_line(args, words, tmp_path, capsys, monkeypatch):
     monkeypatch.chdir(tmp_path)
+    (tmp_path / "cut.wrl").write_text("#VRML V2.0 utf8\nTransform { children [ Shape {")
+    (tmp_path / "box.wrl").write_text("#VRML V2.0 utf8\nShape { geometry Box {} }\n")
+    (tmp_path / "file.txt").write_text("not a folder")
+    (tmp_path / "root.wrl").write_text(
+        '#VRML V2.0 utf8\nPROTO Joint [ exposedField SFString name "" ] { Group {} }\n'
+        'Joint { name "HumanoidRoot" }\n'
+    )
     assert main(args) == 1
     err = capsys.readouterr().err
     assert err.startswith(f"snhc {args[0]}: error:") and "Traceback" not in err
+    assert words in err and err.count("\n") == 1
