@@ -482,11 +482,30 @@ def _inspect(header: BapHeader, nbaps: int, masks: np.ndarray, numbers: np.ndarr
         found.append("this looks like a VREng-authored 3.2 file: VREng reads 3.2 values in its "
                      "own unit (1e5 = 180 degrees); if so, read it with unit='vreng'")
     used = masks.any(axis=0)
+    sweep = _old_vreng_sweep(header.name, np.flatnonzero(values.any(axis=0)) + 1)
+    if layout == "standard" and sweep:
+        found.append(sweep)
     if layout == "standard" and used[_ROOT_IN_OLD_VRENG].any() and not used[_OTHER_FINGERS].any():
         found.append("BAPs among 170-175 move without any other finger BAP: this looks like "
                      "VREng's pre-2024 numbering (HumanoidRoot at 170-175); if so, read it "
                      "with layout='vreng-old'")
     return found
+
+
+def _old_vreng_sweep(name: str, moving: np.ndarray) -> str:
+    """VREng's 2020 single-BAP test sweeps are named `N.bap` and move only position N. From 48
+    on that position is in VREng's pre-2024 numbering: the 19 named sweeps past 47 (c1_roll.bap
+    is '48.bap', l1_tilt.bap '107.bap', ...) all fit it, none the standard one."""
+    number = re.fullmatch(r"(\d+)\.bap", name)
+    if number is None or moving.tolist() != [int(number.group(1))]:
+        return ""
+    position = int(number.group(1))
+    old = LAYOUTS["vreng-old"].to_standard.get(position)
+    if position < 48 or old is None:
+        return ""
+    return (f"this looks like one of VREng's single-BAP test sweeps ('{name}' moves only BAP "
+            f"{position}), which use VREng's pre-2024 numbering: there position {position} is "
+            f"{BAPS[old - 1].name}; if so, read it with layout='vreng-old'")
 
 
 def _looks_vreng(masks: np.ndarray, values: np.ndarray, comments: list[str]) -> bool:

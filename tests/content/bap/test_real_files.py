@@ -133,3 +133,26 @@ def test_streaming_applies_the_same_options(data_file):
 def test_the_vreng_unit_on_a_3_1_file_is_flagged(data_file):
     clip = read_bap(data_file("bap/epfl_1998/applause.bap"), unit="vreng")
     assert any("unit='vreng' is VREng's unit for 3.2 files" in w for w in clip.warnings)
+
+
+def test_vreng_sweeps_are_flagged_as_its_old_numbering(shared_data):
+    """VREng's 2020 single-BAP sweeps, named 'N.bap' in their header, move only position N;
+    from 48 on that is VREng's pre-2024 numbering, as the named sweeps show: read with
+    layout='vreng-old', c1_roll.bap moves vc1_roll, l1_tilt.bap vl1_tilt, and so on."""
+    named = 0
+    for path in sorted((shared_data / "bap" / "vreng_2020").glob("*.bap")):
+        clip = read_bap(path, lenient=True)
+        flagged = any("single-BAP test sweeps" in w for w in clip.warnings)
+        number = int(clip.name[:-4]) if clip.name[:-4].isdigit() else 0
+        assert flagged == (number >= 48 and clip.moving().tolist() == [number]), path.name
+        if not flagged:
+            continue
+        old = read_bap(path, lenient=True, layout="vreng-old")
+        assert not any("single-BAP test sweeps" in w for w in old.warnings)
+        if not path.stem.isdigit() and path.stem != "l_pinky_pivotabduct":  # a VREng-only name
+            assert old.moving().tolist() == [by_name(path.stem).number], path.name
+            named += 1
+    assert named == 19
+    clip = read_bap(shared_data / "bap" / "vreng_2020" / "c1_roll.bap", lenient=True)
+    assert any("position 48 is vc1_roll; if so, read it with layout='vreng-old'" in w
+               for w in clip.warnings)
