@@ -1,6 +1,9 @@
-"""Parse time and MB/s of content.vrml on every real model, beside PyVRML97 on the same files.
+"""Parse and convert time and MB/s on every real model, beside PyVRML97 on the same files.
 
     .venv/bin/python benchmarks/bench_vrml.py [--repeat 7] [--no-pyvrml97]
+
+Columns: content.vrml parsing (`parse_file`), the whole conversion to a Body
+(`content.convert.convert`: parse + H-Anim extraction), and PyVRML97 parsing.
 
 PyVRML97 (the VRML97 parser on PyPI) is not a project dependency; install it only for this
 comparison:  .venv/bin/pip install PyVRML97==2.3.1   (without it, its column says so).
@@ -53,6 +56,18 @@ def ours(path: Path, repeat: int) -> dict:
     cpu, wall = best_of(lambda: parse_file(path), repeat)
     return {"ok": True, "cpu": cpu, "wall": wall, "nodes": sum(1 for _ in scene.walk()),
             "warnings": len(scene.warnings)}
+
+
+def converted(path: Path, repeat: int) -> dict:
+    from content.convert import convert
+    from content.errors import SnhcError
+
+    try:
+        convert(path)
+    except SnhcError as exc:
+        return {"ok": False, "error": str(exc)}
+    cpu, wall = best_of(lambda: convert(path), repeat)
+    return {"ok": True, "cpu": cpu, "wall": wall}
 
 
 def pyvrml97_worker(path: str, repeat: int) -> None:
@@ -126,19 +141,24 @@ def main() -> int:
     except ImportError:
         have_theirs = False
         print("PyVRML97 not installed: .venv/bin/pip install PyVRML97==2.3.1 to compare\n")
-    print(f"{'model':48} {'KB':>6}  {'content.vrml (CPU time)':38}  {'PyVRML97 2.3.1':38}")
-    passed = {"ours": 0, "theirs": 0}
+    print(f"{'model':48} {'KB':>6}  {'content.vrml parse (CPU time)':38}  "
+          f"{'convert to a Body (CPU time)':38}  {'PyVRML97 2.3.1 parse':38}")
+    passed = {"ours": 0, "converted": 0, "theirs": 0}
     for path in files:
         rel = path.relative_to(DATA).as_posix()
         size = size_of(path)
         mine = ours(path, args.repeat)
+        body = converted(path, max(1, args.repeat // 2))
         other = theirs(path, max(1, args.repeat // 3)) if have_theirs else None
         passed["ours"] += mine["ok"]
+        passed["converted"] += body["ok"]
         passed["theirs"] += bool(other and other["ok"])
         other_text = cell(other, size) if other else "(not run)"
-        print(f"{rel:48} {size / 1024:6.1f}  {cell(mine, size):38}  {other_text}")
+        print(f"{rel:48} {size / 1024:6.1f}  {cell(mine, size):38}  {cell(body, size):38}  "
+              f"{other_text}")
     print(f"\nfiles parsed: content.vrml {passed['ours']}/{len(files)}"
-          + (f", PyVRML97 {passed['theirs']}/{len(files)}" if have_theirs else ""))
+          + (f", PyVRML97 {passed['theirs']}/{len(files)}" if have_theirs else "")
+          + f"; converted: {passed['converted']}/{len(files)}")
     return 0
 
 
