@@ -134,7 +134,7 @@ def _play(args, spec, config, out: Path | None) -> int:
     for w in warnings:
         print(f"warning: {w}")
     player = play_window(source, body, report=args.verbose, screenshot=args.screenshot,
-                         screenshot_frame=150, quit_after=args.quit_after)
+                         screenshot_frame=60, quit_after=args.quit_after)
     print(f"quit: {player.quit_reason}; {source.superseded} tracked frames superseded")
     if source.report is not None:
         _print_report(source.report, out, args)
