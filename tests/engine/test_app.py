@@ -308,3 +308,40 @@ def test_the_camera_frames_the_whole_animation_and_the_figure_fills_the_height(
     rows = np.nonzero(seen.any(axis=1))[0]
     assert rows[-1] - rows[0] + 1 > 0.8 * size[1]
     renderer.release()
+
+
+@pytest.mark.parametrize("who", ["nancy", "default"])
+def test_one_bap_l_shoulder_abduct_plus_90_lifts_the_left_arm_to_the_image_right(
+        ctx, nancy, tmp_path, who):
+    """A real .bap file with one BAP set, through the whole player path (file, pose, render)."""
+    from content.bap import NUM_BAPS, BapClip, by_name, write_bap
+    from content.pack import DEFAULT_PACK, load_pack
+    from engine.render.renderer import BACKGROUND
+    from engine.scene import CameraView
+    from engine.sources import open_source
+
+    bap = by_name("l_shoulder_abduct").number - 1
+    values, masks = np.zeros((2, NUM_BAPS), np.int64), np.zeros((2, NUM_BAPS), bool)
+    values[1, bap], masks[1, bap] = round(math.radians(90) * 1e5), True  # frame 1: +90 degrees
+    path = tmp_path / "lift.bap"
+    write_bap(BapClip("3.1", "lift", 10.0, values, masks, np.arange(2), 296), path)
+    body = nancy if who == "nancy" else load_pack(DEFAULT_PACK)
+    size = (240, 180)
+    engine, renderer = one_character_scene(ctx, body, open_source(path), size=size,
+                                           shadows=False)
+    renderer.floor.visible = False
+    background = np.round(np.array(BACKGROUND) * 255)
+    rest, lifted = engine.render_frame(0), engine.render_frame(1)
+    figure = [np.abs(img.astype(float) - background).max(axis=2) > 3 for img in (rest, lifted)]
+    camera = engine.world.single(CameraView).camera
+    col, row = camera.project([body.joints[body.joint_index("l_shoulder")].center], size)[0]
+    rows, cols = np.nonzero(figure[1] & ~figure[0])  # where the arm went
+    assert len(rows) > 100
+    assert cols.min() > col - 3  # the humanoid's left is the image's right in a front view
+    assert np.ptp(cols) > 2 * np.ptp(rows)  # held out sideways: wide and flat
+    assert abs(np.median(rows) - row) < 0.1 * size[1]  # at shoulder height
+    right_shoulder = camera.project([body.joints[body.joint_index("r_shoulder")].center],
+                                    size)[0][0]
+    # the humanoid's right side (the image's left) has not moved
+    np.testing.assert_array_equal(rest[:, : int(right_shoulder)], lifted[:, : int(right_shoulder)])
+    renderer.release()
