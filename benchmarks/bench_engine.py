@@ -43,17 +43,18 @@ print(f"{{(t1 - t0) * 1000:.0f}} {{'torch' in sys.modules}}")
 
 
 def systems_ms(body, source_for, count: int, frames: int) -> float:
-    """Mean ms per frame for `count` characters (world.update without a renderer)."""
+    """Mean process-CPU ms per frame for `count` characters (world.update without a renderer;
+    numpy on one thread, so CPU time is the work done, whatever else the machine runs)."""
     from engine.app import Engine
 
     engine = Engine()
     for i in range(count):
         engine.add_character(body, source_for(i), start=(i % 30) / 30.0, loop=True)
     engine.update(0.0)  # warm-up
-    t0 = time.perf_counter()
+    t0 = time.process_time()
     for k in range(frames):
         engine.update(k / 30.0 + 0.013)  # between BAP frames: interpolation included
-    return (time.perf_counter() - t0) * 1000 / frames
+    return (time.process_time() - t0) * 1000 / frames
 
 
 def frame_ms(body, source, count: int, frames: int) -> float:
