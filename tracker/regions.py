@@ -54,21 +54,30 @@ def block_counts(mask: torch.Tensor, b: int) -> torch.Tensor:
     return cols.view(n, hb, b, wb).sum(dim=2)
 
 
-def _run_max(labels: torch.Tensor, dim: int) -> torch.Tensor:
-    """Give every run of non-zero labels along `dim` the run's largest label.
+class _Runs:
+    """The runs of on-cells along one dim of a bool grid, prepared for run maxima.
 
     Cells of run k are lifted by k·big (big > any label), so a running maximum (cummax) can
     never leak from an earlier run into a later one; the backward pass lowers them by k·big
     instead. Forward and backward prefix maxima together give each cell its run's maximum.
+    The run structure never changes while labels propagate, so it is computed once.
     """
-    big = float(labels.numel() + 1)
-    on = labels > 0
-    starts = on & ~F.pad(on.narrow(dim, 0, on.shape[dim] - 1), _pad_before(dim, on.dim()))
-    lift = torch.cumsum(starts, dim=dim).to(labels.dtype) * big
-    fwd = torch.cummax(torch.where(on, labels + lift, 0.0), dim=dim).values - lift
-    low = torch.where(on, labels - lift, -math.inf).flip(dim)
-    bwd = torch.cummax(low, dim=dim).values.flip(dim) + lift
-    return torch.where(on, torch.maximum(fwd, bwd), 0.0)
+
+    def __init__(self, on: torch.Tensor, dim: int) -> None:
+        self.dim = dim
+        big = float(on.numel() + 1)
+        starts = on & ~F.pad(on.narrow(dim, 0, on.shape[dim] - 1), _pad_before(dim, on.dim()))
+        self.lift = torch.cumsum(starts, dim=dim).to(torch.float64) * big
+        self.onf = on.to(torch.float64)
+        self.up = self.lift * self.onf  # forward input offsets (0 off the runs)
+        self.down = torch.where(on, -self.lift, -math.inf)  # backward input offsets
+
+    def max(self, labels: torch.Tensor) -> torch.Tensor:
+        """Every cell of a run gets the run's largest label (off cells stay 0)."""
+        d = self.dim
+        fwd = torch.cummax(labels + self.up, dim=d).values - self.lift
+        bwd = torch.cummax((labels + self.down).flip(d), dim=d).values.flip(d) + self.lift
+        return torch.maximum(fwd, bwd) * self.onf
 
 
 def _pad_before(dim: int, ndim: int) -> tuple[int, ...]:
@@ -82,11 +91,11 @@ def label_blocks(on: torch.Tensor) -> torch.Tensor:
     """(B, Hb, Wb) bool -> float64 labels (4-connected): 0 off, else the component's largest
     block index + 1. Alternating row and column run maxima converge in a few rounds."""
     n, hb, wb = on.shape
-    ids = torch.arange(1, hb * wb + 1, dtype=torch.float64).view(1, hb, wb)
-    labels = ids * on
+    rows, cols = _Runs(on, 2), _Runs(on, 1)
+    labels = torch.arange(1, hb * wb + 1, dtype=torch.float64).view(1, hb, wb) * rows.onf
     while True:
         before = labels
-        labels = _run_max(_run_max(labels, 2), 1)
+        labels = cols.max(rows.max(labels))
         if torch.equal(labels, before):
             return labels
 
