@@ -60,11 +60,15 @@ def test_play_opens_a_window_draws_and_quits_on_escape(tmp_path, data_file):
     need_tools()
     applause = data_file("bap/epfl_1998/applause.bap")
     nancy = data_file("vrml/nancy_3name3d_v1.2b.wrl")
-    done, shot = play_under_xvfb(tmp_path, "space Right Right Escape", str(applause),
-                                 "--body", str(nancy), "--size", "480x360")
+    done, shot = play_under_xvfb(tmp_path, "bracketright bracketright bracketleft l space "
+                                 "Home Right Right Escape", str(applause), "--body", str(nancy),
+                                 "--size", "480x360")
     assert done.returncode == 0, done.stdout + done.stderr
     # space paused, two Rights stepped two frames, Esc quit (not the 60 s time limit)
     assert "quit: escape at frame" in done.stdout and "(paused)" in done.stdout, done.stdout
+    # ] ] [ doubled, doubled and halved the speed; L turned the loop on; Home went back to
+    # frame 0, from where the two steps land on frame 2
+    assert "quit: escape at frame 2 (paused), speed 2x, loop on" in done.stdout, done.stdout
     assert "dropped 32 BAPs" in done.stdout  # the fold/drop report for Nancy
     rgb = np.asarray(Image.open(shot).convert("RGB"))
     assert rgb.shape == (360, 480, 3)

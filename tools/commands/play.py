@@ -53,6 +53,7 @@ def run(args: argparse.Namespace) -> int:
                          also=also)
     clock = player.clock
     paused = " (paused)" if clock.paused else ""
-    print(f"quit: {player.quit_reason} at frame {clock.frame}{paused}; {clock.ticks} frames "
-          f"drawn, {clock.dropped} BAP frames dropped, {clock.late} late")
+    print(f"quit: {player.quit_reason} at frame {clock.frame}{paused}, speed {clock.speed:g}x, "
+          f"loop {'on' if clock.loop else 'off'}; {clock.ticks} frames drawn, "
+          f"{clock.dropped} BAP frames dropped, {clock.late} late")
     return 0
