@@ -1,0 +1,61 @@
+"""The `snhc` dispatcher: help for every command, clean errors, no torch on the way in."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+
+import pytest
+
+from tools.cli import COMMANDS, main
+
+
+def test_top_level_help_lists_every_command(capsys: pytest.CaptureFixture[str]) -> None:
+    assert main([]) == 0
+    out = capsys.readouterr().out
+    for name, (_, help_text) in COMMANDS.items():
+        assert name in out and help_text in out
+
+
+@pytest.mark.parametrize("name", sorted(COMMANDS))
+def test_each_command_explains_itself(name: str, capsys: pytest.CaptureFixture[str]) -> None:
+    with pytest.raises(SystemExit) as stop:
+        main([name, "--help"])
+    assert stop.value.code == 0
+    out = capsys.readouterr().out
+    assert out.startswith(f"usage: snhc {name}")
+    assert len(out.splitlines()) > 4  # a description and options, not just a usage line
+
+
+def test_unknown_command_is_a_usage_error(capsys: pytest.CaptureFixture[str]) -> None:
+    with pytest.raises(SystemExit) as stop:
+        main(["no-such-command"])
+    assert stop.value.code == 2
+    assert "invalid choice" in capsys.readouterr().err
+
+
+def test_a_user_mistake_is_one_line_not_a_traceback(tmp_path) -> None:
+    missing = tmp_path / "missing.bap"
+    run = subprocess.run(
+        [sys.executable, "-m", "tools.cli", "bap-info", str(missing)],
+        capture_output=True, text=True, timeout=60,
+    )
+    assert run.returncode == 1
+    assert "Traceback" not in run.stderr
+    assert run.stderr.startswith("snhc bap-info: error:") and "missing.bap" in run.stderr
+
+
+def test_help_imports_no_subcommand_and_no_torch() -> None:
+    code = (
+        "import sys; from tools.cli import build_parser; build_parser([]).format_help();"
+        "assert 'torch' not in sys.modules; assert 'tools.commands.track' not in sys.modules"
+    )
+    subprocess.run([sys.executable, "-c", code], check=True, timeout=60)
+
+
+def test_test_file_names_are_unique() -> None:
+    # pytest's default import mode needs unique basenames across tests/ (tests/ mirrors packages)
+    from pathlib import Path
+
+    names = [p.name for p in Path(__file__).resolve().parents[1].rglob("test_*.py")]
+    assert len(names) == len(set(names)), sorted(n for n in names if names.count(n) > 1)
