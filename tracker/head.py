@@ -68,10 +68,9 @@ class Head:
     fallback: torch.Tensor  # (B,) bool: no neck narrowing was found
 
 
-def _first(cond: torch.Tensor) -> torch.Tensor:
-    """Index of the first True along dim 1, or the length when there is none."""
-    idx = cond.to(torch.uint8).argmax(dim=1)
-    return torch.where(cond.any(dim=1), idx, torch.full_like(idx, cond.shape[1]))
+def _first(cond: torch.Tensor, y: torch.Tensor) -> torch.Tensor:
+    """Index of the first True along dim 1, or the length when there is none (y = row index)."""
+    return torch.where(cond, y, cond.shape[1]).amin(dim=1, keepdim=True)
 
 
 def _smooth3(x: torch.Tensor) -> torch.Tensor:
@@ -79,47 +78,42 @@ def _smooth3(x: torch.Tensor) -> torch.Tensor:
     total = x.clone()
     total[:, 1:] += x[:, :-1]
     total[:, :-1] += x[:, 1:]
-    count = torch.full_like(x[:1], 3.0)
-    count[:, 0] = count[:, -1] = 2.0
-    return total / count
+    total[:, 1:-1] /= 3.0
+    total[:, [0, -1]] /= 2.0
+    return total
 
 
 def find_neck(widths: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
     """(B, H) row widths -> (top, neck, fallback) per frame; the band is top <= y < neck."""
-    n, h = widths.shape
+    h = widths.shape[1]
     smooth = _smooth3(widths.double())
-    y = torch.arange(h).expand(n, h)
+    y = torch.arange(h).view(1, h)
     inside = smooth >= MIN_ROW
-    top = _first(inside)
-    bottom = h - 1 - _first(inside.flip(1))
-    inf = torch.full_like(smooth, float("inf"))
-    # (a) below the chin: the first row narrower than SHRINK x the widest row above it
+    top = _first(inside, y)
+    bottom = h - 1 - _first(inside.flip(1), y)
     run_max = torch.cummax(smooth, dim=1).values
-    chin = _first((smooth < SHRINK * run_max) & (y > top.unsqueeze(1) + 2) & (run_max >= 4))
-    head_w = run_max.gather(1, chin.clamp(max=h - 1).unsqueeze(1))
-    shoulder = _first((y > chin.unsqueeze(1)) & (smooth > SHOULDER * head_w))
-    band = (y >= chin.unsqueeze(1)) & (y < shoulder.unsqueeze(1))
-    neck = torch.where(band, smooth, inf).argmin(dim=1)
-    neck = torch.where(shoulder >= h, torch.full_like(neck, h), neck)
+    # (a) below the chin: the first row narrower than SHRINK x the widest row above it
+    chin = _first((smooth < SHRINK * run_max) & (y > top + 2) & (run_max >= 4), y)
+    head_w = run_max.gather(1, chin.clamp(max=h - 1))
+    shoulder = _first((y > chin) & (smooth > SHOULDER * head_w), y)
+    neck = torch.where((y >= chin) & (y < shoulder), smooth, math.inf).argmin(1, keepdim=True)
+    neck = torch.where(shoulder >= h, h, neck)
     # (b) no chin before the shoulders (a head leaning into them): the shoulders start at the
     # first row wider than SHOULDER x the head, whose width is that of the widest row down to
     # where the band is HEAD_ASPECT x as tall as it is wide
-    depth = y - top.unsqueeze(1)
-    square = _first((depth > MIN_HEAD_ROWS) & (depth >= HEAD_ASPECT * run_max))
-    head_w = run_max.gather(1, square.clamp(max=h - 1).unsqueeze(1))
-    shoulder = _first((y > square.unsqueeze(1)) & (smooth > SHOULDER * head_w))
-    widest = torch.where((y >= top.unsqueeze(1)) & (y <= square.unsqueeze(1)), smooth,
-                         -inf).argmax(dim=1)
-    below = (y >= widest.unsqueeze(1)) & (y < shoulder.unsqueeze(1))
-    neck_b = torch.where(below, smooth, inf).argmin(dim=1)
-    neck_b = torch.where((square >= h) | (shoulder >= h), torch.full_like(neck, h), neck_b)
-    neck = torch.minimum(neck, neck_b)
-    shoulder = neck  # h where neither finds a neck
-    fallback = shoulder >= h
-    height = (bottom - top + 1).clamp_min(1)
-    guess = top + (HEAD_FALLBACK * height).round().long()
-    neck = torch.where(fallback, guess, neck).clamp(max=h - 1)
-    return top, torch.maximum(neck, top + 1).clamp(max=h - 1), fallback
+    depth = y - top
+    square = _first((depth > MIN_HEAD_ROWS) & (depth >= HEAD_ASPECT * run_max), y)
+    head_w = run_max.gather(1, square.clamp(max=h - 1))
+    shoulder = _first((y > square) & (smooth > SHOULDER * head_w), y)
+    widest = torch.where((y >= top) & (y <= square), smooth, -math.inf).argmax(1, keepdim=True)
+    neck_b = torch.where((y >= widest) & (y < shoulder), smooth, math.inf).argmin(1, keepdim=True)
+    neck_b = torch.where((square >= h) | (shoulder >= h), h, neck_b)
+    neck = torch.minimum(neck, neck_b)  # h where neither finds a neck
+    fallback = neck >= h
+    guess = top + (HEAD_FALLBACK * (bottom - top + 1).clamp_min(1)).round().long()
+    neck = torch.where(fallback, guess, neck)
+    neck = torch.maximum(neck.clamp(max=h - 1), top + 1).clamp(max=h - 1)
+    return top.squeeze(1), neck.squeeze(1), fallback.squeeze(1)
 
 
 @dataclass
@@ -154,6 +148,7 @@ class _Points:
         self.w[b, pos] = mask[b, idx[:, 1], idx[:, 2]].float()
         self.offset, self.bins = h, 3 * h  # rows -h .. 2h-1 hold any rotation of the frame
         self.base = (torch.arange(self.frames) * self.bins).view(-1, 1)
+        self.row_index = torch.arange(self.bins).view(1, -1)
         self.y_powers = power_table(self.bins, torch.float64)
         self.y_powers[:, 1] -= self.offset
         self.y_powers[:, 2] = self.y_powers[:, 1] ** 2
@@ -175,10 +170,10 @@ class _Points:
     def axis(self, angle: torch.Tensor, cx: torch.Tensor, cy: torch.Tensor) -> _Axis:
         """Head band, neck point, axis angle and width ratio in the rotated frame."""
         rows = self.rows(angle, cx, cy)
-        n, h, _ = rows.shape
+        n = rows.shape[0]
         count = rows[:, :, 0]
         top, neck, fallback = find_neck(count)
-        y = torch.arange(h).expand(n, h)
+        y = self.row_index
         band = ((y >= top.unsqueeze(1)) & (y < neck.unsqueeze(1))).double()
         m = moments_from_rows(rows, self.y_powers, band)
         area = m[:, 0, 0].clamp_min(1e-9)
