@@ -290,6 +290,11 @@ class Engine:
     def clock(self) -> Clock | None:
         return self.world.single(Clock)
 
+    @property
+    def camera(self) -> Camera | None:
+        view = self.world.single(CameraView)
+        return None if view is None else view.camera
+
     # -- running -------------------------------------------------------------------------
     def update(self, t: float) -> None:
         """Animate (and draw, with a renderer) the scene at scene time t."""

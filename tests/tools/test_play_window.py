@@ -17,7 +17,9 @@ import pytest
 REPO = Path(__file__).resolve().parents[2]
 SNHC = [sys.executable, "-m", "tools.cli"]
 
-# Start the player, wait for its screenshot, then press keys in its window and wait for it.
+# Start the player, wait for its screenshot, then use the mouse ($MOUSE: xdotool commands, each
+# one word with ':' and ',' for spaces, WID for the window) and press keys ($KEYS) in its window,
+# and wait for it.
 SCRIPT = r"""
 set -u
 "$@" &
@@ -28,6 +30,9 @@ done
 if kill -0 $pid 2>/dev/null; then
   wid=$(timeout 20 xdotool search --sync --limit 1 --name "snhc play")
   xdotool windowfocus --sync "$wid"
+  for step in ${MOUSE:-}; do  # a:b,c -> xdotool a b c; WID -> the window's id
+    step=${step//WID/$wid}; xdotool ${step//[:,]/ }; sleep 0.1
+  done
   for key in $KEYS; do xdotool key "$key"; sleep 0.1; done
 fi
 wait $pid
@@ -43,10 +48,10 @@ def need_tools() -> None:
         pytest.skip(reason)
 
 
-def play_under_xvfb(tmp_path: Path, keys: str, *args: str) -> tuple[subprocess.CompletedProcess,
-                                                                    Path]:
+def play_under_xvfb(tmp_path: Path, keys: str, *args: str,
+                    mouse: str = "") -> tuple[subprocess.CompletedProcess, Path]:
     shot = tmp_path / "shot.png"
-    env = {**os.environ, "SHOT": str(shot), "KEYS": keys, "OMP_NUM_THREADS": "1"}
+    env = {**os.environ, "SHOT": str(shot), "KEYS": keys, "MOUSE": mouse, "OMP_NUM_THREADS": "1"}
     cmd = ["xvfb-run", "-a", "-s", "-screen 0 800x600x24", "bash", "-c", SCRIPT, "play",
            *SNHC, "play", *args, "--screenshot", str(shot), "--quit-after", "60"]
     done = subprocess.run(cmd, cwd=REPO, env=env, capture_output=True, text=True, timeout=120)
@@ -75,6 +80,38 @@ def test_play_opens_a_window_draws_and_quits_on_escape(tmp_path, data_file):
     assert rgb.reshape(-1, 3).std(axis=0).max() > 10, "the screenshot is empty"
     top = rgb[:20].astype(int)  # the status line is drawn over the top rows
     assert np.abs(top - np.median(top, axis=(0, 1))).max() > 80
+
+
+@pytest.mark.window
+def test_mouse_drag_orbits_and_the_wheel_zooms_in_the_real_window(tmp_path, data_file):
+    """Real X pointer events: a left-drag of 100 px right and 50 px down, two wheel notches."""
+    import math
+    import re
+
+    from engine.app import Engine, load_body
+    from engine.render.camera import Camera
+    from engine.sources import open_source
+
+    need_tools()
+    applause = data_file("bap/epfl_1998/applause.bap")
+    nancy = data_file("vrml/nancy_3name3d_v1.2b.wrl")
+    mouse = ("mousemove:--window:WID:100,100 mousedown:1 mousemove:--window:WID:200,150 "
+             "mouseup:1 click:4 click:4")
+    done, _ = play_under_xvfb(tmp_path, "Escape", str(applause), "--body", str(nancy),
+                              "--size", "480x360", mouse=mouse)
+    assert done.returncode == 0, done.stdout + done.stderr
+    found = re.search(r"view: yaw (\S+) deg, pitch (\S+) deg, distance (\S+)", done.stdout)
+    assert found, done.stdout
+    yaw, pitch, distance = (float(v) for v in found.groups())
+    # grab-and-turn: 100 px right turns the eye 45 degrees toward -yaw; 50 px down raises it
+    assert math.remainder(yaw - 0.0, 360) == pytest.approx(-45.0, abs=0.1)
+    assert pitch == pytest.approx(22.5, abs=0.1)
+    engine = Engine()  # the distance the window framed Nancy at on load, without GL
+    engine.add_lineup(load_body(nancy)[0], [(open_source(applause), 0.0)])
+    points = engine.view_points()
+    box = [points.min(axis=0), points.max(axis=0)]
+    framed = Camera.preset("front", box, 480 / 360, points=points).distance
+    assert distance == pytest.approx(framed * 0.9 ** 2, rel=1e-3)  # two notches toward the screen
 
 
 def test_without_a_display_play_points_to_render(data_file):

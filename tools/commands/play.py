@@ -11,6 +11,7 @@ use `snhc render` to write a video instead.
 from __future__ import annotations
 
 import argparse
+import math
 from pathlib import Path
 
 from tools.commands.render import add_scene_arguments
@@ -56,4 +57,7 @@ def run(args: argparse.Namespace) -> int:
     print(f"quit: {player.quit_reason} at frame {clock.frame}{paused}, speed {clock.speed:g}x, "
           f"loop {'on' if clock.loop else 'off'}; {clock.ticks} frames drawn, "
           f"{clock.dropped} BAP frames dropped, {clock.late} late")
+    view = player.engine.camera
+    print(f"view: yaw {math.degrees(view.yaw):.1f} deg, pitch {math.degrees(view.pitch):.1f} "
+          f"deg, distance {view.distance:.4g} (model units)")
     return 0
