@@ -18,6 +18,11 @@ import numpy as np
 
 # Corner normals closer than this (per component) share one vertex.
 _NORMAL_QUANTUM = 1e-4
+# Limits that keep hostile input from taking hours or all memory (real models: polygons of at
+# most 5 vertices, at most 28 faces at a vertex).
+MAX_EAR_CLIP = 256  # polygon vertices; larger polygons are fanned
+MAX_SMOOTH_FACES = 256  # faces at one vertex for crease-angle smoothing; beyond: flat
+_PAIRS_PER_CHUNK = 1 << 22
 
 
 @dataclass
@@ -131,8 +136,13 @@ def _cross2(o: np.ndarray, a: np.ndarray, b: np.ndarray) -> float:
     return float((a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0]))
 
 
-def _inside_triangle(p: np.ndarray, a: np.ndarray, b: np.ndarray, c: np.ndarray) -> bool:
-    return _cross2(a, b, p) >= 0 and _cross2(b, c, p) >= 0 and _cross2(c, a, p) >= 0
+def _any_inside(q: np.ndarray, a: np.ndarray, b: np.ndarray, c: np.ndarray) -> bool:
+    """Whether any of the points q (k, 2) lies inside or on the triangle a b c (ccw)."""
+    qx, qy = q[:, 0], q[:, 1]
+    inside = (b[0] - a[0]) * (qy - a[1]) - (b[1] - a[1]) * (qx - a[0]) >= 0
+    inside &= (c[0] - b[0]) * (qy - b[1]) - (c[1] - b[1]) * (qx - b[0]) >= 0
+    inside &= (a[0] - c[0]) * (qy - c[1]) - (a[1] - c[1]) * (qx - c[0]) >= 0
+    return bool(inside.any())
 
 
 def triangulate_polygon(points: np.ndarray) -> np.ndarray:
@@ -150,15 +160,13 @@ def triangulate_polygon(points: np.ndarray) -> np.ndarray:
     out: list[tuple[int, int, int]] = []
     while len(remaining) > 3:
         m = len(remaining)
+        left = p2[remaining]
         for k in range(m):
             i, j, c = remaining[k - 1], remaining[k], remaining[(k + 1) % m]
             if _cross2(p2[i], p2[j], p2[c]) <= eps:
                 continue  # reflex or flat corner: not an ear
-            if any(
-                _inside_triangle(p2[q], p2[i], p2[j], p2[c])
-                for q in remaining
-                if q not in (i, j, c)
-            ):
+            others = np.delete(left, [k - 1 if k else m - 1, k, (k + 1) % m], axis=0)
+            if _any_inside(others, p2[i], p2[j], p2[c]):
                 continue
             out.append((i, j, c))
             del remaining[k]
@@ -179,12 +187,15 @@ def corner_normals(
     corner_face: np.ndarray,
     fnormals: np.ndarray,
     crease_angle: float,
+    warnings: list[str] | None = None,
 ) -> np.ndarray:
     """Normal of each corner: the plain average of the unit normals of the faces that share
     its vertex and lie within `crease_angle` of the corner's own face (always included).
 
     `corner_vertex` and `corner_face` are parallel (C,) arrays; `fnormals` is (F, 3). A face
-    that touches a vertex with several corners (a triangulated polygon) counts once.
+    that touches a vertex with several corners (a triangulated polygon) counts once. The
+    comparison costs valence² per vertex: a vertex shared by more than MAX_SMOOTH_FACES
+    faces (no real model comes near) is shaded flat instead, with a warning.
     """
     if len(corner_vertex) == 0:
         return np.zeros((0, 3))
@@ -195,15 +206,24 @@ def corner_normals(
     starts = np.flatnonzero(np.r_[True, vert[1:] != vert[:-1]])
     sizes = np.diff(np.r_[starts, num])
     group = np.repeat(np.arange(len(starts)), sizes)
-    # Every (corner, other corner of the same vertex) pair: sum of valence squared.
-    rep = sizes[group]
-    first = np.repeat(np.arange(num), rep)
-    second = starts[group[first]] + np.arange(int(rep.sum())) - np.repeat(np.cumsum(rep) - rep, rep)
+    crowded = sizes > MAX_SMOOTH_FACES
+    if crowded.any() and warnings is not None:
+        warnings.append(f"{int(crowded.sum())} vertex(es) shared by more than "
+                        f"{MAX_SMOOTH_FACES} faces shaded flat")
+    flat = crowded[group]
+    rep = np.where(flat, 1, sizes[group])  # pairs (corner, other corner of its vertex)
     cos_limit = math.cos(min(max(crease_angle, 0.0), math.pi))
-    dots = np.einsum("ij,ij->i", fnormals[face[first]], fnormals[face[second]])
-    keep = (dots >= cos_limit - 1e-9) | (first == second)
     acc = np.zeros((num, 3))
-    np.add.at(acc, first[keep], fnormals[face[second[keep]]])
+    # Whole corners in chunks of about _PAIRS_PER_CHUNK pairs: memory stays bounded.
+    cuts = np.searchsorted(np.cumsum(rep), np.arange(_PAIRS_PER_CHUNK, rep.sum(), _PAIRS_PER_CHUNK))
+    for lo, hi in zip(np.r_[0, cuts], np.r_[cuts, num], strict=True):
+        r = rep[lo:hi]
+        first = np.repeat(np.arange(lo, hi), r)
+        offset = np.arange(len(first)) - np.repeat(np.cumsum(r) - r, r)
+        second = np.where(flat[first], first, starts[group[first]] + offset)
+        dots = np.einsum("ij,ij->i", fnormals[face[first]], fnormals[face[second]])
+        keep = (dots >= cos_limit - 1e-9) | (first == second)
+        np.add.at(acc, first[keep], fnormals[face[second[keep]]])
     return _unit(acc)[back.reshape(-1)]
 
 
@@ -297,15 +317,26 @@ def polygon_normals(coords: np.ndarray, faces: list[np.ndarray]) -> np.ndarray:
     return _unit(np.add.reduceat(np.cross(p, p[nxt]), starts, axis=0))
 
 
-def _triangulate_faces(coords: np.ndarray, faces: list[np.ndarray]) -> tuple[np.ndarray, ...]:
+def _triangulate_faces(
+    coords: np.ndarray, faces: list[np.ndarray], warn: list[str]
+) -> tuple[np.ndarray, ...]:
     """Face-local corner numbers (T, 3) of every triangle, and the face (T,) it came from."""
     lengths = np.array([len(f) for f in faces])
     tri = np.flatnonzero(lengths == 3)  # the common case, in bulk
     corners, owner = [np.tile(_TRIANGLE, (len(tri), 1))], [tri]
+    huge = 0
     for f in np.flatnonzero(lengths > 3):
-        local = triangulate_polygon(coords[faces[f]])
+        if lengths[f] > MAX_EAR_CLIP:  # ear clipping costs n² or more: fan it
+            n = int(lengths[f])
+            local = np.c_[np.zeros(n - 2, np.int64), np.arange(1, n - 1), np.arange(2, n)]
+            huge += 1
+        else:
+            local = triangulate_polygon(coords[faces[f]])
         corners.append(local)
         owner.append(np.full(len(local), f))
+    if huge:
+        warn.append(f"{huge} polygon(s) of more than {MAX_EAR_CLIP} vertices fanned "
+                    "from their first vertex (taken as convex)")
     local, tri_face = np.concatenate(corners), np.concatenate(owner)
     order = np.argsort(tri_face, kind="stable")  # keep the file's face order
     return local[order], tri_face[order]
@@ -356,7 +387,7 @@ def indexed_face_set(
         nidx = [nidx[k] for k in keep] if nidx is not None else None
     if not faces:
         return empty_mesh()
-    local, tri_face = _triangulate_faces(coords, faces)
+    local, tri_face = _triangulate_faces(coords, faces, warn)
     offsets = np.r_[0, np.cumsum([len(f) for f in faces])[:-1]]
     corner = (local + offsets[tri_face][:, None]).reshape(-1)  # index into the flat corners
     tris = np.concatenate(faces)[corner].reshape(-1, 3)
@@ -366,7 +397,8 @@ def indexed_face_set(
     if nidx is not None:
         cn = _unit(normals[np.concatenate(nidx)[corner.reshape(-1)]])
     else:
-        cn = corner_normals(tris.reshape(-1), np.repeat(tri_face, 3), pnormals, crease_angle)
+        cn = corner_normals(tris.reshape(-1), np.repeat(tri_face, 3), pnormals, crease_angle,
+                            warn)
     return weld(coords, np.arange(len(coords)), tris.reshape(-1), cn, fn)
 
 

@@ -156,6 +156,42 @@ def test_bad_faces_are_skipped_with_a_warning():
     assert any("degenerate" in w for w in warnings)
 
 
+def test_a_star_of_256_corners_is_ear_clipped_and_a_bigger_polygon_is_fanned():
+    def star(n):  # alternate radii 1 and 0.5: concave at every other corner
+        ang = np.linspace(0, 2 * math.pi, n, endpoint=False)
+        r = np.where(np.arange(n) % 2 == 0, 1.0, 0.5)
+        return np.c_[r * np.cos(ang), r * np.sin(ang), np.zeros(n)]
+
+    exact = 0.5 * 0.5 * 1.0 * math.sin(2 * math.pi / 256) * 256  # 256 triangles (centre, a, b)
+    warnings: list[str] = []
+    mesh = g.indexed_face_set(star(256), [*range(256), -1], warnings=warnings)
+    assert mesh.num_triangles == 254 and not warnings
+    assert _area(mesh.positions, mesh.triangles) == pytest.approx(exact)
+    big = g.indexed_face_set(star(258), [*range(258), -1], warnings=warnings)
+    assert big.num_triangles > 200  # fanned from corner 0: some slivers are dropped
+    assert warnings == ["1 polygon(s) of more than 256 vertices fanned from their first vertex "
+                        "(taken as convex)"]
+
+
+def test_a_vertex_shared_by_too_many_faces_is_shaded_flat():
+    n = 300  # a wavy fan of 300 triangles around vertex 0
+    ang = np.linspace(0, 2 * math.pi, n, endpoint=False)
+    pts = np.r_[[[0, 0, 0]], np.c_[np.cos(ang), np.sin(ang), 0.2 * np.sin(5 * ang)]]
+    ring = 1 + np.arange(n)
+    index = np.c_[np.zeros(n, int), ring, 1 + ring % n, -np.ones(n, int)].ravel()
+    warnings: list[str] = []
+    mesh = g.indexed_face_set(pts, index, crease_angle=math.pi, warnings=warnings)
+    assert warnings == ["1 vertex(es) shared by more than 256 faces shaded flat"]
+    hub = np.flatnonzero(mesh.source == 0)
+    assert len(hub) > 100  # split by face normal (faces with equal normals share one)
+    for t in range(mesh.num_triangles):
+        for v in mesh.triangles[t]:
+            if mesh.source[v] == 0:
+                assert np.allclose(mesh.normals[v], mesh.face_normals[t], atol=1e-6)
+    # the rim vertices (2 faces each) are still smooth: one vertex each, averaged normals
+    assert mesh.num_vertices == len(hub) + n
+
+
 @pytest.mark.parametrize(
     ("mesh", "lo", "hi"),
     [
