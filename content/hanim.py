@@ -160,6 +160,7 @@ class _Walker:
         self.two_sided = 0
         self.skipped: dict[str, int] = {}
         self._seen_joints: set[int] = set()
+        self._joint_names: set[str] = set()
         self.found: set[int] = set()  # ids of the Joint and Segment nodes used
 
     # joints, segments, sites ------------------------------------------------------------------
@@ -175,13 +176,14 @@ class _Walker:
         name, source = self._joint_name(node)
         index = len(self.joints)
         self.joints.append(_JointRec(node, name, parent, center, source))
+        self._joint_names.add(name)
         m_joint = m @ transform_matrix(node)
         for child in _get(node, "children", []):
             self.visit(child, m_joint, index, None)
 
     def _joint_name(self, node: Node) -> tuple[str, str]:
         written = str(_get(node, "name", "") or "")
-        taken = {j.name for j in self.joints}
+        taken = self._joint_names
         for source in (written, node.def_name or ""):
             std = standard_joint_name(source) if source else None
             if std and std not in taken:
