@@ -44,6 +44,10 @@ SITE = {"Site", "HAnimSite"}
 _GROUPS = {"Group", "Collision", "Anchor", "Billboard", "StaticGroup", "CADPart", "CADAssembly"}
 _PRIMITIVES = {"Box", "Sphere", "Cylinder", "Cone"}
 MAX_INFLUENCES = 4
+# USE inside USE can make a small file describe an exponential tree (DEF G2 Group { children
+# [USE G1 USE G1] } ...): the walk stops there. Real models: under 200 nodes and 100 shapes.
+MAX_VISITS = 1_000_000
+MAX_SHAPES = 20_000
 
 
 @dataclass
@@ -157,6 +161,8 @@ class _Walker:
         self.mapped: dict[str, str] = {}
         self.sites: list[Site] = []
         self.shapes = 0
+        self.visits = 0
+        self._meshes: dict[int, tuple[geometry.Mesh | None, Node | None]] = {}
         self.two_sided = 0
         self.skipped: dict[str, int] = {}
         self._seen_joints: set[int] = set()
@@ -239,6 +245,10 @@ class _Walker:
     def visit(self, node: Node | None, m: np.ndarray, joint: int, seg: _SegmentRec | None):
         if node is None:
             return
+        self.visits += 1
+        if self.visits > MAX_VISITS:
+            raise ParseError(f"the humanoid expands to more than {MAX_VISITS:,} nodes through "
+                             "USE (MAX_VISITS)", *node.loc)
         kind = node.type
         if kind in JOINT:
             self.joint(node, m, joint)
@@ -290,10 +300,17 @@ class _Walker:
             if joint < 0:
                 self._warn_once("geometry outside every joint is bound to the root joint")
             seg = self._loose(max(joint, 0))
-        mesh, coord = self.mesh(geom, seg.name)
+        if id(geom) not in self._meshes:  # a USEd geometry is triangulated once
+            self._meshes[id(geom)] = self.mesh(geom, seg.name)
+        mesh, coord = self._meshes[id(geom)]
         if mesh is None:
             return
+        if geom.type == "IndexedFaceSet" and not _get(geom, "solid", True):
+            self.two_sided += 1  # the renderer draws both faces (no culling): nothing to add
         self.shapes += 1
+        if self.shapes > MAX_SHAPES:
+            raise ParseError(f"the humanoid has more than {MAX_SHAPES:,} shapes (MAX_SHAPES)",
+                             *node.loc)
         _finite(m, node)
         placed = mesh.transformed(m)
         _finite(placed.positions, node)
@@ -327,9 +344,6 @@ class _Walker:
                 warnings=found,
             )
             self.warnings += [f"segment {where!r}: {w}" for w in found]
-            if not _get(geom, "solid", True):
-                # Two-sided: the renderer draws both faces (no culling), so nothing to add.
-                self.two_sided += 1
             return mesh, coord
         if kind in _PRIMITIVES:
             return _primitive(geom), None

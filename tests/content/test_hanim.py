@@ -300,6 +300,34 @@ def test_overflowing_transforms_are_a_parse_error(old, new, where):
     assert err.value.file == "big.wrl" and err.value.line > 1 and err.value.column > 1
 
 
+def _doubling(levels: int, leaf: str) -> str:
+    """A humanoid whose sacrum holds 2**levels copies of `leaf` through USE of USE."""
+    defs = " ".join(f"DEF G{i} Group {{ children [ USE G{i - 1} USE G{i - 1} ] }}"
+                    for i in range(1, levels + 1))
+    return (MINI.split("DEF hanim_HumanoidRoot")[0]
+            + f"Switch {{ choice [ DEF G0 {leaf} {defs} ] }}\n"
+            + f'Joint {{ name "HumanoidRoot" children Segment {{ children USE G{levels} }} }}\n')
+
+
+@pytest.mark.parametrize(
+    ("limit", "value", "leaf", "words"),
+    [
+        ("MAX_SHAPES", 100, "Shape { geometry Box {} }", "more than 100 shapes"),
+        ("MAX_VISITS", 1000, "Group {}", "more than 1,000 nodes through USE"),
+    ],
+)
+def test_exponential_use_trees_stop_at_a_limit(monkeypatch, limit, value, leaf, words):
+    import content.hanim
+
+    monkeypatch.setattr(content.hanim, limit, value)
+    text = _doubling(40, leaf)  # 2**40 copies: without the limit this never ends
+    with pytest.raises(ParseError, match=words) as err:
+        extract(parse_string(text, "dag.wrl"))
+    assert err.value.file == "dag.wrl" and err.value.line > 1
+    body = extract(parse_string(_doubling(4, leaf), "dag.wrl")).body  # 16 copies are fine
+    assert sum(len(s.triangles) for s in body.segments) == (16 * 12 if "Box" in leaf else 0)
+
+
 def test_a_file_without_a_humanoid_is_an_error():
     with pytest.raises(SnhcError, match="no H-Anim humanoid"):
         extract(parse_string("#VRML V2.0 utf8\nShape { geometry Box {} }", "box.wrl"))
