@@ -48,6 +48,8 @@ MAX_INFLUENCES = 4
 # [USE G1 USE G1] } ...): the walk stops there. Real models: under 200 nodes and 100 shapes.
 MAX_VISITS = 1_000_000
 MAX_SHAPES = 20_000
+MAX_SKIN_CELLS = 100_000_000  # skin points x joints (BoxMan: 224 x 17)
+_SKIN_BLOCK = 1 << 22  # table cells per block of rows
 
 
 @dataclass
@@ -460,9 +462,13 @@ def _humanoid_body(humanoid: Node) -> list[Node]:
 # --- seamless skin -----------------------------------------------------------------------------
 
 
-def _skin_weights(walker: _Walker, num_points: int) -> tuple[np.ndarray, np.ndarray]:
+def _skin_weights(walker: _Walker, coord: Node, num_points: int) -> tuple[np.ndarray, ...]:
     """Per skin point, the MAX_INFLUENCES strongest (joint, weight) pairs, normalised."""
-    weights = np.zeros((num_points, max(len(walker.joints), 1)))
+    njoints = max(len(walker.joints), 1)
+    if num_points * njoints > MAX_SKIN_CELLS:
+        raise ParseError(f"skin of {num_points:,} points and {njoints:,} joints is too large "
+                         f"(over {MAX_SKIN_CELLS:,} point-joint pairs)", *coord.loc)
+    points, joints, values = [np.zeros(0, np.int64)], [np.zeros(0, np.int64)], [np.zeros(0)]
     for j, rec in enumerate(walker.joints):
         index = np.asarray(_get(rec.node, "skinCoordIndex", []), np.int64).reshape(-1)
         weight = np.asarray(_get(rec.node, "skinCoordWeight", []), float).reshape(-1)
@@ -474,10 +480,23 @@ def _skin_weights(walker: _Walker, num_points: int) -> tuple[np.ndarray, np.ndar
             walker.warnings.append(f"joint {rec.name}: skinCoordWeight length mismatch")
             weight = np.resize(weight, len(index)) if len(weight) else np.ones(len(index))
         ok = (index >= 0) & (index < num_points)
-        np.add.at(weights[:, j], index[ok], weight[ok])
-    k = min(MAX_INFLUENCES, weights.shape[1])
-    top = np.argsort(-weights, axis=1, kind="stable")[:, :k]
-    w = np.take_along_axis(weights, top, axis=1)
+        points.append(index[ok])
+        joints.append(np.full(int(ok.sum()), j))
+        values.append(weight[ok])
+    point, joint, value = (np.concatenate(a) for a in (points, joints, values))
+    order = np.argsort(point, kind="stable")
+    point, joint, value = point[order], joint[order], value[order]
+    k = min(MAX_INFLUENCES, njoints)
+    top, w = np.zeros((num_points, k), np.int64), np.zeros((num_points, k))
+    # The (point x joint) table in blocks of rows: memory stays bounded for a large skin.
+    rows = max(1, _SKIN_BLOCK // njoints)
+    for lo in range(0, num_points, rows):
+        hi = min(num_points, lo + rows)
+        a, b = np.searchsorted(point, [lo, hi])
+        block = np.zeros((hi - lo, njoints))
+        np.add.at(block, (point[a:b] - lo, joint[a:b]), value[a:b])
+        top[lo:hi] = np.argsort(-block, axis=1, kind="stable")[:, :k]
+        w[lo:hi] = np.take_along_axis(block, top[lo:hi], axis=1)
     total = w.sum(axis=1, keepdims=True)
     unbound = total[:, 0] <= 0
     if unbound.any():
@@ -504,7 +523,7 @@ def _skin(walker: _Walker, humanoid: Node, m: np.ndarray) -> list[Segment]:
     for node in skin:
         walker.visit(node, m, 0, rec)
     del walker.segments[before:]
-    joints_of, weights_of = _skin_weights(walker, len(points))
+    joints_of, weights_of = _skin_weights(walker, coord, len(points))
     out = []
     for k, piece in enumerate(rec.pieces):
         mesh = piece.mesh

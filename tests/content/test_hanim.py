@@ -12,6 +12,7 @@ import xml.etree.ElementTree as ET
 import numpy as np
 import pytest
 
+from content.convert import convert
 from content.errors import ParseError, SnhcError
 from content.hanim import extract, rotation_matrix
 from content.vrml import parse_string
@@ -244,6 +245,24 @@ def test_boxman_seamless_skin_keeps_the_files_weights(model, data_file):
     assert checked > 100
     # point 36 is shared by l_hip and l_knee with weight 0.5 each
     assert weights["l_hip"][36] == 0.5 and weights["l_knee"][36] == 0.5
+
+
+def test_boxman_skin_in_small_blocks_is_the_same_and_a_huge_skin_is_refused(
+    model, data_file, monkeypatch
+):
+    import content.hanim
+
+    whole = [s for s in model("x3d/BoxMan.x3d").body.segments if s.skin_joints is not None]
+    monkeypatch.setattr(content.hanim, "_SKIN_BLOCK", 17 * 10)  # 10 of the 224 points a block
+    blocks = [s for s in convert(data_file("x3d/BoxMan.x3d")).body.segments
+              if s.skin_joints is not None]
+    for a, b in zip(whole, blocks, strict=True):
+        assert np.array_equal(a.skin_joints, b.skin_joints)
+        assert np.array_equal(a.skin_weights, b.skin_weights)
+    monkeypatch.setattr(content.hanim, "MAX_SKIN_CELLS", 224 * 17 - 1)
+    with pytest.raises(ParseError, match="skin of 224 points and 17 joints is too large") as err:
+        convert(data_file("x3d/BoxMan.x3d"))
+    assert err.value.line == 188  # <Coordinate DEF='SKINCOORD' ...>
 
 
 MINI = """#VRML V2.0 utf8
