@@ -136,12 +136,16 @@ class TorchTracker:
         self.xp, self.yp = power_table(w), power_table(h)
 
     def core(self, frames: torch.Tensor):
+        """As tracker.pipeline.Tracker: the moments and the head see the person's box only."""
         regions = person_region(foreground(frames, self.lo, self.hi), MIN_AREA)
-        person = regions.person.to(torch.float32)
-        return person, moments_from_rows(row_table(person, self.xp), self.yp)
+        y0, y1, x0, x1 = regions.box
+        person = regions.crop.to(torch.float32)
+        moments = moments_from_rows(row_table(person, self.xp[x0:x1]), self.yp[y0:y1])
+        return (person, (x0, y0), regions.shape), moments
 
-    def head(self, person: torch.Tensor):
-        return measure_head(person)
+    def head(self, item):
+        person, origin, shape = item
+        return measure_head(person, origin=origin, shape=shape)
 
 
 def per_frame_ms(fn, items, repeat: int, frames: int) -> float:

@@ -68,4 +68,6 @@ def foreground(frames: torch.Tensor, lo: torch.Tensor, hi: torch.Tensor) -> torc
     fg = outside[..., 0]
     for c in range(1, outside.shape[-1]):
         fg = fg | outside[..., c]  # faster than .any(-1) over 3 channels
-    return fg.bool()
+    if outside.shape[-1] == 1:
+        fg = fg.clone()  # not a view of `outside`'s channel
+    return fg.view(torch.bool)  # the values are 0/1: a reinterpretation, not a copy

@@ -135,18 +135,25 @@ class _Points:
     rotation is a few batched element-wise operations and three index-adds.
     """
 
-    def __init__(self, mask: torch.Tensor) -> None:
-        self.frames, h, _ = mask.shape
+    def __init__(self, mask: torch.Tensor, origin: tuple[int, int] = (0, 0),
+                 shape: tuple[int, int] | None = None) -> None:
+        """`mask` may be a crop at `origin` (x, y) of frames of `shape` (h, w): points and
+        rows are in frame coordinates either way, so a crop gives bit-identical results."""
+        self.frames = mask.shape[0]
+        h, w = shape or mask.shape[1:]
         idx = mask.nonzero()
         b = idx[:, 0]
         counts = torch.bincount(b, minlength=self.frames)
         pos = torch.arange(len(b)) - (torch.cumsum(counts, 0) - counts)[b]
         size = max(1, int(counts.max())) if len(b) else 1
         self.x, self.y, self.w = (torch.zeros(self.frames, size) for _ in range(3))
-        self.x[b, pos] = idx[:, 2].float()
-        self.y[b, pos] = idx[:, 1].float()
+        self.x[b, pos] = (idx[:, 2] + origin[0]).float()
+        self.y[b, pos] = (idx[:, 1] + origin[1]).float()
         self.w[b, pos] = mask[b, idx[:, 1], idx[:, 2]].float()
-        self.offset, self.bins = h, 3 * h  # rows -h .. 2h-1 hold any rotation of the frame
+        # rows -r .. h+r-1 (r = the frame's diagonal) hold any rotation of the frame about a
+        # point in it, so no point is clamped into an end row (where it could fake a head top)
+        self.offset = math.ceil(math.hypot(h, w))
+        self.bins = h + 2 * self.offset
         self.base = (torch.arange(self.frames) * self.bins).view(-1, 1)
         self.row_index = torch.arange(self.bins).view(1, -1)
         self.y_powers = power_table(self.bins, torch.float64)
@@ -162,7 +169,7 @@ class _Points:
         v = torch.addcmul(torch.addcmul(cy + s * cx - c * cy, self.x, -s), self.y, c)
         row = v.round_().long().add_(self.offset).clamp_(0, self.bins - 1).add_(self.base).view(-1)
         wu = self.w * u
-        table = torch.zeros(3, self.frames * self.bins)
+        table = torch.zeros(3, self.frames * self.bins)  # three index-adds beat one of (N, 3)
         for k, weight in enumerate((self.w, wu, wu * u)):
             table[k].index_add_(0, row, weight.view(-1))
         return table.T.double().view(self.frames, self.bins, 3)
@@ -191,12 +198,22 @@ class _Points:
         return _Axis(hx, hy, nx, ny, tilt, ratio, (neck - top).double(), fallback)
 
 
-def measure_head(person: torch.Tensor, iterations: int = ITERATIONS) -> Head:
-    """Head centroid, neck, roll and turn ratio of (B, H, W) float person masks."""
-    n, _, w = person.shape
-    f = max(1, math.ceil(w / HEAD_WIDTH))
+def measure_head(person: torch.Tensor, iterations: int = ITERATIONS, *,
+                 origin: tuple[int, int] = (0, 0), shape: tuple[int, int] | None = None) -> Head:
+    """Head centroid, neck, roll and turn ratio of (B, H, W) float person masks.
+
+    `person` may be a crop (tracker.regions) of frames of `shape` (H, W), its top-left pixel
+    at `origin` (x, y): the result is the same as for the whole frames, in frame pixels.
+    """
+    n, h, w = person.shape
+    x0, y0 = origin
+    frame_h, frame_w = shape or (h, w)
+    f = max(1, math.ceil(frame_w / HEAD_WIDTH))
+    if x0 % f or y0 % f:  # reduce on the frame's grid of f x f blocks
+        person = F.pad(person, (x0 % f, 0, y0 % f, 0))
+        x0, y0 = x0 - x0 % f, y0 - y0 % f
     mask = _reduce(person, f) if f > 1 else person
-    points = _Points(mask)
+    points = _Points(mask, (x0 // f, y0 // f), (-(-frame_h // f), -(-frame_w // f)))
     zero = torch.zeros(n, dtype=torch.float64)
     first = points.axis(zero, zero, zero)
     roll, cx, cy = first.angle.clamp(-MAX_ROLL, MAX_ROLL), first.cx, first.cy

@@ -137,9 +137,11 @@ class Tracker:
         t1 = clock()
         regions = person_region(fg, cfg.min_area)
         t2 = clock()
-        person = regions.person.to(torch.float32)
-        whole = shape_from_moments(moments_from_rows(row_table(person, self._xp), self._yp))
-        head = measure_head(person)
+        y0, y1, x0, x1 = regions.box  # later stages see only the person's box
+        person = regions.crop.to(torch.float32)
+        rows = row_table(person, self._xp[x0:x1])
+        whole = shape_from_moments(moments_from_rows(rows, self._yp[y0:y1]))
+        head = measure_head(person, origin=(x0, y0), shape=regions.shape)
         t3 = clock()
         cols = {k: v.tolist() for k, v in {
             "found": regions.found, "area": regions.area, "cx": whole.cx, "cy": whole.cy,

@@ -15,7 +15,9 @@ is sequential, so this does the equivalent on a coarse block grid:
    largest component, provided it reaches `min_area` (a fraction of the frame). Otherwise the
    frame has no person.
 4. The person's mask is the fine mask inside the chosen blocks grown by one block, so the
-   silhouette keeps its exact pixel boundary.
+   silhouette keeps its exact pixel boundary. It is kept cropped to the batch's box: the
+   block-aligned bounding box of the grown blocks of every frame. The later stages (moments,
+   head) work on that crop only, so their cost follows the person's size, not the frame's.
 """
 
 from __future__ import annotations
@@ -32,10 +34,20 @@ BLOCK_FILL = 0.25  # fraction of a block's pixels that must be foreground
 
 @dataclass
 class Regions:
-    person: torch.Tensor  # (B, H, W) bool: the chosen region's pixels
+    crop: torch.Tensor  # (B, y1 - y0, x1 - x0) bool: the chosen region's pixels inside `box`
+    box: tuple[int, int, int, int]  # (y0, y1, x0, x1) pixels, block-aligned, same for the batch
+    shape: tuple[int, int]  # (H, W) of the frames
     found: torch.Tensor  # (B,) bool: a region passed the area threshold
     area: torch.Tensor  # (B,) int64: foreground pixels in the chosen region's blocks
     count: torch.Tensor  # (B,) int64: number of components on the block grid
+
+    @property
+    def person(self) -> torch.Tensor:
+        """(B, H, W) bool: the chosen region's pixels in the whole frame."""
+        y0, y1, x0, x1 = self.box
+        full = torch.zeros(len(self.crop), *self.shape, dtype=torch.bool)
+        full[:, y0:y1, x0:x1] = self.crop
+        return full
 
 
 def block_size(width: int) -> int:
@@ -49,8 +61,12 @@ def block_counts(mask: torch.Tensor, b: int) -> torch.Tensor:
     m = mask.view(torch.uint8)  # no copy
     if (hb * b, wb * b) != (h, w):
         m = F.pad(m, (0, wb * b - w, 0, hb * b - h))
-    # two contiguous reductions are much faster than one over dims (2, 4)
-    cols = m.view(n, hb * b, wb, b).sum(dim=3, dtype=torch.int32)
+    # two contiguous reductions are much faster than one over dims (2, 4); the first stays in
+    # uint8 (b <= 255 pixels per block row), so the full-size mask is never widened to int32
+    if b <= 255:
+        cols = m.view(n, hb * b, wb, b).sum(dim=3, dtype=torch.uint8).to(torch.int32)
+    else:
+        cols = m.view(n, hb * b, wb, b).sum(dim=3, dtype=torch.int32)
     return cols.view(n, hb, b, wb).sum(dim=2)
 
 
@@ -119,11 +135,26 @@ def person_region(mask: torch.Tensor, min_area: float = DEFAULT_MIN_AREA) -> Reg
     count = present[:, 1:].sum(1)
     chosen = (labels == best.view(n, 1, 1).double()) & found.view(n, 1, 1)
     grown = _grow(_grow(chosen, 1), 2)
+    r0, r1, c0, c1 = _box(grown)
     hb, wb = grown.shape[1:]
     if (hb * b, wb * b) != (h, w):
         mask = F.pad(mask, (0, wb * b - w, 0, hb * b - h))
-    person = mask.view(n, hb, b, wb, b) & grown.view(n, hb, 1, wb, 1)
-    return Regions(person.view(n, hb * b, wb * b)[:, :h, :w], found, best_area, count)
+    fine = mask[:, r0 * b : r1 * b, c0 * b : c1 * b].unflatten(1, (r1 - r0, b)).unflatten(3, (
+        c1 - c0, b))
+    person = fine & grown[:, r0:r1, None, c0:c1, None]
+    box = (r0 * b, min(r1 * b, h), c0 * b, min(c1 * b, w))
+    crop = person.reshape(n, (r1 - r0) * b, (c1 - c0) * b)[:, : box[1] - box[0], : box[3] - box[2]]
+    return Regions(crop, box, (h, w), found, best_area, count)
+
+
+def _box(cells: torch.Tensor) -> tuple[int, int, int, int]:
+    """Block rows r0:r1 and columns c0:c1 holding every on cell of the batch (one cell when
+    there is none, so later stages keep their shapes)."""
+    rows = cells.any(2).any(0).nonzero()
+    cols = cells.any(1).any(0).nonzero()
+    if not len(rows):
+        return 0, 1, 0, 1
+    return int(rows[0]), int(rows[-1]) + 1, int(cols[0]), int(cols[-1]) + 1
 
 
 def _grow(cells: torch.Tensor, dim: int) -> torch.Tensor:
