@@ -18,6 +18,7 @@ only on an error are its lines examined one by one to report the bad line.
 from __future__ import annotations
 
 import json
+import math
 import re
 import warnings
 from pathlib import Path
@@ -224,7 +225,7 @@ class _Reader:
             value = float(token)
         except ValueError:
             raise self.error(f"{what}: expected a number, found {token!r}") from None
-        if not np.isfinite(value):
+        if not math.isfinite(value):
             raise self.error(f"{what}: not a finite number: {token!r}")
         return value
 
@@ -344,11 +345,9 @@ class _Reader:
         if flat is None or flat.size != rows * cols:
             raise self.bad_line(word, start, stop, cols, dtype)
         flat = flat.reshape(rows, cols)
-        if flat.dtype.kind == "f":
-            bad = np.flatnonzero(~np.isfinite(flat).all(axis=1))
-            if len(bad):
-                line = start + int(bad[0]) + 1
-                raise self.error(f"{word}: not a finite number in {self.lines[line - 1]!r}", line)
+        if flat.dtype.kind == "f" and not np.isfinite(flat).all():
+            line = start + int(np.flatnonzero(~np.isfinite(flat).all(axis=1))[0]) + 1
+            raise self.error(f"{word}: not a finite number in {self.lines[line - 1]!r}", line)
         return flat
 
     def bad_line(self, word: str, start: int, stop: int, cols: int, dtype: type) -> ParseError:
