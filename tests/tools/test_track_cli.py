@@ -121,7 +121,7 @@ def test_play_drives_the_avatar_live_in_a_window(data_file, tmp_path):
     done = subprocess.run(
         ["xvfb-run", "-a", "-s", "-screen 0 800x600x24", sys.executable, "-m", "tools.cli",
          "track", str(clip), "--play", "--reference-frames", "15", "--out", str(bap),
-         "--screenshot", str(shot), "--quit-after", "6"],
+         "--screenshot", str(shot), "--quit-after", "4"],
         env=env, capture_output=True, text=True, timeout=120)
     assert done.returncode == 0, done.stdout + done.stderr
     assert "quit: time limit" in done.stdout
