@@ -138,7 +138,9 @@ def to_numbers(run: str, src: Source, start: int, end: int, integer: bool) -> np
     parts = run.replace(",", " ").split()
     try:
         values = np.array(parts, dtype=np.int64 if integer else np.float64)
-        if integer or np.isfinite(values).all():
+        # one reduction: a nan or inf makes the sum non-finite (an overflowing sum of finite
+        # values only sends the run down the exact slow path below)
+        if integer or math.isfinite(np.add.reduce(values)):
             return values
     except (ValueError, OverflowError):
         pass

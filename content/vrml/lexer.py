@@ -90,7 +90,7 @@ class Lexer:
         if m is None:
             return None
         values = tuple(map(float, m.groups()))
-        if not all(map(math.isfinite, values)):  # 1e999: the slow path reports it
+        if not math.isfinite(sum(values)):  # 1e999: the slow path reports it
             return None
         self._peeked = None
         self.pos = m.end()
