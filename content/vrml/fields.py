@@ -138,9 +138,7 @@ def to_numbers(run: str, src: Source, start: int, end: int, integer: bool) -> np
     parts = run.replace(",", " ").split()
     try:
         values = np.array(parts, dtype=np.int64 if integer else np.float64)
-        # one reduction: a nan or inf makes the sum non-finite (an overflowing sum of finite
-        # values only sends the run down the exact slow path below)
-        if integer or math.isfinite(np.add.reduce(values)):
+        if integer or np.isfinite(values).all():
             return values
     except (ValueError, OverflowError):
         pass
