@@ -6,6 +6,7 @@ from __future__ import annotations
 import random
 import re
 import signal
+import warnings
 from contextlib import contextmanager
 
 import pytest
@@ -48,7 +49,8 @@ def deadline(seconds: float):
 def check(text: str, filename: str) -> str:
     """Parse; return 'ok' or 'error', failing on anything other than a located ParseError."""
     try:
-        with deadline(5.0):
+        with deadline(5.0), warnings.catch_warnings():
+            warnings.simplefilter("error", RuntimeWarning)  # no numpy overflow chatter either
             scene = parse_string(text, filename)
     except ParseError as exc:
         assert exc.file == filename, (exc, text)
