@@ -39,7 +39,7 @@ def test_gzipped_x3d_and_skinned_models_convert(data_file, tmp_path, capsys):
         assert main(["convert", str(data_file(rel)), "-o", str(tmp_path / "p"), "-q"]) == 0
         assert capsys.readouterr().out == ""
     assert main(["info", str(tmp_path / "p")]) == 0
-    assert "(4 skinned)" in capsys.readouterr().out
+    assert "segments   17 (25 meshes, 4 skinned)" in capsys.readouterr().out
 
 
 @pytest.mark.parametrize(

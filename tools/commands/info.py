@@ -9,6 +9,7 @@ example:
 from __future__ import annotations
 
 import argparse
+import re
 from pathlib import Path
 
 
@@ -22,10 +23,15 @@ def describe(body, *, joints: bool = False, segments: bool = False) -> list[str]
     """The lines `snhc info` prints for a Body."""
     lo, hi = body.bounds()
     skinned = sum(1 for s in body.segments if s.skin_joints is not None)
+    # H-Anim segments are the rigid meshes; the converter splits a segment with several
+    # materials into meshes NAME, NAME.2, ... (seamless skins are meshes of no segment)
+    hanim_segments = {
+        re.sub(r"\.\d+$", "", s.name) for s in body.segments if s.skin_joints is None
+    }
     lines = [
         f"humanoid   {body.name}",
         f"joints     {len(body.joints)}",
-        f"segments   {len(body.segments)} ({skinned} skinned)",
+        f"segments   {len(hanim_segments)} ({len(body.segments)} meshes, {skinned} skinned)",
         f"materials  {len(body.materials)}",
         f"vertices   {sum(len(s.positions) for s in body.segments)}",
         f"triangles  {sum(len(s.triangles) for s in body.segments)}",
