@@ -8,18 +8,32 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 job="${1:-run}"
 
+python="${PYTHON:-python3}"
+if ! "$python" -c 'import sys; sys.exit(sys.version_info < (3, 11))' 2>/dev/null; then
+  echo "setup: snhc needs Python 3.11 or newer as $python (set PYTHON=/path/to/python3.11)" >&2
+  exit 1
+fi
+
 need_apt=()
+"$python" -c 'import ensurepip, venv' 2>/dev/null || need_apt+=(python3-venv)
 for pkg in libegl1 libegl-mesa0 libgl1 libgl1-mesa-dri libglx-mesa0 xvfb xauth xdotool; do
   dpkg -s "$pkg" >/dev/null 2>&1 || need_apt+=("$pkg")
 done
-if [ ${#need_apt[@]} -gt 0 ]; then
-  echo "setup: installing system packages: ${need_apt[*]}"
+# OSMesa is only the headless fallback, and newer Mesa releases dropped it: take it if offered.
+want_osmesa=0
+dpkg -s libosmesa6 >/dev/null 2>&1 || want_osmesa=1
+if [ ${#need_apt[@]} -gt 0 ] || [ "$want_osmesa" -eq 1 ]; then
   sudo_cmd=""; [ "$(id -u)" -eq 0 ] || sudo_cmd="sudo"
   $sudo_cmd apt-get update -qq
-  DEBIAN_FRONTEND=noninteractive $sudo_cmd apt-get install -y -qq "${need_apt[@]}" >/dev/null
+  if [ "$want_osmesa" -eq 1 ] && apt-cache show libosmesa6 >/dev/null 2>&1; then
+    need_apt+=(libosmesa6)
+  fi
+  if [ ${#need_apt[@]} -gt 0 ]; then
+    echo "setup: installing system packages: ${need_apt[*]}"
+    DEBIAN_FRONTEND=noninteractive $sudo_cmd apt-get install -y -qq "${need_apt[@]}" >/dev/null
+  fi
 fi
 
-python="${PYTHON:-python3}"
 if [ ! -x .venv/bin/python ]; then
   echo "setup: creating .venv"
   "$python" -m venv .venv

@@ -61,3 +61,29 @@ def test_says_what_to_install_when_no_context_can_be_made(monkeypatch):
     monkeypatch.setattr(context, "_osmesa_context", fail)
     with pytest.raises(SnhcError, match="EGL failed .*OSMesa failed .*libegl1"):
         context.headless_context()
+
+
+OSMESA_CHILD = """
+from boxbodies import box_humanoid, rest_palettes
+from engine.render import Camera, Renderer
+from engine.render.context import _osmesa_context
+
+body = box_humanoid()
+ctx = _osmesa_context((64, 48))
+r = Renderer(ctx, (64, 48))
+r.render([(r.add_body(body), rest_palettes(body))], Camera.preset("front", body.bounds()))
+img = r.read_rgb()
+assert img.shape == (48, 64, 3) and (img[..., 0] > img[..., 1] + 60).sum() > 50
+assert ctx.error == "GL_NO_ERROR"
+print(ctx.info["GL_RENDERER"])
+"""
+
+
+def test_the_osmesa_fallback_really_renders():
+    import ctypes.util
+
+    if not ctypes.util.find_library("OSMesa"):  # optional: newer Mesa releases dropped it
+        pytest.skip("libOSMesa not installed (tools/setup.sh installs libosmesa6 if offered)")
+    proc = subprocess.run([sys.executable, "-c", OSMESA_CHILD], cwd=HERE, capture_output=True,
+                          text=True, timeout=60)
+    assert proc.returncode == 0 and proc.stdout.strip(), proc.stderr
