@@ -77,8 +77,18 @@ def wallflower(data: Path) -> list[str]:
         f"| head centroid while seated, median (x, y) | "
         f"({np.median([o.head_cx for o in seated]):.1f}, "
         f"{np.median([o.head_cy for o in seated]):.1f}) px |",
+        f"| head centroid on his silhouette (within 2 px) while seated | "
+        f"{sum(_on_silhouette(o) for o in seated)} of {len(seated)} frames |",
     ]
     return lines
+
+
+def _on_silhouette(obs, tolerance: float = 2.0) -> bool:
+    """The head centroid lies within `tolerance` px of the person's region."""
+    import cv2
+
+    off = cv2.distanceTransform((~obs.person).astype(np.uint8), cv2.DIST_L2, 3)
+    return bool(off[round(obs.head_cy), round(obs.head_cx)] <= tolerance)
 
 
 def make_composite(data: Path, out: Path) -> Path:

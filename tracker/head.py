@@ -24,7 +24,10 @@ angle there, add it, and repeat (`ITERATIONS`). The mask is not resampled: its p
 kept as weighted points, and each rotation only re-bins them into rotated rows. The fixed
 point is the angle at which the upright head is left/right balanced about its neck, where
 the band is unbiased. A frame whose residual jumps (more than DIVERGE and twice the last)
-stops iterating: the rotated band has latched onto an arm or a reflection.
+stops iterating: the rotated band has latched onto an arm or a reflection. The upright passes
+see only the mask within HEAD_WINDOW head heights of the first pass's head centroid (the first
+pass, upright, finds the head reliably): a rotated band can then no longer reach a region that
+joins the silhouette far from the head, such as John's reflection on the Wallflower table.
 
 **Turn cue** (the paper's "tilt", Eq. 7): in the upright frame, the head's widths left and
 right of its centroid, summed over the band's rows. Each row is taken as one run of pixels,
@@ -54,6 +57,7 @@ ITERATIONS = 3
 DIVERGE = math.radians(8.0)  # a residual above this and twice the last stops a frame
 HEAD_WIDTH = 160  # px: the head is measured at most this wide
 MAX_ROLL = math.radians(60.0)  # a neck rolls less: larger estimates are kept from running off
+HEAD_WINDOW = 3.0  # the upright passes see only points this many head heights from the head
 
 
 @dataclass
@@ -160,6 +164,11 @@ class _Points:
         self.y_powers[:, 1] -= self.offset
         self.y_powers[:, 2] = self.y_powers[:, 1] ** 2
 
+    def keep_near(self, cx: torch.Tensor, cy: torch.Tensor, radius: torch.Tensor) -> None:
+        """Drop the points farther than `radius` from (cx, cy), per frame."""
+        dx, dy = self.x - cx.float().view(-1, 1), self.y - cy.float().view(-1, 1)
+        self.w = self.w * (dx * dx + dy * dy <= radius.float().view(-1, 1) ** 2)
+
     def rows(self, angle: torch.Tensor, cx: torch.Tensor, cy: torch.Tensor) -> torch.Tensor:
         """(B, bins, 3) row table of the masks turned counter-clockwise by `angle` about c."""
         c, s = torch.cos(angle).float().view(-1, 1), torch.sin(angle).float().view(-1, 1)
@@ -217,6 +226,7 @@ def measure_head(person: torch.Tensor, iterations: int = ITERATIONS, *,
     zero = torch.zeros(n, dtype=torch.float64)
     first = points.axis(zero, zero, zero)
     roll, cx, cy = first.angle.clamp(-MAX_ROLL, MAX_ROLL), first.cx, first.cy
+    points.keep_near(cx, cy, HEAD_WINDOW * first.height)
     # Each pass measures the residual tilt in the frame made upright by the estimate so far.
     # The first pass underestimates by about half, so a sound residual is at most about the
     # last one; a frame whose residual jumps (the rotated band latched onto an arm or a

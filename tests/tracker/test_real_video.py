@@ -39,9 +39,10 @@ def test_wallflower_person_appears_at_637_and_the_head_is_tracked(wallflower):
     # ...and the head centroid is on his silhouette, above the body centroid, nearly upright
     off = [cv2.distanceTransform((~o.person).astype(np.uint8), cv2.DIST_L2, 3)[
         round(o.head_cy), round(o.head_cx)] for o in seated]
-    # px from the nearest pixel of his silhouette; the rest latch onto the table's reflection
-    # of him, which joins his region (docs/tracker.md)
-    assert np.mean(np.array(off) <= 2.0) > 0.8
+    # px from the nearest pixel of his silhouette. His reflection on the table joins his
+    # region; without the head window (tracker.head.HEAD_WINDOW) 13 of these 100 frames
+    # latched onto it (docs/tracker.md)
+    assert np.mean(np.array(off) <= 2.0) > 0.95
     assert np.median([o.cy - o.head_cy for o in seated]) > 20
     assert np.median(np.abs(np.degrees([o.roll for o in seated]))) < 10
 
