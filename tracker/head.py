@@ -139,35 +139,39 @@ class _Points:
     rotation is a few batched element-wise operations and three index-adds.
     """
 
-    def __init__(self, mask: torch.Tensor, origin: tuple[int, int] = (0, 0),
-                 shape: tuple[int, int] | None = None) -> None:
-        """`mask` may be a crop at `origin` (x, y) of frames of `shape` (h, w): points and
-        rows are in frame coordinates either way, so a crop gives bit-identical results."""
-        self.frames = mask.shape[0]
-        h, w = shape or mask.shape[1:]
+    def __init__(self, mask: torch.Tensor, origin: tuple[int, int] = (0, 0)) -> None:
+        """`mask` may be a crop whose top-left pixel is at `origin` (x, y) in the frame: points
+        and rows are in frame coordinates either way, so a crop gives the same results."""
+        self.frames, h, w = mask.shape
         idx = mask.nonzero()
-        b = idx[:, 0]
-        counts = torch.bincount(b, minlength=self.frames)
-        pos = torch.arange(len(b)) - (torch.cumsum(counts, 0) - counts)[b]
-        size = max(1, int(counts.max())) if len(b) else 1
-        self.x, self.y, self.w = (torch.zeros(self.frames, size) for _ in range(3))
-        self.x[b, pos] = (idx[:, 2] + origin[0]).float()
-        self.y[b, pos] = (idx[:, 1] + origin[1]).float()
-        self.w[b, pos] = mask[b, idx[:, 1], idx[:, 2]].float()
-        # rows -r .. h+r-1 (r = the frame's diagonal) hold any rotation of the frame about a
+        self._pack(idx[:, 0], (idx[:, 2] + origin[0]).float(), (idx[:, 1] + origin[1]).float(),
+                   mask[idx[:, 0], idx[:, 1], idx[:, 2]].float())
+        # rows oy-r .. oy+h+r-1 (r = the crop's diagonal) hold any rotation of the crop about a
         # point in it, so no point is clamped into an end row (where it could fake a head top)
-        self.offset = math.ceil(math.hypot(h, w))
-        self.bins = h + 2 * self.offset
+        reach = math.ceil(math.hypot(h, w))
+        self.offset = reach - origin[1]  # row index of frame row y: y + offset
+        self.bins = h + 2 * reach
         self.base = (torch.arange(self.frames) * self.bins).view(-1, 1)
         self.row_index = torch.arange(self.bins).view(1, -1)
         self.y_powers = power_table(self.bins, torch.float64)
         self.y_powers[:, 1] -= self.offset
         self.y_powers[:, 2] = self.y_powers[:, 1] ** 2
 
+    def _pack(self, frame: torch.Tensor, x: torch.Tensor, y: torch.Tensor,
+              w: torch.Tensor) -> None:
+        """Points (frame index, x, y, weight), in frame order, padded into (B, P) arrays."""
+        counts = torch.bincount(frame, minlength=self.frames)
+        pos = torch.arange(len(frame)) - (torch.cumsum(counts, 0) - counts)[frame]
+        size = max(1, int(counts.max())) if len(frame) else 1
+        self.x, self.y, self.w = (torch.zeros(self.frames, size) for _ in range(3))
+        self.x[frame, pos], self.y[frame, pos], self.w[frame, pos] = x, y, w
+
     def keep_near(self, cx: torch.Tensor, cy: torch.Tensor, radius: torch.Tensor) -> None:
-        """Drop the points farther than `radius` from (cx, cy), per frame."""
+        """Keep only the points within `radius` of (cx, cy), per frame (the arrays shrink)."""
         dx, dy = self.x - cx.float().view(-1, 1), self.y - cy.float().view(-1, 1)
-        self.w = self.w * (dx * dx + dy * dy <= radius.float().view(-1, 1) ** 2)
+        keep = (dx * dx + dy * dy <= radius.float().view(-1, 1) ** 2) & (self.w > 0)
+        frame, p = keep.nonzero(as_tuple=True)
+        self._pack(frame, self.x[frame, p], self.y[frame, p], self.w[frame, p])
 
     def rows(self, angle: torch.Tensor, cx: torch.Tensor, cy: torch.Tensor) -> torch.Tensor:
         """(B, bins, 3) row table of the masks turned counter-clockwise by `angle` about c."""
@@ -216,13 +220,12 @@ def measure_head(person: torch.Tensor, iterations: int = ITERATIONS, *,
     """
     n, h, w = person.shape
     x0, y0 = origin
-    frame_h, frame_w = shape or (h, w)
-    f = max(1, math.ceil(frame_w / HEAD_WIDTH))
+    f = max(1, math.ceil((shape or (h, w))[1] / HEAD_WIDTH))
     if x0 % f or y0 % f:  # reduce on the frame's grid of f x f blocks
         person = F.pad(person, (x0 % f, 0, y0 % f, 0))
         x0, y0 = x0 - x0 % f, y0 - y0 % f
     mask = _reduce(person, f) if f > 1 else person
-    points = _Points(mask, (x0 // f, y0 // f), (-(-frame_h // f), -(-frame_w // f)))
+    points = _Points(mask, (x0 // f, y0 // f))
     zero = torch.zeros(n, dtype=torch.float64)
     first = points.axis(zero, zero, zero)
     roll, cx, cy = first.angle.clamp(-MAX_ROLL, MAX_ROLL), first.cx, first.cy
