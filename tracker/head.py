@@ -133,45 +133,49 @@ class _Axis:
 
 
 class _Points:
-    """The reduced person masks as weighted points, binned into rows of any rotated frame.
+    """The reduced person masks, binned into rows of the upright or of any rotated frame.
 
-    Points are padded per frame to (B, P) coordinate arrays (weight 0 in the padding), so each
-    rotation is a few batched element-wise operations and three index-adds.
+    Upright, the row table is one matrix product of the mask. For the rotated passes the mask's
+    pixels near the head (`keep_near`) become weighted points, padded per frame to (B, P)
+    coordinate arrays (weight 0 in the padding), so each rotation is a few batched element-wise
+    operations and three index-adds.
     """
 
     def __init__(self, mask: torch.Tensor, origin: tuple[int, int] = (0, 0)) -> None:
         """`mask` may be a crop whose top-left pixel is at `origin` (x, y) in the frame: points
         and rows are in frame coordinates either way, so a crop gives the same results."""
+        self.mask = mask
         self.frames, h, w = mask.shape
-        idx = mask.nonzero()
-        self._pack(idx[:, 0], (idx[:, 2] + origin[0]).float(), (idx[:, 1] + origin[1]).float(),
-                   mask[idx[:, 0], idx[:, 1], idx[:, 2]].float())
+        self.xs = torch.arange(w, dtype=torch.float32) + origin[0]  # frame coordinates
+        self.ys = torch.arange(h, dtype=torch.float32) + origin[1]
         # rows oy-r .. oy+h+r-1 (r = the crop's diagonal) hold any rotation of the crop about a
         # point in it, so no point is clamped into an end row (where it could fake a head top)
-        reach = math.ceil(math.hypot(h, w))
-        self.offset = reach - origin[1]  # row index of frame row y: y + offset
-        self.bins = h + 2 * reach
+        self.reach = math.ceil(math.hypot(h, w))
+        self.offset = self.reach - origin[1]  # row index of frame row y: y + offset
+        self.bins = h + 2 * self.reach
         self.base = (torch.arange(self.frames) * self.bins).view(-1, 1)
         self.row_index = torch.arange(self.bins).view(1, -1)
         self.y_powers = power_table(self.bins, torch.float64)
         self.y_powers[:, 1] -= self.offset
         self.y_powers[:, 2] = self.y_powers[:, 1] ** 2
 
-    def _pack(self, frame: torch.Tensor, x: torch.Tensor, y: torch.Tensor,
-              w: torch.Tensor) -> None:
-        """Points (frame index, x, y, weight), in frame order, padded into (B, P) arrays."""
-        counts = torch.bincount(frame, minlength=self.frames)
-        pos = torch.arange(len(frame)) - (torch.cumsum(counts, 0) - counts)[frame]
-        size = max(1, int(counts.max())) if len(frame) else 1
-        self.x, self.y, self.w = (torch.zeros(self.frames, size) for _ in range(3))
-        self.x[frame, pos], self.y[frame, pos], self.w[frame, pos] = x, y, w
+    def upright(self) -> _Axis:
+        """The first pass: the mask's own rows (exact sums in float64)."""
+        x = self.xs.double()
+        rows = torch.matmul(self.mask.double(), torch.stack((torch.ones_like(x), x, x * x), 1))
+        return self.measure(F.pad(rows, (0, 0, self.reach, self.reach)))
 
     def keep_near(self, cx: torch.Tensor, cy: torch.Tensor, radius: torch.Tensor) -> None:
-        """Keep only the points within `radius` of (cx, cy), per frame (the arrays shrink)."""
-        dx, dy = self.x - cx.float().view(-1, 1), self.y - cy.float().view(-1, 1)
-        keep = (dx * dx + dy * dy <= radius.float().view(-1, 1) ** 2) & (self.w > 0)
-        frame, p = keep.nonzero(as_tuple=True)
-        self._pack(frame, self.x[frame, p], self.y[frame, p], self.w[frame, p])
+        """The mask's pixels within `radius` of (cx, cy), per frame, become the points."""
+        dx = self.xs.view(1, 1, -1) - cx.float().view(-1, 1, 1)
+        dy = self.ys.view(1, -1, 1) - cy.float().view(-1, 1, 1)
+        near = (dx * dx + dy * dy <= radius.float().view(-1, 1, 1) ** 2) & (self.mask > 0)
+        b, i, j = near.nonzero(as_tuple=True)
+        counts = torch.bincount(b, minlength=self.frames)
+        pos = torch.arange(len(b)) - (torch.cumsum(counts, 0) - counts)[b]
+        size = max(1, int(counts.max())) if len(b) else 1
+        self.x, self.y, self.w = (torch.zeros(self.frames, size) for _ in range(3))
+        self.x[b, pos], self.y[b, pos], self.w[b, pos] = self.xs[j], self.ys[i], self.mask[b, i, j]
 
     def rows(self, angle: torch.Tensor, cx: torch.Tensor, cy: torch.Tensor) -> torch.Tensor:
         """(B, bins, 3) row table of the masks turned counter-clockwise by `angle` about c."""
@@ -189,7 +193,10 @@ class _Points:
 
     def axis(self, angle: torch.Tensor, cx: torch.Tensor, cy: torch.Tensor) -> _Axis:
         """Head band, neck point, axis angle and width ratio in the rotated frame."""
-        rows = self.rows(angle, cx, cy)
+        return self.measure(self.rows(angle, cx, cy))
+
+    def measure(self, rows: torch.Tensor) -> _Axis:
+        """Head band, neck point, axis angle and width ratio from a (B, bins, 3) row table."""
         n = rows.shape[0]
         count = rows[:, :, 0]
         top, neck, fallback = find_neck(count)
@@ -226,8 +233,7 @@ def measure_head(person: torch.Tensor, iterations: int = ITERATIONS, *,
         x0, y0 = x0 - x0 % f, y0 - y0 % f
     mask = _reduce(person, f) if f > 1 else person
     points = _Points(mask, (x0 // f, y0 // f))
-    zero = torch.zeros(n, dtype=torch.float64)
-    first = points.axis(zero, zero, zero)
+    first = points.upright()
     roll, cx, cy = first.angle.clamp(-MAX_ROLL, MAX_ROLL), first.cx, first.cy
     points.keep_near(cx, cy, HEAD_WINDOW * first.height)
     # Each pass measures the residual tilt in the frame made upright by the estimate so far.
