@@ -134,10 +134,11 @@ class TorchTracker:
         self.model.add(torch.from_numpy(reference))
         self.lo, self.hi = self.model.thresholds(ALPHA, FLOOR)
         self.xp, self.yp = power_table(w), power_table(h)
+        self.scratch: dict = {}
 
     def core(self, frames: torch.Tensor):
         """As tracker.pipeline.Tracker: the moments and the head see the person's box only."""
-        regions = person_region(foreground(frames, self.lo, self.hi), MIN_AREA)
+        regions = person_region(foreground(frames, self.lo, self.hi, self.scratch), MIN_AREA)
         y0, y1, x0, x1 = regions.box
         person = regions.crop.to(torch.float32)
         moments = moments_from_rows(row_table(person, self.xp[x0:x1]), self.yp[y0:y1])

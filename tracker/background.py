@@ -62,12 +62,32 @@ class BackgroundModel:
         return lo, hi
 
 
-def foreground(frames: torch.Tensor, lo: torch.Tensor, hi: torch.Tensor) -> torch.Tensor:
-    """(B, H, W, C) uint8 -> (B, H, W) bool: some channel lies outside [lo, hi] (Eq. 3)."""
-    outside = torch.sub(frames, lo).gt_(hi - lo)  # uint8 0/1; the subtraction wraps
-    fg = outside[..., 0]
-    for c in range(1, outside.shape[-1]):
-        fg = fg | outside[..., c]  # faster than .any(-1) over 3 channels
-    if outside.shape[-1] == 1:
-        fg = fg.clone()  # not a view of `outside`'s channel
+def foreground(frames: torch.Tensor, lo: torch.Tensor, hi: torch.Tensor,
+               scratch: dict | None = None) -> torch.Tensor:
+    """(B, H, W, C) uint8 -> (B, H, W) bool: some channel lies outside [lo, hi] (Eq. 3).
+
+    With a `scratch` dict the intermediate and the result are written into buffers kept
+    there from call to call (fresh 640x480 batches cost page faults on every call); the
+    result is then overwritten by the next call with the same scratch.
+    """
+    b, h, w, c = frames.shape
+    outside = _buffer(scratch, "outside", frames.shape, torch.uint8)
+    torch.sub(frames, lo, out=outside).gt_(hi - lo)  # uint8 0/1; the subtraction wraps
+    fg = _buffer(scratch, "fg", (b, h, w), torch.uint8)
+    if c == 1:
+        fg.copy_(outside[..., 0])
+    else:  # faster than .any(-1) over 3 channels
+        torch.bitwise_or(outside[..., 0], outside[..., 1], out=fg)
+        for k in range(2, c):
+            fg.bitwise_or_(outside[..., k])
     return fg.view(torch.bool)  # the values are 0/1: a reinterpretation, not a copy
+
+
+def _buffer(scratch: dict | None, name: str, shape: tuple[int, ...],
+            dtype: torch.dtype) -> torch.Tensor:
+    if scratch is None:
+        return torch.empty(shape, dtype=dtype)
+    buf = scratch.get(name)
+    if buf is None or buf.shape != shape:
+        buf = scratch[name] = torch.empty(shape, dtype=dtype)
+    return buf

@@ -28,7 +28,10 @@ def power_table(n: int, dtype: torch.dtype = torch.float32) -> torch.Tensor:
 
 def row_table(mask: torch.Tensor, x_powers: torch.Tensor) -> torch.Tensor:
     """(B, H, W) float mask -> (B, H, 3) float64 per-row sums of 1, x, x²."""
-    return torch.matmul(mask, x_powers).to(torch.float64)
+    n, h, w = mask.shape
+    # as (3, W) · (W, B·H): a GEMM with 3 output rows runs faster than one with 3 columns
+    rows = torch.mm(x_powers.T.contiguous(), mask.reshape(n * h, w).T)
+    return rows.T.to(torch.float64).view(n, h, 3)
 
 
 def moments_from_rows(rows: torch.Tensor, y_powers: torch.Tensor,

@@ -88,6 +88,7 @@ class Tracker:
         w, h = self.config.size
         self.background = BackgroundModel(h, w)
         self._bounds: tuple[torch.Tensor, torch.Tensor] | None = None
+        self._scratch: dict = {}  # the mask's buffers, reused from batch to batch
         self._xp, self._yp = power_table(w), power_table(h)
         self.timings: dict[str, float] = defaultdict(float)
         self.frames_timed = 0
@@ -133,7 +134,7 @@ class Tracker:
             self._bounds = self.background.thresholds(cfg.alpha, cfg.sigma_floor)
         clock = time.perf_counter
         t0 = clock()
-        fg = foreground(images, *self._bounds)
+        fg = foreground(images, *self._bounds, self._scratch)
         t1 = clock()
         regions = person_region(fg, cfg.min_area)
         t2 = clock()
@@ -149,6 +150,7 @@ class Tracker:
             "neck_y": head.neck_y, "roll": head.roll, "ratio": head.ratio}.items()}
         out = [self._finish(f, {k: v[i] for k, v in cols.items()}) for i, f in enumerate(frames)]
         if self.keep_masks:
+            fg = fg.clone()  # the scratch buffer is overwritten by the next batch
             for obs, fg_i, person_i in zip(out, fg.numpy(), regions.person.numpy(), strict=True):
                 obs.fg, obs.person = fg_i, person_i
         t4 = clock()

@@ -139,9 +139,11 @@ def person_region(mask: torch.Tensor, min_area: float = DEFAULT_MIN_AREA) -> Reg
     hb, wb = grown.shape[1:]
     if (hb * b, wb * b) != (h, w):
         mask = F.pad(mask, (0, wb * b - w, 0, hb * b - h))
-    fine = mask[:, r0 * b : r1 * b, c0 * b : c1 * b].unflatten(1, (r1 - r0, b)).unflatten(3, (
-        c1 - c0, b))
-    person = fine & grown[:, r0:r1, None, c0:c1, None]
+    fine = mask[:, r0 * b : r1 * b, c0 * b : c1 * b].unflatten(1, (r1 - r0, b))
+    # the block grid widened to pixel columns first: the AND's inner loop then runs along
+    # whole rows, not along one block's b pixels
+    cols = grown[:, r0:r1, c0:c1].repeat_interleave(b, dim=2)
+    person = fine & cols.unsqueeze(2)
     box = (r0 * b, min(r1 * b, h), c0 * b, min(c1 * b, w))
     crop = person.reshape(n, (r1 - r0) * b, (c1 - c0) * b)[:, : box[1] - box[0], : box[3] - box[2]]
     return Regions(crop, box, (h, w), found, best_area, count)
