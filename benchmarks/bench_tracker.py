@@ -142,7 +142,7 @@ class TorchTracker:
         y0, y1, x0, x1 = regions.box
         person = regions.crop.to(torch.float32)
         moments = moments_from_rows(row_table(person, self.xp[x0:x1]), self.yp[y0:y1])
-        return (person, (x0, y0), regions.shape), moments
+        return (regions.crop, (x0, y0), regions.shape), moments
 
     def head(self, item):
         person, origin, shape = item

@@ -220,7 +220,7 @@ class _Points:
 
 def measure_head(person: torch.Tensor, iterations: int = ITERATIONS, *,
                  origin: tuple[int, int] = (0, 0), shape: tuple[int, int] | None = None) -> Head:
-    """Head centroid, neck, roll and turn ratio of (B, H, W) float person masks.
+    """Head centroid, neck, roll and turn ratio of (B, H, W) person masks (float or bool).
 
     `person` may be a crop (tracker.regions) of frames of `shape` (H, W), its top-left pixel
     at `origin` (x, y): the result is the same as for the whole frames, in frame pixels.
@@ -229,9 +229,10 @@ def measure_head(person: torch.Tensor, iterations: int = ITERATIONS, *,
     x0, y0 = origin
     f = max(1, math.ceil((shape or (h, w))[1] / HEAD_WIDTH))
     if x0 % f or y0 % f:  # reduce on the frame's grid of f x f blocks
-        person = F.pad(person, (x0 % f, 0, y0 % f, 0))
+        person = F.pad(person.to(torch.uint8) if person.dtype == torch.bool else person,
+                       (x0 % f, 0, y0 % f, 0))
         x0, y0 = x0 - x0 % f, y0 - y0 % f
-    mask = _reduce(person, f) if f > 1 else person
+    mask = _reduce(person, f) if f > 1 else person.float()
     points = _Points(mask, (x0 // f, y0 // f))
     first = points.upright()
     roll, cx, cy = first.angle.clamp(-MAX_ROLL, MAX_ROLL), first.cx, first.cy
@@ -261,13 +262,21 @@ def measure_head(person: torch.Tensor, iterations: int = ITERATIONS, *,
 
 
 def _reduce(mask: torch.Tensor, f: int) -> torch.Tensor:
-    """(B, H, W) -> (B, ceil(H/f), ceil(W/f)) mean over f×f blocks (a soft mask)."""
+    """(B, H, W) -> (B, ceil(H/f), ceil(W/f)) float mean over f×f blocks (a soft mask).
+
+    A bool mask is summed as bytes (a quarter of a float mask's memory traffic) while the
+    block sums fit in them; the means are the same either way.
+    """
     n, h, w = mask.shape
     hb, wb = -(-h // f), -(-w // f)
+    small = mask.dtype == torch.bool and f * f <= 255
+    if small:
+        mask = mask.view(torch.uint8)
     if (hb * f, wb * f) != (h, w):
         mask = F.pad(mask, (0, wb * f - w, 0, hb * f - h))
-    cols = mask.reshape(n, hb * f, wb, f).sum(dim=3)
-    return cols.view(n, hb, f, wb).sum(dim=2) / (f * f)
+    dtype = torch.uint8 if small else None
+    cols = mask.reshape(n, hb * f, wb, f).sum(dim=3, dtype=dtype)
+    return cols.view(n, hb, f, wb).sum(dim=2, dtype=dtype).float() / (f * f)
 
 
 def _unrotate(x: torch.Tensor, y: torch.Tensor, angle: torch.Tensor, cx: torch.Tensor,

@@ -142,7 +142,7 @@ class Tracker:
         person = regions.crop.to(torch.float32)
         rows = row_table(person, self._xp[x0:x1])
         whole = shape_from_moments(moments_from_rows(rows, self._yp[y0:y1]))
-        head = measure_head(person, origin=(x0, y0), shape=regions.shape)
+        head = measure_head(regions.crop, origin=(x0, y0), shape=regions.shape)
         t3 = clock()
         cols = {k: v.tolist() for k, v in {
             "found": regions.found, "area": regions.area, "cx": whole.cx, "cy": whole.cy,
