@@ -200,11 +200,39 @@ def bench(data: Path, size: tuple[int, int], n: int, repeat: int) -> list[str]:
     return out
 
 
+def bench_kornia(data: Path, repeat: int) -> list[str]:
+    """kornia's operators for the stages where it has one, beside the tracker's (160x120)."""
+    import kornia
+    from kornia.contrib import connected_components
+
+    from tracker.regions import BLOCK_FILL, block_counts, block_size, label_blocks
+
+    reference, frames = load_frames(data, 32, (160, 120))
+    th = TorchTracker(reference)
+    b = block_size(160)
+    out = ["### kornia (160x120, ms per frame)", "",
+           "| operation | batch | tracker | kornia |", "|---|---|---|---|"]
+    for n in (1, 32):
+        x = torch.from_numpy(frames[:n])
+        on = block_counts(foreground(x, th.lo, th.hi), b) >= round(BLOCK_FILL * b * b)
+        onf = on.float().unsqueeze(1)
+        ours = per_frame_ms(label_blocks, [on], repeat, n)
+        theirs = per_frame_ms(lambda g: connected_components(g, num_iterations=120), [onf],
+                              repeat, n)
+        out.append(f"| block-grid components (kornia: 120 iterations) | {n} | {ours:.3f} | "
+                   f"{theirs:.3f} |")
+        bgr = x.permute(0, 3, 1, 2).float() / 255
+        gray = per_frame_ms(kornia.color.bgr_to_grayscale, [bgr], repeat, n)
+        out.append(f"| colour conversion (not a stage of the method) | {n} | - | {gray:.3f} |")
+    return out + [""]
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(description="tracker speed: torch vs OpenCV")
     ap.add_argument("--data", type=Path, default=REPO.parent / "shared" / "data")
     ap.add_argument("--frames", type=int, default=128)
     ap.add_argument("--repeat", type=int, default=3)
+    ap.add_argument("--kornia", action="store_true", help="also time kornia's operators")
     args = ap.parse_args()
     torch.set_num_threads(1)
     cv2.setNumThreads(1)
@@ -212,6 +240,8 @@ def main() -> int:
     with torch.inference_mode():  # as in Tracker.process
         for size in ((160, 120), (640, 480)):
             print("\n".join(bench(args.data, size, args.frames, args.repeat)))
+        if args.kornia:
+            print("\n".join(bench_kornia(args.data, args.repeat)))
     return 0
 
 
