@@ -11,14 +11,18 @@ from tools.cli import main
 WALLFLOWER = "video/wallflower/MovedObject_b00000-b00900_ffv1.avi"
 
 
-def _snhc(*args: str) -> subprocess.CompletedProcess:
-    return subprocess.run([sys.executable, "-m", "tools.cli", "track", *args],
-                          capture_output=True, text=True, timeout=240)
+def _snhc(capsys, *args: str) -> subprocess.CompletedProcess:
+    """`snhc track ARGS` through the CLI's entry point, in this process (no second start-up
+    of Python and torch); an unexpected exception would fail the test, as a traceback would."""
+    capsys.readouterr()
+    code = main(["track", *args])
+    captured = capsys.readouterr()
+    return subprocess.CompletedProcess(args, code, captured.out, captured.err)
 
 
-def test_track_writes_a_bap_and_a_debug_video(data_file, tmp_path):
+def test_track_writes_a_bap_and_a_debug_video(data_file, tmp_path, capsys):
     out, dbg, table = tmp_path / "head.bap", tmp_path / "dbg.mp4", tmp_path / "t.csv"
-    done = _snhc(str(data_file(WALLFLOWER)), "--start", "487", "--out", str(out),
+    done = _snhc(capsys, str(data_file(WALLFLOWER)), "--start", "487", "--out", str(out),
                  "--debug-video", str(dbg), "--csv", str(table), "--verbose")
     assert done.returncode == 0, done.stderr
     assert "person first found at frame 6" in done.stdout  # 637..641
@@ -44,12 +48,12 @@ def test_track_writes_a_bap_and_a_debug_video(data_file, tmp_path):
     assert any(r["bap48_raw"] != r["bap48"] for r in found)
 
 
-def test_a_broken_video_ends_with_a_message_and_a_valid_file(data_file, tmp_path):
+def test_a_broken_video_ends_with_a_message_and_a_valid_file(data_file, tmp_path, capsys):
     cut = tmp_path / "cut.avi"
     data = data_file(WALLFLOWER).read_bytes()
     cut.write_bytes(data[: int(len(data) * 0.77)])  # stops soon after John walks in
     out = tmp_path / "head.bap"
-    done = _snhc(str(cut), "--start", "487", "--out", str(out))
+    done = _snhc(capsys, str(cut), "--start", "487", "--out", str(out))
     assert done.returncode == 1
     assert "error: " in done.stderr and "ended early" in done.stderr
     assert "Traceback" not in done.stderr
