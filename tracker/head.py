@@ -39,6 +39,7 @@ mask), so the cost does not grow with the analysis size; positions are scaled ba
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 
@@ -77,21 +78,28 @@ def _first(cond: torch.Tensor, y: torch.Tensor) -> torch.Tensor:
     return torch.where(cond, y, cond.shape[1]).amin(dim=1, keepdim=True)
 
 
+@functools.cache
+def _row_tables(h: int) -> tuple[torch.Tensor, torch.Tensor]:
+    """(1, h) row indices and the (1, h) neighbour counts of `_smooth3` (2 at the ends, else 3),
+    made once per length: a head pass runs many times per frame."""
+    count = torch.full((1, h), 3.0, dtype=torch.float64)
+    count[:, [0, -1]] = 2.0
+    return torch.arange(h).view(1, h), count
+
+
 def _smooth3(x: torch.Tensor) -> torch.Tensor:
     """Mean over 3 neighbouring rows (2 at the ends), along dim 1."""
     total = x.clone()
     total[:, 1:] += x[:, :-1]
     total[:, :-1] += x[:, 1:]
-    total[:, 1:-1] /= 3.0
-    total[:, [0, -1]] /= 2.0
-    return total
+    return total / _row_tables(x.shape[1])[1]
 
 
 def find_neck(widths: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
     """(B, H) row widths -> (top, neck, fallback) per frame; the band is top <= y < neck."""
     h = widths.shape[1]
     smooth = _smooth3(widths.double())
-    y = torch.arange(h).view(1, h)
+    y = _row_tables(h)[0]
     inside = smooth >= MIN_ROW
     top = _first(inside, y)
     bottom = h - 1 - _first(inside.flip(1), y)
@@ -159,11 +167,11 @@ class _Points:
         self.y_powers[:, 1] -= self.offset
         self.y_powers[:, 2] = self.y_powers[:, 1] ** 2
 
-    def upright(self) -> _Axis:
+    def upright(self, ratio: bool = True) -> _Axis:
         """The first pass: the mask's own rows (exact sums in float64)."""
         x = self.xs.double()
         rows = torch.matmul(self.mask.double(), torch.stack((torch.ones_like(x), x, x * x), 1))
-        return self.measure(F.pad(rows, (0, 0, self.reach, self.reach)))
+        return self.measure(F.pad(rows, (0, 0, self.reach, self.reach)), ratio)
 
     def keep_near(self, cx: torch.Tensor, cy: torch.Tensor, radius: torch.Tensor) -> None:
         """The mask's pixels within `radius` of (cx, cy), per frame, become the points."""
@@ -191,12 +199,14 @@ class _Points:
             table[k].index_add_(0, row, weight.view(-1))
         return table.T.double().view(self.frames, self.bins, 3)
 
-    def axis(self, angle: torch.Tensor, cx: torch.Tensor, cy: torch.Tensor) -> _Axis:
+    def axis(self, angle: torch.Tensor, cx: torch.Tensor, cy: torch.Tensor,
+             ratio: bool = True) -> _Axis:
         """Head band, neck point, axis angle and width ratio in the rotated frame."""
-        return self.measure(self.rows(angle, cx, cy))
+        return self.measure(self.rows(angle, cx, cy), ratio)
 
-    def measure(self, rows: torch.Tensor) -> _Axis:
-        """Head band, neck point, axis angle and width ratio from a (B, bins, 3) row table."""
+    def measure(self, rows: torch.Tensor, ratio: bool = True) -> _Axis:
+        """Head band, neck point, axis angle and (with `ratio`; else NaN) width ratio from a
+        (B, bins, 3) row table."""
         n = rows.shape[0]
         count = rows[:, :, 0]
         top, neck, fallback = find_neck(count)
@@ -209,13 +219,15 @@ class _Points:
         nx = torch.where(at_neck[:, 0] > 0, at_neck[:, 1] / at_neck[:, 0].clamp_min(1e-9), hx)
         ny = (neck - self.offset).double()
         tilt = torch.atan2(hx - nx, (ny - hy).clamp_min(1e-6))
+        height = (neck - top).double()
+        if not ratio:  # only the last pass's ratio is used: the others skip its dozen ops
+            return _Axis(hx, hy, nx, ny, tilt, torch.full_like(hx, math.nan), height, fallback)
         mean_x = rows[:, :, 1] / count.clamp_min(1e-9)
         half = (count - 1).clamp_min(0) / 2
         used = band * (count >= MIN_ROW)
         left = ((hx.unsqueeze(1) - (mean_x - half)).clamp_min(0) * used).sum(1)
         right = (((mean_x + half) - hx.unsqueeze(1)).clamp_min(0) * used).sum(1)
-        ratio = left / right.clamp_min(1e-9)
-        return _Axis(hx, hy, nx, ny, tilt, ratio, (neck - top).double(), fallback)
+        return _Axis(hx, hy, nx, ny, tilt, left / right.clamp_min(1e-9), height, fallback)
 
 
 def measure_head(person: torch.Tensor, iterations: int = ITERATIONS, *,
@@ -234,7 +246,7 @@ def measure_head(person: torch.Tensor, iterations: int = ITERATIONS, *,
         x0, y0 = x0 - x0 % f, y0 - y0 % f
     mask = _reduce(person, f) if f > 1 else person.float()
     points = _Points(mask, (x0 // f, y0 // f))
-    first = points.upright()
+    first = points.upright(ratio=iterations == 0)
     roll, cx, cy = first.angle.clamp(-MAX_ROLL, MAX_ROLL), first.cx, first.cy
     points.keep_near(cx, cy, HEAD_WINDOW * first.height)
     # Each pass measures the residual tilt in the frame made upright by the estimate so far.
@@ -244,9 +256,10 @@ def measure_head(person: torch.Tensor, iterations: int = ITERATIONS, *,
     active = torch.ones_like(first.fallback)
     previous = first.angle.abs()
     last, measured_at = first, torch.zeros_like(roll)
-    for _ in range(iterations):
-        last, measured_at = points.axis(roll, cx, cy), roll  # positions and ratio come from
-        residual = last.angle  # the last pass, nearly upright, mapped back by its own angle
+    for k in range(iterations):
+        # positions and ratio come from the last pass, nearly upright, mapped back by its angle
+        last, measured_at = points.axis(roll, cx, cy, ratio=k == iterations - 1), roll
+        residual = last.angle
         active &= ~(residual.abs() > (2 * previous).clamp_min(DIVERGE))
         roll = torch.where(active, (roll + residual).clamp(-MAX_ROLL, MAX_ROLL), roll)
         previous = torch.where(active, residual.abs(), previous)
