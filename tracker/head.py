@@ -73,18 +73,23 @@ class Head:
     fallback: torch.Tensor  # (B,) bool: no neck narrowing was found
 
 
-def _first(cond: torch.Tensor, y: torch.Tensor) -> torch.Tensor:
-    """Index of the first True along dim 1, or the length when there is none (y = row index)."""
-    return torch.where(cond, y, cond.shape[1]).amin(dim=1, keepdim=True)
+def _first(cond: torch.Tensor, y: torch.Tensor, end: torch.Tensor) -> torch.Tensor:
+    """Index of the first True along dim 1, or `end` (the length) when there is none."""
+    return torch.where(cond, y, end).amin(dim=1, keepdim=True)
+
+
+# tensor constants: a Python scalar in torch.where costs a tensor made and converted per call
+_INF = torch.tensor(math.inf, dtype=torch.float64)
+_NINF = torch.tensor(-math.inf, dtype=torch.float64)
 
 
 @functools.cache
-def _row_tables(h: int) -> tuple[torch.Tensor, torch.Tensor]:
-    """(1, h) row indices and the (1, h) neighbour counts of `_smooth3` (2 at the ends, else 3),
-    made once per length: a head pass runs many times per frame."""
+def _row_tables(h: int) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
+    """(1, h) row indices, the (1, h) neighbour counts of `_smooth3` (2 at the ends, else 3)
+    and h as a tensor, made once per length: a head pass runs many times per frame."""
     count = torch.full((1, h), 3.0, dtype=torch.float64)
     count[:, [0, -1]] = 2.0
-    return torch.arange(h).view(1, h), count
+    return torch.arange(h).view(1, h), count, torch.tensor(h)
 
 
 def _smooth3(x: torch.Tensor) -> torch.Tensor:
@@ -99,27 +104,27 @@ def find_neck(widths: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor, torch.T
     """(B, H) row widths -> (top, neck, fallback) per frame; the band is top <= y < neck."""
     h = widths.shape[1]
     smooth = _smooth3(widths.double())
-    y = _row_tables(h)[0]
+    y, _, end = _row_tables(h)
     inside = smooth >= MIN_ROW
-    top = _first(inside, y)
-    bottom = h - 1 - _first(inside.flip(1), y)
+    top = _first(inside, y, end)
+    bottom = h - 1 - _first(inside.flip(1), y, end)
     run_max = torch.cummax(smooth, dim=1).values
     # (a) below the chin: the first row narrower than SHRINK x the widest row above it
-    chin = _first((smooth < SHRINK * run_max) & (y > top + 2) & (run_max >= 4), y)
+    chin = _first((smooth < SHRINK * run_max) & (y > top + 2) & (run_max >= 4), y, end)
     head_w = run_max.gather(1, chin.clamp(max=h - 1))
-    shoulder = _first((y > chin) & (smooth > SHOULDER * head_w), y)
-    neck = torch.where((y >= chin) & (y < shoulder), smooth, math.inf).argmin(1, keepdim=True)
-    neck = torch.where(shoulder >= h, h, neck)
+    shoulder = _first((y > chin) & (smooth > SHOULDER * head_w), y, end)
+    neck = torch.where((y >= chin) & (y < shoulder), smooth, _INF).argmin(1, keepdim=True)
+    neck = torch.where(shoulder >= h, end, neck)
     # (b) no chin before the shoulders (a head leaning into them): the shoulders start at the
     # first row wider than SHOULDER x the head, whose width is that of the widest row down to
     # where the band is HEAD_ASPECT x as tall as it is wide
     depth = y - top
-    square = _first((depth > MIN_HEAD_ROWS) & (depth >= HEAD_ASPECT * run_max), y)
+    square = _first((depth > MIN_HEAD_ROWS) & (depth >= HEAD_ASPECT * run_max), y, end)
     head_w = run_max.gather(1, square.clamp(max=h - 1))
-    shoulder = _first((y > square) & (smooth > SHOULDER * head_w), y)
-    widest = torch.where((y >= top) & (y <= square), smooth, -math.inf).argmax(1, keepdim=True)
-    neck_b = torch.where((y >= widest) & (y < shoulder), smooth, math.inf).argmin(1, keepdim=True)
-    neck_b = torch.where((square >= h) | (shoulder >= h), h, neck_b)
+    shoulder = _first((y > square) & (smooth > SHOULDER * head_w), y, end)
+    widest = torch.where((y >= top) & (y <= square), smooth, _NINF).argmax(1, keepdim=True)
+    neck_b = torch.where((y >= widest) & (y < shoulder), smooth, _INF).argmin(1, keepdim=True)
+    neck_b = torch.where((square >= h) | (shoulder >= h), end, neck_b)
     neck = torch.minimum(neck, neck_b)  # h where neither finds a neck
     fallback = neck >= h
     guess = top + (HEAD_FALLBACK * (bottom - top + 1).clamp_min(1)).round().long()
