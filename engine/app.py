@@ -368,6 +368,9 @@ class Player:
         if key == "escape":
             self.running = False
             self.quit_reason = "escape"
+        elif key == "n":  # neutral: a live source (the tracker) takes the next frames as rest
+            for source in self.engine.sources():
+                getattr(source, "recalibrate", lambda: None)()
         elif key in KEYS:
             KEYS[key](self.clock)
 
@@ -397,7 +400,7 @@ def glfw_key_names() -> dict[int, str]:
 
     return {glfw.KEY_SPACE: "space", glfw.KEY_RIGHT: "right", glfw.KEY_LEFT: "left",
             glfw.KEY_LEFT_BRACKET: "[", glfw.KEY_RIGHT_BRACKET: "]", glfw.KEY_HOME: "home",
-            glfw.KEY_L: "l", glfw.KEY_ESCAPE: "escape"}
+            glfw.KEY_L: "l", glfw.KEY_N: "n", glfw.KEY_ESCAPE: "escape"}
 
 
 def play_window(

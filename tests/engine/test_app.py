@@ -174,6 +174,21 @@ def test_player_keys_drive_the_clock(skeleton, applause):
     assert not player.running and player.quit_reason == "escape"
 
 
+def test_n_asks_live_sources_for_a_neutral_recalibration(skeleton):
+    class Calibrated(LiveSource):
+        calls = 0
+
+        def recalibrate(self) -> None:
+            self.calls += 1
+
+    live = Calibrated(fps=25.0, name="camera")
+    engine = Engine()
+    engine.add_character(skeleton, live)
+    player = Player(engine, engine.make_clock(now=ManualTime()), "camera")
+    player.on_key("n")
+    assert live.calls == 1 and player.running
+
+
 def test_status_line_shows_file_frame_time_speed_fps():
     clock = Clock(30.0, 59, now=ManualTime())
     clock.seek_frame(12)

@@ -3,7 +3,8 @@
   snhc play applause.bap [--body PACK|model.wrl] [--speed 0.5] [--loop]
 
 Keys: space pause/resume, left/right step one frame, [ and ] halve/double the speed,
-Home restart, L loop on/off, Esc quit. Mouse: left-drag orbits, right-drag pans, wheel zooms.
+Home restart, L loop on/off, N neutral (a live tracker recalibrates), Esc quit.
+Mouse: left-drag orbits, right-drag pans, wheel zooms.
 The line at the top shows file, frame, time, speed and display fps. With no display it says so:
 use `snhc render` to write a video instead.
 """
@@ -16,8 +17,8 @@ from pathlib import Path
 
 from tools.commands.render import add_scene_arguments
 
-KEYS_HELP = ("keys: space pause, left/right step, [ ] speed, Home restart, L loop, Esc quit; "
-             "mouse: drag orbit, right-drag pan, wheel zoom")
+KEYS_HELP = ("keys: space pause, left/right step, [ ] speed, Home restart, L loop, "
+             "N neutral, Esc quit; mouse: drag orbit, right-drag pan, wheel zoom")
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
