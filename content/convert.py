@@ -10,12 +10,11 @@ import gzip
 import re
 import time
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 
 from content.errors import SnhcError
-from content.hanim import extract, find_humanoids
-from content.model import Body
+from content.hanim import Extraction, extract, find_humanoids
 from content.vrml import parse_file
 from content.vrml.scene import Scene
 
@@ -25,13 +24,10 @@ _HEADER_BYTES = 16 << 10
 
 
 @dataclass
-class Conversion:
-    body: Body
-    mapped: dict[str, str] = field(default_factory=dict)  # source name -> standard name
-    warnings: list[str] = field(default_factory=list)
-    stats: dict[str, float] = field(default_factory=dict)
+class Conversion(Extraction):
+    """The extraction report, with parse timings and the file it came from."""
+
     source: Path | None = None
-    sites: list = field(default_factory=list)  # content.hanim.Site landmarks
 
 
 def convert(path: str | Path, progress: Callable[[str], None] | None = None) -> Conversion:
@@ -60,7 +56,7 @@ def convert(path: str | Path, progress: Callable[[str], None] | None = None) -> 
     )
     # our findings first: the parser may add one line per missing Inline or EXTERNPROTO
     warnings = result.warnings + list(scene.warnings)
-    return Conversion(body, result.mapped, warnings, stats, path, result.sites)
+    return Conversion(body, result.mapped, warnings, stats, result.sites, source=path)
 
 
 # --- provenance --------------------------------------------------------------------------------

@@ -59,7 +59,7 @@ class Extraction:
     body: Body
     mapped: dict[str, str] = field(default_factory=dict)  # source name -> standard name
     warnings: list[str] = field(default_factory=list)
-    stats: dict[str, int] = field(default_factory=dict)
+    stats: dict[str, float] = field(default_factory=dict)
     sites: list[Site] = field(default_factory=list)
 
 
