@@ -18,7 +18,6 @@ from content.hanim import Extraction, extract, find_humanoids
 from content.vrml import parse_file
 from content.vrml.scene import Scene
 
-SUFFIXES = (".wrl", ".wrl.gz", ".wrz", ".x3d", ".x3dv", ".gz")
 _RIGHTS = re.compile(r"copyright|\(c\)|©|rights reserved|licen[cs]e|usage|commercial", re.I)
 _HEADER_BYTES = 16 << 10
 

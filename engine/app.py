@@ -259,11 +259,6 @@ class Engine:
         posed = np.einsum("skij,kj->ski", palettes[:, joints], corners).reshape(-1, 4)
         return (posed @ place.as_matrix().T)[:, :3]
 
-    def view_bounds(self, samples: int = VIEW_SAMPLES) -> np.ndarray:
-        """(2, 3) box around `view_points`."""
-        pts = self.view_points(samples)
-        return np.stack([pts.min(axis=0), pts.max(axis=0)])
-
     def report(self) -> list[str]:
         """What each body does with the BAPs it lacks joints for (the pose layer's fold rule)."""
         lines = []

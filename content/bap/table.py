@@ -50,10 +50,6 @@ class BapDef:
         """File value x unit_si = radians (rotations) or metres (translations)."""
         return _UNIT_SI[self.unit]
 
-    @property
-    def is_standard(self) -> bool:
-        return self.number <= NUM_STANDARD
-
 
 def _axis(code: str) -> np.ndarray:
     axis = np.zeros(3)

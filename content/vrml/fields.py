@@ -26,7 +26,6 @@ VECTOR_SIZE = {
     "SFVec2d": 2, "SFVec3d": 3, "SFColorRGBA": 4, "SFVec4f": 4, "SFVec4d": 4,
 }
 SCALAR_FLOAT = frozenset({"SFFloat", "SFTime", "SFDouble"})
-INT_TYPES = frozenset({"SFInt32", "MFInt32"})
 NODE_TYPES = frozenset({"SFNode", "MFNode"})
 FIELD_TYPES = frozenset(
     {"SFBool", "SFInt32", "SFString", "SFImage", "SFNode"}

@@ -318,7 +318,7 @@ class Parser:
         tok, pos = lex.peek()
         if tok == "[":
             lex.next()
-            first, fpos = lex.peek()
+            first, _ = lex.peek()
             if first == "]":
                 lex.next()
                 return []

@@ -90,9 +90,6 @@ class Window:
     def swap(self) -> None:
         glfw.swap_buffers(self._win)
 
-    def set_title(self, title: str) -> None:
-        glfw.set_window_title(self._win, title)
-
     def frame(self, bounds: np.ndarray, preset: str = "three-quarter", *,
               points: np.ndarray | None = None) -> Camera:
         """Point the camera at `bounds` (call on load), close enough to keep all of them (or
