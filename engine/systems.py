@@ -13,6 +13,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from engine.ecs import World
+from engine.pose import Pose, forward_kinematics, skinning_matrices
 from engine.scene import Animation, CameraView, Character, Light, Placement, Skeleton
 
 if TYPE_CHECKING:
@@ -40,8 +41,6 @@ class SkeletonSystem:
     """Forward kinematics and skinning palettes per joint graph, then each placement."""
 
     def update(self, world: World, t: float) -> None:
-        from engine.pose import Pose, forward_kinematics, skinning_matrices
-
         groups: dict[int, list[tuple[Skeleton, Placement]]] = {}
         for _, skel, place in world.query(Skeleton, Placement):
             if skel.pose is not None:
