@@ -16,7 +16,7 @@ from pathlib import Path
 
 import numpy as np
 
-from content.bap import BapWriter, iter_bap_frames, read_bap, write_bap
+from snhc.content.bap import BapWriter, iter_bap_frames, read_bap, write_bap
 
 
 def generate(path: Path, frames: int, nbaps: int) -> None:

@@ -17,9 +17,9 @@ import time
 from collections.abc import Callable
 from pathlib import Path
 
-from content.bdp import read_bdp, write_bdp
-from content.model import Body
-from content.pack import BODY_FILE, DEFAULT_PACK, load_pack, save_pack
+from snhc.content.bdp import read_bdp, write_bdp
+from snhc.content.model import Body
+from snhc.content.pack import BODY_FILE, DEFAULT_PACK, load_pack, save_pack
 
 NANCY = Path(__file__).resolve().parents[2] / "shared/data/vrml/nancy_3name3d_v1.2b.wrl"
 
@@ -57,7 +57,7 @@ def main() -> None:
     if not args.nancy.is_file():
         print(f"Nancy: {args.nancy} not found, skipped")
         return
-    from content.convert import convert
+    from snhc.content.convert import convert
 
     with tempfile.TemporaryDirectory() as tmp:
         start = time.perf_counter()

@@ -16,9 +16,9 @@ from pathlib import Path
 
 os.environ.setdefault("OMP_NUM_THREADS", "1")
 
-from content.convert import Conversion, convert  # noqa: E402
-from content.errors import SnhcError  # noqa: E402
-from content.vrml.loader import read_text  # noqa: E402
+from snhc.content.convert import Conversion, convert  # noqa: E402
+from snhc.content.errors import SnhcError  # noqa: E402
+from snhc.content.vrml.loader import read_text  # noqa: E402
 
 DEFAULT_DATA = Path(__file__).resolve().parents[2] / "shared" / "data"
 

@@ -33,7 +33,7 @@ DEMO_BAP = REPO / "content" / "default" / "demo.bap"
 FIRST_FRAME = """
 import time, sys
 t0 = time.perf_counter()
-from tools.commands.render import build_engine
+from snhc.tools.commands.render import build_engine
 engine, _ = build_engine({bap!r}, {body!r}, (640, 480), "front", quiet=True)
 rgb = engine.render_frame(0)
 t1 = time.perf_counter()
@@ -45,7 +45,7 @@ print(f"{{(t1 - t0) * 1000:.0f}} {{'torch' in sys.modules}}")
 def systems_ms(body, source_for, count: int, frames: int) -> float:
     """Mean process-CPU ms per frame for `count` characters (world.update without a renderer;
     numpy on one thread, so CPU time is the work done, whatever else the machine runs)."""
-    from engine.app import Engine
+    from snhc.engine.app import Engine
 
     engine = Engine()
     for i in range(count):
@@ -59,10 +59,10 @@ def systems_ms(body, source_for, count: int, frames: int) -> float:
 
 def frame_ms(body, source, count: int, frames: int) -> float:
     """Mean ms per deterministic frame (render_frame: systems, draw, readback), headless."""
-    from engine.app import Engine
-    from engine.render.context import headless_context, release_context
-    from engine.render.renderer import Renderer
-    from engine.scene import Placement
+    from snhc.engine.app import Engine
+    from snhc.engine.render.context import headless_context, release_context
+    from snhc.engine.render.renderer import Renderer
+    from snhc.engine.scene import Placement
 
     ctx = headless_context((640, 480))
     renderer = Renderer(ctx, (640, 480))
@@ -85,9 +85,9 @@ def frame_ms(body, source, count: int, frames: int) -> float:
 
 def bench(body_spec: str | None, bap: str, frames: int) -> bool:
     """Print every figure for one body and clip; True if torch was imported on the way."""
-    from content.bap import read_bap
-    from engine.app import load_body
-    from engine.sources.bapfile import BapFileSource
+    from snhc.content.bap import read_bap
+    from snhc.engine.app import load_body
+    from snhc.engine.sources.bapfile import BapFileSource
 
     body, _ = load_body(body_spec)
     clip = read_bap(bap)

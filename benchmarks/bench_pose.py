@@ -20,9 +20,9 @@ os.environ.setdefault("OMP_NUM_THREADS", "1")
 
 import numpy as np  # noqa: E402
 
-from content.bap import read_bap  # noqa: E402
-from content.model import Body, Joint  # noqa: E402
-from engine.pose import (  # noqa: E402
+from snhc.content.bap import read_bap  # noqa: E402
+from snhc.content.model import Body, Joint  # noqa: E402
+from snhc.engine.pose import (  # noqa: E402
     ClipBinding,
     JointGraph,
     forward_kinematics,

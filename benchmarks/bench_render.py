@@ -21,8 +21,8 @@ import numpy as np
 REPO = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(REPO))
 
-from content.model import Body  # noqa: E402
-from engine.render import Camera, Renderer, headless_context  # noqa: E402
+from snhc.content.model import Body  # noqa: E402
+from snhc.engine.render import Camera, Renderer, headless_context  # noqa: E402
 
 SHARED = Path(os.environ.get("SNHC_SHARED_DATA", REPO.parent / "shared" / "data"))
 NANCY = SHARED / "vrml" / "nancy_3name3d_v1.2b.wrl"
@@ -33,13 +33,13 @@ SIZE = (640, 480)
 def load_bodies() -> dict[str, Body]:
     bodies = {}
     try:
-        from content.convert import convert
+        from snhc.content.convert import convert
 
         bodies["nancy"] = convert(NANCY).body
     except Exception as exc:  # the converter or the data is missing
         print(f"# nancy skipped: {exc}")
     try:
-        from content.pack import DEFAULT_PACK, load_pack
+        from snhc.content.pack import DEFAULT_PACK, load_pack
 
         bodies["default avatar"] = load_pack(DEFAULT_PACK)
     except Exception as exc:
@@ -50,8 +50,8 @@ def load_bodies() -> dict[str, Body]:
 def animated_palettes(body: Body, frames: int, characters: int) -> np.ndarray:
     """(frames, characters, J, 4, 4): applause.bap, each character at its own phase."""
     try:
-        from content.bap import read_bap
-        from engine.pose import ClipBinding, JointGraph, forward_kinematics, skinning_matrices
+        from snhc.content.bap import read_bap
+        from snhc.engine.pose import ClipBinding, JointGraph, forward_kinematics, skinning_matrices
 
         graph = JointGraph.from_body(body)
         binding = ClipBinding(read_bap(APPLAUSE), graph)

@@ -35,10 +35,10 @@ import cv2  # noqa: E402
 import numpy as np  # noqa: E402
 import torch  # noqa: E402
 
-from tracker.background import BackgroundModel, foreground  # noqa: E402
-from tracker.head import ITERATIONS, measure_head  # noqa: E402
-from tracker.moments import moments_from_rows, power_table, row_table  # noqa: E402
-from tracker.regions import person_region  # noqa: E402
+from snhc.tracker.background import BackgroundModel, foreground  # noqa: E402
+from snhc.tracker.head import ITERATIONS, measure_head  # noqa: E402
+from snhc.tracker.moments import moments_from_rows, power_table, row_table  # noqa: E402
+from snhc.tracker.regions import person_region  # noqa: E402
 
 ALPHA, FLOOR, MIN_AREA = 4.0, 2.0, 0.02
 WALLFLOWER = "video/wallflower/MovedObject_b00000-b00900_ffv1.avi"
@@ -205,7 +205,7 @@ def bench_kornia(data: Path, repeat: int) -> list[str]:
     import kornia
     from kornia.contrib import connected_components
 
-    from tracker.regions import BLOCK_FILL, block_counts, block_size, label_blocks
+    from snhc.tracker.regions import BLOCK_FILL, block_counts, block_size, label_blocks
 
     reference, frames = load_frames(data, 32, (160, 120))
     th = TorchTracker(reference)

@@ -46,8 +46,8 @@ def best_of(fn, repeat: int) -> tuple[float, float]:
 
 
 def ours(path: Path, repeat: int) -> dict:
-    from content.errors import ParseError
-    from content.vrml import parse_file
+    from snhc.content.errors import ParseError
+    from snhc.content.vrml import parse_file
 
     try:
         scene = parse_file(path)
@@ -59,8 +59,8 @@ def ours(path: Path, repeat: int) -> dict:
 
 
 def converted(path: Path, repeat: int) -> dict:
-    from content.convert import convert
-    from content.errors import SnhcError
+    from snhc.content.convert import convert
+    from snhc.content.errors import SnhcError
 
     try:
         convert(path)
@@ -72,7 +72,7 @@ def converted(path: Path, repeat: int) -> dict:
 
 def pyvrml97_worker(path: str, repeat: int) -> None:
     """Child process: time PyVRML97 on one file and print a JSON line."""
-    from content.vrml.loader import read_text
+    from snhc.content.vrml.loader import read_text
 
     sys.setrecursionlimit(20000)  # give it every chance: its default limit fails sooner
     try:
@@ -109,7 +109,7 @@ def theirs(path: Path, repeat: int) -> dict:
 
 
 def size_of(path: Path) -> int:
-    from content.vrml.loader import read_text
+    from snhc.content.vrml.loader import read_text
 
     return len(read_text(path, 1 << 30)[0].encode("utf-8"))
 

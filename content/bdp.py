@@ -25,8 +25,8 @@ from pathlib import Path
 
 import numpy as np
 
-from content.errors import ParseError
-from content.model import Body, Joint, Material, Segment
+from snhc.content.errors import ParseError
+from snhc.content.model import Body, Joint, Material, Segment
 
 MAGIC = "BDP"
 VERSION = "1.0"

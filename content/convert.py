@@ -13,10 +13,10 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
-from content.errors import SnhcError
-from content.hanim import Extraction, extract, find_humanoids
-from content.vrml import parse_file
-from content.vrml.scene import Scene
+from snhc.content.errors import SnhcError
+from snhc.content.hanim import Extraction, extract, find_humanoids
+from snhc.content.vrml import parse_file
+from snhc.content.vrml.scene import Scene
 
 _RIGHTS = re.compile(r"copyright|\(c\)|©|rights reserved|licen[cs]e|usage|commercial", re.I)
 _HEADER_BYTES = 16 << 10

@@ -26,16 +26,16 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from content import geometry
-from content.errors import ParseError, SnhcError
-from content.model import Body, Joint, Material, Segment
-from content.names import (
+from snhc.content import geometry
+from snhc.content.errors import ParseError, SnhcError
+from snhc.content.model import Body, Joint, Material, Segment
+from snhc.content.names import (
     STANDARD_SITES,
     segment_joint,
     standard_joint_name,
     standard_segment_name,
 )
-from content.vrml.scene import Node, Scene
+from snhc.content.vrml.scene import Node, Scene
 
 HUMANOID = {"Humanoid", "HAnimHumanoid"}
 JOINT = {"Joint", "HAnimJoint"}

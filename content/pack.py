@@ -10,9 +10,9 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-from content.bdp import read_bdp, write_bdp
-from content.errors import SnhcError
-from content.model import Body
+from snhc.content.bdp import read_bdp, write_bdp
+from snhc.content.errors import SnhcError
+from snhc.content.model import Body
 
 FORMAT = "snhc-pack"
 VERSION = 1

@@ -17,39 +17,21 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from content.errors import SnhcError
-from engine.clock import Clock
-from engine.ecs import Entity, World
-from engine.scene import Animation, CameraView, Character, Light, Placement, Skeleton
-from engine.sources.base import AnimationSource
-from engine.systems import AnimationSystem, RenderSystem, SkeletonSystem
+from snhc.content.errors import SnhcError
+from snhc.content.load import load_body  # noqa: F401  (re-exported for the commands)
+from snhc.engine.clock import Clock
+from snhc.engine.ecs import Entity, World
+from snhc.engine.scene import Animation, CameraView, Character, Light, Placement, Skeleton
+from snhc.engine.sources.base import AnimationSource
+from snhc.engine.systems import AnimationSystem, RenderSystem, SkeletonSystem
 
 if TYPE_CHECKING:
-    from content.model import Body
-    from engine.render.camera import Camera
-    from engine.render.renderer import Renderer
+    from snhc.content.model import Body
+    from snhc.engine.render.camera import Camera
+    from snhc.engine.render.renderer import Renderer
 
-VRML_SUFFIXES = (".wrl", ".wrl.gz", ".wrz", ".x3d")
 VIEW_SAMPLES = 240  # frames of a clip at which `Engine.view_points` poses the characters
 MIN_VIEW_SAMPLES = 12
-
-
-def load_body(spec: str | Path | None) -> tuple[Body, list[str]]:
-    """A body from a content pack (None: the built-in one) or a .wrl/.x3d converted on the fly.
-
-    Returns the body and the converter's warnings (empty for a pack).
-    """
-    from content.pack import DEFAULT_PACK, load_pack
-
-    path = Path(spec) if spec is not None else Path(DEFAULT_PACK)
-    if not path.exists():
-        raise SnhcError(f"{path}: no such body (give a content pack, a .wrl or a .x3d)")
-    if path.is_file() and path.name.lower().endswith(VRML_SUFFIXES):
-        from content.convert import convert
-
-        conversion = convert(path)
-        return conversion.body, list(conversion.warnings)
-    return load_pack(path), []
 
 
 def joint_box_corners(body: Body) -> tuple[np.ndarray, np.ndarray]:
@@ -88,7 +70,7 @@ class Engine:
         self.renderer = renderer
         self.world.systems = [AnimationSystem(), SkeletonSystem()]
         if renderer is not None:
-            from engine.render import renderer as rig
+            from snhc.engine.render import renderer as rig
 
             self.world.systems.append(RenderSystem(renderer))
             for direction, color in rig.DEFAULT_LIGHTS:  # key, then fill
@@ -142,7 +124,7 @@ class Engine:
         return entities
 
     def graph_for(self, body: Body):
-        from engine.pose import JointGraph
+        from snhc.engine.pose import JointGraph
 
         key = id(body)
         if key not in self._graphs:
@@ -167,14 +149,14 @@ class Engine:
     def frame_camera(self, preset: str = "front", aspect: float = 4 / 3) -> Camera:
         """A preset camera that keeps every character in view over the whole animation
         (`view_points`), made the scene's camera."""
-        from engine.render.camera import Camera
+        from snhc.engine.render.camera import Camera
 
         bounds = self.bounds()
         points = self.view_points()
         camera = Camera.preset(preset, _box(points), aspect=aspect, points=points)
         self.set_camera(camera)
         if self.renderer is not None:  # the floor goes under every character, not the first
-            from engine.render.renderer import Floor
+            from snhc.engine.render.renderer import Floor
 
             self.renderer.floor = Floor.under(bounds)
         return camera
@@ -246,7 +228,7 @@ class Engine:
 
     def _posed_points(self, entity: Entity, times: np.ndarray) -> np.ndarray:
         """(K, 3) scene-frame corners of one character's joint boxes, posed at each of `times`."""
-        from engine.pose import forward_kinematics, skinning_matrices
+        from snhc.engine.pose import forward_kinematics, skinning_matrices
 
         char, skel = self.world.get(entity, Character), self.world.get(entity, Skeleton)
         anim, place = self.world.get(entity, Animation), self.world.get(entity, Placement)
@@ -425,7 +407,7 @@ def play_window(
     """
     import glfw
 
-    from engine.render.window import Window
+    from snhc.engine.render.window import Window
 
     if not has_display():
         raise SnhcError(NO_DISPLAY)

@@ -13,10 +13,10 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 if TYPE_CHECKING:
-    from content.model import Body
-    from engine.pose import JointGraph, Pose
-    from engine.render.camera import Camera
-    from engine.sources.base import AnimationSource, Sampler
+    from snhc.content.model import Body
+    from snhc.engine.pose import JointGraph, Pose
+    from snhc.engine.render.camera import Camera
+    from snhc.engine.sources.base import AnimationSource, Sampler
 
 
 @dataclass

@@ -12,12 +12,12 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from engine.ecs import World
-from engine.pose import Pose, forward_kinematics, skinning_matrices
-from engine.scene import Animation, CameraView, Character, Light, Placement, Skeleton
+from snhc.engine.ecs import World
+from snhc.engine.pose import Pose, forward_kinematics, skinning_matrices
+from snhc.engine.scene import Animation, CameraView, Character, Light, Placement, Skeleton
 
 if TYPE_CHECKING:
-    from engine.render.renderer import Renderer
+    from snhc.engine.render.renderer import Renderer
 
 
 class AnimationSystem:

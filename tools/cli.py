@@ -12,17 +12,18 @@ import importlib
 import os
 import sys
 
-from content.errors import SnhcError
+from snhc.content.errors import SnhcError
 
 # name -> (module, one-line help). The help is repeated here so `snhc --help` imports nothing.
+# Modules are under snhc.tools.commands.
 COMMANDS: dict[str, tuple[str, str]] = {
-    "convert": ("tools.commands.convert", "convert a VRML/X3D H-Anim model into a content pack"),
-    "info": ("tools.commands.info", "describe a content pack"),
-    "bap-info": ("tools.commands.bap_info", "describe a .bap animation file"),
-    "play": ("tools.commands.play", "play a .bap file in a window"),
-    "render": ("tools.commands.render", "render a .bap file to video, GIF or PNG frames"),
-    "track": ("tools.commands.track", "track a head in a video or camera and emit head BAPs"),
-    "demo": ("tools.commands.demo", "the main job: the built-in animation on the built-in avatar"),
+    "convert": ("convert", "convert a VRML/X3D H-Anim model into a content pack"),
+    "info": ("info", "describe a content pack"),
+    "bap-info": ("bap_info", "describe a .bap animation file"),
+    "play": ("play", "play a .bap file in a window"),
+    "render": ("render", "render a .bap file to video, GIF or PNG frames"),
+    "track": ("track", "track a head in a video or camera and emit head BAPs"),
+    "demo": ("demo", "the main job: the built-in animation on the built-in avatar"),
 }
 
 
@@ -37,7 +38,7 @@ def build_parser(argv: list[str]) -> argparse.ArgumentParser:
     for name, (module, help_text) in COMMANDS.items():
         p = sub.add_parser(name, help=help_text, description=help_text)
         if name == chosen:
-            mod = importlib.import_module(module)
+            mod = importlib.import_module(f"snhc.tools.commands.{module}")
             p.description = (mod.__doc__ or help_text).strip()
             p.formatter_class = argparse.RawDescriptionHelpFormatter
             mod.add_arguments(p)

@@ -40,8 +40,8 @@ CLIPS = {
 
 
 def track(path: Path, start: int = 0, stop: int | None = None, **config) -> list:
-    from tracker.capture import VideoSource
-    from tracker.pipeline import Tracker, TrackerConfig
+    from snhc.tracker.capture import VideoSource
+    from snhc.tracker.pipeline import Tracker, TrackerConfig
 
     src = VideoSource(path, config.pop("size", (160, 120)))
     src.skip(start)

@@ -1,6 +1,6 @@
 """Author the project's own default avatar and build its content pack.
 
-`python -m tools.make_avatar` writes `content/default/avatar.wrl`, an H-Anim 1.1 humanoid as a
+`python -m snhc.tools.make_avatar` writes `content/default/avatar.wrl`, an H-Anim 1.1 humanoid as a
 VRML 2.0 file (the Humanoid, Joint, Segment and Site PROTOs are declared in the file), then
 converts it with the same pipeline as any other model (`content.convert.convert`) into the
 pack `content/default/avatar`.
@@ -23,7 +23,7 @@ from pathlib import Path
 
 import numpy as np
 
-from content.model import Body, Joint, Material, Segment
+from snhc.content.model import Body, Joint, Material, Segment
 
 HERE = Path(__file__).resolve().parent.parent
 WRL_PATH = HERE / "content" / "default" / "avatar.wrl"
@@ -775,8 +775,8 @@ def direct_body(pieces: list[Piece]) -> Body:
 
 def build(wrl_path: Path = WRL_PATH, pack_path: Path = PACK_PATH) -> Body:
     """Write the VRML file, convert it through the pipeline and save the pack."""
-    from content.convert import convert
-    from content.pack import save_pack
+    from snhc.content.convert import convert
+    from snhc.content.pack import save_pack
 
     wrl_path.parent.mkdir(parents=True, exist_ok=True)
     wrl_path.write_text(vrml_text(figure()), encoding="utf-8")
@@ -788,7 +788,7 @@ def build(wrl_path: Path = WRL_PATH, pack_path: Path = PACK_PATH) -> Body:
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(prog="python -m tools.make_avatar", description=__doc__,
+    parser = argparse.ArgumentParser(prog="python -m snhc.tools.make_avatar", description=__doc__,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--wrl", type=Path, default=WRL_PATH, help="VRML file to write")
     parser.add_argument("--pack", type=Path, default=PACK_PATH, help="pack folder to write")

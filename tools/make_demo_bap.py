@@ -1,6 +1,6 @@
 """Author the project's demo animation, content/default/demo.bap (what `snhc demo` plays).
 
-    .venv/bin/python -m tools.make_demo_bap [--out content/default/demo.bap]
+    .venv/bin/python -m snhc.tools.make_demo_bap [--out content/default/demo.bap]
 
 Eight seconds at 25 fps, standard 3.1 (186-token masks), values in 1e-5 rad: the right arm
 rises to the side and waves, the head turns toward the waving hand and nods twice, the torso
@@ -27,7 +27,7 @@ from pathlib import Path
 
 import numpy as np
 
-from content.bap import NUM_BAPS, NUM_STANDARD, BapClip, by_name, read_bap, write_bap
+from snhc.content.bap import NUM_BAPS, NUM_STANDARD, BapClip, by_name, read_bap, write_bap
 
 FPS = 25
 SECONDS = 8.0

@@ -1,6 +1,6 @@
 """Render the README's pictures of the player, headless (EGL), into docs/images/.
 
-    .venv/bin/python -m tools.make_readme_images [--out docs/images] [--third-party out/readme]
+    .venv/bin/python -m snhc.tools.make_readme_images [--out docs/images] [--third-party out/readme]
 
 Into --out (committed: only the project's own avatar and its own demo animation):
 
@@ -37,9 +37,9 @@ DISPLAY_HZ = 60.0
 
 def scene(ctx, bap: Path, body, size, camera: str, starts=(0.0,)):
     """An engine with a multisampled renderer and one character per start time."""
-    from engine.app import Engine
-    from engine.render.renderer import Renderer
-    from engine.sources.bapfile import BapFileSource
+    from snhc.engine.app import Engine
+    from snhc.engine.render.renderer import Renderer
+    from snhc.engine.sources.bapfile import BapFileSource
 
     source = BapFileSource(bap)
     engine = Engine(Renderer(ctx, size, samples=4))
@@ -49,7 +49,7 @@ def scene(ctx, bap: Path, body, size, camera: str, starts=(0.0,)):
 
 
 def contact_sheet(engine, path: Path) -> Path:
-    from tools.commands.render import sheet_frames, write_contact_sheet
+    from snhc.tools.commands.render import sheet_frames, write_contact_sheet
 
     frames = sheet_frames(range(engine.frames))
     return write_contact_sheet([(k, engine.render_frame(k)) for k in frames], path)
@@ -59,8 +59,8 @@ def player_frame(engine, name: str, seconds: float) -> np.ndarray:
     """The frame `Player` draws `seconds` into playback on a steady simulated display (the
     clock ticks every display period; only the last two periods are drawn, which is all the
     status line's fps needs)."""
-    from engine.app import Player
-    from engine.clock import ManualTime
+    from snhc.engine.app import Player
+    from snhc.engine.clock import ManualTime
 
     wall = ManualTime()
     clock = engine.make_clock(display_fps=DISPLAY_HZ, now=wall)
@@ -85,7 +85,7 @@ def save(rgb: np.ndarray, path: Path) -> Path:
 
 def render_all(ctx, size: tuple[int, int], out: Path, third_party: Path) -> Iterator[str]:
     """Render every picture; yields what it wrote (a third-party render says so)."""
-    from engine.app import load_body
+    from snhc.engine.app import load_body
 
     avatar, _ = load_body(None)
     engine, _ = scene(ctx, DEMO, avatar, size, "front")
@@ -120,9 +120,9 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--size", default=f"{SIZE[0]}x{SIZE[1]}",
                         help="WIDTHxHEIGHT of one frame (default %(default)s)")
     args = parser.parse_args(argv)
-    from content.errors import SnhcError
-    from engine.render.context import headless_context
-    from tools.commands.render import parse_size
+    from snhc.content.errors import SnhcError
+    from snhc.engine.render.context import headless_context
+    from snhc.tools.commands.render import parse_size
 
     try:
         size = parse_size(args.size)

@@ -38,11 +38,13 @@ if [ ! -x .venv/bin/python ]; then
   echo "setup: creating .venv"
   "$python" -m venv .venv
 fi
-stamp=.venv/.snhc-installed
-if [ ! -f "$stamp" ] || [ pyproject.toml -nt "$stamp" ]; then
-  echo "setup: installing snhc and its pinned dependencies into .venv"
+# `run` needs only the player; `test` adds the tracker (torch) and the test tools.
+extras=""; [ "$job" = test ] && extras="[tracker,dev]"
+stamp=".venv/.snhc-installed-${job}"
+if [ ! -f "$stamp" ] || [ pyproject.toml -nt "$stamp" ] || [ constraints.txt -nt "$stamp" ]; then
+  echo "setup: installing snhc${extras} with the versions in constraints.txt into .venv"
   .venv/bin/python -m pip install -q --upgrade pip
-  .venv/bin/python -m pip install -q -e ".[tracker,dev]"
+  .venv/bin/python -m pip install -q -c constraints.txt -e ".${extras}"
   touch "$stamp"
 fi
 

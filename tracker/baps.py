@@ -25,7 +25,7 @@ import math
 
 import numpy as np
 
-from content.bap import NUM_BAPS, by_name
+from snhc.content.bap import NUM_BAPS, by_name
 
 ROLL = by_name("skullbase_roll").number
 TORSION = by_name("skullbase_torsion").number

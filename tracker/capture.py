@@ -15,7 +15,7 @@ from pathlib import Path
 import cv2
 import numpy as np
 
-from content.errors import SnhcError
+from snhc.content.errors import SnhcError
 
 DEFAULT_SIZE = (160, 120)  # the paper's analysis size (width, height)
 

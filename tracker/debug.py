@@ -15,9 +15,9 @@ from pathlib import Path
 import cv2
 import numpy as np
 
-from content.errors import SnhcError
-from tracker.capture import Frame
-from tracker.pipeline import Observation
+from snhc.content.errors import SnhcError
+from snhc.tracker.capture import Frame
+from snhc.tracker.pipeline import Observation
 
 FOURCC = {".mp4": "mp4v", ".avi": "MJPG", ".mkv": "MJPG"}
 

@@ -46,7 +46,7 @@ from dataclasses import dataclass
 import torch
 import torch.nn.functional as F
 
-from tracker.moments import moments_from_rows, power_table
+from snhc.tracker.moments import moments_from_rows, power_table
 
 SHRINK = 0.85  # below the chin: a row this much narrower than the widest above it
 SHOULDER = 1.3  # shoulders: a row this much wider than the head

@@ -15,11 +15,11 @@ import threading
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from engine.sources.live import LiveSource
+from snhc.engine.sources.live import LiveSource
 
 if TYPE_CHECKING:
-    from tracker.pipeline import Observation, Tracker, TrackerConfig
-    from tracker.session import TrackReport
+    from snhc.tracker.pipeline import Observation, Tracker, TrackerConfig
+    from snhc.tracker.session import TrackReport
 
 
 def parse_spec(spec: str | int) -> str | int:
@@ -35,7 +35,7 @@ class TrackerSource(LiveSource):
                  out: str | Path | None = None, debug_video: str | Path | None = None,
                  csv: str | Path | None = None, start_frame: int = 0,
                  realtime: bool = True) -> None:
-        from tracker.capture import DEFAULT_SIZE, VideoSource
+        from snhc.tracker.capture import DEFAULT_SIZE, VideoSource
 
         self.spec = parse_spec(spec)
         size = config.size if config is not None else DEFAULT_SIZE
@@ -75,8 +75,8 @@ class TrackerSource(LiveSource):
     def _run(self) -> None:
         import torch
 
-        from tracker.pipeline import Tracker
-        from tracker.session import run_tracking
+        from snhc.tracker.pipeline import Tracker
+        from snhc.tracker.session import run_tracking
 
         torch.set_num_threads(1)  # leave the other cores to the render loop
         self.tracker = Tracker(self.config)

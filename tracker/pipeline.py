@@ -16,13 +16,13 @@ from dataclasses import dataclass, field
 import numpy as np
 import torch
 
-from tracker.background import DEFAULT_ALPHA, DEFAULT_SIGMA_FLOOR, BackgroundModel, foreground
-from tracker.baps import head_mask, head_values
-from tracker.capture import DEFAULT_SIZE, Frame
-from tracker.head import measure_head
-from tracker.moments import moments_from_rows, power_table, row_table, shape_from_moments
-from tracker.regions import DEFAULT_MIN_AREA, person_region
-from tracker.smoothing import DEFAULT_BETA, DEFAULT_MIN_CUTOFF, OneEuroFilter
+from snhc.tracker.background import DEFAULT_ALPHA, DEFAULT_SIGMA_FLOOR, BackgroundModel, foreground
+from snhc.tracker.baps import head_mask, head_values
+from snhc.tracker.capture import DEFAULT_SIZE, Frame
+from snhc.tracker.head import measure_head
+from snhc.tracker.moments import moments_from_rows, power_table, row_table, shape_from_moments
+from snhc.tracker.regions import DEFAULT_MIN_AREA, person_region
+from snhc.tracker.smoothing import DEFAULT_BETA, DEFAULT_MIN_CUTOFF, OneEuroFilter
 
 STAGES = ("capture", "mask", "cleanup", "moments", "bap")
 STILL = 0.01  # calibration frames: the silhouette centroid moves under 1% of the width

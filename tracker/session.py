@@ -16,8 +16,8 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from tracker.capture import VideoSource
-from tracker.pipeline import Observation, Tracker
+from snhc.tracker.capture import VideoSource
+from snhc.tracker.pipeline import Observation, Tracker
 
 
 @dataclass
@@ -74,21 +74,21 @@ def run_tracking(
     `batch` frames are analysed at once (use 1 for a camera: lowest latency). `realtime`
     paces a file at its own frame rate (for the live player).
     """
-    from content.bap import BapWriter
-    from tracker.baps import NBAPS_OUT
+    from snhc.content.bap import BapWriter
+    from snhc.tracker.baps import NBAPS_OUT
 
     report = TrackReport(source.name, source.fps)
     writer = BapWriter(out, "snhc_head", source.fps, NBAPS_OUT,
                        comments=(f"head BAPs tracked from {source.name}",)) if out else None
     debug = None
     if debug_video:
-        from tracker.debug import DebugVideo
+        from snhc.tracker.debug import DebugVideo
 
         debug = DebugVideo(debug_video, source.fps, tracker.config.size)
         tracker.keep_masks = True
     table = None
     if csv:
-        from tracker.table import MeasurementTable
+        from snhc.tracker.table import MeasurementTable
 
         table = MeasurementTable(csv)
     batch = 1 if source.is_camera or realtime else max(1, batch)

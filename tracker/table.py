@@ -12,7 +12,7 @@ import csv
 import math
 from pathlib import Path
 
-from tracker.pipeline import Observation
+from snhc.tracker.pipeline import Observation
 
 COLUMNS = ("frame", "t", "found", "area", "cx", "cy", "theta_deg", "head_cx", "head_cy",
            "roll_deg", "turn_deg", "ratio", "bap48_raw", "bap49_raw", "bap48", "bap49")

@@ -9,9 +9,9 @@ import re
 
 import numpy as np
 
-from content.bap.clip import BapHeader
-from content.bap.layouts import LAYOUTS
-from content.bap.table import BAPS
+from snhc.content.bap.clip import BapHeader
+from snhc.content.bap.layouts import LAYOUTS
+from snhc.content.bap.table import BAPS
 
 _ROOT_IN_OLD_VRENG = np.arange(170, 176) - 1  # VREng-old HumanoidRoot slots = standard fingers
 _OTHER_FINGERS = np.r_[np.arange(123, 170), np.arange(176, 181)] - 1

@@ -6,7 +6,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from content.bap.table import NUM_BAPS, UNIT_SI
+from snhc.content.bap.table import NUM_BAPS, UNIT_SI
 
 
 @dataclass(frozen=True)

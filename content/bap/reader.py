@@ -21,11 +21,11 @@ from pathlib import Path
 
 import numpy as np
 
-from content.bap.checks import file_warnings
-from content.bap.clip import BapClip, BapFrame, BapHeader
-from content.bap.layouts import LAYOUTS
-from content.bap.table import BAPS, NUM_BAPS, NUM_STANDARD
-from content.errors import ParseError, SnhcError
+from snhc.content.bap.checks import file_warnings
+from snhc.content.bap.clip import BapClip, BapFrame, BapHeader
+from snhc.content.bap.layouts import LAYOUTS
+from snhc.content.bap.table import BAPS, NUM_BAPS, NUM_STANDARD
+from snhc.content.errors import ParseError, SnhcError
 
 log = logging.getLogger("snhc.bap")
 

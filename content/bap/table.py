@@ -96,7 +96,7 @@ def _key(name: str) -> str:
 def _build_index() -> dict[str, int]:
     """Lower-cased spelling -> BAP number. Standard names win; an alternative spelling that
     would name two different BAPs is left out rather than guessed."""
-    from content.bap.layouts import LAYOUTS  # legacy names are spellings too
+    from snhc.content.bap.layouts import LAYOUTS  # legacy names are spellings too
 
     index = {_key(b.name): b.number for b in BAPS}
     candidates: dict[str, set[int]] = {}

@@ -13,10 +13,10 @@ from types import TracebackType
 
 import numpy as np
 
-from content.bap.clip import BapClip
-from content.bap.reader import VALUE_LIMIT
-from content.bap.table import NUM_BAPS, NUM_STANDARD
-from content.errors import SnhcError
+from snhc.content.bap.clip import BapClip
+from snhc.content.bap.reader import VALUE_LIMIT
+from snhc.content.bap.table import NUM_BAPS, NUM_STANDARD
+from snhc.content.errors import SnhcError
 
 VERSIONS = {NUM_STANDARD: "3.1", NUM_BAPS: "3.2"}
 COUNT_WIDTH = 10  # room for the frame count that close() writes over the placeholder

@@ -3,10 +3,10 @@
 See docs/vrml-parser.md for what is supported, the value types and the limits.
 """
 
-from content.vrml.fields import Image
-from content.vrml.loader import MAX_BYTES, MAX_DEPTH, MAX_NODES, parse_file, parse_string
-from content.vrml.protos import ProtoDef
-from content.vrml.scene import FieldDecl, Node, Route, Scene
+from snhc.content.vrml.fields import Image
+from snhc.content.vrml.loader import MAX_BYTES, MAX_DEPTH, MAX_NODES, parse_file, parse_string
+from snhc.content.vrml.protos import ProtoDef
+from snhc.content.vrml.scene import FieldDecl, Node, Route, Scene
 
 __all__ = [
     "MAX_BYTES", "MAX_DEPTH", "MAX_NODES", "FieldDecl", "Image", "Node", "ProtoDef", "Route",

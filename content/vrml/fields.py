@@ -16,7 +16,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from content.vrml.lexer import Lexer, Source, describe
+from snhc.content.vrml.lexer import Lexer, Source, describe
 
 Warn = Callable[[str, int], None]
 

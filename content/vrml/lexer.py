@@ -12,7 +12,7 @@ import bisect
 import math
 import re
 
-from content.errors import ParseError
+from snhc.content.errors import ParseError
 
 # Whitespace, commas (VRML treats them as whitespace) and comments to end of line, then a
 # punctuation mark, a complete string, or a word (identifier, number, keyword): one match.

@@ -14,12 +14,12 @@ import zlib
 from contextlib import contextmanager
 from pathlib import Path
 
-from content.errors import ParseError, SnhcError
-from content.vrml.lexer import Source
-from content.vrml.parser import Parser
-from content.vrml.protos import Budget, ProtoDef
-from content.vrml.scene import Loc, Node, Scene
-from content.vrml.x3d import X3DReader
+from snhc.content.errors import ParseError, SnhcError
+from snhc.content.vrml.lexer import Source
+from snhc.content.vrml.parser import Parser
+from snhc.content.vrml.protos import Budget, ProtoDef
+from snhc.content.vrml.scene import Loc, Node, Scene
+from snhc.content.vrml.x3d import X3DReader
 
 MAX_BYTES = 64 << 20
 MAX_DEPTH = 256

@@ -13,8 +13,8 @@ from functools import cache
 
 import numpy as np
 
-from content.vrml.fields import NODE_TYPES, default_value, parse_text, unquote
-from content.vrml.scene import FieldDecl, NodeSpec
+from snhc.content.vrml.fields import NODE_TYPES, default_value, parse_text, unquote
+from snhc.content.vrml.scene import FieldDecl, NodeSpec
 
 _KINDS = {"f": "field", "e": "exposedField", "i": "eventIn", "o": "eventOut"}
 

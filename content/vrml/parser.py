@@ -12,10 +12,10 @@ import re
 from dataclasses import dataclass, field
 from typing import Protocol
 
-from content.vrml import fields as F
-from content.vrml.lexer import PUNCT, Lexer, Source, describe
-from content.vrml.nodes import vrml97_specs
-from content.vrml.protos import (
+from snhc.content.vrml import fields as F
+from snhc.content.vrml.lexer import PUNCT, Lexer, Source, describe
+from snhc.content.vrml.nodes import vrml97_specs
+from snhc.content.vrml.protos import (
     Budget,
     IsRef,
     ProtoDef,
@@ -24,7 +24,7 @@ from content.vrml.protos import (
     instantiate,
     is_field_target,
 )
-from content.vrml.scene import FieldDecl, Loc, Node, NodeSpec, Route, Scene
+from snhc.content.vrml.scene import FieldDecl, Loc, Node, NodeSpec, Route, Scene
 
 _HEADER = re.compile(r"#(VRML|X3D) V(\d+\.\d+) (\S+)")
 _INTERFACE_KINDS = {

@@ -12,8 +12,8 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import NamedTuple
 
-from content.errors import ParseError
-from content.vrml.scene import FieldDecl, Loc, Node, NodeSpec, Route
+from snhc.content.errors import ParseError
+from snhc.content.vrml.scene import FieldDecl, Loc, Node, NodeSpec, Route
 
 
 class IsRef(NamedTuple):

@@ -7,7 +7,7 @@ from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, NamedTuple
 
 if TYPE_CHECKING:
-    from content.vrml.protos import ProtoDef
+    from snhc.content.vrml.protos import ProtoDef
 
 Loc = tuple[str, int, int]  # file, 1-based line, 1-based column
 

@@ -13,10 +13,10 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from xml.parsers import expat
 
-from content.errors import ParseError
-from content.vrml import fields as F
-from content.vrml.nodes import x3d_specs
-from content.vrml.protos import (
+from snhc.content.errors import ParseError
+from snhc.content.vrml import fields as F
+from snhc.content.vrml.nodes import x3d_specs
+from snhc.content.vrml.protos import (
     Budget,
     IsRef,
     ProtoDef,
@@ -25,7 +25,7 @@ from content.vrml.protos import (
     instantiate,
     is_field_target,
 )
-from content.vrml.scene import FieldDecl, Loc, Node, NodeSpec, Route, Scene
+from snhc.content.vrml.scene import FieldDecl, Loc, Node, NodeSpec, Route, Scene
 
 _KINDS = {"inputOutput": "exposedField", "initializeOnly": "field", "inputOnly": "eventIn",
           "outputOnly": "eventOut", "exposedField": "exposedField", "field": "field",

@@ -8,15 +8,15 @@
 Quaternions are (w, x, y, z). See docs/pose.md.
 """
 
-from engine.pose.binding import ClipBinding, Pose, pose_from_values, rest_pose
-from engine.pose.fk import (
+from snhc.engine.pose.binding import ClipBinding, Pose, pose_from_values, rest_pose
+from snhc.engine.pose.fk import (
     forward_kinematics,
     joint_positions,
     local_matrices,
     skinning_matrices,
     transform_points,
 )
-from engine.pose.graph import DEFAULT_ORDER, ORDERS, JointGraph
+from snhc.engine.pose.graph import DEFAULT_ORDER, ORDERS, JointGraph
 
 __all__ = [
     "DEFAULT_ORDER", "ORDERS", "ClipBinding", "JointGraph", "Pose", "forward_kinematics",

@@ -15,13 +15,13 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from content.bap import BAPS, NUM_BAPS
-from content.errors import SnhcError
-from engine.pose import quat
-from engine.pose.graph import IDENTITY_SLOT, JointGraph
+from snhc.content.bap import BAPS, NUM_BAPS
+from snhc.content.errors import SnhcError
+from snhc.engine.pose import quat
+from snhc.engine.pose.graph import IDENTITY_SLOT, JointGraph
 
 if TYPE_CHECKING:
-    from content.bap import BapClip
+    from snhc.content.bap import BapClip
 
 _AXES = np.array([b.axis for b in BAPS])  # (296, 3) signed unit axes (zero for extensions)
 

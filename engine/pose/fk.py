@@ -11,9 +11,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from engine.pose import quat
-from engine.pose.binding import Pose
-from engine.pose.graph import JointGraph
+from snhc.engine.pose import quat
+from snhc.engine.pose.binding import Pose
+from snhc.engine.pose.graph import JointGraph
 
 
 def local_matrices(graph: JointGraph, pose: Pose) -> np.ndarray:

@@ -11,10 +11,10 @@ from collections.abc import Iterable
 
 import numpy as np
 
-from content.bap import BAPS, NUM_BAPS
-from content.errors import SnhcError
-from content.model import Body
-from engine.pose.skeleton import CHAIN_OF, ROOT, fold_target, standard_depth
+from snhc.content.bap import BAPS, NUM_BAPS
+from snhc.content.errors import SnhcError
+from snhc.content.model import Body
+from snhc.engine.pose.skeleton import CHAIN_OF, ROOT, fold_target, standard_depth
 
 ORDERS = ("xyz", "xzy", "yxz", "yzx", "zxy", "zyx")
 # R = Rz·Rx·Ry: twisting/torsion (about the bone's own long axis, +Y in the rest pose) first,

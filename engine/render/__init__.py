@@ -11,8 +11,8 @@ The glfw window lives in `engine.render.window` (imported on demand: it needs a 
 See docs/rendering.md.
 """
 
-from engine.render.camera import Camera
-from engine.render.context import headless_context, release_context
-from engine.render.renderer import Floor, MeshHandle, Renderer
+from snhc.engine.render.camera import Camera
+from snhc.engine.render.context import headless_context, release_context
+from snhc.engine.render.renderer import Floor, MeshHandle, Renderer
 
 __all__ = ["Camera", "Floor", "MeshHandle", "Renderer", "headless_context", "release_context"]

@@ -12,7 +12,7 @@ import ctypes.util
 
 import moderngl
 
-from content.errors import SnhcError
+from snhc.content.errors import NoContextError
 
 GL_VERSION = 330
 
@@ -29,7 +29,7 @@ def headless_context(size: tuple[int, int] | None = None) -> moderngl.Context:
         try:
             return _osmesa_context(size)
         except Exception as osmesa_error:
-            raise SnhcError(
+            raise NoContextError(
                 f"no headless OpenGL {GL_VERSION // 100}.{GL_VERSION % 100 // 10} context: "
                 f"EGL failed ({egl_error}); OSMesa failed ({osmesa_error}). "
                 "Install libegl1 libegl-mesa0 libgl1-mesa-dri (Debian)."

@@ -11,7 +11,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from content.model import Body, Material, Segment
+from snhc.content.model import Body, Material, Segment
 
 VERTEX_DTYPE = np.dtype([
     ("position", np.float32, 3),

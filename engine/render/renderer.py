@@ -12,10 +12,10 @@ from dataclasses import dataclass, field
 import moderngl
 import numpy as np
 
-from content.model import Body
-from engine.render.camera import Camera
-from engine.render.mesh import MATERIAL_TEXELS, VERTEX_ATTRIBUTES, VERTEX_FORMAT, mesh_data
-from engine.render.shaders import program
+from snhc.content.model import Body
+from snhc.engine.render.camera import Camera
+from snhc.engine.render.mesh import MATERIAL_TEXELS, VERTEX_ATTRIBUTES, VERTEX_FORMAT, mesh_data
+from snhc.engine.render.shaders import program
 
 BACKGROUND = (0.78, 0.82, 0.88)
 # The key light comes from the humanoid's right, in front and above, so that in the front and
@@ -243,7 +243,7 @@ class Renderer:
     def draw_text(self, text: str, pos: tuple[int, int] = (8, 8), scale: int = 1) -> None:
         """Draw one line of text over the last frame; `pos` = top-left corner in pixels."""
         if self._text is None:
-            from engine.render.text import TextOverlay
+            from snhc.engine.render.text import TextOverlay
 
             self._text = TextOverlay(self.ctx)
         self._fbo.use()

@@ -11,7 +11,7 @@ import moderngl
 import numpy as np
 from PIL import Image, ImageDraw, ImageFont
 
-from engine.render.shaders import program
+from snhc.engine.render.shaders import program
 
 FIRST, LAST = 32, 126  # printable ASCII; anything else is drawn as "?"
 SOLID = LAST + 1  # an all-white cell, for the background box

@@ -23,9 +23,9 @@ import glfw
 import moderngl
 import numpy as np
 
-from content.errors import SnhcError
-from engine.render.camera import Camera
-from engine.render.renderer import Renderer
+from snhc.content.errors import NoContextError, NoDisplayError, SnhcError
+from snhc.engine.render.camera import Camera
+from snhc.engine.render.renderer import Renderer
 
 ORBIT_PER_PIXEL = math.pi / 400  # radians of orbit per pixel dragged
 ZOOM_PER_NOTCH = 0.9  # distance factor per wheel notch toward the screen
@@ -43,7 +43,7 @@ class Window:
     ) -> None:
         """`samples` > 0 asks for a multisampled (antialiased) window framebuffer."""
         if not glfw.init():
-            raise SnhcError("cannot open a window: glfw found no display (is DISPLAY set? "
+            raise NoDisplayError("cannot open a window: glfw found no display (is DISPLAY set? "
                             "try xvfb-run, or the headless mode)")
         for hint, value in ((glfw.CONTEXT_VERSION_MAJOR, 3), (glfw.CONTEXT_VERSION_MINOR, 3),
                             (glfw.OPENGL_PROFILE, glfw.OPENGL_CORE_PROFILE),
@@ -54,7 +54,7 @@ class Window:
         self._win = glfw.create_window(int(size[0]), int(size[1]), title, None, None)
         if not self._win:
             glfw.terminate()
-            raise SnhcError("cannot open a window: no OpenGL 3.3 core context on this display")
+            raise NoContextError("cannot open a window: no OpenGL 3.3 core context on this display")
         glfw.make_context_current(self._win)
         glfw.swap_interval(1 if vsync else 0)
         self.ctx = moderngl.create_context(require=330)

@@ -9,9 +9,9 @@ from __future__ import annotations
 from importlib.metadata import EntryPoint, entry_points
 from pathlib import Path
 
-from content.errors import SnhcError
-from engine.sources.base import AnimationSource, Sampler
-from engine.sources.live import LiveFrame, LiveSampler, LiveSource
+from snhc.content.errors import SnhcError
+from snhc.engine.sources.base import AnimationSource, Sampler
+from snhc.engine.sources.live import LiveFrame, LiveSampler, LiveSource
 
 GROUP = "snhc.sources"
 

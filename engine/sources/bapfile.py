@@ -6,15 +6,15 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 if TYPE_CHECKING:
-    from content.bap import BapClip
-    from engine.pose import ClipBinding, JointGraph
+    from snhc.content.bap import BapClip
+    from snhc.engine.pose import ClipBinding, JointGraph
 
 
 class BapFileSource:
     """Reads the file once; each `bind(graph)` precomputes that body's per-frame rotations."""
 
     def __init__(self, path: str | Path | None = None, *, clip: BapClip | None = None) -> None:
-        from content.bap import read_bap
+        from snhc.content.bap import read_bap
 
         if clip is None:
             if path is None:
@@ -30,7 +30,7 @@ class BapFileSource:
         self.duration: float | None = self.frames / self.fps
 
     def bind(self, graph: JointGraph) -> ClipBinding:
-        from engine.pose import ClipBinding
+        from snhc.engine.pose import ClipBinding
 
         return ClipBinding(self.clip, graph)
 

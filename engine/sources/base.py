@@ -10,7 +10,7 @@ from __future__ import annotations
 from typing import TYPE_CHECKING, Protocol, runtime_checkable
 
 if TYPE_CHECKING:  # the pose layer is only needed for the annotations
-    from engine.pose import JointGraph, Pose
+    from snhc.engine.pose import JointGraph, Pose
 
 
 @runtime_checkable

@@ -23,7 +23,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 if TYPE_CHECKING:
-    from engine.pose import JointGraph, Pose
+    from snhc.engine.pose import JointGraph, Pose
 
 NUM_BAPS = 296  # mirrors content.bap.NUM_BAPS; kept local so a producer needs no content import
 
@@ -91,7 +91,7 @@ class LiveSampler:
     """Turns the newest live frame into a Pose; recomputes only when a new frame arrived."""
 
     def __init__(self, source: LiveSource, graph: JointGraph) -> None:
-        from content.bap import UNIT_SI  # deferred: a producer thread never needs it
+        from snhc.content.bap import UNIT_SI  # deferred: a producer thread never needs it
 
         self.source = source
         self.graph = graph
@@ -101,7 +101,7 @@ class LiveSampler:
 
     def sample(self, t: float, loop: bool = False) -> Pose:
         """The newest pose; `t` and `loop` are ignored: a live stream has only a present."""
-        from engine.pose import pose_from_values
+        from snhc.engine.pose import pose_from_values
 
         frame = self.source.newest()
         serial = 0 if frame is None else frame.serial

@@ -6,7 +6,7 @@ import os
 
 import pytest
 
-from content.convert import convert
+from snhc.content.convert import convert
 
 
 @pytest.fixture(scope="session")

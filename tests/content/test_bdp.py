@@ -10,9 +10,9 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from hypothesis.extra import numpy as hnp
 
-from content.bdp import dumps, loads, read_bdp, write_bdp
-from content.errors import ParseError
-from content.model import Body, Joint, Material, Segment
+from snhc.content.bdp import dumps, loads, read_bdp, write_bdp
+from snhc.content.errors import ParseError
+from snhc.content.model import Body, Joint, Material, Segment
 
 
 def bits(a: np.ndarray) -> np.ndarray:

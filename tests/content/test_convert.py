@@ -9,8 +9,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from content.convert import convert
-from content.errors import SnhcError
+from snhc.content.convert import convert
+from snhc.content.errors import SnhcError
 
 _DATA = Path(
     os.environ.get("SNHC_SHARED_DATA", Path(__file__).resolve().parents[3] / "shared" / "data")

@@ -10,9 +10,9 @@ import warnings
 
 import numpy as np
 
-from content.errors import ParseError, SnhcError
-from content.hanim import extract
-from content.vrml import parse_string
+from snhc.content.errors import ParseError, SnhcError
+from snhc.content.hanim import extract
+from snhc.content.vrml import parse_string
 
 SOURCES = ["vrml/nancy_3name3d_v1.2b.wrl", "vrml/freewrl_hanim/decompressed/dork-proto.wrl",
            "x3d/BoxMan.x3d"]

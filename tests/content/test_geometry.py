@@ -9,7 +9,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from content import geometry as g
+from snhc.content import geometry as g
 
 # A unit cube: 8 corners, 6 quads wound counter-clockwise seen from outside.
 CUBE = np.array([[x, y, z] for x in (0, 1) for y in (0, 1) for z in (0, 1)], float)

@@ -12,10 +12,11 @@ import xml.etree.ElementTree as ET
 import numpy as np
 import pytest
 
-from content.convert import convert
-from content.errors import ParseError, SnhcError
-from content.hanim import extract, rotation_matrix
-from content.vrml import parse_string
+import snhc.content.hanim
+from snhc.content.convert import convert
+from snhc.content.errors import ParseError, SnhcError
+from snhc.content.hanim import extract, rotation_matrix
+from snhc.content.vrml import parse_string
 
 NANCY = "vrml/nancy_3name3d_v1.2b.wrl"
 NANCY_XJ3D = "vrml/NancyPrototypes_xj3d.wrl"
@@ -250,16 +251,15 @@ def test_boxman_seamless_skin_keeps_the_files_weights(model, data_file):
 def test_boxman_skin_in_small_blocks_is_the_same_and_a_huge_skin_is_refused(
     model, data_file, monkeypatch
 ):
-    import content.hanim
 
     whole = [s for s in model("x3d/BoxMan.x3d").body.segments if s.skin_joints is not None]
-    monkeypatch.setattr(content.hanim, "_SKIN_BLOCK", 17 * 10)  # 10 of the 224 points a block
+    monkeypatch.setattr(snhc.content.hanim, "_SKIN_BLOCK", 17 * 10)  # 10 of the 224 points a block
     blocks = [s for s in convert(data_file("x3d/BoxMan.x3d")).body.segments
               if s.skin_joints is not None]
     for a, b in zip(whole, blocks, strict=True):
         assert np.array_equal(a.skin_joints, b.skin_joints)
         assert np.array_equal(a.skin_weights, b.skin_weights)
-    monkeypatch.setattr(content.hanim, "MAX_SKIN_CELLS", 224 * 17 - 1)
+    monkeypatch.setattr(snhc.content.hanim, "MAX_SKIN_CELLS", 224 * 17 - 1)
     with pytest.raises(ParseError, match="skin of 224 points and 17 joints is too large") as err:
         convert(data_file("x3d/BoxMan.x3d"))
     assert err.value.line == 188  # <Coordinate DEF='SKINCOORD' ...>
@@ -336,9 +336,8 @@ def _doubling(levels: int, leaf: str) -> str:
     ],
 )
 def test_exponential_use_trees_stop_at_a_limit(monkeypatch, limit, value, leaf, words):
-    import content.hanim
 
-    monkeypatch.setattr(content.hanim, limit, value)
+    monkeypatch.setattr(snhc.content.hanim, limit, value)
     text = _doubling(40, leaf)  # 2**40 copies: without the limit this never ends
     with pytest.raises(ParseError, match=words) as err:
         extract(parse_string(text, "dag.wrl"))
@@ -355,7 +354,7 @@ def test_a_file_without_a_humanoid_is_an_error():
 def test_standard_names_match_the_hanim_joint_table(data_file):
     import csv
 
-    from content.names import STANDARD_JOINTS, STANDARD_SITES
+    from snhc.content.names import STANDARD_JOINTS, STANDARD_SITES
 
     with data_file("spec/hanim_joints.csv").open() as fh:
         rows = list(csv.DictReader(fh))
@@ -380,13 +379,13 @@ def test_standard_names_match_the_hanim_joint_table(data_file):
     ],
 )
 def test_joint_name_resolution(written, standard):
-    from content.names import standard_joint_name
+    from snhc.content.names import standard_joint_name
 
     assert standard_joint_name(written) == standard
 
 
 def test_segment_name_resolution():
-    from content.names import segment_joint, standard_segment_name
+    from snhc.content.names import segment_joint, standard_segment_name
 
     assert standard_segment_name("l_upperleg") == "l_thigh"  # Dilbert
     assert standard_segment_name("r_clavicule") == "r_clavicle"  # EPFL

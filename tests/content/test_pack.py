@@ -9,10 +9,10 @@ import numpy as np
 import pytest
 from test_bdp import assert_same_body, sample_body
 
-import content.pack
-from content.bdp import write_bdp
-from content.errors import SnhcError
-from content.pack import BODY_FILE, DEFAULT_PACK, MANIFEST, load_pack, read_manifest, save_pack
+import snhc.content.pack
+from snhc.content.bdp import write_bdp
+from snhc.content.errors import SnhcError
+from snhc.content.pack import BODY_FILE, DEFAULT_PACK, MANIFEST, load_pack, read_manifest, save_pack
 
 
 def test_save_and_load_a_pack(tmp_path):
@@ -77,7 +77,7 @@ def test_pack_path_that_is_a_file_is_refused(tmp_path):
 
 
 def test_default_pack_ships_inside_the_content_package():
-    assert DEFAULT_PACK.is_relative_to(Path(content.pack.__file__).resolve().parent)
+    assert DEFAULT_PACK.is_relative_to(Path(snhc.content.pack.__file__).resolve().parent)
     body = load_pack(DEFAULT_PACK)
     manifest = read_manifest(DEFAULT_PACK)
     assert manifest["name"] == body.name == "snhc default avatar"
@@ -90,7 +90,7 @@ def test_default_pack_ships_inside_the_content_package():
 
 
 def test_nancy_pack_round_trips(data_file, tmp_path):
-    from content.convert import convert
+    from snhc.content.convert import convert
 
     body = convert(data_file("vrml/nancy_3name3d_v1.2b.wrl")).body
     back = load_pack(save_pack(body, tmp_path / "nancy"))

@@ -16,12 +16,12 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from content.model import Body, Joint
-from engine.app import Engine, Player, status_line
-from engine.clock import Clock, ManualTime
-from engine.scene import Placement, Skeleton
-from engine.sources.bapfile import BapFileSource
-from engine.sources.live import LiveSource
+from snhc.content.model import Body, Joint
+from snhc.engine.app import Engine, Player, status_line
+from snhc.engine.clock import Clock, ManualTime
+from snhc.engine.scene import Placement, Skeleton
+from snhc.engine.sources.bapfile import BapFileSource
+from snhc.engine.sources.live import LiveSource
 
 REPO = Path(__file__).resolve().parents[2]
 
@@ -201,8 +201,8 @@ def test_the_player_path_never_imports_torch(data_file):
     # a fresh process: load the commands, convert Nancy, render frame 0 headless
     code = (
         "import sys\n"
-        "import tools.commands.play, tools.commands.demo\n"
-        "from tools.commands.render import build_engine\n"
+        "import snhc.tools.commands.play, snhc.tools.commands.demo\n"
+        "from snhc.tools.commands.render import build_engine\n"
         f"engine, _ = build_engine({str(data_file('bap/epfl_1998/applause.bap'))!r}, "
         f"{str(data_file('vrml/nancy_3name3d_v1.2b.wrl'))!r}, (64, 48), 'front', quiet=True)\n"
         "assert engine.render_frame(0).std() > 0\n"
@@ -218,14 +218,14 @@ def test_the_player_path_never_imports_torch(data_file):
 # -- rendering a real body -------------------------------------------------------------------
 @pytest.fixture(scope="module")
 def nancy(shared_data) -> Body:
-    from content.convert import convert
+    from snhc.content.convert import convert
 
     return convert(shared_data / "vrml" / "nancy_3name3d_v1.2b.wrl").body
 
 
 def one_character_scene(ctx, body, source, preset="front", size=(160, 120), shadows=True):
     """A renderer and an engine with one character, framed by `preset`."""
-    from engine.render.renderer import Renderer
+    from snhc.engine.render.renderer import Renderer
 
     renderer = Renderer(ctx, size, shadows=shadows)
     engine = Engine(renderer)
@@ -235,7 +235,7 @@ def one_character_scene(ctx, body, source, preset="front", size=(160, 120), shad
 
 
 def test_applause_on_nancy_renders_every_frame_without_gl_errors(ctx, nancy, applause):
-    from engine.render.renderer import BACKGROUND
+    from snhc.engine.render.renderer import BACKGROUND
 
     engine, renderer = one_character_scene(ctx, nancy, applause)
     background = np.array(BACKGROUND) * 255
@@ -254,7 +254,7 @@ def test_applause_on_nancy_renders_every_frame_without_gl_errors(ctx, nancy, app
 
 
 def test_two_characters_share_one_mesh_and_both_appear(ctx, nancy, applause, data_file):
-    from engine.render.renderer import BACKGROUND, Renderer
+    from snhc.engine.render.renderer import BACKGROUND, Renderer
 
     size = (200, 100)
     renderer = Renderer(ctx, size)
@@ -274,8 +274,8 @@ def test_two_characters_share_one_mesh_and_both_appear(ctx, nancy, applause, dat
 
 
 def test_the_scenes_light_entities_light_the_picture(ctx, nancy, applause):
-    from engine.render.renderer import DEFAULT_LIGHTS
-    from engine.scene import Light
+    from snhc.engine.render.renderer import DEFAULT_LIGHTS
+    from snhc.engine.scene import Light
 
     size = (160, 120)
     engine, renderer = one_character_scene(ctx, nancy, applause, size=size)
@@ -304,8 +304,8 @@ def test_the_scenes_light_entities_light_the_picture(ctx, nancy, applause):
 def test_the_camera_frames_the_whole_animation_and_the_figure_fills_the_height(
         ctx, nancy, applause, preset, who):
     """Over the clip, the figure stays inside the picture and spans most of its height."""
-    from content.pack import DEFAULT_PACK, load_pack
-    from engine.render.renderer import BACKGROUND
+    from snhc.content.pack import DEFAULT_PACK, load_pack
+    from snhc.engine.render.renderer import BACKGROUND
 
     demo = REPO / "content" / "default" / "demo.bap"
     body, source = (nancy, applause) if who == "nancy" else (load_pack(DEFAULT_PACK),
@@ -329,11 +329,11 @@ def test_the_camera_frames_the_whole_animation_and_the_figure_fills_the_height(
 def test_one_bap_l_shoulder_abduct_plus_90_lifts_the_left_arm_to_the_image_right(
         ctx, nancy, tmp_path, who):
     """A real .bap file with one BAP set, through the whole player path (file, pose, render)."""
-    from content.bap import NUM_BAPS, BapClip, by_name, write_bap
-    from content.pack import DEFAULT_PACK, load_pack
-    from engine.render.renderer import BACKGROUND
-    from engine.scene import CameraView
-    from engine.sources import open_source
+    from snhc.content.bap import NUM_BAPS, BapClip, by_name, write_bap
+    from snhc.content.pack import DEFAULT_PACK, load_pack
+    from snhc.engine.render.renderer import BACKGROUND
+    from snhc.engine.scene import CameraView
+    from snhc.engine.sources import open_source
 
     bap = by_name("l_shoulder_abduct").number - 1
     values, masks = np.zeros((2, NUM_BAPS), np.int64), np.zeros((2, NUM_BAPS), bool)

@@ -8,7 +8,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from engine.clock import SPEED_MAX, Clock, ManualTime
+from snhc.engine.clock import SPEED_MAX, Clock, ManualTime
 
 
 def make(fps=30.0, frames=59, **kw) -> tuple[Clock, ManualTime]:

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from engine.ecs import World
+from snhc.engine.ecs import World
 
 
 @dataclass

@@ -7,7 +7,7 @@ import sys
 
 import pytest
 
-from tools.cli import COMMANDS, main
+from snhc.tools.cli import COMMANDS, main
 
 
 def test_top_level_help_lists_every_command(capsys: pytest.CaptureFixture[str]) -> None:
@@ -37,7 +37,7 @@ def test_unknown_command_is_a_usage_error(capsys: pytest.CaptureFixture[str]) ->
 def test_a_user_mistake_is_one_line_not_a_traceback(tmp_path) -> None:
     missing = tmp_path / "missing.bap"
     run = subprocess.run(
-        [sys.executable, "-m", "tools.cli", "bap-info", str(missing)],
+        [sys.executable, "-m", "snhc.tools.cli", "bap-info", str(missing)],
         capture_output=True, text=True, timeout=60,
     )
     assert run.returncode == 1
@@ -47,8 +47,8 @@ def test_a_user_mistake_is_one_line_not_a_traceback(tmp_path) -> None:
 
 def test_help_imports_no_subcommand_and_no_torch() -> None:
     code = (
-        "import sys; from tools.cli import build_parser; build_parser([]).format_help();"
-        "assert 'torch' not in sys.modules; assert 'tools.commands.track' not in sys.modules"
+        "import sys; from snhc.tools.cli import build_parser; build_parser([]).format_help();"
+        "assert 'torch' not in sys.modules; assert 'snhc.tools.commands.track' not in sys.modules"
     )
     subprocess.run([sys.executable, "-c", code], check=True, timeout=60)
 

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import pytest
 
-from tools.cli import main
+from snhc.tools.cli import main
 
 
 def test_convert_then_info(data_file, tmp_path, capsys):

@@ -8,9 +8,9 @@ from collections import Counter
 import numpy as np
 import pytest
 
-from content.bdp import dumps
-from content.pack import BODY_FILE, DEFAULT_PACK, load_pack
-from tools import make_avatar as ma
+from snhc.content.bdp import dumps
+from snhc.content.pack import BODY_FILE, DEFAULT_PACK, load_pack
+from snhc.tools import make_avatar as ma
 
 
 @pytest.fixture(scope="module")
@@ -123,7 +123,7 @@ def test_figure_proportions(pieces):
 
 def test_committed_files_are_up_to_date(pieces):
     """content/default holds exactly what the tool generates, converted by the pipeline."""
-    from content.convert import convert
+    from snhc.content.convert import convert
 
     assert ma.WRL_PATH.read_text(encoding="utf-8") == ma.vrml_text(pieces)
     body = convert(ma.WRL_PATH).body

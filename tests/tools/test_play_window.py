@@ -15,7 +15,7 @@ import numpy as np
 import pytest
 
 REPO = Path(__file__).resolve().parents[2]
-SNHC = [sys.executable, "-m", "tools.cli"]
+SNHC = [sys.executable, "-m", "snhc.tools.cli"]
 
 # Start the player, wait for its screenshot, then use the mouse ($MOUSE: xdotool commands, each
 # one word with ':' and ',' for spaces, WID for the window) and press keys ($KEYS) in its window,
@@ -88,9 +88,9 @@ def test_mouse_drag_orbits_and_the_wheel_zooms_in_the_real_window(tmp_path, data
     import math
     import re
 
-    from engine.app import Engine, load_body
-    from engine.render.camera import Camera
-    from engine.sources import open_source
+    from snhc.engine.app import Engine, load_body
+    from snhc.engine.render.camera import Camera
+    from snhc.engine.sources import open_source
 
     need_tools()
     applause = data_file("bap/epfl_1998/applause.bap")
@@ -128,8 +128,8 @@ LIVE = r"""
 import sys, threading, time
 import numpy as np
 from PIL import Image
-from engine.app import load_body, play_window
-from engine.sources.live import LiveSource
+from snhc.engine.app import load_body, play_window
+from snhc.engine.sources.live import LiveSource
 
 src = LiveSource(fps=25.0, name="test stream")
 stop = threading.Event()

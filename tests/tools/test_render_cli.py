@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from tools.cli import main
+from snhc.tools.cli import main
 
 
 @pytest.fixture
@@ -111,7 +111,7 @@ def test_with_adds_characters_side_by_side_each_from_its_start(tmp_path, applaus
                                                                capsys, ctx):
     from PIL import Image
 
-    from tools.commands.render import parse_also
+    from snhc.tools.commands.render import parse_also
 
     assert parse_also("a.bap@1.5") == ("a.bap", 1.5)
     assert parse_also("odd@name.bap") == ("odd@name.bap", 0.0)
@@ -122,7 +122,7 @@ def test_with_adds_characters_side_by_side_each_from_its_start(tmp_path, applaus
                  "--out", f"{folder}/", "--frames", "150", "--size", "240x120"]) == 0
     assert "outside the clip's frames 0:171" in _frames_error(applause, welcome, capsys)
     rgb = np.asarray(Image.open(folder / "frame_00150.png").convert("RGB")).astype(int)
-    from engine.render.renderer import BACKGROUND
+    from snhc.engine.render.renderer import BACKGROUND
 
     sky = rgb[: rgb.shape[0] // 3]  # above the horizon only figures differ from the sky
     figure_columns = (np.abs(sky - np.array(BACKGROUND) * 255).sum(axis=2) > 60).any(axis=0)
@@ -142,7 +142,7 @@ def test_readme_images_keep_third_party_renders_apart(tmp_path, ctx, nancy, appl
     """tools/make_readme_images.py: the project's own pictures in one folder, Nancy elsewhere."""
     from PIL import Image
 
-    from tools.make_readme_images import render_all
+    from snhc.tools.make_readme_images import render_all
 
     own, third = tmp_path / "images", tmp_path / "third"
     written = list(render_all(ctx, (160, 120), own, third))

@@ -5,8 +5,8 @@ import sys
 
 import pytest
 
-from content.bap import read_bap
-from tools.cli import main
+from snhc.content.bap import read_bap
+from snhc.tools.cli import main
 
 WALLFLOWER = "video/wallflower/MovedObject_b00000-b00900_ffv1.avi"
 
@@ -123,7 +123,7 @@ def test_play_drives_the_avatar_live_in_a_window(data_file, tmp_path):
     bap, shot = tmp_path / "live.bap", tmp_path / "shot.png"
     env = {**os.environ, "OMP_NUM_THREADS": "1"}
     done = subprocess.run(
-        ["xvfb-run", "-a", "-s", "-screen 0 800x600x24", sys.executable, "-m", "tools.cli",
+        ["xvfb-run", "-a", "-s", "-screen 0 800x600x24", sys.executable, "-m", "snhc.tools.cli",
          "track", str(clip), "--play", "--reference-frames", "15", "--out", str(bap),
          "--screenshot", str(shot), "--quit-after", "4"],
         env=env, capture_output=True, text=True, timeout=120)

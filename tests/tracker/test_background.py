@@ -2,7 +2,7 @@ import numpy as np
 import pytest
 import torch
 
-from tracker.background import BackgroundModel, foreground
+from snhc.tracker.background import BackgroundModel, foreground
 
 
 def test_running_sums_give_population_mean_and_std(wallflower):

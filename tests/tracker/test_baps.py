@@ -2,8 +2,8 @@ import math
 
 import numpy as np
 
-from content.bap import by_name, read_bap
-from tracker.baps import NBAPS_OUT, head_mask, head_values
+from snhc.content.bap import by_name, read_bap
+from snhc.tracker.baps import NBAPS_OUT, head_mask, head_values
 
 
 def test_head_bap_numbers_come_from_the_table():
@@ -33,7 +33,7 @@ def test_impossible_angles_are_clamped():
 
 
 def test_written_values_read_back(tmp_path):
-    from content.bap import BapWriter
+    from snhc.content.bap import BapWriter
 
     with BapWriter(tmp_path / "h.bap", "h", 15, NBAPS_OUT) as w:
         w.write_frame(3, head_values(0.1, -0.2), head_mask())

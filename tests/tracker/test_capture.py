@@ -1,8 +1,8 @@
 import numpy as np
 import pytest
 
-from content.errors import SnhcError
-from tracker.capture import VideoSource, parse_size
+from snhc.content.errors import SnhcError
+from snhc.tracker.capture import VideoSource, parse_size
 
 
 def test_frames_are_resized_with_real_timestamps(data_file):

@@ -3,7 +3,7 @@ import numpy as np
 import pytest
 import torch
 
-from tracker.head import find_neck, measure_head
+from snhc.tracker.head import find_neck, measure_head
 
 
 def head_and_shoulders(roll_deg: float, size=(160, 120), scale: float = 1.0) -> np.ndarray:

@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 import torch
 
-from tracker.moments import moments_from_rows, power_table, row_table, shape_from_moments
+from snhc.tracker.moments import moments_from_rows, power_table, row_table, shape_from_moments
 
 
 def _ellipse(angle_deg: float, size=(160, 120)) -> np.ndarray:

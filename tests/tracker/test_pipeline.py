@@ -5,8 +5,8 @@ import math
 import numpy as np
 import pytest
 
-from tracker.capture import VideoSource
-from tracker.pipeline import Tracker
+from snhc.tracker.capture import VideoSource
+from snhc.tracker.pipeline import Tracker
 
 
 def _process(tracker: Tracker, frames: list) -> list:

@@ -7,8 +7,8 @@ import cv2
 import numpy as np
 import pytest
 
-from tracker.capture import VideoSource
-from tracker.pipeline import Tracker, TrackerConfig
+from snhc.tracker.capture import VideoSource
+from snhc.tracker.pipeline import Tracker, TrackerConfig
 
 PERSON_ENTERS = 637  # the dataset script: "00637 - John enters scene"
 

@@ -2,7 +2,7 @@ import cv2
 import numpy as np
 import torch
 
-from tracker.regions import block_counts, label_blocks, person_region
+from snhc.tracker.regions import block_counts, label_blocks, person_region
 
 
 def test_block_labels_match_opencv_components():

@@ -2,10 +2,10 @@
 
 import pytest
 
-from content.bap import read_bap
-from tracker.capture import VideoSource
-from tracker.pipeline import Tracker, TrackerConfig
-from tracker.session import run_tracking
+from snhc.content.bap import read_bap
+from snhc.tracker.capture import VideoSource
+from snhc.tracker.pipeline import Tracker, TrackerConfig
+from snhc.tracker.session import run_tracking
 
 
 def _run(path, out, **kw):

@@ -1,6 +1,6 @@
 import numpy as np
 
-from tracker.smoothing import OneEuroFilter
+from snhc.tracker.smoothing import OneEuroFilter
 
 
 def test_still_signal_jitter_is_reduced():

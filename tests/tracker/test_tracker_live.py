@@ -4,13 +4,13 @@ until it starts."""
 import subprocess
 import sys
 
-from content.bap import read_bap
-from tracker.live import TrackerSource, parse_spec
+from snhc.content.bap import read_bap
+from snhc.tracker.live import TrackerSource, parse_spec
 
 
 def test_importing_the_plugin_does_not_import_torch():
-    code = ("import sys, tracker.live, engine.sources as s; "
-            "assert s.source_class('tracker') is tracker.live.TrackerSource; "
+    code = ("import sys, snhc.tracker.live, snhc.engine.sources as s; "
+            "assert s.source_class('tracker') is snhc.tracker.live.TrackerSource; "
             "assert 'torch' not in sys.modules, 'torch imported'")
     subprocess.run([sys.executable, "-c", code], check=True, timeout=60)
 

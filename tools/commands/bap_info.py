@@ -15,9 +15,9 @@ import logging
 
 import numpy as np
 
-from content.bap import BAPS, BapClip, read_bap
-from content.bap.reader import LAYOUT_NAMES, UNITS
-from content.errors import ParseError
+from snhc.content.bap import BAPS, BapClip, read_bap
+from snhc.content.bap.reader import LAYOUT_NAMES, UNITS
+from snhc.content.errors import ParseError
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:

@@ -65,8 +65,8 @@ def summary_lines(conv, verbose: bool = False) -> list[str]:
 
 
 def run(args: argparse.Namespace) -> int:
-    from content.convert import convert
-    from content.pack import save_pack
+    from snhc.content.convert import convert
+    from snhc.content.pack import save_pack
 
     big = args.model.is_file() and args.model.stat().st_size > _PROGRESS_BYTES
     show = (args.progress or big) and not args.quiet

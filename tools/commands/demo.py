@@ -11,7 +11,7 @@ import argparse
 import sys
 from pathlib import Path
 
-from tools.commands.render import add_scene_arguments
+from snhc.tools.commands.render import add_scene_arguments
 
 DEMO_BAP = Path(__file__).resolve().parents[2] / "content" / "default" / "demo.bap"
 
@@ -25,8 +25,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from content.errors import SnhcError
-    from engine.app import has_display
+    from snhc.content.errors import SnhcError
+    from snhc.engine.app import has_display
 
     if not DEMO_BAP.is_file():
         raise SnhcError(f"the demo animation is missing: {DEMO_BAP}")
@@ -39,8 +39,8 @@ def run(args: argparse.Namespace) -> int:
 
 
 def play_demo(args: argparse.Namespace) -> int:
-    from engine.app import load_body, play_window
-    from engine.sources import open_source
+    from snhc.engine.app import load_body, play_window
+    from snhc.engine.sources import open_source
 
     body, _ = load_body(args.body)
     also = [(open_source(file), start) for file, start in args.also]
@@ -51,7 +51,7 @@ def play_demo(args: argparse.Namespace) -> int:
 
 
 def render_demo(args: argparse.Namespace) -> int:
-    from tools.commands.render import build_engine, parse_frames, plural, render_frames
+    from snhc.tools.commands.render import build_engine, parse_frames, plural, render_frames
 
     out = Path(args.out) / "demo.mp4"
     sheet = Path(args.out) / "demo-sheet.png"

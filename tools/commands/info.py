@@ -64,7 +64,7 @@ def describe(body, *, joints: bool = False, segments: bool = False) -> list[str]
 
 
 def run(args: argparse.Namespace) -> int:
-    from content.pack import load_pack
+    from snhc.content.pack import load_pack
 
     body = load_pack(args.pack)
     print("\n".join(describe(body, joints=args.joints, segments=args.segments)))

@@ -15,7 +15,7 @@ import argparse
 import math
 from pathlib import Path
 
-from tools.commands.render import add_scene_arguments
+from snhc.tools.commands.render import add_scene_arguments
 
 KEYS_HELP = ("keys: space pause, left/right step, [ ] speed, Home restart, L loop, "
              "N neutral, Esc quit; mouse: drag orbit, right-drag pan, wheel zoom")
@@ -34,10 +34,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from content.errors import SnhcError
-    from engine.app import NO_DISPLAY, has_display, load_body, play_window
-    from engine.clock import SPEED_MAX, SPEED_MIN
-    from engine.sources import open_source
+    from snhc.content.errors import SnhcError
+    from snhc.engine.app import NO_DISPLAY, has_display, load_body, play_window
+    from snhc.engine.clock import SPEED_MAX, SPEED_MIN
+    from snhc.engine.sources import open_source
 
     if not has_display():  # say so before loading anything
         raise SnhcError(NO_DISPLAY)

@@ -15,7 +15,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from content.errors import SnhcError
+from snhc.content.errors import SnhcError
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -49,9 +49,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def _config(args: argparse.Namespace):
-    from tracker.background import MAX_FRAMES
-    from tracker.capture import parse_size
-    from tracker.pipeline import TrackerConfig
+    from snhc.tracker.background import MAX_FRAMES
+    from snhc.tracker.capture import parse_size
+    from snhc.tracker.pipeline import TrackerConfig
 
     if not 1 <= args.reference_frames <= MAX_FRAMES:
         raise SnhcError(f"--reference-frames must be within 1..{MAX_FRAMES}, "
@@ -93,9 +93,9 @@ def run(args: argparse.Namespace) -> int:
         return _play(args, spec, config, out)
     import torch
 
-    from tracker.capture import VideoSource
-    from tracker.pipeline import Tracker
-    from tracker.session import run_tracking
+    from snhc.tracker.capture import VideoSource
+    from snhc.tracker.pipeline import Tracker
+    from snhc.tracker.session import run_tracking
 
     torch.set_num_threads(1)
     try:
@@ -116,15 +116,15 @@ def run(args: argparse.Namespace) -> int:
 
 
 def _empty_bap(out: Path) -> None:
-    from content.bap import BapWriter
-    from tracker.baps import NBAPS_OUT
+    from snhc.content.bap import BapWriter
+    from snhc.tracker.baps import NBAPS_OUT
 
     BapWriter(out, "snhc_head", 30.0, NBAPS_OUT).close()
 
 
 def _play(args, spec, config, out: Path | None) -> int:
-    from engine.app import NO_DISPLAY, has_display, load_body, play_window
-    from tracker.live import TrackerSource
+    from snhc.engine.app import NO_DISPLAY, has_display, load_body, play_window
+    from snhc.tracker.live import TrackerSource
 
     if not has_display():
         raise SnhcError(NO_DISPLAY + "; or track to a file: snhc track VIDEO --out head.bap")

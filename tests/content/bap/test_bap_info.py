@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import re
 
-from tools.cli import main
+from snhc.tools.cli import main
 
 
 def test_describes_the_epfl_applause(data_file, capsys):

@@ -7,8 +7,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from content.bap import by_name, read_bap
-from tools import make_demo_bap
+from snhc.content.bap import by_name, read_bap
+from snhc.tools import make_demo_bap
 
 DEMO = Path(make_demo_bap.__file__).resolve().parent.parent / "content" / "default" / "demo.bap"
 
@@ -45,8 +45,8 @@ def test_signs_follow_the_table(demo):
 
 
 def test_on_the_default_avatar_the_right_hand_waves_beside_the_head(demo):
-    from content.pack import DEFAULT_PACK, load_pack
-    from engine.pose import ClipBinding, JointGraph, forward_kinematics, joint_positions
+    from snhc.content.pack import DEFAULT_PACK, load_pack
+    from snhc.engine.pose import ClipBinding, JointGraph, forward_kinematics, joint_positions
 
     graph = JointGraph.from_body(load_pack(DEFAULT_PACK))
     times = np.arange(0, demo.duration, 0.04)

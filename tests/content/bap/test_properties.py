@@ -7,7 +7,7 @@ import numpy as np
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from content.bap import BapClip, iter_bap_frames, read_bap, write_bap
+from snhc.content.bap import BapClip, iter_bap_frames, read_bap, write_bap
 
 
 @st.composite

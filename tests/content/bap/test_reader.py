@@ -5,8 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from content.bap import by_name, iter_bap_frames, read_bap
-from content.errors import ParseError, SnhcError
+from snhc.content.bap import by_name, iter_bap_frames, read_bap
+from snhc.content.errors import ParseError, SnhcError
 
 
 def mask(n: int, *on: int) -> str:

@@ -5,8 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from content.bap import by_name, iter_bap_frames, read_bap
-from content.errors import ParseError
+from snhc.content.bap import by_name, iter_bap_frames, read_bap
+from snhc.content.errors import ParseError
 
 FOLDERS = ("bap/epfl_1998", "bap/vreng_2020", "bap/vreng_head")
 

@@ -7,8 +7,8 @@ import csv
 import numpy as np
 import pytest
 
-from content.bap import BAPS, LAYOUTS, NUM_BAPS, NUM_STANDARD, UNIT_SI, by_name
-from content.bap.generate_tables import AXIS_OVERRIDES
+from snhc.content.bap import BAPS, LAYOUTS, NUM_BAPS, NUM_STANDARD, UNIT_SI, by_name
+from snhc.content.bap.generate_tables import AXIS_OVERRIDES
 
 
 def test_296_baps_numbered_in_order():

@@ -5,8 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from content.bap import BapWriter, read_bap, write_bap
-from content.errors import SnhcError
+from snhc.content.bap import BapWriter, read_bap, write_bap
+from snhc.content.errors import SnhcError
 
 
 @pytest.mark.parametrize("name", ["applause", "bof", "sad", "welcome"])

@@ -7,7 +7,7 @@ from pathlib import Path
 
 import pytest
 
-from content.vrml import Route, parse_string
+from snhc.content.vrml import Route, parse_string
 
 DOC = Path(__file__).resolve().parents[3] / "docs" / "vrml-parser.md"
 

@@ -6,8 +6,8 @@ import gzip
 
 import pytest
 
-from content.errors import ParseError
-from content.vrml import parse_file, parse_string
+from snhc.content.errors import ParseError
+from snhc.content.vrml import parse_file, parse_string
 
 HEAD = "#VRML V2.0 utf8\n"
 

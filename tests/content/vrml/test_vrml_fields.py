@@ -5,8 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from content.errors import ParseError
-from content.vrml import Image, parse_string
+from snhc.content.errors import ParseError
+from snhc.content.vrml import Image, parse_string
 
 HEAD = "#VRML V2.0 utf8\n"
 

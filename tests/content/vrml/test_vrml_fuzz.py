@@ -13,8 +13,8 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from content.errors import ParseError
-from content.vrml import Scene, parse_file, parse_string
+from snhc.content.errors import ParseError
+from snhc.content.vrml import Scene, parse_file, parse_string
 
 HEAD = "#VRML V2.0 utf8\n"
 SOURCES = ["vrml/nancy_3name3d_v1.2b.wrl", "vrml/freewrl_hanim/decompressed/dork-extern.wrl",

@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import pytest
 
-from content.errors import ParseError, SnhcError
-from content.vrml import parse_file, parse_string
+from snhc.content.errors import ParseError, SnhcError
+from snhc.content.vrml import parse_file, parse_string
 
 HEAD = "#VRML V2.0 utf8\n"
 

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import pytest
 
-from content.vrml import parse_file
+from snhc.content.vrml import parse_file
 
 # Joints per model (H-Anim `Joint` PROTO instances, or X3D `HAnimJoint`), counted in the files.
 JOINTS = {

@@ -13,7 +13,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from content.model import Body, Joint
+from snhc.content.model import Body, Joint
 
 
 def _rows(shared_data: Path) -> list[dict[str, str]]:

@@ -3,8 +3,8 @@
 import numpy as np
 import pytest
 
-from content.bap import by_name
-from engine.pose import (
+from snhc.content.bap import by_name
+from snhc.engine.pose import (
     JointGraph,
     forward_kinematics,
     joint_positions,
@@ -12,7 +12,7 @@ from engine.pose import (
     rest_pose,
     skinning_matrices,
 )
-from engine.pose.quat import from_axis_angle, multiply, to_matrix
+from snhc.engine.pose.quat import from_axis_angle, multiply, to_matrix
 
 
 def _values(**degrees: float) -> np.ndarray:
@@ -137,7 +137,7 @@ def test_folded_spine_gives_the_head_the_full_skeletons_orientation(hanim_body, 
 
 def test_joint_rotation_order_is_the_documented_product():
     """order "zxy" means R = Rz·Rx·Ry with each factor about the BAP's signed axis."""
-    from content.model import Body, Joint
+    from snhc.content.model import Body, Joint
 
     body = Body("one", [Joint("l_shoulder", -1, np.zeros(3))], [], [])
     si = _values(l_shoulder_abduct=30, l_shoulder_flexion=50, l_shoulder_twisting=-70)

@@ -3,11 +3,11 @@
 import numpy as np
 import pytest
 
-from content.bap import BAPS
-from content.errors import SnhcError
-from content.model import Body, Joint
-from engine.pose import JointGraph
-from engine.pose.graph import IDENTITY_SLOT, ROTATION_BAPS
+from snhc.content.bap import BAPS
+from snhc.content.errors import SnhcError
+from snhc.content.model import Body, Joint
+from snhc.engine.pose import JointGraph
+from snhc.engine.pose.graph import IDENTITY_SLOT, ROTATION_BAPS
 
 
 def _slot_baps(graph: JointGraph, joint: str) -> list[int]:

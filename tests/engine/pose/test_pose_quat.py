@@ -2,8 +2,8 @@
 
 import numpy as np
 
-from engine.pose import JointGraph, pose_from_values, quat
-from engine.pose.binding import _AXES
+from snhc.engine.pose import JointGraph, pose_from_values, quat
+from snhc.engine.pose.binding import _AXES
 
 
 def _rodrigues(axis: np.ndarray, angle: float) -> np.ndarray:

@@ -3,9 +3,9 @@
 import numpy as np
 import pytest
 
-from content.bap import BapClip, by_name
-from content.errors import SnhcError
-from engine.pose import (
+from snhc.content.bap import BapClip, by_name
+from snhc.content.errors import SnhcError
+from snhc.engine.pose import (
     ClipBinding,
     JointGraph,
     forward_kinematics,

@@ -11,10 +11,10 @@ import os
 import numpy as np
 import pytest
 
-from content.bap import read_bap
-from content.model import Body
-from engine.pose import ClipBinding, JointGraph, Pose, forward_kinematics, joint_positions
-from engine.pose.fk import transform_points
+from snhc.content.bap import read_bap
+from snhc.content.model import Body
+from snhc.engine.pose import ClipBinding, JointGraph, Pose, forward_kinematics, joint_positions
+from snhc.engine.pose.fk import transform_points
 
 BODIES = ("hanim", "nancy", "nancy_vrml", "default_pack")
 
@@ -23,11 +23,11 @@ def _load(kind: str, request) -> Body:
     if kind in ("hanim", "nancy"):
         return request.getfixturevalue(f"{kind}_body")
     if kind == "nancy_vrml":
-        from content.convert import convert
+        from snhc.content.convert import convert
 
         shared = request.getfixturevalue("shared_data")
         return convert(shared / "vrml" / "nancy_3name3d_v1.2b.wrl").body
-    from content.pack import DEFAULT_PACK, load_pack
+    from snhc.content.pack import DEFAULT_PACK, load_pack
 
     if not DEFAULT_PACK.exists() and os.environ.get("CI") != "true":
         pytest.skip(f"default avatar pack not built yet: {DEFAULT_PACK}")

@@ -1,6 +1,6 @@
 """The encoded standard hierarchy and the fold rule's target choice."""
 
-from engine.pose.skeleton import CHAIN_OF, STANDARD_JOINTS, STANDARD_PARENT, fold_target
+from snhc.engine.pose.skeleton import CHAIN_OF, STANDARD_JOINTS, STANDARD_PARENT, fold_target
 
 NANCY = frozenset(
     "HumanoidRoot sacroiliac l_hip r_hip l_knee r_knee l_ankle r_ankle vl1 l_shoulder r_shoulder "

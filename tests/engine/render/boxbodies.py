@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from content.model import Body, Joint, Material, Segment
+from snhc.content.model import Body, Joint, Material, Segment
 
 # Unit-cube faces: (outward normal, 4 corners counter-clockwise seen from outside)
 _FACES = [

@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from engine.render.camera import Camera
+from snhc.engine.render.camera import Camera
 
 SIZE = (640, 480)
 BOUNDS = np.array([[-0.3, 0.0, -0.15], [0.3, 1.75, 0.15]])

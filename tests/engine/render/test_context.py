@@ -8,8 +8,8 @@ from pathlib import Path
 
 import pytest
 
-from content.errors import SnhcError
-from engine.render import context
+from snhc.content.errors import SnhcError
+from snhc.engine.render import context
 
 HERE = Path(__file__).resolve().parent
 
@@ -17,7 +17,7 @@ HERE = Path(__file__).resolve().parent
 CHILD = """
 import numpy as np
 from boxbodies import box_humanoid, rest_palettes
-from engine.render import Camera, Renderer, headless_context, release_context
+from snhc.engine.render import Camera, Renderer, headless_context, release_context
 
 body = box_humanoid()
 for attempt in range(2):  # a context released with eglReleaseThread, then a fresh one
@@ -65,8 +65,8 @@ def test_says_what_to_install_when_no_context_can_be_made(monkeypatch):
 
 OSMESA_CHILD = """
 from boxbodies import box_humanoid, rest_palettes
-from engine.render import Camera, Renderer
-from engine.render.context import _osmesa_context
+from snhc.engine.render import Camera, Renderer
+from snhc.engine.render.context import _osmesa_context
 
 body = box_humanoid()
 ctx = _osmesa_context((64, 48))

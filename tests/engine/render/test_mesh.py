@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 from boxbodies import GREEN, RED, box_humanoid
 
-from content.model import Body, Material
-from engine.render.mesh import VERTEX_DTYPE, material_table, mesh_data
+from snhc.content.model import Body, Material
+from snhc.engine.render.mesh import VERTEX_DTYPE, material_table, mesh_data
 
 
 def test_segments_are_concatenated_with_offset_indices():

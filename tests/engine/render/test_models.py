@@ -11,9 +11,9 @@ import pytest
 from boxbodies import rest_palettes, rotation_about
 from masks import bbox
 
-from content.model import Body
-from engine.render.camera import Camera
-from engine.render.renderer import BACKGROUND, Renderer
+from snhc.content.model import Body
+from snhc.engine.render.camera import Camera
+from snhc.engine.render.renderer import BACKGROUND, Renderer
 
 SIZE = (320, 240)
 MODELS = ["vrml/nancy_3name3d_v1.2b.wrl", "x3d/BoxMan.x3d", "default"]
@@ -22,12 +22,12 @@ MODELS = ["vrml/nancy_3name3d_v1.2b.wrl", "x3d/BoxMan.x3d", "default"]
 @pytest.fixture(params=MODELS)
 def body(request, data_file) -> Body:
     if request.param == "default":
-        from content.pack import DEFAULT_PACK, load_pack
+        from snhc.content.pack import DEFAULT_PACK, load_pack
 
         if not (DEFAULT_PACK / "manifest.json").exists():
             pytest.skip(f"the default avatar pack is not built yet ({DEFAULT_PACK})")
         return load_pack(DEFAULT_PACK)
-    from content.convert import convert
+    from snhc.content.convert import convert
 
     return convert(data_file(request.param)).body
 

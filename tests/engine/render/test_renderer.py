@@ -7,9 +7,9 @@ import pytest
 from boxbodies import box_corners, box_humanoid, box_segment, rest_palettes, rotation_about
 from masks import at, bbox, body_mask, colour_mask
 
-from content.model import Body, Joint, Material
-from engine.render.camera import Camera
-from engine.render.renderer import BACKGROUND, DEFAULT_LIGHTS, LIGHT_DIR, Renderer
+from snhc.content.model import Body, Joint, Material
+from snhc.engine.render.camera import Camera
+from snhc.engine.render.renderer import BACKGROUND, DEFAULT_LIGHTS, LIGHT_DIR, Renderer
 
 SIZE = (320, 240)
 

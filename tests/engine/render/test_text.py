@@ -7,9 +7,9 @@ import pytest
 from boxbodies import box_humanoid, rest_palettes
 from PIL import Image, ImageDraw, ImageFont
 
-from engine.render.camera import Camera
-from engine.render.renderer import Renderer
-from engine.render.text import PAD, GlyphAtlas
+from snhc.engine.render.camera import Camera
+from snhc.engine.render.renderer import Renderer
+from snhc.engine.render.text import PAD, GlyphAtlas
 
 SIZE = (320, 240)
 LINE = "nancy.wrl frame 12 0.40 s 1.0x 60 fps"

@@ -15,7 +15,7 @@ import pytest
 from boxbodies import box_corners, box_humanoid, rotation_about
 from masks import bbox, body_mask, colour_mask
 
-from engine.render.camera import Camera
+from snhc.engine.render.camera import Camera
 
 HERE = Path(__file__).resolve().parent
 SIZE = (320, 240)

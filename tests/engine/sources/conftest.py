@@ -7,12 +7,12 @@ import csv
 import numpy as np
 import pytest
 
-from content.model import Body, Joint
+from snhc.content.model import Body, Joint
 
 
 @pytest.fixture(scope="module")
 def hanim_graph(shared_data):
-    from engine.pose import JointGraph
+    from snhc.engine.pose import JointGraph
 
     rows = [r for r in csv.DictReader(open(shared_data / "spec" / "hanim_joints.csv"))
             if r["type"] == "joint"]

@@ -5,8 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from engine.sources import open_source
-from engine.sources.bapfile import BapFileSource
+from snhc.engine.sources import open_source
+from snhc.engine.sources.bapfile import BapFileSource
 
 
 def test_applause_rate_length_and_name(data_file):
@@ -35,7 +35,7 @@ def test_bind_samples_the_file_on_the_graph(data_file, hanim_graph):
 
 
 def test_a_clip_in_memory(data_file):
-    from content.bap import read_bap
+    from snhc.content.bap import read_bap
 
     clip = read_bap(data_file("bap/epfl_1998/bof.bap"))
     src = BapFileSource(clip=clip)

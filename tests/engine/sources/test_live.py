@@ -8,7 +8,7 @@ import time
 import numpy as np
 import pytest
 
-from engine.sources.live import NUM_BAPS, LiveSource
+from snhc.engine.sources.live import NUM_BAPS, LiveSource
 
 
 def frame(**bap_values: int) -> tuple[np.ndarray, np.ndarray]:

@@ -1,0 +1,88 @@
+"""The functions `import snhc` offers: thin, typed wrappers over the content and engine layers.
+
+The `snhc` command is built on the same functions (see docs/api.md for a worked example).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from pathlib import Path
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+if TYPE_CHECKING:
+    from snhc.content.bap import BapClip
+    from snhc.content.model import Body
+    from snhc.engine.app import Player
+
+
+
+def load_body(spec: str | Path | Body | None = None) -> Body:
+    """A body from a content pack folder, a .wrl/.wrl.gz/.x3d model (converted on the fly, its
+    warnings sent to the `warnings` module), or None: the built-in avatar. A Body passes through."""
+    import warnings
+
+    from snhc.content.load import load_body as _load
+    from snhc.content.model import Body
+
+    if isinstance(spec, Body):
+        return spec
+    body, notes = _load(spec)
+    for note in notes:
+        warnings.warn(note, stacklevel=2)
+    return body
+
+
+def read_bap(path: str | Path, **options) -> BapClip:
+    """A whole `.bap` file as a clip; `options` are the reader's (`unit=`, `layout=`,
+    `strict=`; see snhc.content.bap.read_bap)."""
+    from snhc.content.bap import read_bap as _read
+
+    return _read(path, **options)
+
+
+def _clip(clip: str | Path | BapClip) -> BapClip:
+    from snhc.content.bap import BapClip
+
+    return clip if isinstance(clip, BapClip) else read_bap(clip)
+
+
+def joint_positions(clip: str | Path | BapClip, body: str | Path | Body | None = None,
+                    times: Sequence[float] | np.ndarray | None = None) -> np.ndarray:
+    """(F, J, 3) world positions of the body's joint centres (model units, body frame), at each
+    of the clip's frames, or at `times` in seconds (slerp between frames). Joint j is
+    `body.joints[j]`."""
+    from snhc.engine.pose import ClipBinding, JointGraph, forward_kinematics
+    from snhc.engine.pose import joint_positions as _positions
+
+    body = load_body(body)
+    binding = ClipBinding(_clip(clip), JointGraph.from_body(body))
+    if times is None:
+        times = np.arange(binding.num_frames) / binding.fps
+    pose = binding.sample(np.asarray(times, dtype=np.float64))
+    return _positions(binding.graph, forward_kinematics(binding.graph, pose))
+
+
+def render(clip: str | Path | BapClip, body: str | Path | Body | None = None,
+           out: str | Path = "out/clip.mp4", *, size: tuple[int, int] = (640, 480),
+           camera: str = "front", frames: range | slice | None = None,
+           progress: bool = False) -> Path:
+    """Render the clip on the body, headless, to `out`: a .mp4, a .gif, or a folder (ending with
+    "/", or existing) of PNG frames named by clip frame number. Returns the written path."""
+    from snhc.engine.video import render_clip
+
+    return render_clip(_clip(clip), load_body(body), str(out), size=size, camera=camera,
+                       frames=frames, progress=progress)
+
+
+def play(clip: str | Path | BapClip, body: str | Path | Body | None = None, *,
+         size: tuple[int, int] = (960, 720), camera: str = "front", speed: float = 1.0,
+         loop: bool = False) -> Player:
+    """Play the clip in a window in real time until Esc or close (needs a display)."""
+    from snhc.engine.app import play_window
+    from snhc.engine.sources.bapfile import BapFileSource
+
+    source = BapFileSource(clip=_clip(clip))
+    return play_window(source, load_body(body), size=size, camera=camera, speed=speed, loop=loop,
+                       report=False)
