@@ -55,6 +55,17 @@ case "$job" in
     exec .venv/bin/snhc demo "$@" ;;
   test)
     shift || true
+    # The Khronos glTF-Validator checks `snhc export` output (tests/content/test_gltf*.py).
+    gltf_validator="gltf-validator@2.0.0-dev.3.10"
+    if [ ! -f .node/node_modules/gltf-validator/package.json ]; then
+      if ! command -v npm >/dev/null 2>&1; then
+        sudo_cmd=""; [ "$(id -u)" -eq 0 ] || sudo_cmd="sudo"
+        $sudo_cmd apt-get update -qq
+        DEBIAN_FRONTEND=noninteractive $sudo_cmd apt-get install -y -qq nodejs npm >/dev/null
+      fi
+      echo "setup: installing $gltf_validator into .node"
+      npm install -q --prefix .node --no-audit --no-fund --save-exact "$gltf_validator" >/dev/null
+    fi
     .venv/bin/ruff check .
     exec .venv/bin/python -m pytest -q "$@" ;;
   *)
