@@ -25,13 +25,14 @@ from pathlib import Path
 
 import numpy as np
 
-from snhc.content.errors import ParseError
+from snhc.content.errors import ParseError, SnhcError
 from snhc.content.model import Body, Joint, Material, Segment
 
 MAGIC = "BDP"
 VERSION = "1.0"
 
 _TOKEN = re.compile(r'"(?:[^"\\]|\\.)*"|\S+')
+_NONBLANK = re.compile(rb"\S")
 _SEGMENT_KEYS = (
     "segment",
     None,
@@ -144,7 +145,10 @@ def _int_rows(values: np.ndarray, cols: int) -> list[str]:
 def read_bdp(path: str | Path) -> Body:
     """Read a BDP file; a malformed one raises ParseError with its file and line."""
     path = Path(path)
-    data = path.read_bytes()
+    try:
+        data = path.read_bytes()
+    except OSError as exc:  # unreadable, a folder, a device that refuses reads
+        raise SnhcError(f"{path}: cannot read: {exc.strerror or exc}") from None
     try:
         data.decode("utf-8")
     except UnicodeDecodeError as exc:
@@ -161,26 +165,50 @@ def loads(text: str, filename: str = "<string>") -> Body:
 class _Lines:
     """The lines of UTF-8 text, located once by their newlines: no object per line.
 
-    A numeric block is then one slice of the original bytes, handed to numpy as it is.
+    Only the line ends are kept, four bytes a line when the file is under 4 GiB (a file of
+    newlines must not cost a Python int, or even eight bytes, per line). A numeric block is
+    then one slice of the original bytes, handed to numpy as it is.
     """
 
     def __init__(self, data: bytes) -> None:
         self.data = data
-        ends = np.flatnonzero(np.frombuffer(data, np.uint8) == 10)
+        index = np.uint32 if len(data) < 1 << 32 else np.int64
+        ends = np.flatnonzero(np.frombuffer(data, np.uint8) == 10).astype(index)
         if data and not data.endswith(b"\n"):
-            ends = np.append(ends, len(data))
+            ends = np.append(ends, np.array([len(data)], index))
         self.ends = ends
-        self.starts = np.concatenate([[0], ends[:-1] + 1]) if len(ends) else ends
 
     def __len__(self) -> int:
         return len(self.ends)
 
+    def start(self, i: int) -> int:
+        return int(self.ends[i - 1]) + 1 if i else 0
+
     def __getitem__(self, i: int) -> str:
-        return self.data[self.starts[i] : self.ends[i]].decode("utf-8")
+        return self.data[self.start(i) : int(self.ends[i])].decode("utf-8")
 
     def span(self, start: int, stop: int) -> bytes:
         """The bytes of lines start .. stop - 1 (stop > start)."""
-        return self.data[self.starts[start] : self.ends[stop - 1]]
+        return self.data[self.start(start) : int(self.ends[stop - 1])]
+
+    def skip_blank(self, i: int) -> int:
+        """The first line at or after `i` that is not blank (len(self) if none): one search,
+        not one step per blank line."""
+        if i >= len(self):
+            return i
+        m = _NONBLANK.search(self.data, self.start(i))
+        return len(self) if m is None else int(np.searchsorted(self.ends, m.start()))
+
+
+def _rows_intact(span: bytes, cols: int) -> bool:
+    """Every line of `span` holds `cols` words: the right total split unevenly over the rows
+    (`1 2` then `3 4 5 6`) is a damaged file, not a block."""
+    b = np.frombuffer(span, np.uint8)
+    word = b > 32  # every byte but blanks, tabs and line ends (the block holds only numbers)
+    word_starts = np.flatnonzero(word & ~np.r_[False, word[:-1]])
+    line_ends = np.r_[np.flatnonzero(b == 10), len(b)]
+    words_before = np.searchsorted(word_starts, line_ends)
+    return bool((words_before == cols * np.arange(1, len(line_ends) + 1)).all())
 
 
 class _Reader:
@@ -196,7 +224,10 @@ class _Reader:
     # records: one line of tokens; blank lines and '#' comments may sit between records
 
     def record(self, what: str) -> list[str]:
-        while self.pos < len(self.lines):
+        while True:
+            self.pos = self.lines.skip_blank(self.pos)
+            if self.pos >= len(self.lines):
+                break
             line = self.lines[self.pos].strip()
             self.pos += 1
             if line and not line.startswith("#"):
@@ -216,9 +247,13 @@ class _Reader:
         if not token.startswith('"'):
             raise self.error(f"expected a quoted string, found {token!r}")
         try:
-            return json.loads(token)
+            text = json.loads(token)
+            text.encode("utf-8")  # JSON's "\ud800" escape decodes to a lone surrogate
         except json.JSONDecodeError as exc:
             raise self.error(f"bad string {token}: {exc.msg}") from exc
+        except UnicodeEncodeError:
+            raise self.error(f"bad string {token}: a lone surrogate is not text") from None
+        return text
 
     def number(self, token: str, what: str) -> float:
         try:
@@ -257,12 +292,12 @@ class _Reader:
                 raise self.error('a provenance entry is "key" "value"')
             provenance[self.string(pair[0])] = self.string(pair[1])
         materials = [self.material() for _ in range(self.count("materials"))]
-        joints = [self.joint() for _ in range(self.count("joints"))]
-        self.check_parents(joints)
+        joints = [self.joint(i) for i in range(self.count("joints"))]
         nseg = self.count("segments")
         segments = [self.segment(len(joints), len(materials)) for _ in range(nseg)]
         self.keyword("end", 0)
-        while self.pos < len(self.lines):
+        while (pos := self.lines.skip_blank(self.pos)) < len(self.lines):
+            self.pos = pos
             rest = self.lines[self.pos].strip()
             self.pos += 1
             if rest and not rest.startswith("#"):
@@ -276,18 +311,15 @@ class _Reader:
         v = [self.number(x, "material") for x in t[1:]]
         return Material(self.string(t[0]), tuple(v[0:3]), tuple(v[3:6]), tuple(v[6:9]), *v[9:])
 
-    def joint(self) -> Joint:
+    def joint(self, index: int) -> Joint:
         t = self.record("a joint")
         if len(t) != 6:
             raise self.error('a joint is "name" parent cx cy cz "source_name"')
         parent = self.integer(t[1], "joint parent", lo=-1)
+        if parent >= index:  # a parent comes before its child: no forward link, no cycle
+            raise self.error(f"joint {t[0]} has parent {parent}, not a joint before it")
         center = np.array([self.number(x, "joint centre") for x in t[2:5]], dtype=np.float64)
         return Joint(self.string(t[0]), parent, center, self.string(t[5]))
-
-    def check_parents(self, joints: list[Joint]) -> None:
-        for i, j in enumerate(joints):
-            if j.parent >= len(joints) or j.parent == i:
-                raise self.error(f"joint {j.name!r} has parent {j.parent}, not a joint before it")
 
     def segment(self, njoints: int, nmaterials: int) -> Segment:
         t = self.record("a segment")
@@ -339,10 +371,11 @@ class _Reader:
         with warnings.catch_warnings():
             warnings.simplefilter("error")  # fromstring warns (not raises) on a bad token
             try:
-                flat = np.fromstring(self.lines.span(start, stop), dtype=dtype, sep=" ")
+                span = self.lines.span(start, stop)
+                flat = np.fromstring(span, dtype=dtype, sep=" ")
             except (ValueError, DeprecationWarning):
                 flat = None
-        if flat is None or flat.size != rows * cols:
+        if flat is None or flat.size != rows * cols or not _rows_intact(span, cols):
             raise self.bad_line(word, start, stop, cols, dtype)
         flat = flat.reshape(rows, cols)
         if flat.dtype.kind == "f" and not np.isfinite(flat).all():

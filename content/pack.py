@@ -18,6 +18,7 @@ FORMAT = "snhc-pack"
 VERSION = 1
 MANIFEST = "manifest.json"
 BODY_FILE = "body.bdp"
+MAX_MANIFEST_BYTES = 1 << 20  # a manifest is a page of JSON; anything bigger is not one
 
 DEFAULT_PACK: Path = Path(__file__).resolve().parent / "default" / "avatar"
 
@@ -34,11 +35,27 @@ def summary(body: Body) -> dict[str, object]:
     }
 
 
-def save_pack(body: Body, path: str | Path) -> Path:
-    """Write `body` as a pack folder at `path` (created if needed); returns the folder."""
+def is_pack(folder: Path) -> bool:
+    """True if `folder` holds a manifest that says it is a content pack."""
+    try:
+        read_manifest(folder)
+    except SnhcError:
+        return False
+    return True
+
+
+def save_pack(body: Body, path: str | Path, *, force: bool = False) -> Path:
+    """Write `body` as a pack folder at `path` (created if needed); returns the folder.
+
+    An existing pack is replaced; a non-empty folder that is not a pack is refused (its
+    files may be anything, such as another program's manifest.json) unless `force`.
+    """
     folder = Path(path)
     if folder.exists() and not folder.is_dir():
         raise SnhcError(f"{folder}: a content pack is a folder, and this is a file")
+    if not force and folder.is_dir() and any(folder.iterdir()) and not is_pack(folder):
+        raise SnhcError(f"{folder}: a folder with other files, not a content pack: not "
+                        "overwritten (choose an empty or new folder, or --force)")
     manifest = {
         "format": FORMAT,
         "version": VERSION,
@@ -66,8 +83,14 @@ def read_manifest(path: str | Path) -> dict:
     file = path / MANIFEST if path.is_dir() else path
     if not file.is_file():
         raise SnhcError(f"{path}: not a content pack (no {MANIFEST})")
+    if file.stat().st_size > MAX_MANIFEST_BYTES:
+        raise SnhcError(f"{file}: not a manifest (over {MAX_MANIFEST_BYTES} bytes)")
     try:
         manifest = json.loads(file.read_text(encoding="utf-8"))
+    except OSError as exc:
+        raise SnhcError(f"{file}: cannot read: {exc.strerror or exc}") from None
+    except RecursionError:  # 100,000 nested '[': json's parser recurses
+        raise SnhcError(f"{file}: not a valid manifest (nested too deeply)") from None
     except (json.JSONDecodeError, UnicodeDecodeError) as exc:
         hint = "" if file.suffix == ".json" else " (a model file? `snhc convert` makes a pack)"
         raise SnhcError(f"{file}: not a valid manifest ({exc}){hint}") from exc
@@ -80,6 +103,18 @@ def read_manifest(path: str | Path) -> dict:
     return manifest
 
 
+def _inside(folder: Path, name: str) -> Path:
+    """The file `name` of the pack in `folder`, refused unless it lies inside the folder after
+    resolving links (the rule Inline follows): a manifest must not reach /etc/passwd or the
+    BDP file of another pack."""
+    root = folder.resolve()
+    target = (root / name).resolve()
+    if root not in target.parents:
+        raise SnhcError(f"{folder / MANIFEST}: refused body file {name!r}: it leaves the pack "
+                        "folder")
+    return target
+
+
 def load_pack(path: str | Path) -> Body:
     """The Body of a pack: its folder, its manifest file, or a bare .bdp file."""
     path = Path(path)
@@ -89,7 +124,7 @@ def load_pack(path: str | Path) -> Body:
         return read_bdp(path)
     manifest = read_manifest(path)
     folder = path if path.is_dir() else path.parent
-    body_file = folder / manifest["body"]
+    body_file = _inside(folder, manifest["body"])
     if not body_file.is_file():
         raise SnhcError(f"{body_file}: the BDP file named by the pack manifest is missing")
     body = read_bdp(body_file)
