@@ -10,12 +10,13 @@ during the final frame period.
 
 from __future__ import annotations
 
+from collections import OrderedDict
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 import numpy as np
 
-from snhc.content.bap import BAPS, NUM_BAPS
+from snhc.content.bap import BAPS, NUM_BAPS, UNIT_SI
 from snhc.content.errors import SnhcError
 from snhc.engine.pose import quat
 from snhc.engine.pose.graph import IDENTITY_SLOT, JointGraph
@@ -71,7 +72,16 @@ def pose_from_values(graph: JointGraph, si_values: np.ndarray) -> Pose:
 
 
 class ClipBinding:
-    """A clip bound to one body's graph: per-frame local rotations, sampled at any time."""
+    """A clip bound to one body's graph: per-frame local rotations, sampled at any time.
+
+    Frames are posed lazily, in chunks of `CHUNK` frames, when a sample first needs them; the
+    most recent `CACHED_CHUNKS` chunks are kept. So binding a 300,000-frame clip and rendering
+    two of its frames poses a few chunks, not the whole clip, and memory stays bounded however
+    long the clip is. `rotations` / `translation` still give every frame at once (computed on
+    request: for short clips and tests)."""
+
+    CHUNK = 64
+    CACHED_CHUNKS = 128
 
     def __init__(self, clip: BapClip, graph: JointGraph) -> None:
         where = clip.source or clip.name or "clip"
@@ -82,15 +92,48 @@ class ClipBinding:
         self.clip = clip
         self.graph = graph
         self.fps = float(clip.fps)
-        frames = pose_from_values(graph, clip.si_values())
-        self.rotations = frames.rotations  # (F, J, 4)
-        self.translation = frames.translation  # (F, 3)
-        self.num_frames = len(self.rotations)
+        self.num_frames = clip.num_frames
         self.duration = self.num_frames / self.fps
+        self._chunks: OrderedDict[int, Pose] = OrderedDict()
+
+    def _pose_chunk(self, c: int) -> Pose:
+        """Frames c*CHUNK .. (c+1)*CHUNK - 1 posed (cached, least recently used dropped)."""
+        pose = self._chunks.get(c)
+        if pose is None:
+            rows = self.clip.values[c * self.CHUNK : (c + 1) * self.CHUNK]
+            pose = pose_from_values(self.graph, rows * UNIT_SI)
+            self._chunks[c] = pose
+            if len(self._chunks) > self.CACHED_CHUNKS:
+                self._chunks.popitem(last=False)
+        else:
+            self._chunks.move_to_end(c)
+        return pose
+
+    def _frames(self, index: np.ndarray) -> Pose:
+        """Poses of frames `index` (any shape (N,) of frame positions)."""
+        rotations = np.empty((len(index), len(self.graph.names), 4))
+        translation = np.empty((len(index), 3))
+        chunk = index // self.CHUNK
+        for c in np.unique(chunk):
+            pose, rows = self._pose_chunk(int(c)), chunk == c
+            rotations[rows] = pose.rotations[index[rows] - c * self.CHUNK]
+            translation[rows] = pose.translation[index[rows] - c * self.CHUNK]
+        return Pose(rotations, translation)
+
+    @property
+    def rotations(self) -> np.ndarray:
+        """(F, J, 4) every frame's local rotations (the whole clip posed now)."""
+        return self._frames(np.arange(self.num_frames)).rotations
+
+    @property
+    def translation(self) -> np.ndarray:
+        """(F, 3) every frame's root translation."""
+        return self.clip.values[:, self.graph.translation_index] * UNIT_SI[
+            self.graph.translation_index] @ self.graph.translation_axes
 
     def frame_pose(self, k: int) -> Pose:
         """The pose of frame k exactly (no interpolation)."""
-        return Pose(self.rotations[k : k + 1].copy(), self.translation[k : k + 1].copy())
+        return self._frames(np.array([k], dtype=np.intp))
 
     def _frames_at(self, t: np.ndarray, loop: bool) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Frame pair (i0, i1) and blend weight for each time."""
@@ -110,16 +153,23 @@ class ClipBinding:
         """Pose at time t seconds; an array of N times gives N characters (one per time)."""
         times = np.atleast_1d(np.asarray(t, dtype=np.float64))
         i0, i1, alpha = self._frames_at(times, loop)
-        rotations = quat.slerp(self.rotations[i0], self.rotations[i1], alpha[:, None])
+        p0, p1 = self._frames(i0), self._frames(i1)
+        rotations = quat.slerp(p0.rotations, p1.rotations, alpha[:, None])
         a = alpha[:, None]
-        translation = (1.0 - a) * self.translation[i0] + a * self.translation[i1]
+        translation = (1.0 - a) * p0.translation + a * p1.translation
         return Pose(rotations, translation)
 
     def moved_joints(self) -> list[str]:
         """Joints whose local rotation leaves the identity at some frame, or the translated root."""
-        turned = np.abs(self.rotations[..., 0]).min(axis=0) < 1.0 - 1e-12  # |w| < 1: rotated
+        turned = np.zeros(len(self.graph.names), dtype=bool)
+        moved = False
+        for start in range(0, self.num_frames, self.CHUNK):  # chunk by chunk, none kept
+            pose = pose_from_values(self.graph, self.clip.values[start : start + self.CHUNK]
+                                    * UNIT_SI)
+            turned |= np.abs(pose.rotations[..., 0]).min(axis=0) < 1.0 - 1e-12  # |w| < 1
+            moved = moved or bool(np.any(pose.translation))
         names = [n for n, m in zip(self.graph.names, turned, strict=True) if m]
-        if np.any(self.translation):
+        if moved:
             names += [self.graph.names[int(r)] for r in self.graph.roots if
                       self.graph.names[int(r)] not in names]
         return names
