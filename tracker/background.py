@@ -11,6 +11,11 @@ x > μ + ασ  ⇔  x > floor(μ + ασ)  and  x < μ − ασ  ⇔  x < ceil(μ
 With lo <= hi, "lo <= x <= hi" is one comparison in wrapping uint8 arithmetic:
 (x − lo) mod 256 <= hi − lo. The per-frame test is a subtraction and a comparison per
 channel, with no float arithmetic at all.
+
+Long sessions: after the reference phase the mean adapts slowly where there is no person (a
+selective running average, `update`), so a slow change of the light does not flood the mask.
+σ stays the reference's: it is the sensor noise, which the light barely changes. The tracker
+refreshes the bounds from the adapted mean every few frames.
 """
 
 from __future__ import annotations
@@ -19,6 +24,7 @@ import torch
 
 DEFAULT_ALPHA = 4.0
 DEFAULT_SIGMA_FLOOR = 2.0  # grey levels
+DEFAULT_ADAPT = 0.01  # per frame: the mean follows a change of the light in about 100 frames
 MAX_FRAMES = (2**31 - 1) // 255**2  # 33025 reference frames keep Sq exact in int32
 
 
@@ -27,9 +33,14 @@ class BackgroundModel:
 
     def __init__(self, height: int, width: int, channels: int = 3) -> None:
         self.shape = (height, width, channels)
+        self.reset()
+
+    def reset(self) -> None:
+        """Forget everything: the next frames added are a new reference phase."""
         self.n = 0
         self.s = torch.zeros(self.shape, dtype=torch.int32)
         self.sq = torch.zeros(self.shape, dtype=torch.int32)
+        self._mean: torch.Tensor | None = None  # float64, adapted after the reference phase
 
     def add(self, frames: torch.Tensor) -> None:
         """Accumulate (H, W, C) or (B, H, W, C) uint8 frames."""
@@ -44,12 +55,27 @@ class BackgroundModel:
 
     @property
     def mean(self) -> torch.Tensor:
+        if self._mean is not None:
+            return self._mean
+        return self.s.double() / max(self.n, 1)
+
+    @property
+    def reference_mean(self) -> torch.Tensor:
         return self.s.double() / max(self.n, 1)
 
     @property
     def std(self) -> torch.Tensor:
-        mean = self.mean
+        mean = self.reference_mean
         return (self.sq.double() / max(self.n, 1) - mean * mean).clamp_min(0).sqrt()
+
+    def update(self, frames: torch.Tensor, keep: torch.Tensor, rate: float) -> None:
+        """Selective running average: each (B, H, W, C) uint8 frame pulls the mean towards
+        itself by `rate`, except where `keep` (B, H, W) bool holds (the person)."""
+        if self._mean is None:
+            self._mean = self.reference_mean
+        weight = (~keep).to(torch.float64).mul_(rate).unsqueeze(-1)
+        for x, w in zip(frames, weight, strict=True):  # in order: batch size does not matter
+            self._mean.lerp_(x.to(torch.float64), w)
 
     def thresholds(self, alpha: float = DEFAULT_ALPHA,
                    sigma_floor: float = DEFAULT_SIGMA_FLOOR) -> tuple[torch.Tensor, torch.Tensor]:

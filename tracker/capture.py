@@ -15,9 +15,10 @@ from pathlib import Path
 import cv2
 import numpy as np
 
-from snhc.content.errors import SnhcError
+from snhc.content.errors import ConfigError, SourceError
 
 DEFAULT_SIZE = (160, 120)  # the paper's analysis size (width, height)
+MAX_SIDE = 4096  # pixels, either side of the analysis size
 
 
 @dataclass(frozen=True)
@@ -32,9 +33,9 @@ def parse_size(text: str) -> tuple[int, int]:
     try:
         w, h = (int(v) for v in text.lower().split("x"))
     except ValueError:
-        raise SnhcError(f"bad size {text!r}: expected WIDTHxHEIGHT, e.g. 160x120") from None
-    if w < 16 or h < 16 or w > 4096 or h > 4096:
-        raise SnhcError(f"bad size {text!r}: width and height must be within 16..4096")
+        raise ConfigError(f"bad size {text!r}: expected WIDTHxHEIGHT, e.g. 160x120") from None
+    if w < 16 or h < 16 or w > MAX_SIDE or h > MAX_SIDE:
+        raise ConfigError(f"bad size {text!r}: width and height must be within 16..{MAX_SIDE}")
     return w, h
 
 
@@ -46,12 +47,12 @@ class VideoSource:
         self.name = f"camera {spec}" if self.is_camera else Path(spec).name
         self.size = size
         if not self.is_camera and not Path(spec).is_file():
-            raise SnhcError(f"{spec}: no such video file")
+            raise SourceError(f"{spec}: no such video file")
         self._cap = cv2.VideoCapture(spec if self.is_camera else str(spec))
         if not self._cap.isOpened():
             what = "camera could not be opened (absent or busy)" if self.is_camera else (
                 "cannot be decoded as a video")
-            raise SnhcError(f"{self.name}: {what}")
+            raise SourceError(f"{self.name}: {what}")
         fps = self._cap.get(cv2.CAP_PROP_FPS)
         self.fps = float(fps) if fps and 0 < fps < 1000 else 30.0
         count = int(self._cap.get(cv2.CAP_PROP_FRAME_COUNT) or 0)
@@ -60,9 +61,22 @@ class VideoSource:
         self.ended: str | None = None  # why reading stopped
         self.broken = False  # True when the stop was not a normal end of file
         self._t0: float | None = None
+        self._peeked: list[Frame] = []  # read ahead by `peek`, delivered again by `read`
+
+    def peek(self, n: int) -> list[Frame]:
+        """The next n frames (fewer if the source ends first), read now and delivered again by
+        the following reads: a look at the input before anything is written."""
+        while len(self._peeked) < n and (frame := self._read()) is not None:
+            self._peeked.append(frame)
+        return self._peeked[:n]
 
     def read(self) -> Frame | None:
         """The next frame, or None when the source ended (see `ended` and `broken`)."""
+        if self._peeked:
+            return self._peeked.pop(0)
+        return self._read()
+
+    def _read(self) -> Frame | None:
         if self.ended is not None:
             return None
         ok, image = self._cap.read()

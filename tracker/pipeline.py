@@ -16,9 +16,17 @@ from dataclasses import dataclass, field
 import numpy as np
 import torch
 
-from snhc.tracker.background import DEFAULT_ALPHA, DEFAULT_SIGMA_FLOOR, BackgroundModel, foreground
+from snhc.content.errors import ConfigError
+from snhc.tracker.background import (
+    DEFAULT_ADAPT,
+    DEFAULT_ALPHA,
+    DEFAULT_SIGMA_FLOOR,
+    MAX_FRAMES,
+    BackgroundModel,
+    foreground,
+)
 from snhc.tracker.baps import head_mask, head_values
-from snhc.tracker.capture import DEFAULT_SIZE, Frame
+from snhc.tracker.capture import DEFAULT_SIZE, MAX_SIDE, Frame
 from snhc.tracker.head import measure_head
 from snhc.tracker.moments import moments_from_rows, power_table, row_table, shape_from_moments
 from snhc.tracker.regions import DEFAULT_MIN_AREA, person_region
@@ -26,6 +34,7 @@ from snhc.tracker.smoothing import DEFAULT_BETA, DEFAULT_MIN_CUTOFF, OneEuroFilt
 
 STAGES = ("capture", "mask", "cleanup", "moments", "bap")
 STILL = 0.01  # calibration frames: the silhouette centroid moves under 1% of the width
+ADAPT_EVERY = 32  # tracked frames between refreshes of the adapted background's bounds
 TURN_FULL = 0.028  # head width asymmetry (Eq. 8) of a 90° turn: fitted on the composite
 
 
@@ -41,6 +50,52 @@ class TrackerConfig:
     mirrored: bool = False  # the image is a mirror ("selfie") view
     min_cutoff: float = DEFAULT_MIN_CUTOFF  # One-Euro
     beta: float = DEFAULT_BETA
+    adapt: float = DEFAULT_ADAPT  # selective running average: background update per frame
+
+    def __post_init__(self) -> None:
+        self.validate()
+
+    def validate(self) -> None:
+        """Raise ConfigError (with `.field` set) for a setting out of range or not finite; call
+        it again after changing fields."""
+        w, h = self.size
+        for name, value, lo in (("width", w, 16), ("height", h, 16)):
+            if not isinstance(value, int) or not lo <= value <= MAX_SIDE:
+                raise _bad("size", f"{name} must be an integer within {lo}..{MAX_SIDE}, "
+                           f"got {value!r}")
+        _check_int(self, "reference_frames", 1, MAX_FRAMES)
+        _check_int(self, "calibration_frames", 1, 10_000)
+        _check_real(self, "alpha", 0, 1e3, low_open=True)
+        _check_real(self, "sigma_floor", 0, 255)
+        _check_real(self, "min_area", 0, 1, low_open=True)
+        _check_real(self, "turn_full", 0, 1, low_open=True)
+        _check_real(self, "min_cutoff", 0, 1e3, low_open=True)
+        _check_real(self, "beta", 0, 1e3)
+        _check_real(self, "adapt", 0, 1, high_open=True)
+
+
+def _bad(field_name: str, reason: str) -> ConfigError:
+    """A ConfigError naming the field (the CLI renames it to its option)."""
+    exc = ConfigError(f"{field_name}: {reason}")
+    exc.field, exc.reason = field_name, reason  # type: ignore[attr-defined]
+    return exc
+
+
+def _check_int(config: TrackerConfig, name: str, lo: int, hi: int) -> None:
+    value = getattr(config, name)
+    if isinstance(value, bool) or not isinstance(value, int) or not lo <= value <= hi:
+        raise _bad(name, f"must be an integer within {lo}..{hi}, got {value!r}")
+
+
+def _check_real(config: TrackerConfig, name: str, lo: float, hi: float,
+                low_open: bool = False, high_open: bool = False) -> None:
+    value = getattr(config, name)
+    ok = isinstance(value, int | float) and not isinstance(value, bool) and math.isfinite(value)
+    ok = ok and (value > lo if low_open else value >= lo) and (value < hi if high_open
+                                                              else value <= hi)
+    if not ok:
+        span = f"{'(' if low_open else '['}{lo:g}, {hi:g}{')' if high_open else ']'}"
+        raise _bad(name, f"must be a finite number in {span}, got {value!r}")
 
 
 @dataclass
@@ -94,7 +149,16 @@ class Tracker:
         self.frames_timed = 0
         self._filter = OneEuroFilter(self.config.min_cutoff, self.config.beta)
         self.roll_zero = 0.0  # measured roll that counts as upright
+        self.tracked = 0  # frames analysed after the reference phase (the adaptation's clock)
         self.recalibrate(roll=False)
+
+    def relearn(self) -> None:
+        """Learn the empty scene again: the next `reference_frames` frames are the reference
+        (the live B key), then a new neutral."""
+        self.background.reset()
+        self._bounds = None
+        self.tracked = 0
+        self.recalibrate(roll=True)
 
     @property
     def reference_done(self) -> bool:
@@ -126,17 +190,29 @@ class Tracker:
             frames, images = frames[take:], images[take:]
         if not frames:
             return []
-        return self._track(frames, images)
+        if not self.config.adapt:
+            return self._track(frames, images)
+        # the adapted bounds are refreshed every ADAPT_EVERY tracked frames, counted from the
+        # reference phase, so the result does not depend on how frames are batched
+        out: list[Observation] = []
+        while frames:
+            n = ADAPT_EVERY - self.tracked % ADAPT_EVERY
+            out += self._track(frames[:n], images[:n])
+            frames, images = frames[n:], images[n:]
+        return out
 
     def _track(self, frames: list[Frame], images: torch.Tensor) -> list[Observation]:
         cfg = self.config
-        if self._bounds is None:
+        if self._bounds is None or (cfg.adapt and self.tracked % ADAPT_EVERY == 0):
             self._bounds = self.background.thresholds(cfg.alpha, cfg.sigma_floor)
         clock = time.perf_counter
         t0 = clock()
         fg = foreground(images, *self._bounds, self._scratch)
         t1 = clock()
         regions = person_region(fg, cfg.min_area)
+        if cfg.adapt:
+            self.background.update(images, regions.covered, cfg.adapt)
+        self.tracked += len(frames)
         t2 = clock()
         y0, y1, x0, x1 = regions.box  # later stages see only the person's box
         person = regions.crop.to(torch.float32)

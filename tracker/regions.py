@@ -40,6 +40,7 @@ class Regions:
     found: torch.Tensor  # (B,) bool: a region passed the area threshold
     area: torch.Tensor  # (B,) int64: foreground pixels in the chosen region's blocks
     count: torch.Tensor  # (B,) int64: number of components on the block grid
+    blocks: torch.Tensor  # (B, Hb, Wb) bool: the chosen region's blocks grown by one block
 
     @property
     def person(self) -> torch.Tensor:
@@ -48,6 +49,14 @@ class Regions:
         full = torch.zeros(len(self.crop), *self.shape, dtype=torch.bool)
         full[:, y0:y1, x0:x1] = self.crop
         return full
+
+    @property
+    def covered(self) -> torch.Tensor:
+        """(B, H, W) bool: every pixel of the chosen region's grown blocks, foreground or not
+        (where the person is, including parts that look like the background)."""
+        h, w = self.shape
+        b = block_size(w)
+        return self.blocks.repeat_interleave(b, 1).repeat_interleave(b, 2)[:, :h, :w]
 
 
 def block_size(width: int) -> int:
@@ -146,7 +155,7 @@ def person_region(mask: torch.Tensor, min_area: float = DEFAULT_MIN_AREA) -> Reg
     person = fine & cols.unsqueeze(2)
     box = (r0 * b, min(r1 * b, h), c0 * b, min(c1 * b, w))
     crop = person.reshape(n, (r1 - r0) * b, (c1 - c0) * b)[:, : box[1] - box[0], : box[3] - box[2]]
-    return Regions(crop, box, (h, w), found, best_area, count)
+    return Regions(crop, box, (h, w), found, best_area, count, grown)
 
 
 def _box(cells: torch.Tensor) -> tuple[int, int, int, int]:
