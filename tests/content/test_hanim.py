@@ -12,7 +12,8 @@ import xml.etree.ElementTree as ET
 import numpy as np
 import pytest
 
-import snhc.content.hanim
+import snhc.content.hanim.skin
+import snhc.content.hanim.walk
 from snhc.content.convert import convert
 from snhc.content.errors import ParseError, SnhcError
 from snhc.content.hanim import extract, rotation_matrix
@@ -253,13 +254,13 @@ def test_boxman_skin_in_small_blocks_is_the_same_and_a_huge_skin_is_refused(
 ):
 
     whole = [s for s in model("x3d/BoxMan.x3d").body.segments if s.skin_joints is not None]
-    monkeypatch.setattr(snhc.content.hanim, "_SKIN_BLOCK", 17 * 10)  # 10 of the 224 points a block
+    monkeypatch.setattr(snhc.content.hanim.skin, "_SKIN_BLOCK", 17 * 10)  # 10 points a block
     blocks = [s for s in convert(data_file("x3d/BoxMan.x3d")).body.segments
               if s.skin_joints is not None]
     for a, b in zip(whole, blocks, strict=True):
         assert np.array_equal(a.skin_joints, b.skin_joints)
         assert np.array_equal(a.skin_weights, b.skin_weights)
-    monkeypatch.setattr(snhc.content.hanim, "MAX_SKIN_CELLS", 224 * 17 - 1)
+    monkeypatch.setattr(snhc.content.hanim.skin, "MAX_SKIN_CELLS", 224 * 17 - 1)
     with pytest.raises(ParseError, match="skin of 224 points and 17 joints is too large") as err:
         convert(data_file("x3d/BoxMan.x3d"))
     assert err.value.line == 188  # <Coordinate DEF='SKINCOORD' ...>
@@ -337,7 +338,7 @@ def _doubling(levels: int, leaf: str) -> str:
 )
 def test_exponential_use_trees_stop_at_a_limit(monkeypatch, limit, value, leaf, words):
 
-    monkeypatch.setattr(snhc.content.hanim, limit, value)
+    monkeypatch.setattr(snhc.content.hanim.walk, limit, value)
     text = _doubling(40, leaf)  # 2**40 copies: without the limit this never ends
     with pytest.raises(ParseError, match=words) as err:
         extract(parse_string(text, "dag.wrl"))

@@ -1,0 +1,114 @@
+"""`extract(scene) -> Extraction`: the walk over the humanoid, assembled into a Body with the
+report of how it was found (renamings, warnings, counts, sites)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from snhc.content.errors import SnhcError
+from snhc.content.hanim.humanoid import (
+    declared,
+    find_humanoids,
+    humanoid_body,
+    humanoid_name,
+    top_joints,
+)
+from snhc.content.hanim.nodes import label, transform_matrix
+from snhc.content.hanim.segments import placement_warnings, rigid_segments
+from snhc.content.hanim.skin import skin_segments
+from snhc.content.hanim.walk import Site, Walker
+from snhc.content.model import Body, Joint, Material
+from snhc.content.vrml.scene import Node, Scene
+
+
+@dataclass
+class Extraction:
+    """The body and the report of how it was found."""
+
+    body: Body
+    mapped: dict[str, str] = field(default_factory=dict)  # source name -> standard name
+    warnings: list[str] = field(default_factory=list)
+    stats: dict[str, float] = field(default_factory=dict)
+    sites: list[Site] = field(default_factory=list)
+
+
+def extract(scene: Scene, name: str | None = None) -> Extraction:
+    """The Body of the scene's (first) humanoid, with names mapped and a report."""
+    with np.errstate(over="ignore", invalid="ignore"):  # `finite` reports what overflows
+        return _extract(scene, name)
+
+
+def _extract(scene: Scene, name: str | None) -> Extraction:
+    warnings: list[str] = []
+    walker = Walker(warnings)
+    humanoids = find_humanoids(scene)
+    if len(humanoids) > 1:
+        warnings.append(f"{len(humanoids)} humanoids in the file; the first is used")
+    humanoid = humanoids[0] if humanoids else None
+    if humanoid is not None:
+        m = transform_matrix(humanoid)
+        roots = humanoid_body(humanoid)
+    else:
+        m, roots = np.eye(4), top_joints(scene)
+        if roots:
+            warnings.append("no Humanoid node; using the top-level Joint nodes")
+    for node in roots:
+        walker.visit(node, m, -1, None)
+    if not walker.joints:
+        raise SnhcError(f"{scene.file}: no H-Anim humanoid (no Humanoid or Joint node) found")
+    if sum(1 for j in walker.joints if j.parent < 0) > 1:
+        warnings.append("the skeleton has more than one root joint")
+    if "HumanoidRoot" not in {j.name for j in walker.joints}:
+        warnings.append("no HumanoidRoot joint: root translation BAPs have nothing to move")
+
+    if walker.skipped.get("Inline"):
+        warnings.append(
+            f"{walker.skipped['Inline']} Inline file(s) not found: their geometry is missing"
+        )
+    nodes = declared(scene)
+    warnings += _unused_nodes(nodes, walker)
+    segments = [s for rec in walker.segments for s in rigid_segments(rec)]
+    segments += [s for rec in walker.loose.values() for s in rigid_segments(rec)]
+    if humanoid is not None:
+        segments += skin_segments(walker, humanoid, m)
+    warnings += placement_warnings(segments, walker.joints)
+    materials = walker.materials.table or [Material()]
+    body = Body(
+        name=name or humanoid_name(humanoid, scene),
+        joints=[Joint(j.name, j.parent, j.center, j.source_name) for j in walker.joints],
+        segments=segments,
+        materials=materials,
+    )
+    stats = {
+        "joints": len(body.joints),
+        "segments": len(walker.segments),
+        "joint_nodes": len(nodes["Joint"]),
+        "segment_nodes": len(nodes["Segment"]),
+        "pieces": len(segments),
+        "skinned": sum(1 for s in segments if s.skin_joints is not None),
+        "sites": len(walker.sites),
+        "shapes": walker.shapes,
+        "two_sided": walker.two_sided,
+        "vertices": sum(len(s.positions) for s in segments),
+        "triangles": sum(len(s.triangles) for s in segments),
+        "materials": len(materials),
+        "mapped": len(walker.mapped),
+        **{f"skipped_{k}": v for k, v in sorted(walker.skipped.items())},
+    }
+    return Extraction(body, dict(walker.mapped), warnings, stats, walker.sites)
+
+
+def _unused_nodes(nodes: dict[str, list[Node]], walker: Walker) -> list[str]:
+    """A line per kind for the Joint and Segment nodes outside the humanoid's skeleton."""
+    out = []
+    for kind, count in (("Joint", len(walker.joints)), ("Segment", len(walker.segments))):
+        extra = [n for n in nodes[kind] if id(n) not in walker.found]
+        if extra:
+            names = ", ".join(label(n) for n in extra[:3])
+            out.append(
+                f"{len(extra)} of the file's {len(nodes[kind])} {kind} nodes are outside the "
+                f"humanoid's skeleton and ignored (e.g. {names}); {count} used"
+            )
+    return out
