@@ -62,3 +62,11 @@ def ctx(_gl_session) -> Iterator:
     assert _gl_session.error == "GL_NO_ERROR"
     yield _gl_session
     assert _gl_session.error == "GL_NO_ERROR"
+
+
+def pytest_collection_modifyitems(items: list[pytest.Item]) -> None:
+    """Mark every test that reads ../shared/data `real_data`: `pytest -m "not real_data"` is
+    what a clean clone without the data runs (the rest skip there, and fail under CI=true)."""
+    for item in items:
+        if {"shared_data", "data_file"} & set(getattr(item, "fixturenames", ())):
+            item.add_marker(pytest.mark.real_data)

@@ -1,8 +1,9 @@
-"""Bodies for the pose tests, built from the H-Anim facts in shared/data/spec/hanim_joints.csv.
+"""Bodies for the pose tests: joints only, since the pose layer needs no geometry.
 
-`hanim_body`: the 89 joints of the H-Anim 1.1 default skeleton (metres). `nancy_body`: Nancy's
-17 joints with her own parents and centres (no clavicles, three vertebrae). Both have no
-geometry: the pose layer needs only joints.
+`hanim_body`: the 89 joints of the H-Anim 1.1 default skeleton (metres), taken from the built-in
+avatar, which is authored at exactly those centres (tools/make_avatar.py), so these tests run in
+a clean clone. `nancy_body`: Nancy's 17 joints with her own parents and centres (no clavicles,
+three vertebrae), from the facts in shared/data/spec/hanim_joints.csv (real data).
 """
 
 from __future__ import annotations
@@ -32,14 +33,25 @@ def _body(name: str, entries: list[tuple[str, str, str]], metres_per_unit: float
     return Body(name, joints, [], [], metres_per_unit=metres_per_unit)
 
 
+def _default_entries() -> list[tuple[str, str, str]]:
+    """(joint, parent, centre) of the H-Anim default skeleton, read off the built-in avatar."""
+    from snhc.content.pack import DEFAULT_PACK, load_pack
+
+    avatar = load_pack(DEFAULT_PACK)
+    names = [j.name for j in avatar.joints]
+    return [(j.name, names[j.parent] if j.parent >= 0 else "",
+             " ".join(repr(float(v) * avatar.metres_per_unit) for v in j.center))
+            for j in avatar.joints]
+
+
 @pytest.fixture(scope="session")
 def hanim_rows(shared_data: Path) -> list[dict[str, str]]:
     return _rows(shared_data)
 
 
 @pytest.fixture(scope="session")
-def hanim_body(hanim_rows) -> Body:
-    return _body("hanim", [(r["name"], r["parent"], r["default_center_m"]) for r in hanim_rows])
+def hanim_body() -> Body:
+    return _body("hanim", _default_entries())
 
 
 @pytest.fixture(scope="session")
@@ -50,16 +62,17 @@ def nancy_body(hanim_rows) -> Body:
 
 
 @pytest.fixture(scope="session")
-def make_body(hanim_rows):
+def make_body(request):
     """make_body(kind, metres_per_unit=1.0, shuffle=None): a fresh body, optionally in cm or
-    with its joints listed in a shuffled order (children before parents)."""
+    with its joints listed in a shuffled order (children before parents). "nancy" needs the
+    real data; "hanim" does not."""
 
     def make(kind: str, metres_per_unit: float = 1.0, shuffle: int | None = None) -> Body:
         if kind == "nancy":
-            rows = [r for r in hanim_rows if r["in_nancy"] == "yes"]
+            rows = [r for r in request.getfixturevalue("hanim_rows") if r["in_nancy"] == "yes"]
             entries = [(r["name"], r["nancy_parent"], r["nancy_center_m"]) for r in rows]
         else:
-            entries = [(r["name"], r["parent"], r["default_center_m"]) for r in hanim_rows]
+            entries = _default_entries()
         if shuffle is not None:
             order = np.random.default_rng(shuffle).permutation(len(entries))
             entries = [entries[i] for i in order]

@@ -33,7 +33,14 @@ def _angle(q: np.ndarray) -> np.ndarray:
 
 
 @pytest.fixture
-def nancy_graph(nancy_body) -> JointGraph:
+def nancy_graph(hanim_body) -> JointGraph:
+    """The sampling rules need only some joints: the H-Anim default skeleton (no real data)."""
+    return JointGraph.from_body(hanim_body)
+
+
+@pytest.fixture
+def real_nancy_graph(nancy_body) -> JointGraph:
+    """Nancy's own 17 joints (real data): for what depends on her folds."""
     return JointGraph.from_body(nancy_body)
 
 
@@ -99,17 +106,17 @@ def test_single_frame_clip_is_that_frame_at_any_time(nancy_graph):
     np.testing.assert_allclose(angles, 50.0, atol=1e-3)
 
 
-def test_sampled_pose_feeds_forward_kinematics(nancy_graph, nancy_body):
-    binding = ClipBinding(_clip(30, HumanoidRoot_tr_frontal=[0, 300]), nancy_graph)
-    world = forward_kinematics(nancy_graph, binding.sample(1 / 60))
-    p = joint_positions(nancy_graph, world)[0]
+def test_sampled_pose_feeds_forward_kinematics(real_nancy_graph, nancy_body):
+    binding = ClipBinding(_clip(30, HumanoidRoot_tr_frontal=[0, 300]), real_nancy_graph)
+    world = forward_kinematics(real_nancy_graph, binding.sample(1 / 60))
+    p = joint_positions(real_nancy_graph, world)[0]
     np.testing.assert_allclose(p - nancy_body.centers, np.broadcast_to([0, 0, 0.15], p.shape))
 
 
-def test_report_and_moved_joints_cover_what_the_clip_uses(nancy_graph):
+def test_report_and_moved_joints_cover_what_the_clip_uses(real_nancy_graph):
     clip = _clip(30, l_elbow_flexion=[0, 1000], l_index2_flexion=[0, 5000],
                  vt6_tilt=[0, -3000])
-    binding = ClipBinding(clip, nancy_graph)
+    binding = ClipBinding(clip, real_nancy_graph)
     assert binding.moved_joints() == ["vl1", "l_elbow"]
     text = binding.report()
     assert "l_elbow <- BAP 38" in text and "folded into vl1: vt6 (BAP 89)" in text

@@ -1,8 +1,7 @@
-"""A joint graph of the H-Anim 1.1 default skeleton (real centres from shared/data/spec)."""
+"""A joint graph of the H-Anim 1.1 default skeleton: the built-in avatar's joints (authored at the
+H-Anim default centres), so these tests need no real data."""
 
 from __future__ import annotations
-
-import csv
 
 import numpy as np
 import pytest
@@ -11,13 +10,11 @@ from snhc.content.model import Body, Joint
 
 
 @pytest.fixture(scope="module")
-def hanim_graph(shared_data):
+def hanim_graph():
+    from snhc.content.pack import DEFAULT_PACK, load_pack
     from snhc.engine.pose import JointGraph
 
-    rows = [r for r in csv.DictReader(open(shared_data / "spec" / "hanim_joints.csv"))
-            if r["type"] == "joint"]
-    index = {r["name"]: i for i, r in enumerate(rows)}
-    joints = [Joint(r["name"], index[r["parent"]] if r["parent"] else -1,
-                    np.array([float(v) for v in r["default_center_m"].split()]))
-              for r in rows]
+    avatar = load_pack(DEFAULT_PACK)
+    joints = [Joint(j.name, j.parent, np.asarray(j.center) * avatar.metres_per_unit)
+              for j in avatar.joints]
     return JointGraph.from_body(Body("hanim-default", joints, [], []))
