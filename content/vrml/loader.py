@@ -139,7 +139,7 @@ class Loader:
             try:
                 if _XML_START.match(text) or filename.lower().endswith(".x3d"):
                     reader = X3DReader(text, filename, self, self.budget, self.warnings,
-                                       self.max_depth)
+                                       self.max_depth, max_bytes=self.max_bytes)
                     return reader.parse()
                 parser = Parser(Source(text, filename), self, self.budget, self.warnings,
                                 self.max_depth)
@@ -182,7 +182,8 @@ class Loader:
         if self.root is None:
             self._warn(loc, f"{what}: no model folder to resolve {urls} in (not loaded)")
             return None
-        base = os.path.dirname(os.path.abspath(loc[0]))
+        # both sides resolved: a model reached through a linked folder finds its own files
+        base = os.path.realpath(os.path.dirname(os.path.abspath(loc[0])))
         reasons = []
         for url in urls:
             path_part, _, fragment = url.partition("#")

@@ -15,6 +15,7 @@ from xml.parsers import expat
 
 from snhc.content.errors import ParseError
 from snhc.content.vrml import fields as F
+from snhc.content.vrml.entities import EntityGuard
 from snhc.content.vrml.nodes import x3d_specs
 from snhc.content.vrml.protos import (
     Budget,
@@ -63,8 +64,9 @@ class _Scope:
 
 class X3DReader:
     def __init__(self, text: str, filename: str, resolver, budget: Budget,
-                 warnings: list[str], max_depth: int) -> None:
+                 warnings: list[str], max_depth: int, max_bytes: int | None = None) -> None:
         self.text = text
+        self.max_bytes = max_bytes  # the limit on the text after entity expansion
         self.filename = filename
         self.resolver = resolver
         self.budget = budget
@@ -83,6 +85,10 @@ class X3DReader:
         p.StartElementHandler = self._start
         p.EndElementHandler = self._end
         p.CharacterDataHandler = self._chars
+        if self.max_bytes is not None:  # refused before expat expands anything
+            guard = EntityGuard(self.text, self.max_bytes, self._loc)
+            p.EntityDeclHandler = guard.declare
+            p.EndDoctypeDeclHandler = guard.check
         self.p = p
         try:
             p.Parse(self.text, True)
