@@ -8,6 +8,7 @@ without parsing its geometry, and so a loader can tell a stale or mismatched BDP
 from __future__ import annotations
 
 import json
+from importlib.resources import files
 from pathlib import Path
 
 from snhc.content.bdp import read_bdp, write_bdp
@@ -20,7 +21,8 @@ MANIFEST = "manifest.json"
 BODY_FILE = "body.bdp"
 MAX_MANIFEST_BYTES = 1 << 20  # a manifest is a page of JSON; anything bigger is not one
 
-DEFAULT_PACK: Path = Path(__file__).resolve().parent / "default" / "avatar"
+# packaged data, found the way an installed package finds its files
+DEFAULT_PACK: Path = Path(str(files("snhc.content") / "default" / "avatar"))
 
 
 def summary(body: Body) -> dict[str, object]:

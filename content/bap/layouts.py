@@ -12,11 +12,12 @@ from __future__ import annotations
 
 import csv
 from dataclasses import dataclass
+from importlib.resources import files
 from pathlib import Path
 
 import numpy as np
 
-_HERE = Path(__file__).resolve().parent
+_HERE = Path(str(files("snhc.content.bap")))  # packaged data
 
 
 @dataclass(frozen=True, eq=False)

@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import csv
 from dataclasses import dataclass
+from importlib.resources import files
 from pathlib import Path
 
 import numpy as np
@@ -22,7 +23,7 @@ import numpy as np
 NUM_BAPS = 296
 NUM_STANDARD = 186
 
-_HERE = Path(__file__).resolve().parent
+_HERE = Path(str(files("snhc.content.bap")))  # packaged data
 _AXES = {"X": 0, "Y": 1, "Z": 2}
 _UNIT_SI = {"1e-5 rad": 1e-5, "mm": 1e-3, "application": 1.0}
 

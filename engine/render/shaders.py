@@ -3,11 +3,12 @@
 from __future__ import annotations
 
 from functools import cache
+from importlib.resources import files
 from pathlib import Path
 
 import moderngl
 
-SHADER_DIR = Path(__file__).resolve().parent
+SHADER_DIR = Path(str(files("snhc.engine.render")))  # packaged GLSL
 
 
 @cache

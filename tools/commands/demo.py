@@ -9,11 +9,12 @@ from __future__ import annotations
 
 import argparse
 import sys
+from importlib.resources import files
 from pathlib import Path
 
 from snhc.tools.commands.render import add_scene_arguments
 
-DEMO_BAP = Path(__file__).resolve().parents[2] / "content" / "default" / "demo.bap"
+DEMO_BAP = Path(str(files("snhc.content") / "default" / "demo.bap"))  # packaged data
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -26,7 +27,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     from snhc.content.errors import SnhcError
-    from snhc.engine.app import has_display
+    from snhc.engine.windowed import has_display
 
     if not DEMO_BAP.is_file():
         raise SnhcError(f"the demo animation is missing: {DEMO_BAP}")
@@ -39,8 +40,9 @@ def run(args: argparse.Namespace) -> int:
 
 
 def play_demo(args: argparse.Namespace) -> int:
-    from snhc.engine.app import load_body, play_window
+    from snhc.content.load import load_body
     from snhc.engine.sources import open_source
+    from snhc.engine.windowed import play_window
 
     body, _ = load_body(args.body)
     also = [(open_source(file), start) for file, start in args.also]
