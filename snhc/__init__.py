@@ -25,6 +25,8 @@ _EXPORTS: dict[str, str] = {
     "read_bap": "snhc.api",
     "write_bap": "snhc.content.bap",
     "joint_positions": "snhc.api",
+    "export_gltf": "snhc.api",
+    "export_bvh": "snhc.api",
     "render": "snhc.api",
     "play": "snhc.api",
     "Body": "snhc.content.model",
@@ -40,12 +42,21 @@ _EXPORTS: dict[str, str] = {
 
 __all__ = [
     "BapClip", "Body", "ConfigError", "NoContextError", "NoDisplayError", "OutputError",
-    "ParseError", "SnhcError", "SourceError", "__version__", "joint_positions", "load_body",
+    "ParseError", "SnhcError", "SourceError", "__version__", "export_bvh", "export_gltf",
+    "joint_positions", "load_body",
     "play", "read_bap", "render", "write_bap",
 ]
 
 if TYPE_CHECKING:
-    from snhc.api import joint_positions, load_body, play, read_bap, render
+    from snhc.api import (
+        export_bvh,
+        export_gltf,
+        joint_positions,
+        load_body,
+        play,
+        read_bap,
+        render,
+    )
     from snhc.content.bap import BapClip, write_bap
     from snhc.content.errors import (
         ConfigError,

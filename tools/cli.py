@@ -24,6 +24,7 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "render": ("render", "render a .bap file to video, GIF or PNG frames"),
     "track": ("track", "track a head in a video or camera and emit head BAPs"),
     "demo": ("demo", "the main job: the built-in animation on the built-in avatar"),
+    "export": ("export", "export a .bap to glTF 2.0 or BVH, or import a .bvh as a .bap"),
 }
 
 
