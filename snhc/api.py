@@ -5,7 +5,7 @@ The `snhc` command is built on the same functions (see docs/api.md for a worked 
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -86,3 +86,23 @@ def play(clip: str | Path | BapClip, body: str | Path | Body | None = None, *,
     source = BapFileSource(clip=_clip(clip))
     return play_window(source, load_body(body), size=size, camera=camera, speed=speed, loop=loop,
                        report=False)
+
+
+def export_gltf(clip: str | Path | BapClip, body: str | Path | Body | None = None,
+                out: str | Path = "out/clip.glb", *,
+                progress: Callable[[int], None] | None = None) -> list[Path]:
+    """Write the clip on the body as glTF 2.0: OUT.glb, or OUT.gltf with OUT.bin beside it; one
+    skinned mesh, one animation, metres (docs/interchange.md). Returns the paths written."""
+    from snhc.content.gltf import export_gltf as _export
+
+    return _export(_clip(clip), load_body(body), out, progress=progress)
+
+
+def export_bvh(clip: str | Path | BapClip, body: str | Path | Body | None = None,
+               out: str | Path = "out/clip.bvh", *,
+               progress: Callable[[int], None] | None = None) -> Path:
+    """Write the clip on the body's skeleton as BVH: H-Anim names, metres, degrees in the
+    player's rotation order (docs/interchange.md). Returns the path written."""
+    from snhc.content.bvh.writer import write_bvh
+
+    return write_bvh(_clip(clip), load_body(body), out, progress=progress)
