@@ -50,9 +50,9 @@ class Mesh:
             tris = tris[:, ::-1].copy()
         return Mesh(
             self.positions @ lin.T + shift,
-            _unit(self.normals @ normal_m.T),
+            unit(self.normals @ normal_m.T),
             tris,
-            _unit(self.face_normals @ normal_m.T),
+            unit(self.face_normals @ normal_m.T),
             self.source,
         )
 
@@ -92,15 +92,29 @@ def concat(meshes: list[Mesh]) -> Mesh:
     )
 
 
-def _unit(v: np.ndarray) -> np.ndarray:
+def unit(v: np.ndarray) -> np.ndarray:
+    """`v` scaled to length 1 along its last axis (a zero vector stays zero)."""
     n = np.linalg.norm(v, axis=-1, keepdims=True)
     return np.divide(v, n, out=np.zeros_like(v, dtype=np.float64), where=n > 1e-30)
+
+
+def smooth_mesh(positions: np.ndarray, triangles: np.ndarray) -> Mesh:
+    """A mesh of shared vertices, as authoring tools build closed smooth surfaces: face
+    normals from two edge vectors, each vertex normal the plain average of its faces' unit
+    normals (the paper's rule with no crease), vertices kept in the given order."""
+    positions = np.asarray(positions, np.float64).reshape(-1, 3)
+    triangles = np.asarray(triangles, np.int64).reshape(-1, 3)
+    fn = face_normals(positions, triangles)
+    acc = np.zeros_like(positions)
+    for k in range(3):
+        np.add.at(acc, triangles[:, k], fn)
+    return Mesh(positions, unit(acc), triangles, fn, np.arange(len(positions), dtype=np.int64))
 
 
 def face_normals(positions: np.ndarray, triangles: np.ndarray) -> np.ndarray:
     """Unit normal of each triangle from its two edge vectors (zero for a degenerate one)."""
     p0, p1, p2 = (positions[triangles[:, k]] for k in range(3))
-    return _unit(np.cross(p1 - p0, p2 - p0))
+    return unit(np.cross(p1 - p0, p2 - p0))
 
 
 # --- polygon triangulation -------------------------------------------------------------------
@@ -224,7 +238,7 @@ def corner_normals(
         dots = np.einsum("ij,ij->i", fnormals[face[first]], fnormals[face[second]])
         keep = (dots >= cos_limit - 1e-9) | (first == second)
         np.add.at(acc, first[keep], fnormals[face[second[keep]]])
-    return _unit(acc)[back.reshape(-1)]
+    return unit(acc)[back.reshape(-1)]
 
 
 def weld(
@@ -244,7 +258,7 @@ def weld(
     vid = uniq[:, 0]
     return Mesh(
         positions[vid].astype(np.float64),
-        _unit(corner_normal[first]),
+        unit(corner_normal[first]),
         inverse.reshape(-1, 3).astype(np.int64),
         fnormals,
         source[vid].astype(np.int64),
@@ -314,7 +328,7 @@ def polygon_normals(coords: np.ndarray, faces: list[np.ndarray]) -> np.ndarray:
     nxt = np.arange(len(flat)) + 1
     nxt[starts + lengths - 1] = starts  # close every polygon
     p = coords[flat] - np.repeat(coords[flat[starts]], lengths, axis=0)  # about corner 0
-    return _unit(np.add.reduceat(np.cross(p, p[nxt]), starts, axis=0))
+    return unit(np.add.reduceat(np.cross(p, p[nxt]), starts, axis=0))
 
 
 def _triangulate_faces(
@@ -395,7 +409,7 @@ def indexed_face_set(
     good = np.linalg.norm(fn, axis=1) > 0.5  # slivers an ear clip can leave on a flat run
     tris, fn, corner, tri_face = tris[good], fn[good], corner.reshape(-1, 3)[good], tri_face[good]
     if nidx is not None:
-        cn = _unit(normals[np.concatenate(nidx)[corner.reshape(-1)]])
+        cn = unit(normals[np.concatenate(nidx)[corner.reshape(-1)]])
     else:
         cn = corner_normals(tris.reshape(-1), np.repeat(tri_face, 3), pnormals, crease_angle,
                             warn)
@@ -411,7 +425,7 @@ def _from_grid(positions: np.ndarray, normals: np.ndarray, tris: np.ndarray) -> 
     keep = np.linalg.norm(fn, axis=1) > 0.5  # pole triangles of a sphere collapse
     return Mesh(
         positions.astype(np.float64),
-        _unit(normals.astype(np.float64)),
+        unit(normals.astype(np.float64)),
         tris[keep],
         fn[keep],
         np.full(len(positions), -1, np.int64),

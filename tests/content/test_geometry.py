@@ -232,3 +232,16 @@ def test_concat_offsets_indices():
     both = g.concat([a, b, g.empty_mesh()])
     assert both.num_vertices == 48 and both.num_triangles == 24
     assert both.triangles[12:].min() == 24
+
+
+def test_smooth_mesh_keeps_shared_vertices_and_averages_face_normals():
+    # An octahedron: every vertex normal is the mean of its four faces, i.e. radial.
+    pos = np.array([[1, 0, 0], [-1, 0, 0], [0, 1, 0], [0, -1, 0], [0, 0, 1], [0, 0, -1]], float)
+    tris = np.array([[0, 2, 4], [2, 1, 4], [1, 3, 4], [3, 0, 4],
+                     [2, 0, 5], [1, 2, 5], [3, 1, 5], [0, 3, 5]])
+    mesh = g.smooth_mesh(pos, tris)
+    assert np.array_equal(mesh.positions, pos) and np.array_equal(mesh.triangles, tris)
+    assert np.allclose(mesh.normals, pos)
+    assert np.allclose(mesh.face_normals, np.sign(pos[tris].sum(axis=1)) / math.sqrt(3))
+    assert np.array_equal(mesh.source, np.arange(6))
+    assert np.array_equal(g.unit(np.array([0.0, 3.0, 4.0])), [0.0, 0.6, 0.8])
