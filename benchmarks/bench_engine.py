@@ -45,7 +45,7 @@ print(f"{{(t1 - t0) * 1000:.0f}} {{'torch' in sys.modules}}")
 def systems_ms(body, source_for, count: int, frames: int) -> float:
     """Mean process-CPU ms per frame for `count` characters (world.update without a renderer;
     numpy on one thread, so CPU time is the work done, whatever else the machine runs)."""
-    from snhc.engine.app import Engine
+    from snhc.engine.engine import Engine
 
     engine = Engine()
     for i in range(count):
@@ -59,7 +59,7 @@ def systems_ms(body, source_for, count: int, frames: int) -> float:
 
 def frame_ms(body, source, count: int, frames: int) -> float:
     """Mean ms per deterministic frame (render_frame: systems, draw, readback), headless."""
-    from snhc.engine.app import Engine
+    from snhc.engine.engine import Engine
     from snhc.engine.render.context import headless_context, release_context
     from snhc.engine.render.renderer import Renderer
     from snhc.engine.scene import Placement
@@ -86,7 +86,7 @@ def frame_ms(body, source, count: int, frames: int) -> float:
 def bench(body_spec: str | None, bap: str, frames: int) -> bool:
     """Print every figure for one body and clip; True if torch was imported on the way."""
     from snhc.content.bap import read_bap
-    from snhc.engine.app import load_body
+    from snhc.content.load import load_body
     from snhc.engine.sources.bapfile import BapFileSource
 
     body, _ = load_body(body_spec)

@@ -8,7 +8,7 @@ A character entity holds `Character` (the content pack's body and its GPU mesh),
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -16,6 +16,7 @@ if TYPE_CHECKING:
     from snhc.content.model import Body
     from snhc.engine.pose import JointGraph, Pose
     from snhc.engine.render.camera import Camera
+    from snhc.engine.render.renderer import MeshHandle
     from snhc.engine.sources.base import AnimationSource, Sampler
 
 
@@ -23,7 +24,7 @@ if TYPE_CHECKING:
 class Character:
     name: str
     body: Body
-    mesh: Any = None  # the renderer's MeshHandle once uploaded (shared by equal bodies)
+    mesh: MeshHandle | None = None  # the renderer's mesh once uploaded (one per body object)
 
 
 @dataclass

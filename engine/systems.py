@@ -12,19 +12,24 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from snhc.engine.cache import IdentityCache
 from snhc.engine.ecs import World
 from snhc.engine.pose import Pose, forward_kinematics, skinning_matrices
 from snhc.engine.scene import Animation, CameraView, Character, Light, Placement, Skeleton
+from snhc.engine.sources.base import Sampler
 
 if TYPE_CHECKING:
-    from snhc.engine.render.renderer import Renderer
+    from snhc.content.model import Body
+    from snhc.engine.render.renderer import MeshHandle, Renderer
+
+# Grouping below keys by id() only within one update, while the scene holds every object.
 
 
 class AnimationSystem:
     """Samples every character's source at its own clip time (interpolating between frames)."""
 
     def update(self, world: World, t: float) -> None:
-        groups: dict[tuple[int, bool], tuple[object, list[Skeleton], list[float]]] = {}
+        groups: dict[tuple[int, bool], tuple[Sampler, list[Skeleton], list[float]]] = {}
         for _, anim, skel in world.query(Animation, Skeleton):
             key = (id(anim.sampler), anim.loop)
             group = groups.setdefault(key, (anim.sampler, [], []))
@@ -41,33 +46,33 @@ class SkeletonSystem:
     """Forward kinematics and skinning palettes per joint graph, then each placement."""
 
     def update(self, world: World, t: float) -> None:
-        groups: dict[int, list[tuple[Skeleton, Placement]]] = {}
+        groups: dict[int, list[tuple[Skeleton, Pose, Placement]]] = {}
         for _, skel, place in world.query(Skeleton, Placement):
             if skel.pose is not None:
-                groups.setdefault(id(skel.graph), []).append((skel, place))
+                groups.setdefault(id(skel.graph), []).append((skel, skel.pose, place))
         for members in groups.values():
-            skels = [s for s, _ in members]
+            skels = [s for s, _, _ in members]
             graph = skels[0].graph
-            pose = _whole_batch(skels)
+            pose = _whole_batch(skels, [p for _, p, _ in members])
             if pose is None:
-                rows = [(s.pose, s.index) for s in skels]
+                rows = [(p, s.index) for s, p, _ in members]
                 pose = Pose(np.stack([p.rotations[i] for p, i in rows]),
                             np.stack([p.translation[i] for p, i in rows]))
             world_m = forward_kinematics(graph, pose)
             palettes = skinning_matrices(graph, world_m)
-            if not all(place.is_identity for _, place in members):
-                placements = np.stack([place.as_matrix() for _, place in members])
+            if not all(place.is_identity for _, _, place in members):
+                placements = np.stack([place.as_matrix() for _, _, place in members])
                 palettes = (placements[:, None] @ palettes).astype(np.float32)
             for i, skel in enumerate(skels):
                 skel.world, skel.palette = world_m[i], palettes[i]
 
 
-def _whole_batch(skels: list[Skeleton]):
+def _whole_batch(skels: list[Skeleton], poses: list[Pose]) -> Pose | None:
     """The one sampled batch that is exactly these skeletons in order, if there is one."""
-    pose = skels[0].pose
+    pose = poses[0]
     if pose.count != len(skels):
         return None
-    if all(s.pose is pose and s.index == i for i, s in enumerate(skels)):
+    if all(p is pose and s.index == i for i, (s, p) in enumerate(zip(skels, poses, strict=True))):
         return pose
     return None
 
@@ -77,21 +82,19 @@ class RenderSystem:
 
     def __init__(self, renderer: Renderer) -> None:
         self.renderer = renderer
-        self._meshes: dict[int, object] = {}  # id(body) -> MeshHandle: equal bodies share one
+        # one GPU mesh per body object, shared by its characters (the renderer owns the mesh)
+        self._meshes: IdentityCache[Body, MeshHandle] = IdentityCache()
 
-    def mesh_for(self, char: Character) -> object:
+    def mesh_for(self, char: Character) -> MeshHandle:
         if char.mesh is None:
-            key = id(char.body)
-            if key not in self._meshes:
-                self._meshes[key] = self.renderer.add_body(char.body)
-            char.mesh = self._meshes[key]
+            char.mesh = self._meshes.get(char.body, self.renderer.add_body)
         return char.mesh
 
     def update(self, world: World, t: float) -> None:
         view = world.single(CameraView)
         if view is None:
             raise RuntimeError("the scene has no camera")
-        groups: dict[int, tuple[object, list[np.ndarray]]] = {}
+        groups: dict[int, tuple[MeshHandle, list[np.ndarray]]] = {}
         for _, char, skel in world.query(Character, Skeleton):
             mesh = self.mesh_for(char)
             if skel.palette is not None:

@@ -37,7 +37,7 @@ DISPLAY_HZ = 60.0
 
 def scene(ctx, bap: Path, body, size, camera: str, starts=(0.0,)):
     """An engine with a multisampled renderer and one character per start time."""
-    from snhc.engine.app import Engine
+    from snhc.engine.engine import Engine
     from snhc.engine.render.renderer import Renderer
     from snhc.engine.sources.bapfile import BapFileSource
 
@@ -59,8 +59,8 @@ def player_frame(engine, name: str, seconds: float) -> np.ndarray:
     """The frame `Player` draws `seconds` into playback on a steady simulated display (the
     clock ticks every display period; only the last two periods are drawn, which is all the
     status line's fps needs)."""
-    from snhc.engine.app import Player
     from snhc.engine.clock import ManualTime
+    from snhc.engine.player import Player
 
     wall = ManualTime()
     clock = engine.make_clock(display_fps=DISPLAY_HZ, now=wall)
@@ -85,7 +85,7 @@ def save(rgb: np.ndarray, path: Path) -> Path:
 
 def render_all(ctx, size: tuple[int, int], out: Path, third_party: Path) -> Iterator[str]:
     """Render every picture; yields what it wrote (a third-party render says so)."""
-    from snhc.engine.app import load_body
+    from snhc.content.load import load_body
 
     avatar, _ = load_body(None)
     engine, _ = scene(ctx, DEMO, avatar, size, "front")

@@ -31,6 +31,13 @@ ORBIT_PER_PIXEL = math.pi / 400  # radians of orbit per pixel dragged
 ZOOM_PER_NOTCH = 0.9  # distance factor per wheel notch toward the screen
 
 
+def refresh_rate() -> float | None:
+    """The primary monitor's refresh rate in Hz, if glfw knows it (call after glfw.init)."""
+    monitor = glfw.get_primary_monitor()
+    mode = glfw.get_video_mode(monitor) if monitor else None
+    return float(mode.refresh_rate) if mode and mode.refresh_rate else None
+
+
 class Window:
     def __init__(
         self,

@@ -9,7 +9,7 @@ from __future__ import annotations
 from importlib.metadata import EntryPoint, entry_points
 from pathlib import Path
 
-from snhc.content.errors import SnhcError
+from snhc.content.errors import SourceError
 from snhc.engine.sources.base import AnimationSource, Sampler
 from snhc.engine.sources.live import LiveFrame, LiveSampler, LiveSource
 
@@ -26,13 +26,17 @@ def available_sources() -> dict[str, EntryPoint]:
     return {ep.name: ep for ep in entry_points(group=GROUP)}
 
 
-def source_class(name: str) -> type:
-    """The class registered under `name`, imported now."""
+def source_class(name: str) -> type[AnimationSource]:
+    """The class registered under `name`, imported now; it must derive from AnimationSource."""
     found = available_sources()
     if name not in found:
         known = ", ".join(sorted(found)) or "none"
-        raise SnhcError(f"no animation source named {name!r} (registered: {known})")
-    return found[name].load()
+        raise SourceError(f"no animation source named {name!r} (registered: {known})")
+    cls = found[name].load()
+    if not (isinstance(cls, type) and issubclass(cls, AnimationSource)):
+        raise SourceError(f"animation source plugin {name!r} ({found[name].value}) is not an "
+                        "AnimationSource subclass")
+    return cls
 
 
 def open_source(spec: str | Path) -> AnimationSource:
@@ -49,5 +53,5 @@ def open_source(spec: str | Path) -> AnimationSource:
         if sep and name != "bap" and len(name) > 1:  # a plugin name, not a drive letter
             hint = (f" (nor a source plugin {name!r}; registered: "
                     f"{', '.join(sorted(plugins)) or 'none'})")
-        raise SnhcError(f"{path}: no such animation file{hint}")
+        raise SourceError(f"{path}: no such animation file{hint}")
     return source_class("bap")(path)

@@ -5,12 +5,14 @@ from __future__ import annotations
 from pathlib import Path
 from typing import TYPE_CHECKING
 
+from snhc.engine.sources.base import AnimationSource
+
 if TYPE_CHECKING:
     from snhc.content.bap import BapClip
     from snhc.engine.pose import ClipBinding, JointGraph
 
 
-class BapFileSource:
+class BapFileSource(AnimationSource):
     """Reads the file once; each `bind(graph)` precomputes that body's per-frame rotations."""
 
     def __init__(self, path: str | Path | None = None, *, clip: BapClip | None = None) -> None:
@@ -33,9 +35,3 @@ class BapFileSource:
         from snhc.engine.pose import ClipBinding
 
         return ClipBinding(self.clip, graph)
-
-    def start(self) -> None:
-        """Nothing to start: the file was read in the constructor."""
-
-    def close(self) -> None:
-        """Nothing to release."""

@@ -10,8 +10,8 @@ one arrived first are counted in `superseded`.
 BAP semantics are kept: values whose mask bit is 0 hold their previous value (MPEG-4 players
 do the same), so a producer that only sends head BAPs leaves the rest of the body alone.
 
-Subclasses (e.g. `tracker.live.TrackerSource`) start their producer in `start()` and stop it
-in `close()`; the engine calls both.
+Subclasses (e.g. `snhc.tracker.live.TrackerSource`) start their producer in `start()`, stop it
+in `close()` and may take a neutral pose in `recalibrate()` (the `AnimationSource` hooks).
 """
 
 from __future__ import annotations
@@ -21,6 +21,8 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 import numpy as np
+
+from snhc.engine.sources.base import AnimationSource, Times
 
 if TYPE_CHECKING:
     from snhc.engine.pose import JointGraph, Pose
@@ -38,7 +40,7 @@ class LiveFrame:
     mask: np.ndarray  # (296,) bool: BAPs set at least once so far, read-only
 
 
-class LiveSource:
+class LiveSource(AnimationSource):
     """Base class of live sources: push frames from any thread, read the newest without waiting."""
 
     duration: float | None = None
@@ -80,12 +82,6 @@ class LiveSource:
     def bind(self, graph: JointGraph) -> LiveSampler:
         return LiveSampler(self, graph)
 
-    def start(self) -> None:
-        """Start producing (a subclass starts its thread here). The base class needs nothing."""
-
-    def close(self) -> None:
-        """Stop producing and release devices. The base class holds nothing."""
-
 
 class LiveSampler:
     """Turns the newest live frame into a Pose; recomputes only when a new frame arrived."""
@@ -99,8 +95,9 @@ class LiveSampler:
         self._serial = -1
         self._pose: Pose | None = None
 
-    def sample(self, t: float, loop: bool = False) -> Pose:
-        """The newest pose; `t` and `loop` are ignored: a live stream has only a present."""
+    def sample(self, t: Times | float, loop: bool = False) -> Pose:
+        """The newest pose, one row for every time: `t` and `loop` are ignored, a live stream
+        has only a present."""
         from snhc.engine.pose import pose_from_values
 
         frame = self.source.newest()
@@ -110,3 +107,7 @@ class LiveSampler:
             self._pose = pose_from_values(self.graph, values[None, :])
             self._serial = serial
         return self._pose
+
+    def report(self) -> str:
+        """A stream may send any BAP: the whole table's fate on this body."""
+        return self.graph.report()

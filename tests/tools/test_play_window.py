@@ -88,7 +88,8 @@ def test_mouse_drag_orbits_and_the_wheel_zooms_in_the_real_window(tmp_path, data
     import math
     import re
 
-    from snhc.engine.app import Engine, load_body
+    from snhc.content.load import load_body
+    from snhc.engine.engine import Engine
     from snhc.engine.render.camera import Camera
     from snhc.engine.sources import open_source
 
@@ -128,7 +129,8 @@ LIVE = r"""
 import sys, threading, time
 import numpy as np
 from PIL import Image
-from snhc.engine.app import load_body, play_window
+from snhc.content.load import load_body
+from snhc.engine.windowed import play_window
 from snhc.engine.sources.live import LiveSource
 
 src = LiveSource(fps=25.0, name="test stream")

@@ -123,7 +123,8 @@ def _empty_bap(out: Path) -> None:
 
 
 def _play(args, spec, config, out: Path | None) -> int:
-    from snhc.engine.app import NO_DISPLAY, has_display, load_body, play_window
+    from snhc.content.load import load_body
+    from snhc.engine.windowed import NO_DISPLAY, has_display, play_window
     from snhc.tracker.live import TrackerSource
 
     if not has_display():

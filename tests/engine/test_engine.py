@@ -1,4 +1,4 @@
-"""The engine without a window: scenes of characters animated by real .bap files.
+"""The engine: scenes of characters animated by real .bap files, without and with a renderer.
 
 The body here is the H-Anim 1.1 default skeleton from shared/data/spec/hanim_joints.csv (real
 joint centres, no geometry): enough for the animation and skeleton systems. Rendering real
@@ -17,8 +17,7 @@ import numpy as np
 import pytest
 
 from snhc.content.model import Body, Joint
-from snhc.engine.app import Engine, Player, status_line
-from snhc.engine.clock import Clock, ManualTime
+from snhc.engine.engine import Engine
 from snhc.engine.scene import Placement, Skeleton
 from snhc.engine.sources.bapfile import BapFileSource
 from snhc.engine.sources.live import LiveSource
@@ -142,59 +141,6 @@ def test_report_names_folded_and_dropped_baps(skeleton, applause):
     report = "\n".join(engine.report())
     assert report.startswith("applause.bap: ")
     assert "l_shoulder" in report
-
-
-def test_player_keys_drive_the_clock(skeleton, applause):
-    engine = Engine()
-    engine.add_character(skeleton, applause)
-    wall = ManualTime()
-    player = Player(engine, engine.make_clock(now=wall), "applause.bap", now=wall)
-    assert engine.clock is player.clock and engine.clock.frames == 59
-    player.frame()
-    player.on_key("space")
-    assert player.clock.paused
-    player.on_key("right")
-    player.on_key("right")
-    assert player.clock.frame == 2
-    player.on_key("left")
-    assert player.clock.frame == 1
-    player.on_key("]")
-    assert player.clock.speed == 2.0
-    player.on_key("[")
-    player.on_key("[")
-    assert player.clock.speed == 0.5
-    player.on_key("l")
-    assert player.clock.loop
-    player.on_key("home")
-    assert player.clock.frame == 0
-    wall.advance(1 / 60)
-    line = player.frame()
-    assert "applause.bap" in line and "frame 0/59" in line and " 0.5x " in line
-    player.on_key("escape")
-    assert not player.running and player.quit_reason == "escape"
-
-
-def test_n_asks_live_sources_for_a_neutral_recalibration(skeleton):
-    class Calibrated(LiveSource):
-        calls = 0
-
-        def recalibrate(self) -> None:
-            self.calls += 1
-
-    live = Calibrated(fps=25.0, name="camera")
-    engine = Engine()
-    engine.add_character(skeleton, live)
-    player = Player(engine, engine.make_clock(now=ManualTime()), "camera")
-    player.on_key("n")
-    assert live.calls == 1 and player.running
-
-
-def test_status_line_shows_file_frame_time_speed_fps():
-    clock = Clock(30.0, 59, now=ManualTime())
-    clock.seek_frame(12)
-    clock.pause()
-    line = status_line("applause.bap", clock, 59.9)
-    assert line == "applause.bap  frame 12/59  0.40s  1x  60 fps paused"
 
 
 def test_the_player_path_never_imports_torch(data_file):

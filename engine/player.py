@@ -1,0 +1,74 @@
+"""The real-time player: the engine driven by a clock, keys that control it, a status line.
+
+The window (`snhc.engine.windowed.play_window`) calls `Player.on_key(name)` for each key press,
+named as in `KEYS` (the glfw codes are mapped in `snhc.engine.render.keys`), and
+`Player.frame()` once per displayed frame.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+
+from snhc.engine.clock import Clock
+from snhc.engine.engine import Engine
+
+
+def status_line(name: str, clock: Clock, display_fps: float) -> str:
+    """The on-screen line: file, frame, time, speed, fps and the clock's state."""
+    frames = f"/{clock.frames}" if clock.frames is not None else ""
+    state = " paused" if clock.paused else ""
+    state += " loop" if clock.loop else ""
+    state += f" dropped {clock.dropped}" if clock.dropped else ""
+    return (f"{name}  frame {clock.frame}{frames}  {clock.time:.2f}s  "
+            f"{clock.speed:g}x  {display_fps:.0f} fps{state}")
+
+
+# key name -> what it does to the clock (Esc and N act on the player and the sources)
+KEYS: dict[str, Callable[[Clock], None]] = {
+    "space": Clock.toggle_pause,
+    "right": lambda c: c.step(1),
+    "left": lambda c: c.step(-1),
+    "]": Clock.faster,
+    "[": Clock.slower,
+    "home": Clock.restart,
+    "l": lambda c: c.set_loop(not c.loop),
+}
+
+
+class Player:
+    """The real-time loop: one clock tick, one scene update and one status line per display frame.
+
+    `running` turns False on Esc (`quit_reason` "escape").
+    """
+
+    def __init__(self, engine: Engine, clock: Clock, name: str,
+                 now: Callable[[], float] = time.perf_counter) -> None:
+        self.engine = engine
+        self.clock = clock
+        self.name = name
+        self.running = True
+        self.quit_reason = ""
+        self._now = now
+        self._fps = 0.0
+        self._last: float | None = None
+
+    def on_key(self, key: str) -> None:
+        if key == "escape":
+            self.running = False
+            self.quit_reason = "escape"
+        elif key == "n":  # neutral: a live source (the tracker) takes the next frames as rest
+            self.engine.recalibrate()
+        elif key in KEYS:
+            KEYS[key](self.clock)
+
+    def frame(self) -> str:
+        """Advance and draw one display frame; returns the status line to draw over it."""
+        tick = self.clock.tick()
+        self.engine.update(tick.time)
+        wall = self._now()
+        if self._last is not None and wall > self._last:
+            inst = 1.0 / (wall - self._last)
+            self._fps = inst if self._fps == 0 else 0.9 * self._fps + 0.1 * inst
+        self._last = wall
+        return status_line(self.name, self.clock, self._fps)
