@@ -16,7 +16,7 @@ import numpy as np
 from snhc.content.vrml.fields import NODE_TYPES, default_value, parse_text, unquote
 from snhc.content.vrml.scene import FieldDecl, NodeSpec
 
-_KINDS = {"f": "field", "e": "exposedField", "i": "eventIn", "o": "eventOut"}
+_LETTERS = {"f": "field", "e": "exposedField", "i": "eventIn", "o": "eventOut"}
 
 _MACROS = {
     "+bbox": "f SFVec3f bboxCenter 0 0 0\nf SFVec3f bboxSize -1 -1 -1",
@@ -495,7 +495,7 @@ def parse_specs(text: str, origin: str) -> dict[str, NodeSpec]:
             value = parse_text(default[0], ftype, origin, no_warnings)
             if isinstance(value, np.ndarray):
                 value.flags.writeable = False  # shared by every node of this type
-        decl = FieldDecl(_KINDS[kind], ftype, fname, value)
+        decl = FieldDecl(_LETTERS[kind], ftype, fname, value)
         (spec.fields if kind in "fe" else spec.events)[fname] = decl
     return specs
 

@@ -9,7 +9,6 @@ EXTERNPROTO) are fetched through the `Resolver` given by the loader.
 from __future__ import annotations
 
 import re
-from dataclasses import dataclass, field
 from typing import Protocol
 
 from snhc.content.vrml import fields as F
@@ -24,25 +23,19 @@ from snhc.content.vrml.protos import (
     instantiate,
     is_field_target,
 )
-from snhc.content.vrml.scene import FieldDecl, Loc, Node, NodeSpec, Route, Scene
+from snhc.content.vrml.scene import (
+    ACCESS_KINDS,
+    FieldDecl,
+    Loc,
+    Node,
+    NodeSpec,
+    Route,
+    Scene,
+    Scope,
+    find_proto,
+)
 
 _HEADER = re.compile(r"#(VRML|X3D) V(\d+\.\d+) (\S+)")
-_INTERFACE_KINDS = {
-    "field",
-    "exposedField",
-    "eventIn",
-    "eventOut",
-    "inputOutput",
-    "initializeOnly",
-    "inputOnly",
-    "outputOnly",
-}
-_X3D_KINDS = {
-    "inputOutput": "exposedField",
-    "initializeOnly": "field",
-    "inputOnly": "eventIn",
-    "outputOnly": "eventOut",
-}
 _X3D_STATEMENTS = {"PROFILE": 1, "COMPONENT": 1, "META": 2, "UNIT": 3}
 
 
@@ -52,16 +45,6 @@ class Resolver(Protocol):
     def inline(self, urls: list[str], loc: Loc) -> list[Node] | None: ...
 
     def extern_proto(self, urls: list[str], loc: Loc) -> ProtoDef | None: ...
-
-
-@dataclass
-class _Scope:
-    """Names visible in a file or a PROTO body (each has its own DEF and PROTO names)."""
-
-    defs: dict[str, Node] = field(default_factory=dict)
-    protos: dict[str, ProtoDef] = field(default_factory=dict)
-    routes: list[Route] = field(default_factory=list)
-    proto: ProtoDef | None = None  # the PROTO whose body this is (for IS)
 
 
 class Parser:
@@ -80,7 +63,7 @@ class Parser:
         self.warnings = warnings
         self.max_depth = max_depth
         self.depth = 0
-        self.scopes = [_Scope()]
+        self.scopes = [Scope()]
         self.specs = vrml97_specs()
         self.x3d_classic = False  # '#X3D' header: PROFILE, COMPONENT, META, UNIT are skipped
 
@@ -182,13 +165,6 @@ class Parser:
 
     # -- nodes -------------------------------------------------------------------------
 
-    def _find_proto(self, name: str) -> ProtoDef | None:
-        for scope in reversed(self.scopes):
-            proto = scope.protos.get(name)
-            if proto is not None:
-                return proto
-        return None
-
     def _node(self, def_name: str | None) -> Node:
         lex = self.lex
         type_name, pos = lex.word("a node type")
@@ -202,7 +178,7 @@ class Parser:
         tok, tpos = lex.next()
         if tok != "{":
             raise self.src.error(f"expected '{{' after {type_name}, found {describe(tok)}", tpos)
-        proto = self._find_proto(type_name)
+        proto = find_proto(self.scopes, type_name)
         spec = proto.spec if proto else self.specs.get(type_name)
         if spec is None:
             self.warn(f"unknown node type {type_name!r}: fields kept as parsed", pos)
@@ -239,7 +215,7 @@ class Parser:
             if name in PUNCT or name[0] == '"':
                 raise self.src.error(f"expected a field name in {node.type}, found "
                                      f"{describe(name)}", pos)
-            if node.type == "Script" and name in _INTERFACE_KINDS:
+            if node.type == "Script" and name in ACCESS_KINDS:
                 self._script_decl(node, spec, name, pos)
                 continue
             decl = spec.lookup(name)
@@ -369,7 +345,7 @@ class Parser:
         if ftype not in F.FIELD_TYPES:
             raise self.src.error(f"unknown field type {describe(ftype)}", tpos)
         name, _ = lex.word("a field name")
-        kind = _X3D_KINDS.get(kind, kind)
+        kind = ACCESS_KINDS[kind]
         value = F.default_value(ftype)
         if with_value and lex.peek()[0] != "IS":
             value = self._value(ftype)
@@ -384,13 +360,13 @@ class Parser:
             kind, pos = lex.next()
             if kind == "]":
                 return fields, events
-            if kind not in _INTERFACE_KINDS:
+            if kind not in ACCESS_KINDS:
                 raise self.src.error(
                     f"expected field, exposedField, eventIn, eventOut or ']',"
                     f" found {describe(kind)}",
                     pos,
                 )
-            value_kind = _X3D_KINDS.get(kind, kind) in ("field", "exposedField")
+            value_kind = ACCESS_KINDS[kind] in ("field", "exposedField")
             decl = self._interface_decl(kind, with_value=with_values and value_kind)
             (fields if value_kind else events)[decl.name] = decl
 
@@ -401,7 +377,7 @@ class Parser:
         fields, events = self._interface(with_values=True)
         proto = ProtoDef(name, NodeSpec(name, fields, events), None, self.src.loc(pos))
         lex.expect("{", " to open the PROTO body")
-        self.scopes.append(_Scope(proto=proto, protos={}))
+        self.scopes.append(Scope(proto=proto))
         try:
             body = self._statements(end="}")
         finally:
@@ -430,7 +406,7 @@ class Parser:
     def _resolve_extern(self, name: str, urls: list[str], loc: Loc) -> ProtoDef | None:
         local = [u for u in urls if u.startswith("#")]
         for url in local:  # "#Name": a PROTO of this very file
-            found = self._find_proto(url[1:])
+            found = find_proto(self.scopes, url[1:])
             if found is not None:
                 return found
         if self.resolver is None:

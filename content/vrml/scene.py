@@ -11,6 +11,19 @@ if TYPE_CHECKING:
 
 Loc = tuple[str, int, int]  # file, 1-based line, 1-based column
 
+# Interface access kinds, VRML97's and X3D's words, each mapped to the VRML97 word the node
+# model uses (both readers accept either spelling).
+ACCESS_KINDS = {
+    "field": "field",
+    "exposedField": "exposedField",
+    "eventIn": "eventIn",
+    "eventOut": "eventOut",
+    "initializeOnly": "field",
+    "inputOutput": "exposedField",
+    "inputOnly": "eventIn",
+    "outputOnly": "eventOut",
+}
+
 
 class FieldDecl(NamedTuple):
     """One interface entry: kind is field, exposedField, eventIn or eventOut."""
@@ -88,6 +101,25 @@ class Node:
             elif isinstance(value, list) and value and isinstance(value[0], Node):
                 out.extend(v for v in value if isinstance(v, Node))
         return out
+
+
+@dataclass
+class Scope:
+    """Names visible in a file or a PROTO body (each has its own DEF and PROTO names)."""
+
+    defs: dict[str, Node] = field(default_factory=dict)
+    protos: dict[str, ProtoDef] = field(default_factory=dict)
+    routes: list[Route] = field(default_factory=list)
+    proto: ProtoDef | None = None  # the PROTO whose body this is (for IS)
+
+
+def find_proto(scopes: list[Scope], name: str) -> ProtoDef | None:
+    """The PROTO `name` as seen from the innermost scope (inner declarations hide outer)."""
+    for scope in reversed(scopes):
+        proto = scope.protos.get(name)
+        if proto is not None:
+            return proto
+    return None
 
 
 @dataclass

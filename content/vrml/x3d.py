@@ -26,11 +26,18 @@ from snhc.content.vrml.protos import (
     instantiate,
     is_field_target,
 )
-from snhc.content.vrml.scene import FieldDecl, Loc, Node, NodeSpec, Route, Scene
+from snhc.content.vrml.scene import (
+    ACCESS_KINDS,
+    FieldDecl,
+    Loc,
+    Node,
+    NodeSpec,
+    Route,
+    Scene,
+    Scope,
+    find_proto,
+)
 
-_KINDS = {"inputOutput": "exposedField", "initializeOnly": "field", "inputOnly": "eventIn",
-          "outputOnly": "eventOut", "exposedField": "exposedField", "field": "field",
-          "eventIn": "eventIn", "eventOut": "eventOut"}
 _IGNORED_ATTRS = {"class", "id", "style", "containerField", "DEF", "USE"}
 # Elements that are statements, not nodes: each has a _start_<tag> and maybe an _end_<tag>.
 _STATEMENTS = {"Scene", "field", "fieldValue", "ProtoDeclare", "ProtoInterface", "ProtoBody",
@@ -54,14 +61,6 @@ class _Frame:
     skip: bool = False  # inside a USE element or an ignored element
 
 
-@dataclass
-class _Scope:
-    defs: dict[str, Node] = field(default_factory=dict)
-    protos: dict[str, ProtoDef] = field(default_factory=dict)
-    routes: list[Route] = field(default_factory=list)
-    proto: ProtoDef | None = None
-
-
 class X3DReader:
     def __init__(self, text: str, filename: str, resolver, budget: Budget,
                  warnings: list[str], max_depth: int, max_bytes: int | None = None) -> None:
@@ -74,7 +73,7 @@ class X3DReader:
         self.max_depth = max_depth
         self.specs = x3d_specs()
         self.stack: list[_Frame] = []
-        self.scopes = [_Scope()]
+        self.scopes = [Scope()]
         self.roots: list[Node] = []
         self.meta: dict[str, str] = {}
         self.seen_x3d = False
@@ -119,12 +118,6 @@ class X3DReader:
             return F.parse_text(text, ftype, self.filename, lambda m, _p: self._warn(loc, m))
         except ParseError as exc:
             raise self._error(loc, f"{what}: {exc.message}") from None
-
-    def _find_proto(self, name: str) -> ProtoDef | None:
-        for scope in reversed(self.scopes):
-            if name in scope.protos:
-                return scope.protos[name]
-        return None
 
     def _in_proto_body(self) -> bool:
         return len(self.scopes) > 1
@@ -256,7 +249,7 @@ class X3DReader:
 
     def _field_decl(self, attrs: dict[str, str], loc: Loc) -> FieldDecl:
         name, ftype = attrs.get("name"), attrs.get("type")
-        kind = _KINDS.get(attrs.get("accessType", "initializeOnly"))
+        kind = ACCESS_KINDS.get(attrs.get("accessType", "initializeOnly"))
         if not name or ftype not in F.FIELD_TYPES or kind is None:
             raise self._error(loc, "<field> needs a name, a known type and accessType")
         value = F.default_value(ftype)
@@ -315,7 +308,7 @@ class X3DReader:
     def _start_ProtoBody(self, tag, attrs, loc, parent) -> _Frame:
         if parent is None or parent.tag != "ProtoDeclare":
             raise self._error(loc, "<ProtoBody> outside <ProtoDeclare>")
-        self.scopes.append(_Scope(proto=parent.proto))
+        self.scopes.append(Scope(proto=parent.proto))
         return _Frame(tag, loc, proto=parent.proto)
 
     def _end_ProtoBody(self, frame: _Frame) -> None:
@@ -336,7 +329,7 @@ class X3DReader:
         found = None
         for url in proto.url:
             if url.startswith("#"):
-                found = found or self._find_proto(url[1:])
+                found = found or find_proto(self.scopes, url[1:])
         if found is None and self.resolver is not None:
             found = self.resolver.extern_proto([u for u in proto.url if not u.startswith("#")],
                                                frame.loc)
@@ -351,7 +344,7 @@ class X3DReader:
         if "USE" in attrs:
             return self._start_node(tag, attrs, loc)
         name = attrs.get("name", "")
-        proto = self._find_proto(name)
+        proto = find_proto(self.scopes, name)
         if proto is None:
             self._warn(loc, f"ProtoInstance of undeclared PROTO {name!r} (ignored)")
             return _Frame(tag, loc, skip=True)
