@@ -1,229 +1,348 @@
-"""Headless rendering of a clip to a file: the engine built for it, frame writers (.mp4, .gif,
-PNG frames), the contact sheet and the progress line. `snhc render`, `snhc demo` and
-`snhc.render()` all go through here.
+"""Frame writers: H.264 .mp4, animated .gif, a folder of PNG frames; and a progress line.
+
+The one video writer of the project: `snhc render`, `snhc demo`, `snhc.render()` and the
+tracker's debug video all write through `open_writer`:
+
+    writer = open_writer("out/clip.mp4", fps=30, size=(640, 480))   # or .gif, or "out/frames/"
+    for rgb in frames:            # (H, W, 3) uint8
+        writer.write(rgb)         # a PNG folder names it frame_NNNNN.png (write(rgb, frame=k))
+    writer.close()                # -> the final path
+
+`open_writer` checks the path first (a folder where a file is meant, a path under a regular file,
+a device such as /dev/full, a folder it cannot write in, a frame rate the format cannot store) and
+raises `OutputError` with one clear line. Frames go to a hidden temporary file (or folder) beside
+the output, renamed onto it by `close()`: an interrupted or failed run never leaves a finished-
+looking partial video, and an existing output stays as it was until the new one is complete.
+`abort()` (or leaving a `with open_writer(...)` block by an exception) removes the temporary.
+Frames are streamed to disk as they come; none is held in memory.
 """
 
 from __future__ import annotations
 
+import io
+import logging
+import os
+import shutil
 import sys
+import tempfile
+import time
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import IO, Any
 
 import numpy as np
 
-from snhc.content.errors import SnhcError
+from snhc.content.errors import OutputError
 
-if TYPE_CHECKING:
-    from snhc.content.bap import BapClip
-    from snhc.content.model import Body
-
-SHEET_FRAMES = 12
-SHEET_COLUMNS = 4
+KINDS = ("mp4", "gif", "png")
+MP4_FPS = (0.001, 480.0)  # what ffmpeg's rate and the mp4 time base store faithfully
+GIF_MAX_DELAY = 65535  # centiseconds: a GIF frame's delay is a 16-bit count of 1/100 s
 
 
-def render_clip(clip: BapClip, body: Body, out: str, *, size: tuple[int, int] = (640, 480),
-                camera: str = "front", frames: range | slice | None = None,
-                progress: bool = False) -> Path:
-    """Render `clip` on `body` to `out` (see `output_kind`); returns the written path."""
-    import io
-
-    from snhc.engine.app import Engine
-    from snhc.engine.render.context import headless_context
-    from snhc.engine.render.renderer import Renderer
-    from snhc.engine.sources.bapfile import BapFileSource
-
-    kind = output_kind(out)
-    ctx = headless_context(size)
-    engine = Engine(Renderer(ctx, size))
-    engine.add_lineup(body, [(BapFileSource(clip=clip), 0.0)])
-    engine.frame_camera(camera, aspect=size[0] / size[1])
-    total = engine.frames or 0
-    if frames is None:
-        frames = range(total)
-    elif isinstance(frames, slice):
-        frames = range(total)[frames]
-    if not frames or frames.start < 0 or frames.stop > total:
-        raise SnhcError(f"frames {frames.start}:{frames.stop} are outside the clip's 0:{total}")
-    engine.start()
-    try:
-        stream = sys.stderr if progress else io.StringIO()
-        return render_frames(engine, frames, Path(out), kind, stream=stream)
-    finally:
-        engine.close()
-
-
-def build_engine(file: str, body_spec: str | None, size: tuple[int, int], camera: str,
-                 ctx=None, framebuffer=None, quiet: bool = False,
-                 also: list[tuple[str, float]] = ()):
-    """Engine + renderer with a character playing `file` on the chosen body (and one more per
-    (file, start) in `also`, side by side)."""
-    from snhc.engine.app import Engine, load_body
-    from snhc.engine.render.renderer import Renderer
-    from snhc.engine.sources import open_source
-
-    entries = [(open_source(file), 0.0), *((open_source(f), start) for f, start in also)]
-    source = entries[0][0]
-    body, warnings = load_body(body_spec)
-    if ctx is None:
-        from snhc.engine.render.context import headless_context
-
-        ctx = headless_context(size)
-    renderer = Renderer(ctx, size, framebuffer=framebuffer)
-    engine = Engine(renderer)
-    engine.add_lineup(body, entries)
-    engine.frame_camera(camera, aspect=size[0] / size[1])
-    if not quiet:
-        for w in warnings:
-            print(f"warning: {w}", file=sys.stderr)
-    return engine, source
-
-
-def output_kind(text: str) -> str:
-    """'png' (a folder: trailing slash or existing), 'mp4' or 'gif', from --out as typed."""
-    if text.endswith(("/", "\\")) or Path(text).is_dir():
+def output_kind(path: str | Path) -> str:
+    """'png' (a folder: a trailing slash, or an existing folder not named .mp4/.gif), 'mp4' or
+    'gif'."""
+    text = str(path)
+    if text.endswith(("/", "\\")):
         return "png"
     suffix = Path(text).suffix.lower()
     if suffix in (".mp4", ".gif"):
-        return suffix[1:]
-    raise SnhcError(f"--out {text}: give a .mp4, a .gif or a folder (ending with /)")
+        return suffix[1:]  # a file is meant, even if a folder has that name (check_output)
+    if Path(text).is_dir():
+        return "png"
+    raise OutputError(f"{text}: give a .mp4, a .gif or a folder (ending with /) as the output")
 
 
-def render_frames(engine, frames: range, out: Path, kind: str,
-                  sheet: Path | None = None, stream=None) -> Path:
-    """Render `frames` into `out` (kind mp4, gif or png), with a progress bar on stderr."""
-    writer = WRITERS[kind](out, engine.fps)
-    picks = set(sheet_frames(frames)) if sheet is not None else set()
-    thumbs: list[tuple[int, np.ndarray]] = []
-    bar = Progress(len(frames), label=out.name or str(out), stream=stream)
+def check_output(path: Path, kind: str) -> None:
+    """Raise OutputError if `path` cannot take an output of `kind` (nothing is written)."""
+    if os.path.lexists(path):
+        if kind == "png" and not path.is_dir():
+            raise OutputError(f"{path}: exists and is not a folder")
+        if kind != "png" and path.is_dir():
+            raise OutputError(f"{path}: is a folder; give a file name for the {kind}")
+        if kind != "png" and not path.is_file():
+            raise OutputError(f"{path}: is not a regular file (a device?); give a file name")
+        if kind != "png" and not os.access(path, os.W_OK):
+            raise OutputError(f"{path}: is read-only")
+    existing = next(p for p in [path, *path.parents] if os.path.lexists(p))
+    if existing != path or kind == "png":
+        if not existing.is_dir():
+            raise OutputError(f"{path}: {existing} is a file, not a folder")
+        if not os.access(existing, os.W_OK | os.X_OK):
+            raise OutputError(f"{path}: cannot write in {existing} (permission denied)")
+
+
+def check_fps(kind: str, fps: float) -> None:
+    """Raise OutputError if a `kind` output cannot store frames at `fps`."""
+    import math
+
+    if not (math.isfinite(fps) and fps > 0):
+        raise OutputError(f"frame rate {fps:g} is not a positive number")
+    if kind == "mp4" and not MP4_FPS[0] <= fps <= MP4_FPS[1]:
+        raise OutputError(f"an .mp4 stores {MP4_FPS[0]:g} to {MP4_FPS[1]:g} fps, not {fps:g}; "
+                          "render PNG frames instead")
+    if kind == "gif" and 100.0 / fps > GIF_MAX_DELAY:
+        raise OutputError(f"a GIF frame lasts at most {GIF_MAX_DELAY / 100:g} s, and {fps:g} fps "
+                          f"asks for {1 / fps:g} s; render to .mp4 or PNG frames instead")
+
+
+def open_writer(path: str | Path, fps: float, size: tuple[int, int],
+                kind: str | None = None, first: int = 0) -> FrameWriter:
+    """A checked writer for `path` (.mp4, .gif, or a folder ending with / for PNG frames) of
+    `size` (width, height) frames at `fps`. PNG frames are numbered from `first` unless each
+    `write` gives its own number."""
+    kind = kind or output_kind(path)  # before Path(): it drops the trailing / of a folder
+    path = Path(path)
+    check_output(path, kind)
+    check_fps(kind, fps)
+    if kind == "mp4" and (size[0] % 2 or size[1] % 2):  # yuv420p: colour at half resolution
+        raise OutputError(f"an .mp4 needs an even width and height, not {size[0]}x{size[1]}")
+    writer = {"mp4": Mp4Writer, "gif": GifWriter, "png": PngWriter}[kind]
     try:
-        for k in frames:
-            rgb = engine.render_frame(k)
-            writer.write(k, rgb)
-            if k in picks:
-                thumbs.append((k, rgb))
-            bar.update()
-    finally:
-        writer.close()
-        bar.close()
-    if sheet is not None:
-        write_contact_sheet(thumbs, sheet)
-    return writer.path
+        return writer(path, fps, size, first)
+    except OSError as exc:
+        raise OutputError(f"{path}: cannot write: {exc.strerror or exc}") from None
 
 
-def sheet_frames(frames: range, count: int = SHEET_FRAMES) -> list[int]:
-    """Up to `count` evenly spaced frames, first and last included."""
-    n = min(count, len(frames))
-    return sorted({frames[int(round(i))] for i in np.linspace(0, len(frames) - 1, n)})
-
-
-def write_contact_sheet(thumbs: list[tuple[int, np.ndarray]], path: Path,
-                        columns: int = SHEET_COLUMNS) -> Path:
-    """A grid of half-size frames, each labelled with its frame number."""
-    from PIL import Image, ImageDraw
-
-    if not thumbs:
-        raise SnhcError("no frames for the contact sheet")
-    h, w = thumbs[0][1].shape[:2]
-    tw, th = max(w // 2, 1), max(h // 2, 1)
-    columns = min(columns, len(thumbs))
-    rows = -(-len(thumbs) // columns)
-    sheet = Image.new("RGB", (columns * tw, rows * th), (255, 255, 255))
-    draw = ImageDraw.Draw(sheet)
-    for i, (k, rgb) in enumerate(thumbs):
-        x, y = (i % columns) * tw, (i // columns) * th
-        sheet.paste(Image.fromarray(rgb).resize((tw, th), Image.Resampling.BILINEAR), (x, y))
-        draw.text((x + 4, y + 4), f"frame {k}", fill=(0, 0, 0))
+def staging_file(path: Path) -> Path:
+    """A new, empty hidden file beside `path` (same folder, so the final rename is atomic)."""
     path.parent.mkdir(parents=True, exist_ok=True)
-    sheet.save(path)
-    return path
+    fd, name = tempfile.mkstemp(dir=path.parent, prefix=f".{path.stem}.",
+                                suffix=f".partial{path.suffix}")
+    os.close(fd)
+    os.chmod(name, 0o666 & ~current_umask())  # as an ordinary new file, not mkstemp's 0600
+    return Path(name)
 
 
-# -- frame writers ----------------------------------------------------------------------------
-class PngWriter:
-    def __init__(self, folder: Path, fps: float) -> None:
-        self.path = folder
-        folder.mkdir(parents=True, exist_ok=True)
-
-    def write(self, k: int, rgb: np.ndarray) -> None:
-        from PIL import Image
-
-        Image.fromarray(rgb).save(self.path / f"frame_{k:05d}.png")
-
-    def close(self) -> None:
-        pass
+def current_umask() -> int:
+    mask = os.umask(0o022)
+    os.umask(mask)
+    return mask
 
 
-class Mp4Writer:
-    """H.264 through imageio-ffmpeg's bundled ffmpeg binary (no system ffmpeg needed)."""
+class FrameWriter:
+    """Base of the writers: frames to a temporary, renamed onto `path` by `close()`."""
 
-    def __init__(self, path: Path, fps: float) -> None:
-        import imageio.v2 as imageio
+    kind = ""
 
-        self.path = path
-        path.parent.mkdir(parents=True, exist_ok=True)
-        self._writer = imageio.get_writer(
-            str(path), format="FFMPEG", fps=fps, codec="libx264", pixelformat="yuv420p",
-            quality=8, macro_block_size=1, ffmpeg_log_level="error")
+    def __init__(self, path: Path, fps: float, size: tuple[int, int], first: int = 0) -> None:
+        self.path, self.fps, self.size = path, float(fps), size
+        self.frames = 0  # written so far
+        self.next_number = first
+        self.temporary = staging_file(path)
 
-    def write(self, k: int, rgb: np.ndarray) -> None:
+    def write(self, rgb: np.ndarray, frame: int | None = None) -> None:
+        """Append one (H, W, 3) uint8 frame; `frame` is its number (PNG names only)."""
         h, w = rgb.shape[:2]
-        if h % 2 or w % 2:  # yuv420p stores colour at half resolution: sides must be even
-            raise SnhcError(f"an .mp4 needs an even width and height, not {w}x{h}")
-        self._writer.append_data(rgb)
+        if (w, h) != tuple(self.size):
+            raise OutputError(f"{self.path}: frame of {w}x{h}, not {self.size[0]}x{self.size[1]}")
+        number = self.next_number if frame is None else frame
+        try:
+            self._write(np.ascontiguousarray(rgb, dtype=np.uint8), number)
+        except OSError as exc:
+            self.abort()
+            raise OutputError(f"{self.path}: cannot write: {exc.strerror or exc}") from None
+        self.frames += 1
+        self.next_number = number + 1
 
-    def close(self) -> None:
-        self._writer.close()
+    def close(self) -> Path:
+        """Finish the file and rename it onto `path`; returns `path`."""
+        try:
+            self._finish()
+            os.replace(self.temporary, self.path)
+        except OSError as exc:
+            self.abort()
+            raise OutputError(f"{self.path}: cannot write: {exc.strerror or exc}") from None
+        return self.path
+
+    def abort(self) -> None:
+        """Drop what was written: the temporary goes, `path` is left as it was."""
+        try:
+            self._finish()
+        except Exception:  # noqa: BLE001 - already failing; the temporary goes regardless
+            pass
+        remove(self.temporary)
+
+    def __enter__(self) -> FrameWriter:
+        return self
+
+    def __exit__(self, kind: type[BaseException] | None, *rest: Any) -> None:
+        self.abort() if kind is not None else self.close()
+
+    def _write(self, rgb: np.ndarray, number: int) -> None:
+        raise NotImplementedError
+
+    def _finish(self) -> None:
+        """Flush and close the temporary (called once by close or abort)."""
 
 
-class GifWriter:
-    """An animated GIF through pillow (frames kept as 8-bit palette images until close)."""
+def remove(path: Path) -> None:
+    if path.is_dir() and not path.is_symlink():
+        shutil.rmtree(path, ignore_errors=True)
+    else:
+        path.unlink(missing_ok=True)
 
-    def __init__(self, path: Path, fps: float) -> None:
-        self.path = path
-        self.duration_ms = max(int(round(1000 / fps)), 20)  # GIF delays are in 1/100 s
-        self._frames = []
 
-    def write(self, k: int, rgb: np.ndarray) -> None:
+class Mp4Writer(FrameWriter):
+    """H.264 (yuv420p) through imageio-ffmpeg's bundled ffmpeg binary (no system ffmpeg)."""
+
+    kind = "mp4"
+
+    def __init__(self, path: Path, fps: float, size: tuple[int, int], first: int = 0) -> None:
+        super().__init__(path, fps, size, first)
+        import imageio_ffmpeg
+
+        self._pipe = imageio_ffmpeg.write_frames(
+            str(self.temporary), size, fps=fps, codec="libx264", pix_fmt_out="yuv420p",
+            quality=8, macro_block_size=1, ffmpeg_log_level="error")
+        self._pipe.send(None)  # start ffmpeg
+
+    def _write(self, rgb: np.ndarray, number: int) -> None:
+        try:
+            self._pipe.send(rgb)
+        except OSError:
+            raise
+        except Exception as exc:  # imageio-ffmpeg reports ffmpeg's end as a plain error
+            raise OSError(str(exc).splitlines()[0]) from None
+
+    def _finish(self) -> None:
+        if self._pipe is not None:
+            pipe, self._pipe = self._pipe, None
+            if not self.frames:  # an aborted, empty video: imageio-ffmpeg would warn of it
+                logging.getLogger("imageio_ffmpeg").disabled = True
+            try:
+                pipe.close()
+            finally:
+                logging.getLogger("imageio_ffmpeg").disabled = False
+
+
+class GifWriter(FrameWriter):
+    """An animated, looping GIF written frame by frame, each frame with its own 256-colour
+    palette and its own full image (nothing merged or cropped).
+
+    Timing is exact over the clip: GIF delays are whole 1/100 s, so frame i lasts
+    round((i + 1) * 100 / fps) - round(i * 100 / fps) centiseconds (30 fps: 3, 3, 4, 3, 3, 4,
+    ...), and frame i starts at i / fps to the nearest 1/100 s. Pillow encodes each frame;
+    the file is assembled here, so no frame waits in memory for the next."""
+
+    kind = "gif"
+
+    def __init__(self, path: Path, fps: float, size: tuple[int, int], first: int = 0) -> None:
+        super().__init__(path, fps, size, first)
+        self._file: IO[bytes] | None = open(self.temporary, "wb")  # noqa: SIM115 - closed in _finish
+        w, h = size
+        # GIF89a, logical screen w x h with no global colour table, then loop forever
+        self._file.write(b"GIF89a" + w.to_bytes(2, "little") + h.to_bytes(2, "little")
+                         + b"\x00\x00\x00"
+                         + b"\x21\xff\x0bNETSCAPE2.0\x03\x01\x00\x00\x00")
+
+    def delay(self, i: int) -> int:
+        """Centiseconds frame i is shown."""
+        return round((i + 1) * 100 / self.fps) - round(i * 100 / self.fps)
+
+    def _write(self, rgb: np.ndarray, number: int) -> None:
         from PIL import Image
 
-        self._frames.append(Image.fromarray(rgb).quantize(colors=256, dither=Image.Dither.NONE))
+        assert self._file is not None
+        frame = Image.fromarray(rgb).quantize(colors=256, dither=Image.Dither.NONE)
+        buf = io.BytesIO()
+        frame.save(buf, format="GIF", optimize=False)
+        table, image = split_gif(buf.getvalue())
+        delay = self.delay(self.frames).to_bytes(2, "little")
+        # graphic control: disposal 1 (leave the frame in place; the next covers it whole)
+        self._file.write(b"\x21\xf9\x04\x04" + delay + b"\x00\x00")
+        self._file.write(image[:9] + bytes([image[9] | 0x80 | table[0]]) + table[1]
+                         + image[10:])
 
-    def close(self) -> None:
-        if not self._frames:
-            return
-        self.path.parent.mkdir(parents=True, exist_ok=True)
-        first, *rest = self._frames
-        first.save(self.path, save_all=True, append_images=rest, duration=self.duration_ms,
-                   loop=0, optimize=False)
+    def _finish(self) -> None:
+        if self._file is not None:
+            file, self._file = self._file, None
+            with file:
+                file.write(b"\x3b")  # trailer
 
 
-WRITERS = {"png": PngWriter, "mp4": Mp4Writer, "gif": GifWriter}
+def split_gif(data: bytes) -> tuple[tuple[int, bytes], bytes]:
+    """A one-frame GIF from pillow -> ((table size bits, global colour table), the image:
+    descriptor and LZW data). The table becomes the frame's local colour table."""
+    packed = data[10]
+    if not packed & 0x80:
+        raise ValueError("pillow wrote a GIF without a colour table")
+    bits = packed & 0x07
+    pos = 13 + 3 * (2 << bits)
+    table = data[13:pos]
+    while data[pos] == 0x21:  # skip extensions: label, then sub-blocks until a 0 length
+        pos += 2
+        while data[pos]:
+            pos += data[pos] + 1
+        pos += 1
+    if data[pos] != 0x2C or data[pos + 9] & 0x80:
+        raise ValueError("unexpected GIF layout from pillow")
+    end = len(data) - 1 if data[-1] == 0x3B else len(data)  # without the trailer
+    return (bits, table), data[pos:end]
+
+
+class PngWriter(FrameWriter):
+    """frame_NNNNN.png per frame (NNNNN: the frame's number), in a hidden folder moved into
+    place by close()."""
+
+    kind = "png"
+
+    def __init__(self, path: Path, fps: float, size: tuple[int, int], first: int = 0) -> None:
+        self.path, self.fps, self.size = path, float(fps), size
+        self.frames, self.next_number = 0, first
+        home = path if path.is_dir() else path.parent
+        home.mkdir(parents=True, exist_ok=True)
+        self.temporary = Path(tempfile.mkdtemp(dir=home, prefix=".frames.partial-"))
+        os.chmod(self.temporary, 0o777 & ~current_umask())
+
+    def _write(self, rgb: np.ndarray, number: int) -> None:
+        from PIL import Image
+
+        Image.fromarray(rgb).save(self.temporary / frame_name(number))
+
+    def close(self) -> Path:
+        try:
+            if not self.path.is_dir():
+                os.replace(self.temporary, self.path)
+                return self.path
+            for frame in sorted(self.temporary.iterdir()):
+                os.replace(frame, self.path / frame.name)
+            self.temporary.rmdir()
+        except OSError as exc:
+            self.abort()
+            raise OutputError(f"{self.path}: cannot write: {exc.strerror or exc}") from None
+        return self.path
+
+
+def frame_name(number: int) -> str:
+    return f"frame_{number:05d}.png"
 
 
 class Progress:
-    """A one-line progress bar on stderr (redrawn in place on a terminal, else at quarters)."""
+    """Progress of a long job on stderr through tqdm (count, rate, ETA) while stderr is a
+    terminal; elsewhere only one final line. `quiet` silences both."""
 
-    def __init__(self, total: int, label: str = "", width: int = 30, stream=None) -> None:
-        self.total, self.label, self.width = max(total, 1), label, width
-        self.stream = stream or sys.stderr
+    def __init__(self, total: int, label: str = "", unit: str = "frame", quiet: bool = False,
+                 stream: IO[str] | None = None) -> None:
+        from tqdm import tqdm
+
+        self.stream = stream if stream is not None else sys.stderr
+        self.label, self.unit, self.total, self.quiet = label, unit, total, quiet
         self.done = 0
-        self._tty = getattr(self.stream, "isatty", lambda: False)()
-        self._quarter = 0
+        self._start = time.perf_counter()
+        tty = bool(getattr(self.stream, "isatty", lambda: False)())
+        self._bar = tqdm(total=total, desc=label, unit=unit, file=self.stream,
+                         disable=quiet or not tty, dynamic_ncols=True)
 
     def update(self, n: int = 1) -> None:
         self.done += n
-        if self._tty:
-            self.stream.write("\r" + self.line())
-            self.stream.flush()
-        elif self.done * 4 // self.total != self._quarter:
-            self._quarter = self.done * 4 // self.total
-            self.stream.write(self.line() + "\n")
-
-    def line(self) -> str:
-        filled = self.width * self.done // self.total
-        bar = "#" * filled + "-" * (self.width - filled)
-        return f"{self.label} [{bar}] {self.done}/{self.total}"
+        self._bar.update(n)
 
     def close(self) -> None:
-        if self._tty:
-            self.stream.write("\n")
+        """End the bar; off a terminal, print the one final line."""
+        disabled = self._bar.disable
+        self._bar.close()
+        if disabled and not self.quiet:
+            seconds = time.perf_counter() - self._start
+            rate = self.done / seconds if seconds > 0 else float("inf")
+            print(f"{self.label}: {self.done}/{self.total} {self.unit}s in {seconds:.1f} s "
+                  f"({rate:.1f} {self.unit}s/s)", file=self.stream)

@@ -14,7 +14,7 @@ import numpy as np
 if TYPE_CHECKING:
     from snhc.content.bap import BapClip
     from snhc.content.model import Body
-    from snhc.engine.app import Player
+    from snhc.engine.player import Player
 
 
 
@@ -70,7 +70,7 @@ def render(clip: str | Path | BapClip, body: str | Path | Body | None = None,
            progress: bool = False) -> Path:
     """Render the clip on the body, headless, to `out`: a .mp4, a .gif, or a folder (ending with
     "/", or existing) of PNG frames named by clip frame number. Returns the written path."""
-    from snhc.engine.video import render_clip
+    from snhc.engine.headless import render_clip
 
     return render_clip(_clip(clip), load_body(body), str(out), size=size, camera=camera,
                        frames=frames, progress=progress)
@@ -80,8 +80,8 @@ def play(clip: str | Path | BapClip, body: str | Path | Body | None = None, *,
          size: tuple[int, int] = (960, 720), camera: str = "front", speed: float = 1.0,
          loop: bool = False) -> Player:
     """Play the clip in a window in real time until Esc or close (needs a display)."""
-    from snhc.engine.app import play_window
     from snhc.engine.sources.bapfile import BapFileSource
+    from snhc.engine.windowed import play_window
 
     source = BapFileSource(clip=_clip(clip))
     return play_window(source, load_body(body), size=size, camera=camera, speed=speed, loop=loop,

@@ -16,20 +16,15 @@ import logging
 import numpy as np
 
 from snhc.content.bap import BAPS, BapClip, read_bap
-from snhc.content.bap.reader import LAYOUT_NAMES, UNITS
 from snhc.content.errors import ParseError
+from snhc.tools.commands.options import add_reading_arguments, reading
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("file", help="the .bap file")
     parser.add_argument("--lenient", action="store_true",
                         help="skip malformed frames (with a warning) instead of failing")
-    parser.add_argument("--unit", choices=UNITS, default="standard",
-                        help="value unit: standard (1e-5 rad, mm) or vreng (VREng's 3.2 unit, "
-                             "1e5 = 180 deg)")
-    parser.add_argument("--layout", choices=LAYOUT_NAMES, default="standard",
-                        help="BAP numbering of the file, converted to the standard one: n2068 "
-                             "(the 1998 draft), vreng-old (VREng before 2024: root at 170-175)")
+    add_reading_arguments(parser)
 
 
 def describe(clip: BapClip) -> list[str]:
@@ -62,7 +57,7 @@ def describe(clip: BapClip) -> list[str]:
 
 def run(args: argparse.Namespace) -> int:
     logging.getLogger("snhc.bap").setLevel(logging.ERROR)  # warnings are listed below instead
-    options = {"unit": args.unit, "layout": args.layout}
+    options = reading(args)
     failed = None
     try:
         clip = read_bap(args.file, lenient=args.lenient, **options)

@@ -2,19 +2,19 @@
 
 Where there is a display it plays in a window, looping (keys as in `snhc play`).
 Otherwise, or with --no-window, it renders out/demo.mp4 and a contact sheet
-out/demo-sheet.png and prints their paths.
+out/demo-sheet.png (each appears only when complete) and prints their paths.
+--unit / --layout apply to the --with files (the demo's own file is standard).
 """
 
 from __future__ import annotations
 
 import argparse
 import sys
-from importlib.resources import files
 from pathlib import Path
 
-from snhc.tools.commands.render import add_scene_arguments
+from snhc.tools.commands.options import add_scene_arguments, reading
 
-DEMO_BAP = Path(str(files("snhc.content") / "default" / "demo.bap"))  # packaged data
+DEMO_BAP = Path(__file__).resolve().parents[2] / "content" / "default" / "demo.bap"
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -41,27 +41,36 @@ def run(args: argparse.Namespace) -> int:
 
 def play_demo(args: argparse.Namespace) -> int:
     from snhc.content.load import load_body
-    from snhc.engine.sources import open_source
+    from snhc.engine.headless import check_body, open_animation
     from snhc.engine.windowed import play_window
 
     body, _ = load_body(args.body)
-    also = [(open_source(file), start) for file, start in args.also]
-    player = play_window(open_source(DEMO_BAP), body, size=args.size, camera=args.camera,
-                         loop=True, also=also)
-    print(f"quit: {player.quit_reason}")
+    check_body(body)
+    also = [(open_animation(file, **reading(args)), start) for file, start in args.also]
+    player = play_window(open_animation(DEMO_BAP), body, size=args.size, camera=args.camera,
+                         loop=True, also=also, report=args.verbose)
+    if not args.quiet:
+        print(f"quit: {player.quit_reason}")
     return 0
 
 
 def render_demo(args: argparse.Namespace) -> int:
-    from snhc.tools.commands.render import build_engine, parse_frames, plural, render_frames
+    from snhc.engine.headless import build_engine, check_sheet, open_animation, render_frames
+    from snhc.engine.video import check_output
+    from snhc.tools.commands.render import plural
 
     out = Path(args.out) / "demo.mp4"
     sheet = Path(args.out) / "demo-sheet.png"
-    engine, _ = build_engine(str(DEMO_BAP), args.body, args.size, args.camera, quiet=True,
-                             also=args.also)
-    frames = parse_frames(None, engine.frames)
-    render_frames(engine, frames, out, "mp4", sheet)
-    print(f"wrote {out} ({plural(len(frames), 'frame')}, {args.size[0]}x{args.size[1]}, "
-          f"{engine.fps:g} fps)")
-    print(f"wrote {sheet} (contact sheet)")
+    check_output(out, "mp4")
+    check_sheet(sheet)
+    engine, _ = build_engine(open_animation(DEMO_BAP), args.body, args.size, args.camera,
+                             quiet=True, also=args.also, **reading(args))
+    if args.verbose:
+        print("\n".join(engine.report()))
+    frames = range(engine.frames or 0)
+    render_frames(engine, frames, out, "mp4", sheet, quiet=args.quiet)
+    if not args.quiet:
+        print(f"wrote {out} ({plural(len(frames), 'frame')}, {args.size[0]}x{args.size[1]}, "
+              f"{engine.fps:g} fps)")
+        print(f"wrote {sheet} (contact sheet)")
     return 0

@@ -1,12 +1,13 @@
 """Play a .bap file in a window, in real time at the file's frame rate.
 
   snhc play applause.bap [--body PACK|model.wrl] [--speed 0.5] [--loop]
+  snhc play sit.bap --unit vreng --layout vreng-old     # a VREng file, in VREng's units
 
 Keys: space pause/resume, left/right step one frame, [ and ] halve/double the speed,
 Home restart, L loop on/off, N neutral (a live tracker recalibrates), Esc quit.
 Mouse: left-drag orbits, right-drag pans, wheel zooms.
 The line at the top shows file, frame, time, speed and display fps. With no display it says so:
-use `snhc render` to write a video instead.
+use `snhc render` to write a video instead. -v prints which joint each BAP drives first.
 """
 
 from __future__ import annotations
@@ -15,7 +16,7 @@ import argparse
 import math
 from pathlib import Path
 
-from snhc.tools.commands.render import add_scene_arguments
+from snhc.tools.commands.options import add_scene_arguments, reading
 
 KEYS_HELP = ("keys: space pause, left/right step, [ ] speed, Home restart, L loop, "
              "N neutral, Esc quit; mouse: drag orbit, right-drag pan, wheel zoom")
@@ -27,6 +28,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--speed", type=float, default=1.0,
                         help="playback speed factor, 1/8 to 8 (default 1)")
     parser.add_argument("--loop", action="store_true", help="loop the clip")
+    parser.add_argument("--audio", type=Path, default=None, metavar="SOUND.wav",
+                        help="a soundtrack played in step with the animation: pause, steps, "
+                             "speed and loops follow the clock (silent with no audio device)")
     # test hooks, not shown in --help
     parser.add_argument("--screenshot", type=Path, default=None, help=argparse.SUPPRESS)
     parser.add_argument("--screenshot-frame", type=int, default=10, help=argparse.SUPPRESS)
@@ -34,25 +38,32 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    import sys
+
     from snhc.content.errors import SnhcError
-    from snhc.engine.app import NO_DISPLAY, has_display, load_body, play_window
+    from snhc.content.load import load_body
     from snhc.engine.clock import SPEED_MAX, SPEED_MIN
-    from snhc.engine.sources import open_source
+    from snhc.engine.headless import check_body, open_animation
+    from snhc.engine.windowed import NO_DISPLAY, has_display, play_window
 
     if not has_display():  # say so before loading anything
         raise SnhcError(NO_DISPLAY)
     if not SPEED_MIN <= args.speed <= SPEED_MAX:
         raise SnhcError(f"--speed {args.speed:g} is outside {SPEED_MIN:g}..{SPEED_MAX:g}")
-    source = open_source(args.file)
-    also = [(open_source(file), start) for file, start in args.also]
+    source = open_animation(args.file, **reading(args))
+    also = [(open_animation(file, **reading(args)), start) for file, start in args.also]
     body, warnings = load_body(args.body)
+    check_body(body)
     for w in warnings:
-        print(f"warning: {w}")
-    print(KEYS_HELP)
+        print(f"warning: {w}", file=sys.stderr)
+    if not args.quiet:
+        print(KEYS_HELP, flush=True)
     player = play_window(source, body, size=args.size, camera=args.camera, speed=args.speed,
                          loop=args.loop, screenshot=args.screenshot,
                          screenshot_frame=args.screenshot_frame, quit_after=args.quit_after,
-                         also=also)
+                         also=also, report=args.verbose, audio=args.audio)
+    if args.quiet:
+        return 0
     clock = player.clock
     paused = " (paused)" if clock.paused else ""
     print(f"quit: {player.quit_reason} at frame {clock.frame}{paused}, speed {clock.speed:g}x, "

@@ -1,0 +1,199 @@
+"""Headless rendering of a scene to files: the engine built for it, its frames through one
+`engine.video` writer, the contact sheet. `snhc render`, `snhc demo` and `snhc.render()` all go
+through here.
+
+Frame numbers: the scene's frame k (shown at k / fps) carries the number `first + k`, where
+`first` is the number the main clip's file gives its first frame (`first_frame_number`): a
+tracked `.bap` numbered 639..900 is rendered as frames 639..900, and `--frames 639:641` picks
+its first two. PNG names and contact-sheet labels carry that number.
+"""
+
+from __future__ import annotations
+
+import os
+import sys
+from pathlib import Path
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from snhc.content.errors import OutputError, SnhcError
+from snhc.engine.video import Progress, check_output, open_writer, output_kind, staging_file
+
+if TYPE_CHECKING:
+    from snhc.content.bap import BapClip
+    from snhc.content.model import Body
+    from snhc.engine.engine import Engine
+    from snhc.engine.sources.base import AnimationSource
+
+SHEET_FRAMES = 12
+SHEET_COLUMNS = 4
+
+
+def open_animation(spec: str | Path, unit: str = "standard",
+                   layout: str = "standard") -> AnimationSource:
+    """A source for `spec`: a .bap file read with the reader's `unit` and `layout` options
+    (see docs/bap-files.md), or NAME:ARG for a source plugin."""
+    from snhc.engine.sources import open_source
+
+    text = str(spec)
+    path = Path(text[4:] if text.startswith("bap:") else text)
+    if not path.is_file():
+        return open_source(spec)  # a plugin, or the one clear line for a missing file
+    from snhc.content.bap import read_bap
+    from snhc.engine.sources.bapfile import BapFileSource
+
+    return BapFileSource(path, clip=read_bap(path, unit=unit, layout=layout))
+
+
+def first_frame_number(engine: Engine) -> int:
+    """The number of the scene's frame 0: the main clip's first frame number (0 if none)."""
+    for _, _, anim in engine.characters():
+        clip = getattr(anim.source, "clip", None)
+        if clip is not None and clip.num_frames:
+            return int(clip.frame_numbers[0])
+        return 0
+    return 0
+
+
+def check_body(body: Body) -> None:
+    if not any(len(s.triangles) for s in body.segments):
+        raise SnhcError(f"{body.name or 'the body'}: has no triangles to draw")
+
+
+def build_engine(file: str | Path | AnimationSource, body_spec: str | None,
+                 size: tuple[int, int], camera: str,
+                 ctx=None, framebuffer=None, quiet: bool = False,
+                 also: list[tuple[str, float]] | tuple = (), unit: str = "standard",
+                 layout: str = "standard") -> tuple[Engine, AnimationSource]:
+    """Engine + renderer with a character playing `file` (a path or spec, or an open source)
+    on the chosen body, and one more per (file, start) in `also`, side by side; `unit` and
+    `layout` are the reading options of the .bap files named by path."""
+    from snhc.content.load import load_body
+    from snhc.engine.engine import Engine
+    from snhc.engine.render.renderer import Renderer
+
+    main = open_animation(file, unit, layout) if isinstance(file, str | Path) else file
+    entries = [(main, 0.0),
+               *((open_animation(f, unit, layout), start) for f, start in also)]
+    body, warnings = load_body(body_spec)
+    check_body(body)
+    if ctx is None:
+        from snhc.engine.render.context import headless_context
+
+        ctx = headless_context(size)
+    renderer = Renderer(ctx, size, framebuffer=framebuffer)
+    engine = Engine(renderer)
+    engine.add_lineup(body, entries)
+    engine.frame_camera(camera, aspect=size[0] / size[1])
+    if not quiet:
+        for w in warnings:
+            print(f"warning: {w}", file=sys.stderr)
+    return engine, entries[0][0]
+
+
+def render_clip(clip: BapClip, body: Body, out: str | Path, *,
+                size: tuple[int, int] = (640, 480), camera: str = "front",
+                frames: range | slice | None = None, progress: bool = False) -> Path:
+    """Render `clip` on `body` to `out` (.mp4, .gif or a folder/ of PNG frames); returns the
+    written path. `frames`: a range of the clip's frame numbers (the file's), or a slice of its
+    frames by position; None: all."""
+    from snhc.engine.engine import Engine
+    from snhc.engine.render.context import headless_context
+    from snhc.engine.render.renderer import Renderer
+    from snhc.engine.sources.bapfile import BapFileSource
+
+    out = Path(out)
+    kind = output_kind(str(out))
+    check_output(out, kind)
+    check_body(body)
+    first = int(clip.frame_numbers[0]) if clip.num_frames else 0
+    if isinstance(frames, slice):
+        chosen = range(clip.num_frames)[frames]
+    elif frames is None:
+        chosen = range(clip.num_frames)
+    else:
+        chosen = range(frames.start - first, frames.stop - first, frames.step)
+    if not chosen or chosen.start < 0 or chosen.stop > clip.num_frames:
+        raise SnhcError(f"frames {first + chosen.start}:{first + chosen.stop} are outside the "
+                        f"clip's {first}:{first + clip.num_frames}")
+    engine = Engine(Renderer(headless_context(size), size))
+    engine.add_lineup(body, [(BapFileSource(clip=clip), 0.0)])
+    engine.frame_camera(camera, aspect=size[0] / size[1])
+    engine.start()
+    try:
+        return render_frames(engine, chosen, out, kind, quiet=not progress, first=first)
+    finally:
+        engine.close()
+
+
+def render_frames(engine: Engine, frames: range, out: Path, kind: str,
+                  sheet: Path | None = None, quiet: bool = False, first: int = 0) -> Path:
+    """Render the scene's `frames` (positions) into `out` (kind mp4, gif or png) and the
+    contact sheet, if asked, with progress on stderr. Outputs appear only when complete."""
+    renderer = engine.renderer
+    assert renderer is not None, "render_frames needs an engine with a renderer"
+    writer = open_writer(out, engine.fps, renderer.size, kind, first=first)
+    picks = set(sheet_frames(frames)) if sheet is not None else set()
+    thumbs: list[tuple[int, np.ndarray]] = []
+    bar = Progress(len(frames), label=out.name or str(out), quiet=quiet)
+    try:
+        for k in frames:
+            rgb = engine.render_frame(k)
+            writer.write(rgb, frame=first + k)
+            if k in picks:
+                thumbs.append((first + k, rgb))
+            bar.update()
+        staged = write_contact_sheet(thumbs, staging_file(sheet)) if sheet else None
+    except BaseException:  # Ctrl-C included: nothing half-written is left behind
+        writer.abort()
+        raise
+    finally:
+        bar.close()
+    try:
+        path = writer.close()
+        if sheet is not None and staged is not None:
+            os.replace(staged, sheet)
+    except BaseException:
+        if staged is not None:
+            staged.unlink(missing_ok=True)
+        raise
+    return path
+
+
+def sheet_frames(frames: range, count: int = SHEET_FRAMES) -> list[int]:
+    """Up to `count` evenly spaced frames, first and last included."""
+    n = min(count, len(frames))
+    return sorted({frames[int(round(i))] for i in np.linspace(0, len(frames) - 1, n)})
+
+
+def check_sheet(path: Path) -> None:
+    """Raise OutputError unless the contact sheet can be written as the PNG file `path`."""
+    if path.suffix.lower() != ".png":
+        raise OutputError(f"--contact-sheet {path}: the contact sheet is a .png file")
+    check_output(path, "sheet")
+
+
+def write_contact_sheet(thumbs: list[tuple[int, np.ndarray]], path: Path,
+                        columns: int = SHEET_COLUMNS) -> Path:
+    """A grid of half-size frames, each labelled with its frame number."""
+    from PIL import Image, ImageDraw
+
+    if not thumbs:
+        raise SnhcError("no frames for the contact sheet")
+    h, w = thumbs[0][1].shape[:2]
+    tw, th = max(w // 2, 1), max(h // 2, 1)
+    columns = min(columns, len(thumbs))
+    rows = -(-len(thumbs) // columns)
+    sheet = Image.new("RGB", (columns * tw, rows * th), (255, 255, 255))
+    draw = ImageDraw.Draw(sheet)
+    for i, (k, rgb) in enumerate(thumbs):
+        x, y = (i % columns) * tw, (i // columns) * th
+        sheet.paste(Image.fromarray(rgb).resize((tw, th), Image.Resampling.BILINEAR), (x, y))
+        draw.text((x + 4, y + 4), f"frame {k}", fill=(0, 0, 0))
+    path.parent.mkdir(parents=True, exist_ok=True)
+    try:
+        sheet.save(path, format="PNG")
+    except OSError as exc:
+        raise OutputError(f"{path}: cannot write: {exc.strerror or exc}") from None
+    return path
