@@ -211,3 +211,25 @@ def test_a_wrong_suffix_is_one_clear_error(bodies, shared_data, tmp_path):
     clip = snhc.read_bap(shared_data / "bap" / "epfl_1998" / "bof.bap")
     with pytest.raises(OutputError, match=r"\.glb or \.gltf"):
         export_gltf(clip, bodies["nancy"], tmp_path / "bof.obj")
+
+
+def test_root_translation_moves_the_whole_body(bodies, shared_data, tmp_path):
+    """The EPFL files never translate the root: add a walk forward (BAP 183, mm) and a bob."""
+    from dataclasses import replace
+
+    clip = snhc.read_bap(shared_data / "bap" / "epfl_1998" / "welcome.bap")
+    values = clip.values.copy()
+    k = np.arange(clip.num_frames)
+    values[:, 180], values[:, 182] = 20 * np.sin(k / 4), 30 * k
+    clip = replace(clip, values=values)
+    body = bodies["avatar"]
+    (path,) = export_gltf(clip, body, tmp_path / "walk.glb")
+    (report,) = validate([path])
+    assert (report["numErrors"], report["numWarnings"]) == (0, 0), report
+    gltf, blob = load(path)
+    fk = snhc.joint_positions(clip, body)
+    last = clip.num_frames - 1
+    read = world_positions(gltf, blob, last / clip.fps)
+    np.testing.assert_allclose([read[j.name] for j in body.joints], fk[last], atol=1e-5)
+    root = body.centers[body.joint_index("HumanoidRoot")]
+    assert read["HumanoidRoot"][2] - root[2] == pytest.approx(0.03 * last, abs=1e-5)
