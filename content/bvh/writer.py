@@ -126,20 +126,27 @@ def motion(clip: BapClip, graph: JointGraph, scale: float) -> Iterator[np.ndarra
     degrees, joints in HIERARCHY order."""
     order = depth_first(graph)
     direct = direct_angles(clip, graph)
+    composed = [j for j in range(len(graph.names)) if j not in direct]  # split into angles
     previous: np.ndarray | None = None
     root = int(graph.roots[0])
     for start in range(0, clip.num_frames, CHUNK):
         si = clip.values[start:start + CHUNK] * UNIT_SI
-        pose = pose_from_values(graph, si)
-        angles = np.degrees(euler(pose.rotations, graph.order))  # (n, J, 3)
-        if previous is not None:  # unwrap across the block boundary too
-            angles = np.concatenate([previous[None], angles])
-        angles = np.unwrap(angles, axis=0, period=360.0)[0 if previous is None else 1:]
-        previous = angles[-1]
+        angles = np.zeros((len(si), len(graph.names), 3))
+        if composed:
+            rotations = pose_from_values(graph, si).rotations[:, composed]
+            split = np.degrees(euler(rotations, graph.order))  # (n, len(composed), 3)
+            if previous is not None:  # unwrap across the block boundary too
+                split = np.unwrap(np.concatenate([previous[None], split]), axis=0,
+                                  period=360.0)[1:]
+            else:
+                split = np.unwrap(split, axis=0, period=360.0)
+            previous = split[-1]
+            angles[:, composed] = split
         padded = np.pad(si, ((0, 0), (0, 1)))  # column IDENTITY_SLOT: an axis no BAP sets
         for j, (columns, signs) in direct.items():
             angles[:, j] = np.degrees(padded[:, columns] * signs)
-        position = (graph.centers[root] + pose.translation) * scale
+        translation = si[:, graph.translation_index] @ graph.translation_axes  # model units
+        position = (graph.centers[root] + translation) * scale
         yield np.concatenate([position, angles[:, order].reshape(len(si), -1)], axis=1)
 
 
@@ -190,4 +197,7 @@ def euler(rotations: np.ndarray, order: str) -> np.ndarray:
 
 
 def _write_rows(stream: IO[str], rows: np.ndarray) -> None:
-    np.savetxt(stream, rows, fmt="%.6f")
+    """One line per frame: a single %-format over the whole block (np.savetxt formats row by
+    row in Python, 2.5x slower on 89 joints)."""
+    line = " ".join(["%.6f"] * rows.shape[1]) + "\n"
+    stream.write((line * len(rows)) % tuple(rows.ravel().tolist()))
