@@ -27,6 +27,7 @@ _EXPORTS: dict[str, str] = {
     "joint_positions": "snhc.api",
     "export_gltf": "snhc.api",
     "export_bvh": "snhc.api",
+    "import_bvh": "snhc.api",
     "render": "snhc.api",
     "play": "snhc.api",
     "Body": "snhc.content.model",
@@ -43,7 +44,7 @@ _EXPORTS: dict[str, str] = {
 __all__ = [
     "BapClip", "Body", "ConfigError", "NoContextError", "NoDisplayError", "OutputError",
     "ParseError", "SnhcError", "SourceError", "__version__", "export_bvh", "export_gltf",
-    "joint_positions", "load_body",
+    "import_bvh", "joint_positions", "load_body",
     "play", "read_bap", "render", "write_bap",
 ]
 
@@ -51,6 +52,7 @@ if TYPE_CHECKING:
     from snhc.api import (
         export_bvh,
         export_gltf,
+        import_bvh,
         joint_positions,
         load_body,
         play,

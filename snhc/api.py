@@ -106,3 +106,13 @@ def export_bvh(clip: str | Path | BapClip, body: str | Path | Body | None = None
     from snhc.content.bvh.writer import write_bvh
 
     return write_bvh(_clip(clip), load_body(body), out, progress=progress)
+
+
+def import_bvh(path: str | Path, body: str | Path | Body | None = None, *,
+               fps: float | None = None) -> BapClip:
+    """A .bvh motion retargeted onto the body (default: the built-in avatar) as a BapClip, at
+    the file's frame rate or resampled to `fps`; what was mapped and left out is in
+    clip.warnings (docs/interchange.md)."""
+    from snhc.content.bvh import import_bvh as _import
+
+    return _import(path, load_body(body), fps=fps)
