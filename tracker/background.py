@@ -77,6 +77,19 @@ class BackgroundModel:
         for x, w in zip(frames, weight, strict=True):  # in order: batch size does not matter
             self._mean.lerp_(x.to(torch.float64), w)
 
+    def follow_light(self, frame: torch.Tensor, keep: torch.Tensor) -> None:
+        """Shift the whole mean by the median change of the (H, W, C) uint8 `frame` where
+        `keep` (H, W) bool does not hold: a change of the light reaches every pixel, also those
+        behind the person, and a selective average alone would fall behind it there and then
+        take the flooded part for the person."""
+        if self._mean is None:
+            self._mean = self.reference_mean
+        free = ~keep
+        if int(free.sum()) < 0.1 * free.numel():
+            return  # too little of the scene in view to tell the light from the person
+        change = (frame.to(torch.float64) - self._mean)[free]  # (K, C)
+        self._mean.add_(change.median(dim=0).values)
+
     def thresholds(self, alpha: float = DEFAULT_ALPHA,
                    sigma_floor: float = DEFAULT_SIGMA_FLOOR) -> tuple[torch.Tensor, torch.Tensor]:
         """(lo, hi) uint8 (H, W, C): background iff lo <= x <= hi in every channel."""

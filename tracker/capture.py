@@ -19,6 +19,7 @@ from snhc.content.errors import ConfigError, SourceError
 
 DEFAULT_SIZE = (160, 120)  # the paper's analysis size (width, height)
 MAX_SIDE = 4096  # pixels, either side of the analysis size
+PEEK_BYTES = 2**30  # decoded frames held to look at the reference phase before tracking
 
 
 @dataclass(frozen=True)
@@ -57,35 +58,47 @@ class VideoSource:
         self.fps = float(fps) if fps and 0 < fps < 1000 else 30.0
         count = int(self._cap.get(cv2.CAP_PROP_FRAME_COUNT) or 0)
         self.frame_count: int | None = None if self.is_camera or count <= 0 else count
-        self.index = 0  # frames delivered so far
+        self.index = 0  # frames decoded so far (held by `peek` included)
         self.ended: str | None = None  # why reading stopped
         self.broken = False  # True when the stop was not a normal end of file
         self._t0: float | None = None
-        self._peeked: list[Frame] = []  # read ahead by `peek`, delivered again by `read`
+        # read ahead by `peek` as decoded (index, t, image), resized when delivered by `read`
+        self._peeked: list[tuple[int, float, np.ndarray]] = []
 
-    def peek(self, n: int) -> list[Frame]:
-        """The next n frames (fewer if the source ends first), read now and delivered again by
-        the following reads: a look at the input before anything is written."""
-        while len(self._peeked) < n and (frame := self._read()) is not None:
-            self._peeked.append(frame)
-        return self._peeked[:n]
+    def peek(self, n: int) -> int:
+        """Read the next n frames now (fewer if the source ends first) and hold them, as
+        decoded, for the following reads: a look at the input before anything is written.
+        Returns how many are held; `peeked` yields them at the analysis size."""
+        while len(self._peeked) < n and (raw := self._grab()) is not None:
+            if len(self._peeked) == 0 and n * raw[2].nbytes > PEEK_BYTES:
+                h, w = raw[2].shape[:2]
+                raise ConfigError(f"looking at {n} frames of {w}x{h} first needs "
+                                  f"{n * raw[2].nbytes / 2**30:.1f} GiB; use fewer "
+                                  "--reference-frames")
+            self._peeked.append(raw)
+        return min(n, len(self._peeked))
+
+    def peeked(self, n: int | None = None) -> Iterator[Frame]:
+        """The held frames (the first n), at the analysis size, one at a time."""
+        for index, t, image in self._peeked[:n]:
+            yield Frame(index, t, self._resize(image))
 
     def read(self) -> Frame | None:
         """The next frame, or None when the source ended (see `ended` and `broken`)."""
-        if self._peeked:
-            return self._peeked.pop(0)
-        return self._read()
+        raw = self._peeked.pop(0) if self._peeked else self._grab()
+        return None if raw is None else Frame(raw[0], raw[1], self._resize(raw[2]))
 
-    def _read(self) -> Frame | None:
+    def _grab(self) -> tuple[int, float, np.ndarray] | None:
+        """The next decoded frame at the source's size, with its index and time."""
         if self.ended is not None:
             return None
         ok, image = self._cap.read()
         if not ok or image is None or image.ndim != 3:
             self._finish()
             return None
-        frame = Frame(self.index, self._timestamp(), self._resize(image))
+        raw = (self.index, self._timestamp(), image)
         self.index += 1
-        return frame
+        return raw
 
     def __iter__(self) -> Iterator[Frame]:
         while (frame := self.read()) is not None:

@@ -15,31 +15,29 @@ from pathlib import Path
 import cv2
 import numpy as np
 
-from snhc.content.errors import SnhcError
 from snhc.tracker.capture import Frame
 from snhc.tracker.pipeline import Observation
 
-FOURCC = {".mp4": "mp4v", ".avi": "MJPG", ".mkv": "MJPG"}
-
 
 class DebugVideo:
+    """The annotated frames written through the project's one video writer
+    (`snhc.engine.video.open_writer`: H.264 .mp4, .gif, or a folder/ of PNG frames)."""
+
     def __init__(self, path: str | Path, fps: float, size: tuple[int, int]) -> None:
+        from snhc.engine.video import open_writer
+
         self.path = Path(path)
-        code = FOURCC.get(self.path.suffix.lower())
-        if code is None:
-            raise SnhcError(f"{self.path}: debug video must be .mp4, .avi or .mkv")
         self.scale = max(2, math.ceil(320 / size[0]))
+        self.scale += self.scale % 2  # an even size: H.264 keeps colour at half resolution
         self.size = (size[0] * self.scale, size[1] * self.scale)
-        self._writer = cv2.VideoWriter(str(self.path), cv2.VideoWriter_fourcc(*code), fps,
-                                       self.size)
-        if not self._writer.isOpened():
-            raise SnhcError(f"{self.path}: cannot write a video here")
+        self._writer = open_writer(path, fps, self.size)
 
     def write(self, frame: Frame, obs: Observation | None, phase: str = "") -> None:
-        self._writer.write(draw(frame, obs, self.scale, phase))
+        bgr = draw(frame, obs, self.scale, phase)
+        self._writer.write(cv2.cvtColor(bgr, cv2.COLOR_BGR2RGB))
 
     def close(self) -> None:
-        self._writer.release()
+        self._writer.close()
 
 
 def draw(frame: Frame, obs: Observation | None, scale: int, phase: str = "") -> np.ndarray:
@@ -53,11 +51,14 @@ def draw(frame: Frame, obs: Observation | None, scale: int, phase: str = "") -> 
                      interpolation=cv2.INTER_NEAREST)
     text = f"{frame.index} {phase}"
     if obs is not None and obs.found:
-        _axis(big, obs.cx, obs.cy, obs.theta, 40, (0, 255, 255), scale)
-        _cross(big, obs.cx, obs.cy, (255, 255, 255), scale)
-        p, q = _pt(obs.neck_x, obs.neck_y, scale), _pt(obs.head_cx, obs.head_cy, scale)
-        cv2.line(big, p, q, (255, 255, 0), 2)
-        _cross(big, obs.head_cx, obs.head_cy, (255, 255, 0), scale)
+        if _finite(obs.cx, obs.cy, obs.theta):  # the face method has no silhouette
+            _axis(big, obs.cx, obs.cy, obs.theta, 40, (0, 255, 255), scale)
+            _cross(big, obs.cx, obs.cy, (255, 255, 255), scale)
+        if _finite(obs.neck_x, obs.neck_y, obs.head_cx, obs.head_cy):
+            p, q = _pt(obs.neck_x, obs.neck_y, scale), _pt(obs.head_cx, obs.head_cy, scale)
+            cv2.line(big, p, q, (255, 255, 0), 2)
+        if _finite(obs.head_cx, obs.head_cy):
+            _cross(big, obs.head_cx, obs.head_cy, (255, 255, 0), scale)
         turn = math.degrees(obs.turn) if obs.calibrated else float("nan")
         text += f" roll {math.degrees(obs.roll):+.1f} turn {turn:+.1f}"
     elif obs is not None:
@@ -65,6 +66,10 @@ def draw(frame: Frame, obs: Observation | None, scale: int, phase: str = "") -> 
     cv2.putText(big, text, (4, 14), cv2.FONT_HERSHEY_SIMPLEX, 0.45, (255, 255, 255), 1,
                 cv2.LINE_AA)
     return big
+
+
+def _finite(*values: float) -> bool:
+    return all(math.isfinite(v) for v in values)
 
 
 def _pt(x: float, y: float, scale: int) -> tuple[int, int]:

@@ -11,13 +11,16 @@ so the engine can discover and list the plugin for free.
 
 from __future__ import annotations
 
+import math
 import threading
+import time
 from pathlib import Path
 from typing import TYPE_CHECKING
 
 from snhc.engine.sources.live import LiveSource
 
 if TYPE_CHECKING:
+    from snhc.tracker.method import Choice
     from snhc.tracker.pipeline import Observation, Tracker, TrackerConfig
     from snhc.tracker.session import TrackReport
 
@@ -29,26 +32,52 @@ def parse_spec(spec: str | int) -> str | int:
 
 
 class TrackerSource(LiveSource):
-    """Head BAPs from a camera or a video, live. `error` holds why the thread stopped early."""
+    """Head BAPs from a camera or a video, live. `error` holds why the thread stopped early;
+    `status` what the tracker needs and sees (the player's status line shows it)."""
 
     def __init__(self, spec: str | int = "0", *, config: TrackerConfig | None = None,
                  out: str | Path | None = None, debug_video: str | Path | None = None,
                  csv: str | Path | None = None, start_frame: int = 0,
-                 realtime: bool = True) -> None:
+                 realtime: bool = True, method: str = "auto") -> None:
         from snhc.tracker.capture import DEFAULT_SIZE, VideoSource
 
         self.spec = parse_spec(spec)
+        self.config = config  # None: the defaults (made in the thread: they need torch)
         size = config.size if config is not None else DEFAULT_SIZE
         self._source = VideoSource(self.spec, size)  # fails now, in the caller, if absent
         self._source.skip(start_frame)
         super().__init__(fps=self._source.fps, name=f"tracker: {self._source.name}")
-        self.config, self.out, self.debug_video, self.csv = config, out, debug_video, csv
+        self.out, self.debug_video, self.csv = out, debug_video, csv
+        self.method = method  # auto, background or face
         self.realtime = realtime  # play a file at its own speed (False: as fast as it tracks)
         self.report: TrackReport | None = None
+        self.choice: Choice | None = None
         self.error: str | None = None
         self.tracker: Tracker | None = None
+        self._learning: int | None = None  # reference frames still to come while choosing
+        self._found: bool | None = None  # the newest observation's, None before the first
+        self._asked: set[str] = set()  # keys pressed, done by the tracking thread
         self._stop = threading.Event()
         self._thread: threading.Thread | None = None
+
+    @property
+    def status(self) -> str:
+        """'learning the empty scene: step out of view — 3 s', 'person found', 'face found',
+        ... (read by the render thread: only reads of single attributes)."""
+        if self.error:
+            return self.error
+        tracker, learning = self.tracker, self._learning
+        needed = getattr(tracker, "reference_needed", 0) if tracker is not None else learning
+        if needed:
+            return (f"learning the empty scene: step out of view — "
+                    f"{math.ceil(needed / self.fps)} s")
+        if tracker is None:
+            return "starting"
+        if hasattr(tracker, "status"):  # the face method says what it sees
+            return str(tracker.status)
+        found = self._found
+        return "looking for a person" if found is None else (
+            "person found" if found else "person lost")
 
     def start(self) -> None:
         if self._thread is None:
@@ -61,9 +90,12 @@ class TrackerSource(LiveSource):
             self._thread.join(timeout=10)
 
     def recalibrate(self) -> None:
-        """Take the next frames as the neutral head (Default Ratio and upright roll)."""
-        if self.tracker is not None:
-            self.tracker.recalibrate(roll=True)
+        """Take the next frames as the neutral head (Default Ratio and upright roll): N."""
+        self._asked.add("neutral")
+
+    def relearn(self) -> None:
+        """Learn the empty scene again (the background method; B): step out of view."""
+        self._asked.add("background")
 
     def wait(self, timeout: float | None = None) -> bool:
         """Block until the tracking thread ends (tests, the CLI); True if it has."""
@@ -75,12 +107,20 @@ class TrackerSource(LiveSource):
     def _run(self) -> None:
         import torch
 
-        from snhc.tracker.pipeline import Tracker
+        from snhc.tracker.method import choose_method, make_tracker
+        from snhc.tracker.pipeline import TrackerConfig
         from snhc.tracker.session import run_tracking
 
         torch.set_num_threads(1)  # leave the other cores to the render loop
-        self.tracker = Tracker(self.config)
         try:
+            config = self.config = self.config or TrackerConfig()
+            if self.method != "face":
+                self._learn_reference(config.reference_frames)
+            if self._stop.is_set():
+                return
+            self.choice = choose_method(self._source, config, self.method)
+            self.tracker = make_tracker(self.choice, config)
+            self._learning, self._asked = None, set()
             self.report = run_tracking(self._source, self.tracker, out=self.out,
                                        debug_video=self.debug_video, csv=self.csv,
                                        on_observation=self._push,
@@ -88,7 +128,33 @@ class TrackerSource(LiveSource):
             self.error = self.report.problem()
         except Exception as exc:  # the thread must say why it died, never take the app down
             self.error = f"tracker stopped: {exc}"
+        finally:
+            self._source.close()
+
+    def _learn_reference(self, n: int) -> None:
+        """Read the reference phase (held for the method's choice) at the source's pace,
+        counting down for the status line."""
+        started = time.perf_counter()
+        for k in range(1, n + 1):
+            self._learning = n - k + 1
+            if self._stop.is_set() or self._source.peek(k) < k:
+                return
+            ahead = k / self.fps - (time.perf_counter() - started)
+            if self.realtime and not self._source.is_camera and ahead > 0:
+                time.sleep(ahead)  # a file stands in for a camera: at its own speed
 
     def _push(self, obs: Observation) -> None:
+        self._found = obs.found
+        if self._asked:
+            self._do_asked()
         if obs.found and obs.values is not None:
             self.push(obs.frame, obs.values, obs.mask)
+
+    def _do_asked(self) -> None:
+        """The keys' requests, in the tracking thread (between frames, never mid-batch)."""
+        asked, self._asked = self._asked, set()
+        if "background" in asked and hasattr(self.tracker, "relearn"):
+            self.tracker.relearn()
+            self._found = None
+        elif "neutral" in asked and self.tracker is not None:
+            self.tracker.recalibrate()

@@ -210,9 +210,12 @@ class Tracker:
         fg = foreground(images, *self._bounds, self._scratch)
         t1 = clock()
         regions = person_region(fg, cfg.min_area)
-        if cfg.adapt:
-            self.background.update(images, regions.covered, cfg.adapt)
         self.tracked += len(frames)
+        if cfg.adapt:
+            covered = regions.covered
+            self.background.update(images, covered, cfg.adapt)
+            if self.tracked % ADAPT_EVERY == 0:  # the end of a chunk: its last frame's light
+                self.background.follow_light(images[-1], covered[-1])
         t2 = clock()
         y0, y1, x0, x1 = regions.box  # later stages see only the person's box
         person = regions.crop.to(torch.float32)

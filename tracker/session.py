@@ -1,10 +1,12 @@
-"""One tracking run: a source through a `Tracker` into a .bap file, a debug video and/or a
-callback (the live source), ending cleanly however the input ends.
+"""One tracking run: a source through a tracker into a .bap file, a debug video, a table
+and/or a callback (the live source), ending cleanly however the input ends.
 
-The .bap file is opened before the first frame is read and every frame is flushed as it is
-written, so an interrupted run (Ctrl-C, a killed process, a truncated video, a camera that
-disappears) leaves a readable file holding every frame tracked so far. Only frames in which
-the person was found are written, each numbered by the index of the video frame it came from;
+Outputs are written under temporary names and renamed at the end (`tracker.outputs`): an
+existing file is replaced only by a finished run. Every .bap frame is flushed as it is
+written, so a killed run leaves a readable partial file holding every frame tracked so far;
+Ctrl-C keeps it under its partial name (`TrackReport.interrupted`). A truncated video or a
+camera that disappears ends the run with what was tracked saved. Only frames in which the
+person was found are written, each numbered by the index of the video frame it came from;
 masked-out frames are simply absent (players hold the last pose).
 """
 
@@ -15,9 +17,14 @@ import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
+from snhc.content.errors import OutputError
 from snhc.tracker.capture import VideoSource
+from snhc.tracker.outputs import Staged
 from snhc.tracker.pipeline import Observation, Tracker
+
+BATCH_PIXELS = 32 * 640 * 480  # pixels analysed at once: bounds a batch's memory at any size
 
 
 @dataclass
@@ -32,6 +39,8 @@ class TrackReport:
     ended: str = ""
     broken: bool = False  # the source failed (truncated file, lost camera)
     stopped: bool = False  # stopped from outside (Ctrl-C, the player closed)
+    interrupted: bool = False  # Ctrl-C: the outputs were kept under their partial names
+    written: list[Path] = field(default_factory=list)  # the files the run left
     stage_ms: dict[str, float] = field(default_factory=dict)
 
     def problem(self) -> str | None:
@@ -54,6 +63,11 @@ class TrackReport:
                 f"{self.ended}")
 
 
+def batch_size(batch: int, size: tuple[int, int]) -> int:
+    """`batch`, lowered so a batch holds at most BATCH_PIXELS pixels (at least one frame)."""
+    return max(1, min(batch, BATCH_PIXELS // (size[0] * size[1])))
+
+
 def run_tracking(
     source: VideoSource,
     tracker: Tracker,
@@ -65,33 +79,24 @@ def run_tracking(
     batch: int = 32,
     realtime: bool = False,
     stop: threading.Event | None = None,
+    progress: Callable[[int], None] | None = None,
 ) -> TrackReport:
     """Track `source` to the end (or until `stop` is set); see the module docstring.
 
     Outputs (each optional): the .bap `out`, the `debug_video`, the per-frame measurement
     table `csv` (raw and filtered values, tracker.table), and `on_observation(obs)`.
+    `tracker` is a `Tracker` or any tracker with its interface (the face method's).
 
-    `batch` frames are analysed at once (use 1 for a camera: lowest latency). `realtime`
-    paces a file at its own frame rate (for the live player).
+    `batch` frames are analysed at once (use 1 for a camera: lowest latency; lowered for
+    large frames, `batch_size`). `realtime` paces a file at its own frame rate (for the live
+    player). `progress(n)` is called with the number of frames read by each step.
     """
-    from snhc.content.bap import BapWriter
-    from snhc.tracker.baps import NBAPS_OUT
-
     report = TrackReport(source.name, source.fps)
-    writer = BapWriter(out, "snhc_head", source.fps, NBAPS_OUT,
-                       comments=(f"head BAPs tracked from {source.name}",)) if out else None
-    debug = None
-    if debug_video:
-        from snhc.tracker.debug import DebugVideo
-
-        debug = DebugVideo(debug_video, source.fps, tracker.config.size)
-        tracker.keep_masks = True
-    table = None
-    if csv:
-        from snhc.tracker.table import MeasurementTable
-
-        table = MeasurementTable(csv)
-    batch = 1 if source.is_camera or realtime else max(1, batch)
+    staged: list[Staged] = []
+    writers = _open_outputs(source, tracker, out, debug_video, csv, staged)
+    bap, debug, table = writers
+    size = tracker.config.size
+    batch = 1 if source.is_camera or realtime else batch_size(batch, size)
     started = time.perf_counter()
     capture_s = 0.0
     try:
@@ -104,43 +109,95 @@ def run_tracking(
             if realtime and not source.is_camera:
                 _pace(started, frames[-1].t)
             report.frames_read += len(frames)
-            reference = min(tracker.reference_needed, len(frames))
-            observations = tracker.process(frames)
+            reference = min(getattr(tracker, "reference_needed", 0), len(frames))
+            observations = {obs.frame: obs for obs in tracker.process(frames)}
             report.reference_frames += reference
-            if debug is not None:
-                for f in frames[:reference]:
-                    debug.write(f, None, "reference")
             t0 = time.perf_counter()
-            for frame, obs in zip(frames[reference:], observations, strict=True):
+            for k, frame in enumerate(frames):
+                obs = observations.get(frame.index)
+                if obs is None:
+                    if debug is not None:
+                        debug.write(frame, None, "reference" if k < reference else "")
+                    continue
                 _record(report, obs)
-                if obs.found and writer is not None:
-                    writer.write_frame(obs.frame, obs.values, obs.mask)
+                if obs.found and bap is not None:
+                    bap.write_frame(obs.frame, obs.values, obs.mask)
                 if table is not None:
                     table.write(obs)
                 if on_observation is not None:
                     on_observation(obs)
                 if debug is not None:
                     debug.write(frame, obs, "" if obs.calibrated else "calibrating")
-            tracker.timings["bap"] += time.perf_counter() - t0
+            _add_time(tracker, "bap", time.perf_counter() - t0)
+            if progress is not None:
+                progress(len(frames))
     except KeyboardInterrupt:
-        report.stopped, report.ended = True, "interrupted"
+        report.stopped, report.interrupted, report.ended = True, True, "interrupted"
+    except OSError as exc:  # a full disk, a vanished folder: say which file, keep the rest
+        report.broken, report.ended = True, f"writing failed ({exc.strerror or exc})"
     finally:
-        if writer is not None:
-            writer.close()
-        if debug is not None:
-            debug.close()
-        if table is not None:
-            table.close()
+        for writer in writers:
+            if writer is not None:
+                writer.close()
         source.close()
+    if report.interrupted:
+        report.written = [s.tmp for s in staged]
+    else:
+        report.written = [s.commit() for s in staged]
     if stop is not None and stop.is_set():
         report.stopped, report.ended = True, report.ended or "stopped"
     elif not report.ended:
         report.ended, report.broken = source.ended or "", source.broken
-    tracker.timings["capture"] += capture_s
-    report.stage_ms = tracker.stage_ms()
+    _add_time(tracker, "capture", capture_s)
+    stage_ms = getattr(tracker, "stage_ms", None)
+    report.stage_ms = stage_ms() if stage_ms is not None else {}
     if report.frames_read:
         report.stage_ms["capture"] = 1e3 * capture_s / report.frames_read
     return report
+
+
+def _open_outputs(source: VideoSource, tracker: Any, out, debug_video, csv,
+                  staged: list[Staged]) -> tuple[Any, Any, Any]:
+    """The writers, each on its temporary file; if one cannot be opened, none is left."""
+    from snhc.content.bap import BapWriter
+    from snhc.tracker.baps import NBAPS_OUT
+
+    def stage(path) -> Path:
+        staged.append(Staged(path))
+        return staged[-1].tmp
+
+    bap = debug = table = None
+    try:
+        if out:
+            bap = BapWriter(stage(out), "snhc_head", source.fps, NBAPS_OUT,
+                            comments=(f"head BAPs tracked from {source.name}",))
+        if debug_video:
+            from snhc.tracker.debug import DebugVideo
+
+            debug = DebugVideo(stage(debug_video), source.fps, tracker.config.size)
+            if hasattr(tracker, "keep_masks"):
+                tracker.keep_masks = True
+        if csv:
+            from snhc.tracker.table import MeasurementTable
+
+            table = MeasurementTable(stage(csv))
+    except BaseException as exc:
+        for writer in (bap, debug, table):
+            if writer is not None:
+                writer.close()
+        for s in staged:
+            s.discard()
+        if isinstance(exc, OSError):
+            raise OutputError(f"{staged[-1].final}: cannot be written "
+                              f"({exc.strerror or exc})") from None
+        raise
+    return bap, debug, table
+
+
+def _add_time(tracker: Any, stage: str, seconds: float) -> None:
+    timings = getattr(tracker, "timings", None)
+    if timings is not None:
+        timings[stage] = timings.get(stage, 0.0) + seconds
 
 
 def _record(report: TrackReport, obs: Observation) -> None:

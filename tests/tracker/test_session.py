@@ -1,11 +1,13 @@
-"""A run over real video ends cleanly and leaves a valid .bap, whatever happens."""
+"""A run over real video ends cleanly, leaves a valid .bap, and never spoils the file that was
+there before: written under a partial name, renamed at the end."""
 
 import pytest
 
 from snhc.content.bap import read_bap
+from snhc.content.errors import OutputError
 from snhc.tracker.capture import VideoSource
 from snhc.tracker.pipeline import Tracker, TrackerConfig
-from snhc.tracker.session import run_tracking
+from snhc.tracker.session import batch_size, run_tracking
 
 
 def _run(path, out, **kw):
@@ -26,8 +28,10 @@ def test_a_truncated_video_keeps_every_tracked_frame(wallflower_clip, tmp_path):
     assert bap.frame_numbers[0] >= 150
 
 
-def test_an_interrupted_run_leaves_a_readable_file(wallflower_clip, tmp_path):
+def test_an_interrupted_run_keeps_its_partial_file_and_the_old_one(wallflower_clip, tmp_path):
     clip = wallflower_clip(487, 690)
+    keep = tmp_path / "h.bap"
+    keep.write_text("what was there before")
     seen = []
 
     def interrupt(obs):
@@ -35,11 +39,39 @@ def test_an_interrupted_run_leaves_a_readable_file(wallflower_clip, tmp_path):
         if len(seen) == 30:
             raise KeyboardInterrupt
 
-    report = _run(clip, tmp_path / "h.bap", on_observation=interrupt, batch=8)
-    assert report.stopped and report.problem() is None
-    bap = read_bap(tmp_path / "h.bap", lenient=True)
+    report = _run(clip, keep, on_observation=interrupt, batch=8)
+    assert report.stopped and report.interrupted and report.problem() is None
+    assert keep.read_text() == "what was there before"
+    assert report.written == [tmp_path / "h.partial.bap"]
+    bap = read_bap(tmp_path / "h.partial.bap", lenient=True)  # flushed frame by frame
     assert len(bap.frame_numbers) == report.tracked <= 30
     assert bap.frame_numbers.tolist() == [f for f in seen if f in set(bap.frame_numbers)]
+
+
+def test_a_finished_run_replaces_the_file_at_the_end(wallflower_clip, tmp_path):
+    keep = tmp_path / "h.bap"
+    keep.write_text("old")
+    sizes = []
+    report = _run(wallflower_clip(487, 690), keep,
+                  on_observation=lambda obs: sizes.append(keep.stat().st_size))
+    assert set(sizes) == {3}  # untouched while the run went on
+    assert report.written == [keep] and not (tmp_path / "h.partial.bap").exists()
+    assert len(read_bap(keep).frame_numbers) == report.tracked > 0
+
+
+def test_an_output_that_cannot_be_opened_leaves_nothing(wallflower_clip, tmp_path):
+    keep = tmp_path / "h.bap"
+    keep.write_text("old")
+    with pytest.raises(OutputError):
+        _run(wallflower_clip(487, 690), keep, debug_video=tmp_path / "dbg.txt")
+    assert keep.read_text() == "old" and sorted(tmp_path.iterdir()) == [keep]
+
+
+def test_a_batch_is_bounded_by_its_pixels():
+    assert batch_size(32, (160, 120)) == 32
+    assert batch_size(32, (640, 480)) == 32
+    assert batch_size(32, (4096, 4096)) == 1
+    assert batch_size(32, (1280, 960)) == 8
 
 
 def test_a_person_who_never_appears(wallflower_clip, tmp_path):
