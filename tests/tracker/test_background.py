@@ -42,3 +42,46 @@ def test_uint8_thresholds_are_exactly_eq3():
 def test_thresholds_need_reference_frames():
     with pytest.raises(ValueError, match="no reference"):
         BackgroundModel(4, 4).thresholds()
+
+
+def _ramped(path, start, stop, ramp_from, per_frame):
+    """Real frames start..stop-1 with a known illumination ramp: every channel brighter by
+    `per_frame` grey levels a frame from frame `ramp_from` on (+24 levels over 480 frames)."""
+    from snhc.tracker.capture import Frame, VideoSource
+
+    source = VideoSource(path)
+    source.skip(start)
+    out = []
+    for f in source.read_batch(stop - start):
+        lift = per_frame * max(0, f.index - ramp_from)
+        image = np.clip(f.image + lift, 0, 255).astype(np.uint8)
+        out.append(Frame(f.index, f.t, image))
+    return out
+
+
+def _track(frames, adapt):
+    from snhc.tracker.pipeline import Tracker, TrackerConfig
+
+    tracker = Tracker(TrackerConfig(adapt=adapt), keep_masks=True)
+    return [obs for i in range(0, len(frames), 32) for obs in tracker.process(frames[i:i + 32])]
+
+
+def test_a_slow_change_of_light_does_not_flood_the_mask(wallflower):
+    """The empty room brightening by 0.05 levels a frame after the reference phase: a fixed
+    background floods (the whole frame becomes the 'person'); the adapting one stays clean."""
+    frames = _ramped(wallflower, 0, 637, 150, 0.05)
+    fixed, adapted = _track(frames, adapt=0.0), _track(frames, adapt=0.01)
+    assert np.mean([o.fg.mean() for o in fixed[-50:]]) > 0.9
+    assert sum(o.found for o in fixed) > 300
+    assert np.mean([o.fg.mean() for o in adapted[-50:]]) < 0.005
+    assert not any(o.found for o in adapted)
+
+
+def test_the_person_stays_found_and_the_same_under_the_ramp(wallflower):
+    """John (from 637) under the same ramp: found in the same frames as without it, with the
+    same amount of foreground: the person is not absorbed, the light is."""
+    plain = _track(_ramped(wallflower, 487, 901, 637, 0.0), adapt=0.01)
+    ramped = _track(_ramped(wallflower, 487, 901, 637, 0.05), adapt=0.01)
+    assert [o.found for o in ramped] == [o.found for o in plain]
+    share = [np.mean([o.fg.mean() for o in obs[-50:]]) for obs in (plain, ramped)]
+    assert abs(share[1] - share[0]) < 0.02
