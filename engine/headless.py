@@ -103,8 +103,8 @@ def render_clip(clip: BapClip, body: Body, out: str | Path, *,
     from snhc.engine.render.renderer import Renderer
     from snhc.engine.sources.bapfile import BapFileSource
 
+    kind = output_kind(out)  # before Path(), which drops a folder's trailing /
     out = Path(out)
-    kind = output_kind(str(out))
     check_output(out, kind)
     check_body(body)
     first = int(clip.frame_numbers[0]) if clip.num_frames else 0
@@ -133,28 +133,29 @@ def render_frames(engine: Engine, frames: range, out: Path, kind: str,
     contact sheet, if asked, with progress on stderr. Outputs appear only when complete."""
     renderer = engine.renderer
     assert renderer is not None, "render_frames needs an engine with a renderer"
-    writer = open_writer(out, engine.fps, renderer.size, kind, first=first)
     picks = set(sheet_frames(frames)) if sheet is not None else set()
     thumbs: list[tuple[int, np.ndarray]] = []
-    bar = Progress(len(frames), label=out.name or str(out), quiet=quiet)
-    try:
-        for k in frames:
-            rgb = engine.render_frame(k)
-            writer.write(rgb, frame=first + k)
-            if k in picks:
-                thumbs.append((first + k, rgb))
-            bar.update()
-        staged = write_contact_sheet(thumbs, staging_file(sheet)) if sheet else None
-    except BaseException:  # Ctrl-C included: nothing half-written is left behind
-        writer.abort()
-        raise
-    finally:
-        bar.close()
-    try:
+    staged: Path | None = None
+    writer = open_writer(out, engine.fps, renderer.size, kind, first=first)
+    try:  # from here on, Ctrl-C or a failure leaves nothing half-written behind
+        bar = Progress(len(frames), label=out.name or str(out), quiet=quiet)
+        try:
+            for k in frames:
+                rgb = engine.render_frame(k)
+                writer.write(rgb, frame=first + k)
+                if k in picks:
+                    thumbs.append((first + k, rgb))
+                bar.update()
+        finally:
+            bar.close()
+        if sheet is not None:
+            staged = staging_file(sheet)
+            write_contact_sheet(thumbs, staged)
         path = writer.close()
         if sheet is not None and staged is not None:
             os.replace(staged, sheet)
     except BaseException:
+        writer.abort()
         if staged is not None:
             staged.unlink(missing_ok=True)
         raise

@@ -43,14 +43,16 @@ def build_parser(argv: list[str]) -> argparse.ArgumentParser:
             p.description = (mod.__doc__ or help_text).strip()
             p.formatter_class = argparse.RawDescriptionHelpFormatter
             mod.add_arguments(p)
-            p.set_defaults(_run=mod.run)
+            p.set_defaults(_run=mod.run, _parser=p)
     return parser
 
 
 def main(argv: list[str] | None = None) -> int:
     argv = sys.argv[1:] if argv is None else argv
     parser = build_parser(argv)
-    args = parser.parse_args(argv)
+    args, unknown = parser.parse_known_args(argv)
+    if unknown:  # a usage error shows the usage of the command it was typed for
+        getattr(args, "_parser", parser).error(f"unrecognized arguments: {' '.join(unknown)}")
     if not getattr(args, "_run", None):
         parser.print_help()
         return 0 if not argv else 2

@@ -64,17 +64,17 @@ def test_identical_frames_are_not_merged(tmp_path):
 
 
 def test_gif_frames_are_streamed_not_held(tmp_path):
-    """3,000 frames of 64x48 would hold 9 MB as palette images, 28 MB as RGB."""
-    rgb = frames(8, (64, 48))
-    writer = GifWriter(tmp_path / "long.gif", 30, (64, 48))
+    """1,000 frames of 96x72 would hold 7 MB as palette images, 21 MB as RGB."""
+    rgb = frames(8, (96, 72))
+    writer = GifWriter(tmp_path / "long.gif", 30, (96, 72))
     tracemalloc.start()
-    for i in range(3000):
+    for i in range(1000):
         writer.write(rgb[i % 8])
     peak = tracemalloc.get_traced_memory()[1]
     tracemalloc.stop()
     writer.close()
     assert peak < 3_000_000, f"peak {peak / 1e6:.1f} MB"
-    assert len(gif_delays(tmp_path / "long.gif")) == 3000
+    assert len(gif_delays(tmp_path / "long.gif")) == 1000
 
 
 def test_mp4_and_png_frames(tmp_path):
@@ -154,6 +154,7 @@ def test_a_device_is_not_an_output(tmp_path):
         ("slow.gif", 0.001, "a GIF frame lasts at most 655.35 s"),
         ("tiny.mp4", 1e-300, "an .mp4 stores 0.001 to 480 fps"),
         ("huge.mp4", 1e300, "an .mp4 stores 0.001 to 480 fps"),
+        ("fast.gif", 60, "a GIF plays at most 50 fps"),
         ("nan.gif", float("nan"), "not a positive number"),
         ("odd.mp4", 30, "even width and height"),
     ],

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import os
+
 import numpy as np
 import pytest
 
@@ -32,9 +34,9 @@ def test_mp4_with_contact_sheet(tmp_path, applause, nancy, capsys, ctx):
                  "--size", "160x120", "--contact-sheet"])
     assert code == 0
     printed = capsys.readouterr()
-    assert f"wrote {out} (12 frames, 160x120, 30 fps)" in printed.out
-    assert "12/12" in printed.err  # the progress bar reached the end
-    assert "dropped" in printed.out  # Nancy has no finger joints: the report says so
+    assert f"wrote {out} (12 frames 0..11, 160x120, 30 fps)" in printed.out
+    assert "clap.mp4: 12/12 frames in " in printed.err  # off a terminal: one final line
+    assert "<- BAP" not in printed.out  # the BAP -> joint table only with -v
     reader = imageio.get_reader(str(out))
     frames = [f for f in reader]
     assert reader.get_meta_data()["fps"] == 30
@@ -55,7 +57,11 @@ def test_gif_and_png_frames_match_the_deterministic_mode(tmp_path, applause, nan
                  "--frames", "40:44", "--size", "96x72", "--camera", "three-quarter"]) == 0
     with Image.open(gif) as im:
         assert im.n_frames == 4 and im.size == (96, 72)
-        assert im.info["duration"] == 30  # 1/30 s, in the GIF's 1/100 s steps
+        delays = []
+        for i in range(im.n_frames):
+            im.seek(i)
+            delays.append(im.info["duration"])
+        assert delays == [30, 40, 30, 30]  # frames start at k/30 s, to the 1/100 s
     names = sorted(p.name for p in folder.iterdir())
     assert names == [f"frame_{k:05d}.png" for k in range(40, 44)]
     pngs = [np.asarray(Image.open(folder / n).convert("RGB")) for n in names]
@@ -157,3 +163,242 @@ def test_readme_images_keep_third_party_renders_apart(tmp_path, ctx, nancy, appl
     top = player[:20, :100]  # the status line's box and glyphs
     # white glyphs on a box that halves the background behind it
     assert (top.min(axis=2) > 230).sum() > 20 and (top.max(axis=2) < 130).sum() > 200
+
+
+# -- the options every command that reads a .bap shares ---------------------------------------
+def test_verbose_prints_the_bap_table_and_quiet_prints_nothing(tmp_path, applause, nancy, capsys,
+                                                               ctx):
+    args = ["render", applause, "--body", nancy, "--frames", "0:2", "--size", "64x48"]
+    assert main([*args, "--out", str(tmp_path / "v.gif"), "-v"]) == 0
+    out, err = capsys.readouterr()
+    assert "<- BAP" in out and "dropped" in out and "wrote" in out  # Nancy has no fingers
+    assert main([*args, "--out", str(tmp_path / "q.gif"), "-q"]) == 0
+    out, err = capsys.readouterr()
+    assert out == "" and "frames in" not in err and (tmp_path / "q.gif").is_file()
+
+
+def max_angle(engine, joint: str) -> float:
+    """The largest rotation (degrees) of `joint` over the main character's clip."""
+    (_, char, anim), *_ = engine.characters()
+    j = anim.sampler.graph.index(joint)
+    times = np.arange(anim.sampler.num_frames) / anim.sampler.fps
+    w = np.abs(anim.sampler.sample(times).rotations[:, j, 0])
+    return float(np.degrees(2 * np.arccos(np.clip(w, 0, 1))).max())
+
+
+@pytest.mark.parametrize(("options", "degrees"), [([], 28.65), (["--unit", "vreng"], 90.0)])
+def test_unit_vreng_plays_a_vreng_sit_at_90_degrees(tmp_path, data_file, capsys, ctx,
+                                                     monkeypatch, options, degrees):
+    import snhc.tools.commands.render as render
+
+    seen = []
+    monkeypatch.setattr(render, "render_frames", lambda engine, *a, **k: seen.append(engine))
+    sit = data_file("bap/vreng_2020/sit.bap")  # hips and knees to 90 degrees, in VREng's unit
+    assert main(["render", str(sit), "--out", str(tmp_path / "sit.gif"), "-q", *options]) == 0
+    assert max_angle(seen[0], "l_hip") == pytest.approx(degrees, abs=0.01)
+    assert max_angle(seen[0], "r_knee") == pytest.approx(degrees, abs=0.01)
+
+
+@pytest.mark.parametrize("name", ["play", "render", "demo", "bap-info"])
+def test_every_command_that_reads_a_bap_takes_unit_and_layout(name, capsys):
+    with pytest.raises(SystemExit):
+        main([name, "--help"])
+    out = capsys.readouterr().out
+    assert "--unit {standard,vreng}" in out and "--layout {standard,n2068,vreng-old}" in out
+    if name != "bap-info":
+        assert "-q, --quiet" in out and "-v, --verbose" in out
+
+
+def test_a_usage_error_shows_the_subcommands_usage(capsys):
+    with pytest.raises(SystemExit) as stop:
+        main(["render", "x.bap", "--out", "x.gif", "--no-such-option"])
+    assert stop.value.code == 2
+    err = capsys.readouterr().err
+    assert err.startswith("usage: snhc render")
+    assert "unrecognized arguments: --no-such-option" in err
+
+
+# -- one frame-number convention: the file's -------------------------------------------------
+def test_frames_and_png_names_are_the_files_frame_numbers(tmp_path, applause, nancy, capsys, ctx):
+    from snhc.content.bap import read_bap, write_bap
+
+    clip = read_bap(applause)
+    clip.frame_numbers = clip.frame_numbers + 639  # as a tracked file numbers them: 639..697
+    tracked = write_bap(clip, tmp_path / "tracked.bap")
+    folder = tmp_path / "frames"
+    assert main(["render", str(tracked), "--body", nancy, "--out", f"{folder}/",
+                 "--frames", "639:641", "--size", "64x48", "--contact-sheet"]) == 0
+    assert "(2 frames 639..640," in capsys.readouterr().out
+    assert sorted(p.name for p in folder.iterdir()) == ["contact-sheet.png", "frame_00639.png",
+                                                        "frame_00640.png"]
+    assert main(["render", str(tracked), "--out", "x.gif", "--frames", "0:2"]) == 1
+    assert "outside the clip's frames 639:698" in capsys.readouterr().err
+
+
+# -- nothing lost, nothing half-written, every mistake one line -------------------------------
+def bap_with_fps(path, fps: str):
+    """Three frames of one shoulder BAP at the header's frame rate `fps`."""
+    mask = " ".join("1" if i == 30 else "0" for i in range(186))
+    path.write_text(f"3.1 rate {fps} 3\n" + "".join(f"{mask}\n{k} {k * 1000}\n" for k in range(3)))
+    return str(path)
+
+
+@pytest.fixture
+def empty_body(tmp_path):
+    from snhc.content.load import load_body
+    from snhc.content.model import Body
+    from snhc.content.pack import save_pack
+
+    avatar, _ = load_body(None)
+    return str(save_pack(Body("no-mesh", avatar.joints, [], avatar.materials), tmp_path / "p"))
+
+
+@pytest.mark.parametrize(
+    ("case", "message"),
+    [
+        (["--out", "{tmp}/folder.mp4"], "is a folder"),
+        (["--out", "{tmp}/keep.txt/x.mp4"], "keep.txt is a file, not a folder"),
+        (["--out", "{tmp}/keep.txt/frames/"], "keep.txt is a file, not a folder"),
+        (["--out", "/dev/null/x.mp4"], "/dev/null is a file, not a folder"),
+        (["--out", "{tmp}/full.mp4"], "is not a regular file"),
+        (["--out", "/proc/x.gif"], "cannot write"),
+        (["--out", "{tmp}/x.mp4", "--contact-sheet", "{tmp}/s.bap"], "the contact sheet is a .png"),
+        (["--out", "{tmp}/x.gif", "--fps-file", "0.001"], "a GIF frame lasts at most 655.35 s"),
+        (["--out", "{tmp}/x.mp4", "--fps-file", "1e-300"], "an .mp4 stores 0.001 to 480 fps"),
+        (["--out", "{tmp}/x.mp4", "--fps-file", "1e300"], "an .mp4 stores 0.001 to 480 fps"),
+        (["--out", "{tmp}/x.gif", "--body", "EMPTY"], "has no triangles to draw"),
+    ],
+)
+def test_bad_outputs_and_inputs_are_refused_before_rendering(tmp_path, applause, capsys, ctx,
+                                                             empty_body, case, message):
+    (tmp_path / "folder.mp4").mkdir()
+    (tmp_path / "keep.txt").write_text("keep")
+    (tmp_path / "full.mp4").symlink_to("/dev/full")
+    argv = ["render", applause]
+    for arg in case:
+        arg = arg.format(tmp=tmp_path).replace("EMPTY", empty_body)
+        if argv[-1] == "--fps-file":
+            argv[1] = bap_with_fps(tmp_path / "rate.bap", arg)
+            argv.pop()
+        else:
+            argv.append(arg)
+    before = sorted(tmp_path.rglob("*"))
+    assert main(argv) == 1
+    out, err = capsys.readouterr()
+    assert message in err and len(err.splitlines()) == 1 and "Traceback" not in err
+    assert "frames/s" not in err  # refused before the first frame
+    assert sorted(tmp_path.rglob("*")) == before and (tmp_path / "keep.txt").read_text() == "keep"
+
+
+@pytest.mark.parametrize("start", ["nan", "inf", "-inf", "1e308", "-1"])
+def test_a_with_start_that_is_no_time_is_a_usage_error(applause, capsys, start):
+    with pytest.raises(SystemExit) as stop:
+        main(["render", applause, "--with", f"{applause}@{start}", "--out", "x.gif"])
+    assert stop.value.code == 2
+    err = capsys.readouterr().err
+    assert err.startswith("usage: snhc render") and "START must be 0 to 86400 seconds" in err
+
+
+@pytest.mark.parametrize("name", ["keep.mp4", "keep.gif", "keep/"])
+def test_ctrl_c_leaves_the_old_output_and_no_partial_one(tmp_path, applause, capsys, ctx,
+                                                         monkeypatch, name):
+    from snhc.engine.engine import Engine
+
+    target = tmp_path / name
+    if name.endswith("/"):
+        target.mkdir()
+    else:
+        target.write_bytes(b"the earlier render")
+    drawn = []
+    real = Engine.render_frame
+
+    def interrupted(self, k):
+        drawn.append(k)
+        if len(drawn) == 3:
+            raise KeyboardInterrupt  # what Ctrl-C raises in the middle of the clip
+        return real(self, k)
+
+    monkeypatch.setattr(Engine, "render_frame", interrupted)
+    assert main(["render", applause, "--out", str(target), "--size", "64x48",
+                 "--contact-sheet"]) == 130
+    assert "interrupted" in capsys.readouterr().err
+    assert [p.name for p in tmp_path.iterdir()] == [target.name]  # no sheet, no temporary
+    if name.endswith("/"):
+        assert list(target.iterdir()) == []
+    else:
+        assert target.read_bytes() == b"the earlier render"
+
+
+def test_a_real_sigint_exits_130_and_leaves_nothing(tmp_path, applause):
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    cmd = [sys.executable, "-m", "snhc.tools.cli", "render", applause, "--out",
+           str(tmp_path / "clip.gif"), "--size", "64x48"]
+    run = subprocess.Popen(cmd, stderr=subprocess.PIPE, text=True,
+                           env={**os.environ, "OMP_NUM_THREADS": "1"})
+    deadline = time.monotonic() + 60
+    while not any(p.name.startswith(".clip.") for p in tmp_path.iterdir()):  # frames coming
+        assert run.poll() is None and time.monotonic() < deadline, run.stderr.read()
+        time.sleep(0.01)
+    run.send_signal(signal.SIGINT)
+    err = run.communicate(timeout=60)[1]
+    assert run.returncode == 130, err
+    assert "interrupted" in err and "Traceback" not in err
+    assert list(tmp_path.iterdir()) == []
+
+
+# -- bounded memory on long clips ------------------------------------------------------------
+def test_two_frames_of_a_300000_frame_clip_pose_only_what_they_need(tmp_path, applause, nancy,
+                                                                    ctx):
+    """Posing every frame would take 300,000 x 17 joints x 4 x 8 bytes = 163 MB for Nancy
+    (2.9 GB for the 296-BAP table the binding used to build)."""
+    import tracemalloc
+
+    from snhc.api import load_body, render
+    from snhc.content.bap import BapClip, read_bap
+
+    frames = 300_000
+    one = read_bap(applause)
+    row = one.values[20]  # a real pose, held: the clip costs no memory of its own
+    clip = BapClip("3.1", "long", 30.0, np.broadcast_to(row, (frames, row.size)),
+                   np.broadcast_to(one.masks[20], (frames, row.size)), np.arange(frames), 186)
+    with pytest.warns(UserWarning):  # Nancy's converter notes
+        body = load_body(nancy)
+    tracemalloc.start()
+    render(clip, body, f"{tmp_path / 'two'}/", size=(64, 48), frames=range(0, 2))
+    peak = tracemalloc.get_traced_memory()[1]
+    tracemalloc.stop()
+    assert sorted(p.name for p in (tmp_path / "two").iterdir()) == ["frame_00000.png",
+                                                                   "frame_00001.png"]
+    assert peak < 40_000_000, f"peak {peak / 1e6:.0f} MB"
+
+
+def test_a_3000_frame_gif_keeps_no_frames_in_memory(tmp_path, applause, nancy, ctx):
+    """The render loop and the GIF writer on 3,000 frames (real frames of Nancy clapping,
+    drawn once and handed out again so the test stays quick): holding them would take 27 MB."""
+    import tracemalloc
+
+    from PIL import Image
+
+    from snhc.content.bap import read_bap, write_bap
+    from snhc.engine.headless import build_engine, render_frames
+
+    clip = read_bap(applause)
+    reps = -(-3000 // clip.num_frames)
+    clip.values, clip.masks = np.tile(clip.values, (reps, 1))[:3000], np.tile(clip.masks,
+                                                                             (reps, 1))[:3000]
+    clip.frame_numbers = np.arange(3000)
+    long = write_bap(clip, tmp_path / "long.bap")
+    engine, _ = build_engine(str(long), nancy, (64, 48), "front", ctx=ctx, quiet=True)
+    drawn = [engine.render_frame(k) for k in range(0, 59, 6)]
+    engine.render_frame = lambda k: drawn[k % len(drawn)]
+    tracemalloc.start()
+    render_frames(engine, range(3000), tmp_path / "long.gif", "gif", quiet=True)
+    peak = tracemalloc.get_traced_memory()[1]
+    tracemalloc.stop()
+    with Image.open(tmp_path / "long.gif") as im:
+        assert im.n_frames == 3000
+    assert peak < 6_000_000, f"peak {peak / 1e6:.1f} MB"
