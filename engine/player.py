@@ -9,9 +9,13 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable
+from typing import TYPE_CHECKING
 
 from snhc.engine.clock import Clock
 from snhc.engine.engine import Engine
+
+if TYPE_CHECKING:
+    from snhc.engine.soundtrack import Soundtrack
 
 
 def status_line(name: str, clock: Clock, display_fps: float) -> str:
@@ -39,14 +43,17 @@ KEYS: dict[str, Callable[[Clock], None]] = {
 class Player:
     """The real-time loop: one clock tick, one scene update and one status line per display frame.
 
-    `running` turns False on Esc (`quit_reason` "escape").
+    `running` turns False on Esc (`quit_reason` "escape"). A `soundtrack` follows the clock
+    (state, speed, position) once per frame.
     """
 
     def __init__(self, engine: Engine, clock: Clock, name: str,
-                 now: Callable[[], float] = time.perf_counter) -> None:
+                 now: Callable[[], float] = time.perf_counter,
+                 soundtrack: Soundtrack | None = None) -> None:
         self.engine = engine
         self.clock = clock
         self.name = name
+        self.soundtrack = soundtrack
         self.running = True
         self.quit_reason = ""
         self._now = now
@@ -65,6 +72,8 @@ class Player:
     def frame(self) -> str:
         """Advance and draw one display frame; returns the status line to draw over it."""
         tick = self.clock.tick()
+        if self.soundtrack is not None:
+            self.soundtrack.follow(self.clock)
         self.engine.update(tick.time)
         wall = self._now()
         if self._last is not None and wall > self._last:

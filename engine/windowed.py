@@ -45,6 +45,7 @@ def play_window(
     quit_after: float | None = None,
     report: bool = True,
     also: Sequence[tuple[AnimationSource, float]] = (),
+    audio: str | Path | None = None,
 ) -> Player:
     """Play `source` on `body` in a glfw window until Esc or close; returns the player.
 
@@ -54,16 +55,24 @@ def play_window(
     `screenshot` saves the drawn frame number `screenshot_frame` (status line included) as a
     PNG; `quit_after` stops after that many wall seconds. Both are test hooks. `report` prints
     what the body does with the BAPs (driven, folded, dropped) first. `also` adds more
-    characters beside the first, each a (source, start time in seconds).
+    characters beside the first, each a (source, start time in seconds). `audio` is a sound
+    file played in step with the clock (`snhc.engine.soundtrack`; silent without a device).
     """
     from snhc.engine.render.keys import key_name
     from snhc.engine.render.window import Window, refresh_rate
 
     if not has_display():
         raise NoDisplayError(NO_DISPLAY)
+    soundtrack = None
+    if audio is not None:
+        from snhc.engine.soundtrack import open_soundtrack
+
+        soundtrack = open_soundtrack(audio)  # a bad file fails before the window opens
     try:
         win = Window(size, f"snhc play - {source.name}")
     except (NoDisplayError, NoContextError) as exc:
+        if soundtrack is not None:
+            soundtrack.close()
         raise type(exc)(f"{exc}; to render to a file instead: snhc render FILE.bap --out "
                         "out/clip.mp4") from exc
     engine = Engine(win.renderer)
@@ -75,7 +84,7 @@ def play_window(
         engine.set_camera(win.frame(box(points), camera, points=points))
         refresh = refresh_rate()
         clock = engine.make_clock(speed=speed, loop=loop, display_fps=refresh)
-        player = Player(engine, clock, source.name)
+        player = Player(engine, clock, source.name, soundtrack=soundtrack)
 
         def on_key(key: int, action: int, mods: int) -> None:
             name = key_name(key, action)
@@ -89,6 +98,8 @@ def play_window(
         player.quit_reason = player.quit_reason or "window closed"
         return player
     finally:
+        if soundtrack is not None:
+            soundtrack.close()
         engine.close()
         win.close()
 

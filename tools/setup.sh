@@ -16,7 +16,9 @@ fi
 
 need_apt=()
 "$python" -c 'import ensurepip, venv' 2>/dev/null || need_apt+=(python3-venv)
-for pkg in libegl1 libegl-mesa0 libgl1 libgl1-mesa-dri libglx-mesa0 xvfb xauth xdotool; do
+# libopenal1: pyglet's audio output for `play --audio` (without it the soundtrack plays silent)
+for pkg in libegl1 libegl-mesa0 libgl1 libgl1-mesa-dri libglx-mesa0 libopenal1 \
+           xvfb xauth xdotool; do
   dpkg -s "$pkg" >/dev/null 2>&1 || need_apt+=("$pkg")
 done
 # OSMesa is only the headless fallback, and newer Mesa releases dropped it: take it if offered.
