@@ -20,7 +20,8 @@ Per frame, down the body's tree (all frames at once, one joint at a time):
 
 The root translation is metres on the body: BVH units x (body leg length / BVH leg length),
 horizontal motion from the first frame's place, vertical above the lowest point the motion
-reaches (the floor). Intermediate joints, fingers and toes the file does not map are reported.
+reaches (the floor); a file with H-Anim names (snhc's own export) keeps the root's place as it
+is. Intermediate joints, fingers and toes the file does not map are reported.
 """
 
 from __future__ import annotations
@@ -94,8 +95,8 @@ def retarget(bvh: Bvh, body: Body, fps: float | None = None) -> Retargeted:
                         f"(CMU/Daz, Biovision, Mixamo or H-Anim); nothing to import")
     solver = _Solver(graph, assign, world_rot, world_pos, rest)
     values = solver.solve()
-    values[:, np.array(_TRANSLATION) - 1] = _translation(bvh, body, graph, assign, world_rot,
-                                                         world_pos, rest, align)
+    values[:, np.array(_TRANSLATION) - 1] = _translation(
+        bvh, body, graph, assign, world_rot, world_pos, rest, align, names.family == "H-Anim")
     written = np.zeros(NUM_BAPS, dtype=bool)
     written[np.array(solver.written, dtype=np.intp) - 1] = True
     written[np.array(_TRANSLATION) - 1] = True
@@ -226,8 +227,9 @@ def _assign_spine(spine: list[int], assign: dict[int, int], rest: np.ndarray,
 
 def _translation(bvh: Bvh, body: Body, graph: JointGraph, assign: dict[int, int],
                  world_rot: np.ndarray, world_pos: np.ndarray, rest: np.ndarray,
-                 align: np.ndarray) -> np.ndarray:
-    """(F, 3) BAPs 181-183 in mm: the root's path scaled by the leg-length ratio."""
+                 align: np.ndarray, absolute: bool) -> np.ndarray:
+    """(F, 3) BAPs 181-183 in mm: the root's path scaled by the leg-length ratio. `absolute`
+    (a file in the body's own frame, as `snhc export` writes them): the root's place as it is."""
     root_j = int(graph.roots[0])
     root_b = assign.get(root_j, 0)
     ankles = [j for j in assign if graph.names[j] in ("l_ankle", "r_ankle")]
@@ -236,17 +238,19 @@ def _translation(bvh: Bvh, body: Body, graph: JointGraph, assign: dict[int, int]
     bvh_leg = rest[root_b, 1] - np.mean([rest[assign[j], 1] for j in ankles]) \
         if ankles else np.ptp(rest[:, 1])
     scale = body_leg / bvh_leg if bvh_leg > 0 else 1.0  # BVH units -> model units
-    lowest = world_pos[..., 1].min()
-    for b, joint in enumerate(bvh.joints):  # End Sites: the toes too; the floor is under them
-        if joint.end is not None:
-            tip = world_pos[:, b] + world_rot[:, b] @ (align @ joint.end)
-            lowest = min(lowest, tip[:, 1].min())
-    floor = min((float(s.positions[:, 1].min()) for s in body.segments if len(s.positions)),
-                default=float(graph.centers[:, 1].min()))
-    path = world_pos[:, root_b]
-    t = np.empty_like(path)
-    t[:, [0, 2]] = scale * (path[:, [0, 2]] - path[0, [0, 2]])
-    t[:, 1] = scale * (path[:, 1] - lowest) - (graph.centers[root_j, 1] - floor)
+    path = world_pos[:, root_b] * scale
+    if absolute:
+        t = path - graph.centers[root_j]
+    else:
+        lowest = world_pos[..., 1].min()
+        for b, joint in enumerate(bvh.joints):  # End Sites: the toes too; the floor is under
+            if joint.end is not None:
+                tip = world_pos[:, b] + world_rot[:, b] @ (align @ joint.end)
+                lowest = min(lowest, tip[:, 1].min())
+        floor = min((float(s.positions[:, 1].min()) for s in body.segments if len(s.positions)),
+                    default=float(graph.centers[:, 1].min()))
+        t = path - path[0]
+        t[:, 1] = path[:, 1] - scale * lowest - (graph.centers[root_j, 1] - floor)
     mm = t * graph.metres_per_unit * 1e3
     axes = np.array([BAPS[n - 1].axis for n in _TRANSLATION])  # rows: +Y, +X, +Z
     return np.rint(mm @ axes.T).astype(np.int64)

@@ -1,0 +1,114 @@
+"""BVH -> BAP on real mocap: after import onto the built-in avatar and Nancy, every mapped limb
+bone points where the file's own FK points it (2°), the spine and neck chains too (5°), the walk
+walks; resampling keeps the motion."""
+
+from __future__ import annotations
+
+import warnings
+
+import numpy as np
+import pytest
+
+from snhc.api import load_body
+from snhc.content.bvh.reader import read_bvh
+from snhc.content.bvh.retarget import retarget
+from snhc.engine.pose import ClipBinding, JointGraph, forward_kinematics, joint_positions
+from snhc.engine.pose.skeleton import CHAINS
+
+BONES = (("shoulder", "elbow"), ("elbow", "wrist"), ("hip", "knee"), ("knee", "ankle"))
+LIMBS = [(f"{s}_{a}", f"{s}_{b}") for s in "lr" for a, b in BONES]
+FILES = ["cmu_walk", "karate"]
+BODIES = ["avatar", "nancy"]
+
+
+@pytest.fixture(scope="module")
+def imported(shared_data):
+    """(file, body) -> (result, graph, posed joint centres (F, J, 3), the file's FK positions)."""
+    cache: dict = {}
+
+    def get(file: str, body_name: str):
+        if (file, body_name) not in cache:
+            path = shared_data / "bvh" / f"{file}.bvh"
+            model = shared_data / "vrml" / "nancy_3name3d_v1.2b.wrl"
+            if not path.exists() or (body_name == "nancy" and not model.exists()):
+                pytest.skip(f"missing {path} or {model}")
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore")  # Nancy's file has naming notes
+                body = load_body(model if body_name == "nancy" else None)
+            bvh = read_bvh(path)
+            result = retarget(bvh, body)
+            graph = JointGraph.from_body(body)
+            binding = ClipBinding(result.clip, graph)
+            world = forward_kinematics(graph, binding.sample(np.arange(binding.num_frames)
+                                                             / binding.fps))
+            cache[file, body_name] = (result, graph, joint_positions(graph, world),
+                                      bvh.forward_kinematics()[1], bvh.names)
+        return cache[file, body_name]
+
+    return get
+
+
+def _angles(result, graph, posed, fk, names, a: str, b: str) -> np.ndarray:
+    """Per-frame angle (degrees) between the body's bone a->b and the file's bone."""
+    by_joint = {j: n for n, j in result.mapped.items()}
+    ours = posed[:, graph.index(b)] - posed[:, graph.index(a)]
+    theirs = fk[:, names.index(by_joint[b])] - fk[:, names.index(by_joint[a])]
+    cos = np.sum(ours * theirs, -1) / (np.linalg.norm(ours, axis=-1)
+                                       * np.linalg.norm(theirs, axis=-1))
+    return np.degrees(np.arccos(np.clip(cos, -1.0, 1.0)))
+
+
+@pytest.mark.parametrize("body", BODIES)
+@pytest.mark.parametrize("file", FILES)
+def test_limb_bones_point_where_the_files_bones_point(imported, file, body):
+    result, graph, posed, fk, names = imported(file, body)
+    for a, b in LIMBS:
+        worst = _angles(result, graph, posed, fk, names, a, b).max()
+        assert worst < 2.0, f"{a}->{b}: {worst:.2f}°"
+
+
+@pytest.mark.parametrize("body", BODIES)
+@pytest.mark.parametrize("file", FILES)
+def test_spine_and_neck_chains_end_to_end(imported, file, body):
+    result, graph, posed, fk, names = imported(file, body)
+    # the spine runs from its lowest mapped joint to the neck; the pelvis below it is the
+    # root's frame (docs/interchange.md)
+    spine = [n for n in CHAINS["spine"][0] if n in result.mapped.values()]
+    low, neck = spine[0], next(n for n in spine if n.startswith("vc"))
+    assert _angles(result, graph, posed, fk, names, low, neck).max() < 5.0
+    assert _angles(result, graph, posed, fk, names, neck, "skullbase").max() < 5.0
+
+
+@pytest.mark.parametrize("body", BODIES)
+def test_the_walk_walks(imported, body):
+    _, graph, posed, _, _ = imported("cmu_walk", body)
+    root = posed[:, graph.index("HumanoidRoot")]
+    assert root[-1, 2] - root[0, 2] > 2.5  # forward (+Z), metres: about 3.2 m on both
+    assert np.abs(root[:, 0]).max() < 0.2  # and straight
+    ahead = np.sign(posed[:, graph.index("l_ankle"), 2] - posed[:, graph.index("r_ankle"), 2])
+    assert np.count_nonzero(np.diff(ahead)) >= 4  # the feet overtake each other, step by step
+    feet = posed[:, [graph.index("l_ankle"), graph.index("r_ankle")], 1]
+    assert 0.0 < feet.min() < 0.1  # on the floor, not through it nor floating
+
+
+def test_the_report_names_what_was_mapped_and_left_out(imported):
+    walk = imported("cmu_walk", "nancy")[0]
+    assert walk.family == "CMU/Daz"
+    assert walk.mapped["lShldr"] == "l_shoulder" and walk.mapped["lShin"] == "l_knee"
+    assert {"lButtock", "lCollar", "chest", "lIndex1"} <= set(walk.left_out)  # Nancy has none
+    karate = imported("karate", "avatar")[0]
+    assert karate.family == "Biovision" and not karate.left_out
+    assert karate.mapped["LeftShoulder"] == "l_shoulder"
+    assert karate.mapped["LeftCollar"] == "l_sternoclavicular"
+    assert "left out" in walk.report() and "lButtock" in walk.report()
+
+
+def test_resampling_keeps_the_motion(shared_data):
+    bvh = read_bvh(shared_data / "bvh" / "cmu_walk.bvh")
+    body = load_body(None)
+    full = retarget(bvh, body).clip
+    slow = retarget(bvh, body, fps=30).clip
+    assert slow.fps == 30 and slow.num_frames == 86  # 2.858 s of 120 fps frames
+    # 120 / 30 = 4: every resampled frame is an original one, to rounding
+    diff = np.abs(slow.values - full.values[::4][:86])
+    assert diff.max() <= 2
