@@ -116,3 +116,22 @@ def test_a_body_with_two_roots_is_one_clear_error(clips, tmp_path):
     body = Body("two", joints, [], [])
     with pytest.raises(SnhcError, match="2 root joints"):
         write_bvh(clips["bof"], body, tmp_path / "two.bvh")
+
+
+def test_bap_to_bvh_to_bap_gives_the_same_values(clips, bodies, tmp_path):
+    """Through the BVH reader and retargeting (`import_bvh`): on the avatar, which has every
+    joint, each rotation BAP comes back to 0.01°; on Nancy, whose folded joints carry several
+    BAPs in one rotation, the values differ but the pose is the same (FK to 1e-4)."""
+    from snhc.content.bvh import import_bvh
+
+    avatar, nancy = bodies["avatar"], bodies["nancy"]
+    rotations = [b.number - 1 for b in BAPS if b.kind == "rotation"
+                 and b.joint in {j.name for j in avatar.joints}]
+    for clip_name, clip in clips.items():
+        back = import_bvh(write_bvh(clip, avatar, tmp_path / f"{clip_name}.bvh"), avatar)
+        assert (back.num_frames, back.fps) == (clip.num_frames, clip.fps)
+        degrees = np.degrees((back.values[:, rotations] - clip.values[:, rotations]) * 1e-5)
+        assert np.abs(degrees).max() < 0.01, clip_name
+        back = import_bvh(write_bvh(clip, nancy, tmp_path / f"n-{clip_name}.bvh"), nancy)
+        np.testing.assert_allclose(snhc.joint_positions(back, nancy),
+                                   snhc.joint_positions(clip, nancy), atol=1e-4)
