@@ -98,6 +98,15 @@ def test_bvh_to_bap_goes_through_import_bvh(tmp_path, applause, monkeypatch, cap
     assert np.array_equal(snhc.read_bap(out).values, clip.values)
 
 
+def test_real_bvh_to_bap(tmp_path, data_file, capsys):
+    out = tmp_path / "walk.bap"
+    assert main(["export", str(data_file("bvh/cmu_walk.bvh")), "-o", str(out)]) == 0
+    printed = capsys.readouterr().out
+    assert "joints mapped" in printed and f"wrote {out} (" in printed
+    clip = snhc.read_bap(out)
+    assert clip.fps == 120 and clip.num_frames > 100
+
+
 def test_bvh_import_missing_is_one_line(tmp_path, monkeypatch, capsys):
     monkeypatch.delattr(snhc.content.bvh, "import_bvh", raising=False)
     motion = tmp_path / "walk.bvh"
