@@ -22,7 +22,30 @@ _NORMAL_QUANTUM = 1e-4
 # most 5 vertices, at most 28 faces at a vertex).
 MAX_EAR_CLIP = 256  # polygon vertices; larger polygons are fanned
 MAX_SMOOTH_FACES = 256  # faces at one vertex for crease-angle smoothing; beyond: flat
+# Ear clipping costs about n (n + 64) units (~1 us each) for a polygon of n corners: n clips,
+# each a few numpy calls over up to n points. The units of one file's polygons of 5 or more
+# corners are charged before any is clipped (5 000 spirals of 256 corners would take minutes).
+# Real models: polygons of at most 5 corners (Nancy, the most: 690 units).
+MAX_EAR_CLIP_WORK = 10_000_000
 _PAIRS_PER_CHUNK = 1 << 22
+
+
+class WorkLimit(Exception):
+    """A file's polygons need more ear-clipping work than its `Work` allows."""
+
+
+class Work:
+    """The ear-clipping units left to one file (shared by every IndexedFaceSet in it)."""
+
+    def __init__(self, limit: int | None = None) -> None:
+        self.limit = MAX_EAR_CLIP_WORK if limit is None else limit
+        self.spent = 0
+
+    def spend(self, units: int) -> None:
+        self.spent += units
+        if self.spent > self.limit:
+            raise WorkLimit(f"triangulating the polygons takes {self.spent:,} ear-clipping "
+                            f"units, over the file's {self.limit:,} (MAX_EAR_CLIP_WORK)")
 
 
 @dataclass
@@ -332,10 +355,13 @@ def polygon_normals(coords: np.ndarray, faces: list[np.ndarray]) -> np.ndarray:
 
 
 def _triangulate_faces(
-    coords: np.ndarray, faces: list[np.ndarray], warn: list[str]
+    coords: np.ndarray, faces: list[np.ndarray], warn: list[str], work: Work | None
 ) -> tuple[np.ndarray, ...]:
     """Face-local corner numbers (T, 3) of every triangle, and the face (T,) it came from."""
     lengths = np.array([len(f) for f in faces])
+    if work is not None:  # quads cost a constant each: only larger polygons are charged
+        clipped = lengths[(lengths > 4) & (lengths <= MAX_EAR_CLIP)].astype(np.int64)
+        work.spend(int(np.sum(clipped * (clipped + 64))))
     tri = np.flatnonzero(lengths == 3)  # the common case, in bulk
     corners, owner = [np.tile(_TRIANGLE, (len(tri), 1))], [tri]
     huge = 0
@@ -369,12 +395,14 @@ def indexed_face_set(
     normal_index: np.ndarray | None = None,
     normal_per_vertex: bool = True,
     warnings: list[str] | None = None,
+    work: Work | None = None,
 ) -> Mesh:
     """Triangulate an IndexedFaceSet (polygons of any size, concave ones too).
 
     With explicit `normals` the author's normals are kept (per vertex or per face, through
     `normal_index` as VRML defines it); otherwise they come from `crease_angle`. `ccw=False`
     faces are re-wound so every output triangle is counter-clockwise seen from outside.
+    Ear clipping is charged to `work`, the file's budget, before it starts (WorkLimit).
     """
     warn = warnings if warnings is not None else []
     coords = np.asarray(coords, np.float64).reshape(-1, 3)
@@ -401,7 +429,7 @@ def indexed_face_set(
         nidx = [nidx[k] for k in keep] if nidx is not None else None
     if not faces:
         return empty_mesh()
-    local, tri_face = _triangulate_faces(coords, faces, warn)
+    local, tri_face = _triangulate_faces(coords, faces, warn, work)
     offsets = np.r_[0, np.cumsum([len(f) for f in faces])[:-1]]
     corner = (local + offsets[tri_face][:, None]).reshape(-1)  # index into the flat corners
     tris = np.concatenate(faces)[corner].reshape(-1, 3)

@@ -3,16 +3,18 @@
 from __future__ import annotations
 
 from snhc.content import geometry
+from snhc.content.errors import ParseError
 from snhc.content.hanim.nodes import PRIMITIVES, get
 from snhc.content.model import Material
 from snhc.content.vrml.scene import Node
 
 
-def mesh(geom: Node, where: str, warnings: list[str],
-         skipped: dict[str, int]) -> tuple[geometry.Mesh | None, Node | None]:
+def mesh(geom: Node, where: str, warnings: list[str], skipped: dict[str, int],
+         work: geometry.Work | None = None) -> tuple[geometry.Mesh | None, Node | None]:
     """The mesh of a geometry node and the Coordinate node it indexes (for skinning).
 
-    `where` names the segment in warnings; unsupported geometry is counted in `skipped`.
+    `where` names the segment in warnings; unsupported geometry is counted in `skipped`;
+    ear clipping is charged to `work`, the file's budget (a ParseError here past it).
     """
     kind = geom.type
     if kind == "IndexedFaceSet":
@@ -23,16 +25,20 @@ def mesh(geom: Node, where: str, warnings: list[str],
         normal = get(geom, "normal", None)
         vectors = get(normal, "vector", None) if normal is not None else None
         found: list[str] = []
-        result = geometry.indexed_face_set(
-            points,
-            get(geom, "coordIndex", []),
-            ccw=bool(get(geom, "ccw", True)),
-            crease_angle=float(get(geom, "creaseAngle", 0.0)),
-            normals=vectors,
-            normal_index=get(geom, "normalIndex", None),
-            normal_per_vertex=bool(get(geom, "normalPerVertex", True)),
-            warnings=found,
-        )
+        try:
+            result = geometry.indexed_face_set(
+                points,
+                get(geom, "coordIndex", []),
+                ccw=bool(get(geom, "ccw", True)),
+                crease_angle=float(get(geom, "creaseAngle", 0.0)),
+                normals=vectors,
+                normal_index=get(geom, "normalIndex", None),
+                normal_per_vertex=bool(get(geom, "normalPerVertex", True)),
+                warnings=found,
+                work=work,
+            )
+        except geometry.WorkLimit as exc:
+            raise ParseError(f"IndexedFaceSet: {exc}", *geom.loc) from None
         warnings += [f"segment {where!r}: {w}" for w in found]
         return result, coord
     if kind in PRIMITIVES:

@@ -24,9 +24,19 @@ from snhc.content.hanim.nodes import (
 from snhc.content.vrml.scene import Node
 
 # USE inside USE can make a small file describe an exponential tree (DEF G2 Group { children
-# [USE G1 USE G1] } ...): the walk stops there. Real models: under 200 nodes and 100 shapes.
+# [USE G1 USE G1] } ...): the walk stops there, before it copies what a limit would refuse.
+# Real models: under 200 nodes, 100 shapes, 25 000 vertices and 42 000 triangles, and nodes
+# nested 26 deep.
 MAX_VISITS = 1_000_000
 MAX_SHAPES = 20_000
+MAX_DEPTH = 256  # nodes nested in the walk (a chain of USEs can nest deeper than the text)
+MAX_VERTICES = 1_000_000
+MAX_TRIANGLES = 2_000_000
+MAX_OUTPUT_BYTES = 256 << 20  # the body.bdp text, estimated as below
+# body.bdp bytes per vertex (a position and a normal row) and per triangle (an index and a
+# face-normal row): floats are written as repr(float32 value), about 19 characters each.
+BDP_VERTEX_BYTES = 120
+BDP_TRIANGLE_BYTES = 80
 
 
 @dataclass
@@ -76,6 +86,10 @@ class Walker:
         self.sites: list[Site] = []
         self.shapes = 0
         self.visits = 0
+        self.depth = 0
+        self.vertices = 0  # placed so far, every USE copy counted
+        self.triangles = 0
+        self.work = geometry.Work()  # the file's ear-clipping budget
         self._meshes: dict[int, tuple[geometry.Mesh | None, Node | None]] = {}
         self.two_sided = 0
         self.skipped: dict[str, int] = {}
@@ -119,6 +133,16 @@ class Walker:
         if self.visits > MAX_VISITS:
             raise ParseError(f"the humanoid expands to more than {MAX_VISITS:,} nodes through "
                              "USE (MAX_VISITS)", *node.loc)
+        if self.depth >= MAX_DEPTH:
+            raise ParseError(f"nodes nested deeper than {MAX_DEPTH} through USE (MAX_DEPTH)",
+                             *node.loc)
+        self.depth += 1
+        try:
+            self._visit(node, m, joint, seg)
+        finally:
+            self.depth -= 1
+
+    def _visit(self, node: Node, m: np.ndarray, joint: int, seg: SegmentRec | None) -> None:
         kind = node.type
         if kind in JOINT:
             self.joint(node, m, joint)
@@ -169,7 +193,8 @@ class Walker:
                     self.warnings.append(message)
             seg = self._loose(max(joint, 0))
         if id(geom) not in self._meshes:  # a USEd geometry is triangulated once
-            self._meshes[id(geom)] = shapes.mesh(geom, seg.name, self.warnings, self.skipped)
+            self._meshes[id(geom)] = shapes.mesh(geom, seg.name, self.warnings, self.skipped,
+                                                 self.work)
         mesh, coord = self._meshes[id(geom)]
         if mesh is None:
             return
@@ -179,10 +204,25 @@ class Walker:
         if self.shapes > MAX_SHAPES:
             raise ParseError(f"the humanoid has more than {MAX_SHAPES:,} shapes (MAX_SHAPES)",
                              *node.loc)
+        self._charge(mesh, node)
         finite(m, node)
         placed = mesh.transformed(m)
         finite(placed.positions, node)
         seg.pieces.append(Piece(placed, self.materials.index(node), coord))
+
+    def _charge(self, mesh: geometry.Mesh, node: Node) -> None:
+        """Count a copy of `mesh` against the body limits before it is made."""
+        self.vertices += mesh.num_vertices
+        self.triangles += mesh.num_triangles
+        size = self.vertices * BDP_VERTEX_BYTES + self.triangles * BDP_TRIANGLE_BYTES
+        for count, limit, what, name in (
+            (self.vertices, MAX_VERTICES, "vertices", "MAX_VERTICES"),
+            (self.triangles, MAX_TRIANGLES, "triangles", "MAX_TRIANGLES"),
+            (size, MAX_OUTPUT_BYTES, "bytes of body.bdp", "MAX_OUTPUT_BYTES"),
+        ):
+            if count > limit:
+                raise ParseError(f"the humanoid's shapes, every USE copy counted, come to more "
+                                 f"than {limit:,} {what} ({name})", *node.loc)
 
     def _loose(self, joint: int) -> SegmentRec:
         if joint not in self.loose:

@@ -138,9 +138,13 @@ class Parser:
         if tok == "USE":
             lex.next()
             name, npos = lex.word("a name after USE")
-            node = self.scopes[-1].defs.get(name)
+            scope = self.scopes[-1]
+            node = scope.defs.get(name)
             if node is None:
                 self.warn(f"USE of undefined name {name!r} (ignored)", npos)
+            elif scope.encloses(node):
+                raise self.src.error(f"USE {name} inside the {node.type} it names (DEF at line "
+                                     f"{node.loc[1]}): a cycle", npos)
             return node
         if tok == "NULL":
             lex.next()
@@ -186,18 +190,21 @@ class Parser:
         elif type_name == "Script":
             spec = NodeSpec("Script", dict(spec.fields), dict(spec.events))
         node = Node(type_name, spec.make_fields(), def_name, loc, None, proto)
+        scope = self.scopes[-1]
         if def_name is not None:  # visible to USE inside its own fields (e.g. Script)
-            self.scopes[-1].defs[def_name] = node
+            scope.defs[def_name] = node
+        scope.open(node)
         self._node_body(node, spec, known=type_name in self.specs or proto is not None)
         tok, end = lex.next()
         if tok != "}":
             raise self.src.error(f"expected '}}' to close {type_name}, found {describe(tok)}",
                                  end)
+        scope.close()
         self.depth -= 1
         if proto is not None and len(self.scopes) == 1:
             # Inside a PROTO body instances stay templates: they are built at clone time.
             fresh_defaults(proto, node.fields, self.budget)
-            node.body = instantiate(proto, node.fields, self.budget)
+            node.body = instantiate(proto, node.fields, self.budget, loc)
         elif type_name == "Inline" and self.resolver is not None and len(self.scopes) == 1:
             node.body = self.resolver.inline(node.fields["url"], loc)
         return node

@@ -33,6 +33,7 @@ class ProtoDef:
     routes: list[Route] = field(default_factory=list)
     url: list[str] | None = None
     source: str | None = None  # for a resolved EXTERNPROTO: the file and name it came from
+    size: int | None = field(default=None, repr=False, compare=False)  # see expanded_size
 
 
 def is_field_target(decl: FieldDecl | None, name: str) -> bool:
@@ -50,19 +51,67 @@ class Budget:
         self.max_nodes = max_nodes
         self.count = 0
 
-    def spend(self, loc: Loc, n: int = 1) -> None:
+    def spend(self, loc: Loc, n: int = 1, what: str = "") -> None:
         self.count += n
         if self.count > self.max_nodes:
+            made = f"{what} makes {n:,} nodes: " if what else ""
             raise ParseError(
-                f"more than {self.max_nodes} nodes (max_nodes): input too large",
+                f"{made}more than {self.max_nodes} nodes (max_nodes): input too large",
                 loc[0],
                 loc[1],
                 loc[2],
             )
 
 
-def instantiate(proto: ProtoDef, values: dict[str, object], budget: Budget) -> list[Node] | None:
-    """A fresh copy of the PROTO body for an instance with these interface values."""
+def instantiate(proto: ProtoDef, values: dict[str, object], budget: Budget,
+                loc: Loc) -> list[Node] | None:
+    """A fresh copy of the PROTO body for an instance at `loc` with these interface values.
+
+    The copy's size, nested PROTO instances included, is known from the templates: it is
+    charged to `budget` before anything is copied, so PROTOs that double at every level stop
+    at the first instance that would pass the limit instead of after millions of copies.
+    """
+    if proto.body is None:
+        return None
+    what = f"an instance of PROTO {proto.name}" if proto.name else "a copy of a field default"
+    budget.spend(loc, expanded_size(proto), what)
+    return _build(proto, values)
+
+
+def expanded_size(proto: ProtoDef) -> int:
+    """How many nodes `_build` makes for one instance of `proto` (computed once per PROTO)."""
+    if proto.size is None:
+        proto.size = _size(proto.body or [])
+    return proto.size
+
+
+def _size(roots: list[Node]) -> int:
+    """The nodes `_build` clones from these templates: each distinct node reached through its
+    node fields and Inline body once, plus a fresh body for every PROTO instance among them."""
+    seen: set[int] = set()
+    total = 0
+    stack = list(roots)
+    while stack:
+        node = stack.pop()
+        if id(node) in seen:
+            continue
+        seen.add(id(node))
+        total += 1
+        for value in node.fields.values():
+            if isinstance(value, Node):
+                stack.append(value)
+            elif isinstance(value, list) and value and isinstance(value[0], Node):
+                stack.extend(v for v in value if isinstance(v, Node))
+        if node.proto is not None:
+            if node.proto.body is not None:
+                total += expanded_size(node.proto)
+        elif node.body is not None:
+            stack.extend(node.body)
+    return total
+
+
+def _build(proto: ProtoDef, values: dict[str, object]) -> list[Node] | None:
+    """The copy itself (its size already charged)."""
     if proto.body is None:
         return None
     memo: dict[int, Node] = {}
@@ -80,11 +129,10 @@ def instantiate(proto: ProtoDef, values: dict[str, object], budget: Budget) -> l
         done = memo.get(id(node))
         if done is not None:
             return done
-        budget.spend(node.loc)
         new = memo[id(node)] = Node(node.type, {}, node.def_name, node.loc, None, node.proto)
         new.fields = {k: sub(v) for k, v in node.fields.items()}
         if node.proto is not None:
-            new.body = instantiate(node.proto, new.fields, budget)
+            new.body = _build(node.proto, new.fields)
         elif node.body is not None:  # an Inline's loaded roots
             new.body = [clone(n) for n in node.body]
         return new
@@ -134,4 +182,4 @@ def _same_nodes(value: object, default: object) -> bool:
 def _copy(node: Node, budget: Budget) -> Node:
     """A deep copy of a node (a one-node PROTO body with no interface)."""
     holder = ProtoDef("", NodeSpec("", {}, {}), [node], node.loc)
-    return instantiate(holder, {}, budget)[0]
+    return instantiate(holder, {}, budget, node.loc)[0]

@@ -111,6 +111,28 @@ class Scope:
     protos: dict[str, ProtoDef] = field(default_factory=dict)
     routes: list[Route] = field(default_factory=list)
     proto: ProtoDef | None = None  # the PROTO whose body this is (for IS)
+    opened: list[Node] = field(default_factory=list)  # nodes being read, outermost first
+    _open_ids: set[int] = field(default_factory=set)
+
+    def open(self, node: Node) -> None:
+        """`node`'s fields are being read: a USE of it now would be inside itself."""
+        self.opened.append(node)
+        self._open_ids.add(id(node))
+
+    def close(self) -> None:
+        self._open_ids.discard(id(self.opened.pop()))
+
+    def encloses(self, node: Node) -> bool:
+        """Whether a USE of `node` here would make it its own descendant: a cycle. A Script's
+        fields may name the Script or a node around it; they are references, not children."""
+        if id(node) not in self._open_ids:
+            return False
+        for outer in reversed(self.opened):
+            if outer.type == "Script":
+                return False
+            if outer is node:
+                return True
+        return False
 
 
 def find_proto(scopes: list[Scope], name: str) -> ProtoDef | None:

@@ -59,6 +59,7 @@ class _Frame:
     nodes: list[Node] = field(default_factory=list)  # Scene, ProtoBody, fieldValue children
     values: dict[str, object] = field(default_factory=dict)  # ProtoInstance field values
     skip: bool = False  # inside a USE element or an ignored element
+    opened: bool = False  # the node is open in the current scope until the element ends
 
 
 class X3DReader:
@@ -151,6 +152,8 @@ class X3DReader:
 
     def _end(self, tag: str) -> None:
         frame = self.stack.pop()
+        if frame.opened:
+            self.scopes[-1].close()
         if frame.skip and frame.node is None:
             return
         handler = getattr(self, "_end_" + tag, None) if tag in _STATEMENTS else None
@@ -180,6 +183,9 @@ class X3DReader:
             if node is None:
                 self._warn(loc, f"USE of undefined name {use!r} (ignored)")
                 return _Frame(tag, loc, skip=True)
+            if self.scopes[-1].encloses(node):
+                raise self._error(loc, f"USE {use} inside the {node.type} it names (DEF at "
+                                       f"line {node.loc[1]}): a cycle")
             spec = self.specs.get(node.type)
             container = attrs.get("containerField") or (spec.container if spec else "children")
             return _Frame(tag, loc, node=node, container=container, skip=True)
@@ -194,8 +200,9 @@ class X3DReader:
         self._set_attrs(node, spec, attrs, loc, known=tag in self.specs)
         if node.def_name:
             self.scopes[-1].defs[node.def_name] = node
+        self.scopes[-1].open(node)
         container = attrs.get("containerField") or spec.container
-        return _Frame(tag, loc, node=node, spec=spec, container=container)
+        return _Frame(tag, loc, node=node, spec=spec, container=container, opened=True)
 
     def _set_attrs(self, node: Node, spec: NodeSpec, attrs: dict[str, str], loc: Loc,
                    known: bool) -> None:
@@ -352,8 +359,9 @@ class X3DReader:
         node = Node(name, proto.spec.make_fields(), attrs.get("DEF"), loc, None, proto)
         if node.def_name:
             self.scopes[-1].defs[node.def_name] = node
+        self.scopes[-1].open(node)
         return _Frame(tag, loc, node=node, spec=proto.spec, proto=proto,
-                      container=attrs.get("containerField") or "children")
+                      container=attrs.get("containerField") or "children", opened=True)
 
     def _end_ProtoInstance(self, frame: _Frame) -> None:
         node = frame.node
@@ -362,7 +370,7 @@ class X3DReader:
             return
         if not self._in_proto_body():
             fresh_defaults(frame.proto, node.fields, self.budget)
-            node.body = instantiate(frame.proto, node.fields, self.budget)
+            node.body = instantiate(frame.proto, node.fields, self.budget, frame.loc)
         self._attach(node, frame.container, frame.loc)
 
     def _start_fieldValue(self, tag, attrs, loc, parent) -> _Frame:
