@@ -233,3 +233,12 @@ def test_root_translation_moves_the_whole_body(bodies, shared_data, tmp_path):
     np.testing.assert_allclose([read[j.name] for j in body.joints], fk[last], atol=1e-5)
     root = body.centers[body.joint_index("HumanoidRoot")]
     assert read["HumanoidRoot"][2] - root[2] == pytest.approx(0.03 * last, abs=1e-5)
+
+
+def test_the_front_door_takes_paths(shared_data, tmp_path):
+    clip = shared_data / "bap" / "epfl_1998" / "bof.bap"
+    paths = snhc.export_gltf(str(clip), None, tmp_path / "bof.glb")
+    assert paths == [tmp_path / "bof.glb"]
+    gltf, _ = load(paths[0])
+    assert len(gltf.nodes) == len(snhc.load_body().joints) + 1  # the joints and the mesh node
+    assert snhc.export_bvh(clip, None, tmp_path / "bof.bvh").read_text().startswith("HIERARCHY")
