@@ -51,6 +51,13 @@ class ManualTime:
 class Clock:
     """Fixed-step playback clock for a clip of `frames` frames at `fps` (frames=None: live)."""
 
+    # set by `_anchor`, on every control
+    _anchor_time: float
+    _anchor_wall: float
+    _last_absolute: int
+    _last_wall: float
+    _last_frame: int
+
     def __init__(
         self,
         fps: float,
@@ -107,7 +114,7 @@ class Clock:
         absolute = math.floor(raw * self.fps + _EPS)
         t = self._resolve(raw)  # may reach the end and stop
         advanced = 0 if was_paused else max(0, absolute - self._last_absolute)
-        if self.finished and not was_paused:  # count only the frames up to the last one
+        if self.finished and not was_paused and self.frames is not None:  # up to the last one
             advanced = max(0, min(advanced, self.frames - 1 - self._last_frame))
         first = self.ticks == 0
         dropped = 0 if first else max(0, advanced - 1)
@@ -196,8 +203,9 @@ class Clock:
         if self.frames is None:
             return max(raw, 0.0)
         if self.loop:
-            t = raw % self.duration
-            return 0.0 if self.duration - t < _EPS / self.fps else t  # a hair before the wrap
+            duration = self.frames / self.fps
+            t = raw % duration
+            return 0.0 if duration - t < _EPS / self.fps else t  # a hair before the wrap
         last = (self.frames - 1) / self.fps
         if raw >= last + _EPS / self.fps:
             if at_end_pause and not self._paused:

@@ -58,10 +58,10 @@ class World:
         """(entity, component, ...) for every entity holding all of `ctypes`, in creation order."""
         stores = [self._stores.get(c, {}) for c in ctypes]
         smallest = min(stores, key=len)
-        common = smallest.keys()
+        common = set(smallest)
         for s in stores:
             if s is not smallest:
-                common = common & s.keys()
+                common &= s.keys()
         for entity in sorted(common):
             yield (entity, *[s[entity] for s in stores])
 

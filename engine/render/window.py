@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
+from typing import Any
 
 import glfw
 import moderngl
@@ -77,7 +78,8 @@ class Window:
         glfw.set_cursor_pos_callback(self._win, self._cursor_pos)
         glfw.set_scroll_callback(self._win, self._scroll)
         glfw.set_framebuffer_size_callback(self._win, self._framebuffer_size)
-        glfw.set_drop_callback(self._win, lambda _w, paths: self.on_drop and self.on_drop(paths))
+        # glfw's stub says (window, count, path); the wrapper really passes (window, paths)
+        glfw.set_drop_callback(self._win, self._dropped)  # type: ignore[arg-type]
 
     # -- the loop ----------------------------------------------------------------------------
     @property
@@ -89,7 +91,8 @@ class Window:
 
     @property
     def framebuffer_size(self) -> tuple[int, int]:
-        return tuple(glfw.get_framebuffer_size(self._win))
+        w, h = glfw.get_framebuffer_size(self._win)
+        return int(w), int(h)
 
     def poll(self) -> None:
         glfw.poll_events()
@@ -160,6 +163,10 @@ class Window:
         if self._button is not None and self._cursor is not None:
             self.drag(x - self._cursor[0], y - self._cursor[1], self._button)
         self._cursor = (x, y)
+
+    def _dropped(self, _win: Any, paths: Any) -> None:
+        if self.on_drop is not None:
+            self.on_drop(list(paths))
 
     def _scroll(self, _win, _x: float, y: float) -> None:
         self.scroll(y)

@@ -6,6 +6,7 @@ when that source is opened, so the player never imports the tracker (or torch) u
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from importlib.metadata import EntryPoint, entry_points
 from pathlib import Path
 
@@ -45,8 +46,8 @@ def open_source(spec: str | Path) -> AnimationSource:
     name, sep, arg = text.partition(":")
     plugins = available_sources()
     if sep and name in plugins and name != "bap":
-        cls = source_class(name)
-        return cls(arg) if arg else cls()
+        make: Callable[..., AnimationSource] = source_class(name)  # NAME:ARG -> cls(ARG)
+        return make(arg) if arg else make()
     path = Path(arg if sep and name == "bap" else text)
     if not path.is_file():
         hint = ""
@@ -54,4 +55,5 @@ def open_source(spec: str | Path) -> AnimationSource:
             hint = (f" (nor a source plugin {name!r}; registered: "
                     f"{', '.join(sorted(plugins)) or 'none'})")
         raise SourceError(f"{path}: no such animation file{hint}")
-    return source_class("bap")(path)
+    bap: Callable[[Path], AnimationSource] = source_class("bap")
+    return bap(path)
