@@ -35,15 +35,18 @@ def export_gltf(clip: BapClip, body: Body, out: str | Path,
     buffer = BufferBuilder()
     nodes = joint_nodes(body, scale)
     document: dict[str, Any] = {"asset": asset(body), "scene": 0, "nodes": nodes}
-    roots = [int(r) for r in graph.roots]
+    skeleton = int(graph.roots[0])
+    if len(graph.roots) > 1:  # a skin's joints need one common root: an untransformed node
+        nodes.append({"name": "skeleton", "children": [int(r) for r in graph.roots]})
+        skeleton = len(nodes) - 1
+    top = [skeleton]
     mesh = add_mesh(buffer, body, scale)
-    top = roots
     if mesh is not None:
         document["meshes"] = [mesh]
         document["materials"] = [material_json(m) for m in body.materials]
-        document["skins"] = [skin(buffer, body, scale, roots)]
+        document["skins"] = [skin(buffer, body, scale, skeleton)]
         nodes.append({"name": mesh["name"], "mesh": 0, "skin": 0})  # at the scene root, as
-        top = [len(nodes) - 1, *roots]  # glTF wants for a skinned mesh (its transform unused)
+        top.insert(0, len(nodes) - 1)  # glTF wants for a skinned mesh (its transform unused)
     document["scenes"] = [{"name": body.name or "body", "nodes": top}]
     document["animations"] = [add_animation(buffer, clip, graph, scale, progress)]
     return write_gltf(document, buffer, Path(out))
@@ -65,16 +68,13 @@ def joint_nodes(body: Body, scale: float) -> list[dict[str, Any]]:
     return nodes
 
 
-def skin(buffer: BufferBuilder, body: Body, scale: float, roots: list[int]) -> dict[str, Any]:
+def skin(buffer: BufferBuilder, body: Body, scale: float, skeleton: int) -> dict[str, Any]:
     """All joints, with inverse bind matrices T(−c) (column-major: translation in 12..14)."""
     count = len(body.joints)
     matrices = np.tile(np.eye(4, dtype=np.float32).reshape(16), (count, 1))
     matrices[:, 12:15] = -body.centers * scale
-    doc: dict[str, Any] = {"name": body.name or "body", "joints": list(range(count)),
-                           "inverseBindMatrices": buffer.add(matrices, matrix=True)}
-    if len(roots) == 1:
-        doc["skeleton"] = roots[0]
-    return doc
+    return {"name": body.name or "body", "joints": list(range(count)), "skeleton": skeleton,
+            "inverseBindMatrices": buffer.add(matrices, matrix=True)}
 
 
 def asset(body: Body) -> dict[str, Any]:

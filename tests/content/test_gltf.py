@@ -242,3 +242,25 @@ def test_the_front_door_takes_paths(shared_data, tmp_path):
     gltf, _ = load(paths[0])
     assert len(gltf.nodes) == len(snhc.load_body().joints) + 1  # the joints and the mesh node
     assert snhc.export_bvh(clip, None, tmp_path / "bof.bvh").read_text().startswith("HIERARCHY")
+
+
+def test_a_body_with_two_roots_gets_one_skeleton_node(shared_data, tmp_path):
+    """glTF wants a skin's joints under one common root: two root joints get a plain parent."""
+    from snhc.content.model import Body, Joint, Material, Segment
+
+    def triangle(j: int) -> Segment:
+        points = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0]], np.float32) + j
+        return Segment(f"s{j}", j, 0, points, np.tile(np.float32([0, 0, 1]), (3, 1)),
+                       np.array([[0, 1, 2]], np.uint32), np.float32([[0, 0, 1]]))
+
+    joints = [Joint("HumanoidRoot", -1, np.zeros(3)), Joint("skullbase", -1, np.ones(3))]
+    body = Body("two", joints, [triangle(0), triangle(1)], [Material()])
+    clip = snhc.read_bap(shared_data / "bap" / "epfl_1998" / "sad.bap")
+    (path,) = export_gltf(clip, body, tmp_path / "two.glb")
+    (report,) = validate([path])
+    assert (report["numErrors"], report["numWarnings"]) == (0, 0), report
+    gltf, blob = load(path)
+    assert gltf.nodes[gltf.skins[0].skeleton].children == [0, 1]
+    read = world_positions(gltf, blob, 100 / clip.fps)
+    np.testing.assert_allclose([read[j.name] for j in joints],
+                               snhc.joint_positions(clip, body)[100], atol=1e-5)
