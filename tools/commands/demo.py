@@ -64,7 +64,7 @@ def render_demo(args: argparse.Namespace) -> int:
     check_output(out, "mp4")
     check_sheet(sheet)
     engine, _ = build_engine(open_animation(DEMO_BAP), args.body, args.size, args.camera,
-                             quiet=True, also=args.also, **reading(args))
+                             quiet=True, also=args.also, unit=args.unit, layout=args.layout)
     if args.verbose:
         print("\n".join(engine.report()))
     frames = range(engine.frames or 0)

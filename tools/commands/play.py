@@ -70,6 +70,7 @@ def run(args: argparse.Namespace) -> int:
           f"loop {'on' if clock.loop else 'off'}; {clock.ticks} frames drawn, "
           f"{clock.dropped} BAP frames dropped, {clock.late} late")
     view = player.engine.camera
+    assert view is not None, "a played scene has a camera"
     print(f"view: yaw {math.degrees(view.yaw):.1f} deg, pitch {math.degrees(view.pitch):.1f} "
           f"deg, distance {view.distance:.4g} (model units)")
     return 0

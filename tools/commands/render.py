@@ -33,7 +33,6 @@ from snhc.tools.commands.options import (  # noqa: F401  (parse_*: the commands'
     add_scene_arguments,
     parse_also,
     parse_size,
-    reading,
 )
 
 
@@ -86,7 +85,7 @@ def run(args: argparse.Namespace) -> int:
         w, h = args.size
         raise SnhcError(f"an .mp4 needs an even width and height, not {w}x{h}")
     engine, source = build_engine(args.file, args.body, args.size, args.camera, also=args.also,
-                                  **reading(args))
+                                  unit=args.unit, layout=args.layout)
     first = first_frame_number(engine)
     frames = parse_frames(args.frames, engine.frames, first)
     check_fps(kind, engine.fps)
