@@ -117,6 +117,10 @@ class Observation:
     ratio: float = math.nan  # head width left/right of its centroid
     turn: float = math.nan  # nose towards image-left, raw (Eq. 8)
     calibrated: bool = False  # the Default Ratio is known
+    nod: float = math.nan  # face method: nose down, raw (the background method has none)
+    roll_held: bool = False  # face method: roll not trusted on this frame, the last trusted
+    turn_held: bool = False  # value is given instead (likewise turn and nod)
+    nod_held: bool = False
     raw: np.ndarray | None = None  # (296,) int64 BAP values from the raw angles
     values: np.ndarray | None = None  # (296,) int64 BAP values after the One-Euro filter
     mask: np.ndarray = field(default_factory=head_mask)

@@ -1,0 +1,71 @@
+"""The face's colour model: a CrCb ratio histogram, back-projected into a face probability map.
+
+Chroma (Cr, Cb of ITU-R BT.601 YCrCb) separates skin from most backgrounds and barely moves
+with brightness. Each pixel falls in one of BINS x BINS chroma bins. The model learnt from a
+detected face box is the ratio histogram of Swain and Ballard: for bin c,
+
+    P(face | c) = H_face(c) / H_frame(c)
+
+the share of the frame's pixels of that colour that lie on the face. It is the posterior of
+"face" given the colour in the frame it was learnt from, so colours of the face that are also
+common in the background (a beige wall) get a low weight by themselves. Both histograms are
+smoothed by a small Gaussian (chroma noise moves a pixel by a bin), the ratio is scaled so
+its top is 1/GAIN and clipped at 1: the whole face, shaded side included, comes out near 1.
+Everything is batched torch: colour conversion and the lookup are a few whole-tensor ops.
+"""
+
+from __future__ import annotations
+
+import torch
+
+BINS = 32  # chroma bins per axis (8 levels each)
+SMOOTH = 0.7  # Gaussian sigma of the histogram smoothing, in bins
+GAIN = 4.0  # the ratio's top maps to 1/GAIN of the clip level
+INNER = (1 / 6, 1 / 8)  # margins of the detector box left out of the face sample (x, y)
+
+# BT.601 full-range chroma from BGR, as rows of (B, G, R) weights
+_CR = (-0.081312, -0.418688, 0.5)
+_CB = (0.5, -0.331264, -0.168736)
+
+
+def chroma_bins(images: torch.Tensor) -> torch.Tensor:
+    """(B, H, W, 3) uint8 BGR -> (B, H, W) int64 chroma bin index Cr_bin * BINS + Cb_bin."""
+    weights = torch.tensor([_CR, _CB], dtype=torch.float32).T  # (3, 2)
+    crcb = images.to(torch.float32) @ weights  # (B, H, W, 2), each in [-128, 128)
+    q = ((crcb + 128.0) * (BINS / 256.0)).clamp_(0, BINS - 1).to(torch.int64)
+    return q[..., 0] * BINS + q[..., 1]
+
+
+def _smooth(hist: torch.Tensor) -> torch.Tensor:
+    """(BINS*BINS,) counts -> the same, smoothed by a separable Gaussian."""
+    r = torch.arange(-2, 3, dtype=torch.float64)
+    k = torch.exp(-0.5 * (r / SMOOTH) ** 2)
+    k = (k / k.sum()).to(hist.dtype)
+    h = hist.view(1, 1, BINS, BINS)
+    h = torch.nn.functional.conv2d(h, k.view(1, 1, 5, 1), padding=(2, 0))
+    h = torch.nn.functional.conv2d(h, k.view(1, 1, 1, 5), padding=(0, 2))
+    return h.view(-1)
+
+
+class ColourModel:
+    """P(face | chroma bin) as a lookup table, learnt from one frame and a face box."""
+
+    def __init__(self, table: torch.Tensor) -> None:
+        self.table = table  # (BINS*BINS,) float32 in [0, 1]
+
+    @classmethod
+    def learn(cls, bins: torch.Tensor, box: tuple[int, int, int, int]) -> ColourModel:
+        """From one frame's (H, W) chroma bins and the face box (x0, y0, x1, y1) in pixels."""
+        x0, y0, x1, y1 = box
+        dx, dy = round((x1 - x0) * INNER[0]), round((y1 - y0) * INNER[1])
+        face = bins[y0 + dy : y1 - dy, x0 + dx : x1 - dx].reshape(-1)
+        n = BINS * BINS
+        h_face = _smooth(torch.bincount(face, minlength=n).to(torch.float32))
+        h_all = _smooth(torch.bincount(bins.reshape(-1), minlength=n).to(torch.float32))
+        ratio = h_face / h_all.clamp_min(1e-6)
+        top = ratio.max().clamp_min(1e-6)
+        return cls((ratio * (GAIN / top)).clamp_(max=1.0))
+
+    def probability(self, bins: torch.Tensor) -> torch.Tensor:
+        """(B, H, W) chroma bins -> (B, H, W) float32 face probability."""
+        return self.table[bins]
