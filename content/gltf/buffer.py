@@ -8,6 +8,7 @@ import json
 import struct
 from pathlib import Path
 from typing import Any
+from urllib.parse import quote
 
 import numpy as np
 
@@ -85,7 +86,7 @@ def write_gltf(document: dict[str, Any], buffer: BufferBuilder, out: Path) -> li
             return [out]
         if suffix == ".gltf":
             side = out.with_suffix(".bin")
-            doc["buffers"] = [{"byteLength": len(blob), "uri": side.name}]
+            doc["buffers"] = [{"byteLength": len(blob), "uri": quote(side.name)}]  # a URI
             side.write_bytes(blob)
             out.write_text(json.dumps(doc, indent=1) + "\n", encoding="utf-8")
             return [out, side]

@@ -8,6 +8,7 @@ import json
 import os
 import subprocess
 from pathlib import Path
+from urllib.parse import unquote
 
 import numpy as np
 import pytest
@@ -87,7 +88,7 @@ _WIDTH = {"SCALAR": 1, "VEC2": 2, "VEC3": 3, "VEC4": 4, "MAT4": 16}
 def load(path: Path):
     gltf = pygltflib.GLTF2().load(str(path))
     blob = gltf.binary_blob() if path.suffix == ".glb" else \
-        (path.parent / gltf.buffers[0].uri).read_bytes()
+        (path.parent / unquote(gltf.buffers[0].uri)).read_bytes()
     return gltf, blob
 
 
@@ -197,8 +198,8 @@ def test_asset_carries_the_models_licence_and_materials_map(exported):
 def test_gltf_json_with_bin_validates_and_reads_back(bodies, shared_data, tmp_path):
     clip = snhc.read_bap(shared_data / "bap" / "epfl_1998" / "bof.bap")
     body = bodies["nancy"]
-    paths = export_gltf(clip, body, tmp_path / "bof.gltf")
-    assert [p.name for p in paths] == ["bof.gltf", "bof.bin"]
+    paths = export_gltf(clip, body, tmp_path / "bof nancy.gltf")  # the .bin's URI is escaped
+    assert [p.name for p in paths] == ["bof nancy.gltf", "bof nancy.bin"]
     (report,) = validate(paths[:1])
     assert (report["numErrors"], report["numWarnings"]) == (0, 0), report
     gltf, blob = load(paths[0])
