@@ -34,6 +34,17 @@ def test_unknown_command_is_a_usage_error(capsys: pytest.CaptureFixture[str]) ->
     assert "invalid choice" in capsys.readouterr().err
 
 
+@pytest.mark.parametrize("name", sorted(COMMANDS))
+def test_a_usage_error_shows_that_commands_usage(name: str,
+                                                 capsys: pytest.CaptureFixture[str]) -> None:
+    with pytest.raises(SystemExit) as stop:
+        main([name, "x", "--no-such-option"])
+    assert stop.value.code == 2
+    err = capsys.readouterr().err
+    assert err.startswith(f"usage: snhc {name}"), err  # not the top-level `snhc COMMAND ...`
+    assert f"snhc {name}: error:" in err
+
+
 def test_a_user_mistake_is_one_line_not_a_traceback(tmp_path) -> None:
     missing = tmp_path / "missing.bap"
     run = subprocess.run(
