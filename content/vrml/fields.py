@@ -11,11 +11,13 @@ from __future__ import annotations
 
 import math
 import re
+import warnings
 from collections.abc import Callable
 from typing import NamedTuple
 
 import numpy as np
 
+from snhc.content.errors import ParseError
 from snhc.content.vrml.lexer import Lexer, Source, describe
 
 Warn = Callable[[str, int], None]
@@ -37,6 +39,10 @@ FIELD_TYPES = frozenset(
 
 _UNESCAPE = re.compile(r"\\(.)", re.S)
 _DECIMAL = re.compile(r"[-+]?(?:\d+(?:\.\d*)?|\.\d+)(?:[eE][-+]?\d+)?")
+_NONBLANK = re.compile(r"\S")
+_BLANK = re.compile(r"\s")
+# Decimal or hexadecimal integers separated by blanks (possessive: no backtracking).
+_INTEGERS = re.compile(r"(?:\s*+[-+]?+(?:0[xX][0-9A-Fa-f]++|\d++)(?!\S))*+\s*+")
 _BOOLS = {"TRUE": True, "FALSE": False, "true": True, "false": False}
 
 
@@ -133,26 +139,81 @@ def shape_numbers(flat: np.ndarray, width: int, ftype: str, pos: int, warn: Warn
 
 
 def to_numbers(run: str, src: Source, start: int, end: int, integer: bool) -> np.ndarray:
-    """Convert a run of numbers in bulk; on failure, find the bad token for the error."""
-    parts = run.replace(",", " ").split()
-    try:
-        values = np.array(parts, dtype=np.int64 if integer else np.float64)
-        if integer or np.isfinite(values).all():
+    """Convert a run of numbers in bulk; on failure, find the bad token for the error.
+
+    Memory stays at the array's 8 bytes a number: the run is parsed by numpy in place, or
+    (hexadecimal integers) a megabyte at a time, never as one Python object per number.
+    """
+    dtype = np.int64 if integer else np.float64
+    text = run.replace(",", " ")
+    if _NONBLANK.search(text) is None:
+        return np.zeros(0, dtype)
+    if "x" not in text and "X" not in text:
+        values = _bulk(text, dtype)
+        if values is not None:
             return values
-    except (ValueError, OverflowError):
-        pass
-    # Slow path: hex integers are legal; anything else (including the "nan", "inf" and
-    # overflowing decimals numpy accepts) is an error at its own position.
-    out = []
+    if integer:  # hexadecimal integers are legal VRML: converted chunk by chunk, and
+        parts = []  # counted as values read one by one (each is a Python int for a while)
+        for chunk in _chunks(text):
+            src.spend(start, chunk.count("x") + chunk.count("X"))
+            parts.append(_ints(chunk))
+        if all(part is not None for part in parts):
+            return np.concatenate(parts)
+    raise _first_bad(src, start, end, integer)
+
+
+def _bulk(text: str, dtype: type) -> np.ndarray | None:
+    """The numbers of `text` parsed by numpy, or None if one is not a plain finite decimal
+    (numpy takes "nan" and "inf", and clamps an integer that overflows)."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # fromstring warns (not raises) on a bad token
+        try:
+            values = np.fromstring(text, dtype=dtype, sep=" ")
+        except (ValueError, DeprecationWarning):
+            return None
+    if dtype is np.float64:
+        return values if np.isfinite(values).all() else None
+    info = np.iinfo(np.int64)
+    return None if ((values == info.max) | (values == info.min)).any() else values
+
+
+def _chunks(text: str, size: int = 1 << 20):
+    """`text` in pieces of about `size` characters, cut at blanks."""
+    i = 0
+    while i < len(text):
+        m = _BLANK.search(text, min(len(text), i + size))
+        j = m.start() if m else len(text)
+        yield text[i:j]
+        i = j
+
+
+def _ints(chunk: str) -> np.ndarray | None:
+    """The decimal and hexadecimal integers of `chunk`, or None if one is something else."""
+    if _INTEGERS.fullmatch(chunk) is None:
+        return None
+    try:
+        return np.array([int(t, 16 if "x" in t or "X" in t else 10) for t in chunk.split()],
+                        dtype=np.int64)
+    except (ValueError, OverflowError):  # out of the int64 range
+        return None
+
+
+def _first_bad(src: Source, start: int, end: int, integer: bool) -> ParseError:
+    """The error at the first token of the run that is not a number of the right kind."""
+    check = _int_value if integer else _float_value
     for m in re.finditer(r"#[^\n\r]*|[^\s,#]+", src.text[start:end]):
         tok = m.group()
         if tok[0] != "#":
-            out.append(parse_int(tok, src, start + m.start()) if integer
-                       else parse_float(tok, src, start + m.start()))
-    return np.array(out, dtype=np.int64 if integer else np.float64)
+            check(tok, src, start + m.start())
+    return src.error("malformed numbers", start)  # pragma: no cover - the scan raises
 
 
 def parse_int(tok: str, src: Source, pos: int) -> int:
+    src.spend(pos)
+    return _int_value(tok, src, pos)
+
+
+def _int_value(tok: str, src: Source, pos: int) -> int:
     digits = tok.lower().lstrip("+-")
     try:
         if digits.startswith("0x"):  # VRML allows hexadecimal integers
@@ -167,6 +228,11 @@ def parse_int(tok: str, src: Source, pos: int) -> int:
 
 
 def parse_float(tok: str, src: Source, pos: int) -> float:
+    src.spend(pos)
+    return _float_value(tok, src, pos)
+
+
+def _float_value(tok: str, src: Source, pos: int) -> float:
     # VRML numbers are decimals: Python's float() also takes "nan", "inf" and "infinity".
     if not _DECIMAL.fullmatch(tok):
         raise src.error(f"expected a number, found {describe(tok)}", pos)

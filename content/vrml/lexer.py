@@ -8,9 +8,9 @@ makes large meshes fast. Positions are character offsets; `Source.loc` turns the
 
 from __future__ import annotations
 
-import bisect
 import math
 import re
+from array import array
 
 from snhc.content.errors import ParseError
 
@@ -29,17 +29,55 @@ _NUMBER = r"([-+]?+(?:\d++(?:\.\d*+)?+|\.\d++)(?:[eE][-+]?+\d++)?+)(?![^\s,#\"{}
 _VECTORS = {k: re.compile((_GAP + _NUMBER) * k) for k in (2, 3, 4)}
 
 
-class Source:
-    """A text with its file name, mapping offsets to 1-based line and column."""
+_BLOCK = 1 << 12  # characters per entry of the line index
+# Values read one token at a time (strings, lone numbers, pixels) that one file may hold:
+# each costs a Python object and a few microseconds, where a numeric list costs 8 bytes a
+# number. Real models have thousands; a million is seconds and tens of megabytes.
+MAX_ITEMS = 1 << 20
 
-    def __init__(self, text: str, filename: str) -> None:
+
+class Source:
+    """A text with its file name, mapping offsets to 1-based line and column.
+
+    The line index is built on first use and holds two numbers per 4 KiB block of text (the
+    lines before the block, the last line start before it), not one per line: a file of
+    63 MiB of newlines must not cost a Python int per line. A lookup then counts newlines
+    within one block.
+    """
+
+    def __init__(self, text: str, filename: str, max_items: int = MAX_ITEMS) -> None:
         self.text = text
         self.filename = filename
-        self._line_starts = [0] + [m.end() for m in re.finditer("\n", text)]
+        self.items_left = max_items
+        self.max_items = max_items
+        self._lines_before: array | None = None
+        self._line_start: array | None = None
+
+    def spend(self, pos: int, n: int = 1) -> None:
+        """Count `n` values read one by one; past `max_items` the file is refused."""
+        self.items_left -= n
+        if self.items_left < 0:
+            raise self.error(f"more than {self.max_items} values read one by one (strings, lone "
+                             "numbers, hexadecimal integers; max_items): input too large", pos)
+
+    def _index(self) -> tuple[array, array]:
+        if self._lines_before is None or self._line_start is None:
+            text = self.text
+            lines, start = array("q", [0]), array("q", [0])
+            for block in range(_BLOCK, len(text) + 1, _BLOCK):
+                lines.append(lines[-1] + text.count("\n", block - _BLOCK, block))
+                start.append(max(start[-1], text.rfind("\n", block - _BLOCK, block) + 1))
+            self._lines_before, self._line_start = lines, start
+        return self._lines_before, self._line_start
 
     def loc(self, pos: int) -> tuple[str, int, int]:
-        line = bisect.bisect_right(self._line_starts, pos)
-        return (self.filename, line, pos - self._line_starts[line - 1] + 1)
+        lines, starts = self._index()
+        pos = max(0, min(pos, len(self.text)))
+        block = pos // _BLOCK
+        base = block * _BLOCK
+        line = lines[block] + self.text.count("\n", base, pos) + 1
+        start = max(starts[block], self.text.rfind("\n", base, pos) + 1)
+        return (self.filename, line, pos - start + 1)
 
     def error(self, message: str, pos: int) -> ParseError:
         _, line, column = self.loc(pos)
@@ -76,11 +114,15 @@ class Lexer:
             tok = m.group(1)
             if tok is not None:  # the common case, without building a peeked tuple
                 self.pos = m.end()
+                if tok[0] == '"':
+                    self.src.spend(m.start(1))
                 return tok, m.start(1)
             peeked = self.peek()
         self._peeked = None
         tok, pos = peeked
         self.pos = pos + len(tok)
+        if tok[:1] == '"':
+            self.src.spend(pos)
         return peeked
 
     def floats(self, count: int) -> tuple[float, ...] | None:
