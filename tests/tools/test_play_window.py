@@ -67,7 +67,7 @@ def test_play_opens_a_window_draws_and_quits_on_escape(tmp_path, data_file):
     nancy = data_file("vrml/nancy_3name3d_v1.2b.wrl")
     done, shot = play_under_xvfb(tmp_path, "bracketright bracketright bracketleft l space "
                                  "Home Right Right Escape", str(applause), "--body", str(nancy),
-                                 "--size", "480x360")
+                                 "--size", "480x360", "-v")  # -v: the BAP report
     assert done.returncode == 0, done.stdout + done.stderr
     # space paused, two Rights stepped two frames, Esc quit (not the 60 s time limit)
     assert "quit: escape at frame" in done.stdout and "(paused)" in done.stdout, done.stdout
