@@ -27,6 +27,14 @@ ROTATION_BAPS = tuple(b.number for b in BAPS if b.kind == "rotation")
 TRANSLATION_BAPS = tuple(b.number for b in BAPS if b.kind == "translation")  # 181, 182, 183
 
 
+def _joint(number: int) -> str:
+    """The H-Anim joint a rotation BAP turns (every rotation BAP has one)."""
+    joint = BAPS[number - 1].joint
+    if joint is None:
+        raise ValueError(f"BAP {number} turns no joint")
+    return joint
+
+
 def _channel(number: int) -> str:
     """The rotation channel of a BAP: the body axis its signed axis lies on."""
     return "xyz"[int(np.argmax(np.abs(BAPS[number - 1].axis)))]
@@ -131,7 +139,7 @@ class JointGraph:
         entries: dict[int, list[tuple[int, int, int]]] = {}
         present = frozenset(self._index)
         for number in ROTATION_BAPS:
-            source = BAPS[number - 1].joint
+            source = _joint(number)
             target = self._target(source, present)
             if target is None:
                 self.dropped.append(number)
@@ -174,12 +182,12 @@ class JointGraph:
             if number in keep:
                 into.setdefault(joint, []).append(number)
         for joint in (n for n in self.names if n in into):
-            sources = dict.fromkeys(BAPS[n - 1].joint for n in sorted(into[joint]))
+            sources = dict.fromkeys(_joint(n) for n in sorted(into[joint]))
             numbers = _ranges(into[joint])
             lines.append(f"  folded into {joint}: {', '.join(sources)} (BAP {numbers})")
         dropped = [n for n in self.dropped if n in keep]
         if dropped:
-            chains = dict.fromkeys(CHAIN_OF[BAPS[n - 1].joint][0] for n in dropped)
+            chains = dict.fromkeys(CHAIN_OF[_joint(n)][0] for n in dropped)
             lines.append(f"  dropped {len(dropped)} BAPs ({_ranges(dropped)}): no joint on chain "
                          + ", ".join(chains))
         return "\n".join(lines)

@@ -57,8 +57,8 @@ class Camera:
         lo, hi = np.asarray(bounds, dtype=np.float64)
         self.target = (lo + hi) / 2
         if points is None:
-            points = [[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1])
-                      for z in (lo[2], hi[2])]
+            points = np.array([[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1])
+                               for z in (lo[2], hi[2])])
         offsets = np.asarray(points, dtype=np.float64).reshape(-1, 3) - self.target
         right, up, back = self.basis()
         x, y, z = offsets @ right, offsets @ up, offsets @ back

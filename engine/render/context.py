@@ -24,7 +24,9 @@ def headless_context(size: tuple[int, int] | None = None) -> moderngl.Context:
     so the context itself needs no surface of any size.
     """
     try:
-        return moderngl.create_standalone_context(require=GL_VERSION, backend="egl")
+        # moderngl's stub types the **settings values as dicts; backend is a string
+        return moderngl.create_standalone_context(require=GL_VERSION,
+                                                  backend="egl")  # type: ignore[arg-type]
     except Exception as egl_error:  # no libEGL / no EGL device: try OSMesa
         try:
             return _osmesa_context(size)

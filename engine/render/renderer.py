@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import moderngl
 import numpy as np
@@ -15,7 +16,10 @@ import numpy as np
 from snhc.content.model import Body
 from snhc.engine.render.camera import Camera
 from snhc.engine.render.mesh import MATERIAL_TEXELS, VERTEX_ATTRIBUTES, VERTEX_FORMAT, mesh_data
-from snhc.engine.render.shaders import program
+from snhc.engine.render.shaders import program, uniform
+
+if TYPE_CHECKING:
+    from snhc.engine.render.text import TextOverlay
 
 BACKGROUND = (0.78, 0.82, 0.88)
 # The key light comes from the humanoid's right, in front and above, so that in the front and
@@ -74,6 +78,9 @@ class Floor:
 class Renderer:
     """Draws bodies into an offscreen framebuffer, or into `framebuffer` (a window's screen)."""
 
+    _mask: moderngl.Texture  # the figure mask and its framebuffer, made per size
+    _mask_fbo: moderngl.Framebuffer
+
     def __init__(
         self,
         ctx: moderngl.Context,
@@ -105,7 +112,7 @@ class Renderer:
             self._floor_prog, [(self._floor_vbo, "2f", "in_corner")],
             mode=moderngl.TRIANGLE_STRIP)
         self._palette: moderngl.Texture | None = None
-        self._text = None
+        self._text: TextOverlay | None = None
         self.lights: list[tuple[np.ndarray, np.ndarray]] = []
         self.set_lights(DEFAULT_LIGHTS)
         self.size = (0, 0)
@@ -363,6 +370,6 @@ def _set(prog: moderngl.Program, name: str, value) -> None:
     if name not in prog:
         return
     if isinstance(value, bytes):
-        prog[name].write(value)
+        uniform(prog, name).write(value)
     else:
-        prog[name].value = value
+        uniform(prog, name).value = value

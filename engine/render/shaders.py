@@ -16,6 +16,14 @@ def source(name: str) -> str:
     return (SHADER_DIR / name).read_text()
 
 
+def uniform(prog: moderngl.Program, name: str) -> moderngl.Uniform:
+    """The program's uniform `name` (a KeyError if the compiler dropped it as unused)."""
+    member = prog[name]
+    if not isinstance(member, moderngl.Uniform):
+        raise TypeError(f"{name} is a {type(member).__name__}, not a uniform")
+    return member
+
+
 def program(
     ctx: moderngl.Context, vertex: str, fragment: str, **defines: int
 ) -> moderngl.Program:

@@ -11,7 +11,7 @@ import moderngl
 import numpy as np
 from PIL import Image, ImageDraw, ImageFont
 
-from snhc.engine.render.shaders import program
+from snhc.engine.render.shaders import program, uniform
 
 FIRST, LAST = 32, 126  # printable ASCII; anything else is drawn as "?"
 SOLID = LAST + 1  # an all-white cell, for the background box
@@ -25,6 +25,8 @@ class GlyphAtlas:
 
     def __init__(self, size: int = 13) -> None:
         font = ImageFont.load_default(size=size)
+        if not isinstance(font, ImageFont.FreeTypeFont):  # a bitmap font has no sizes
+            raise RuntimeError("the status line needs Pillow built with FreeType")
         ascent, descent = font.getmetrics()
         codes = list(range(FIRST, SOLID + 1))
         self.advance = {c: int(round(font.getlength(chr(c)))) for c in codes[:-1]}
@@ -95,8 +97,8 @@ class TextOverlay:
         if data.nbytes > self.vbo.size:
             self.vbo.orphan(data.nbytes)
         self.vbo.write(data.tobytes())
-        self.prog["u_viewport"].value = tuple(float(v) for v in viewport)
-        self.prog["u_atlas"].value = 3
+        uniform(self.prog, "u_viewport").value = tuple(float(v) for v in viewport)
+        uniform(self.prog, "u_atlas").value = 3
         self.texture.use(3)
         ctx = self.ctx
         ctx.viewport = (0, 0, *viewport)
