@@ -48,9 +48,14 @@ def continuous(rotations: np.ndarray) -> np.ndarray:
 def add_animation(buffer: BufferBuilder, clip: BapClip, graph: JointGraph, scale: float,
                   progress: Callable[[int], None] | None = None) -> dict[str, Any]:
     """One animation over nodes 0..J-1 (the joints in body order); arrays go into `buffer`."""
-    chunks = list(pose_frames(clip, graph, progress))
-    rotations = continuous(np.concatenate([c[0] for c in chunks]))  # (F, J, 4)
-    translation = np.concatenate([c[1] for c in chunks])  # (F, 3)
+    blocks, moves = [], []
+    moving = np.zeros(len(graph.names), dtype=bool)  # joints that leave the identity
+    for rotations, translation in pose_frames(clip, graph, progress):
+        moving |= np.abs(rotations[..., 0]).min(axis=0) < 1.0 - 1e-12
+        blocks.append(rotations.astype(np.float32))  # what the file stores; long clips stay small
+        moves.append(translation)
+    rotations = continuous(np.concatenate(blocks))  # (F, J, 4)
+    translation = np.concatenate(moves)  # (F, 3)
     times = buffer.add((np.arange(clip.num_frames) / clip.fps).astype(np.float32), bounds=True)
     samplers: list[dict[str, Any]] = []
     channels: list[dict[str, Any]] = []
@@ -63,8 +68,7 @@ def add_animation(buffer: BufferBuilder, clip: BapClip, graph: JointGraph, scale
     for root in graph.roots:
         # the root node's translation is its rest centre plus the BAP translation, in metres
         channel(int(root), "translation", (graph.centers[root] + translation) * scale)
-    moving = np.abs(rotations[..., 0]).min(axis=0) < 1.0 - 1e-12
     for joint in np.flatnonzero(moving):
-        xyzw = rotations[:, joint][:, [1, 2, 3, 0]]
+        xyzw = rotations[:, joint][:, [1, 2, 3, 0]].astype(np.float64)
         channel(int(joint), "rotation", xyzw / np.linalg.norm(xyzw, axis=1, keepdims=True))
     return {"name": clip.name or "clip", "samplers": samplers, "channels": channels}
