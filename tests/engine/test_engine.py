@@ -153,6 +153,7 @@ def test_the_player_path_never_imports_torch(data_file):
         f"{str(data_file('vrml/nancy_3name3d_v1.2b.wrl'))!r}, (64, 48), 'front', quiet=True)\n"
         "assert engine.render_frame(0).std() > 0\n"
         "assert 'torch' not in sys.modules, 'torch imported'\n"
+        "assert 'pyglet' not in sys.modules, 'pyglet imported without --audio'\n"
         "print('ok')\n"
     )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
