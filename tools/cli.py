@@ -25,6 +25,7 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "track": ("track", "track a head in a video or camera and emit head BAPs"),
     "demo": ("demo", "the main job: the built-in animation on the built-in avatar"),
     "export": ("export", "export a .bap to glTF 2.0 or BVH, or import a .bvh as a .bap"),
+    "stream": ("stream", "send a .bap or .bvh to a VMC receiver (OSC/UDP) in real time"),
 }
 
 

@@ -121,33 +121,10 @@ def _motion(bvh: Bvh, fps: float | None) -> tuple[np.ndarray, np.ndarray, float]
     i0 = np.minimum(np.floor(position).astype(np.intp), max(bvh.num_frames - 2, 0))
     i1 = np.minimum(i0 + 1, bvh.num_frames - 1)
     alpha = (position - i0)[:, None]
-    q = _quat(local)
+    q = rot.to_quaternion(local)
     local = quat.to_matrix(quat.slerp(q[i0], q[i1], alpha))
     trans = (1 - alpha[..., None]) * trans[i0] + alpha[..., None] * trans[i1]
     return local, trans, float(fps)
-
-
-def _quat(m: np.ndarray) -> np.ndarray:
-    """(..., 3, 3) rotations -> (..., 4) unit quaternions (w, x, y, z), by the largest term."""
-    t = np.stack([1 + m[..., 0, 0] + m[..., 1, 1] + m[..., 2, 2],
-                  1 + m[..., 0, 0] - m[..., 1, 1] - m[..., 2, 2],
-                  1 - m[..., 0, 0] + m[..., 1, 1] - m[..., 2, 2],
-                  1 - m[..., 0, 0] - m[..., 1, 1] + m[..., 2, 2]], -1)
-    pick = np.argmax(t, axis=-1)
-    rows = {
-        0: (t[..., 0], m[..., 2, 1] - m[..., 1, 2], m[..., 0, 2] - m[..., 2, 0],
-            m[..., 1, 0] - m[..., 0, 1]),
-        1: (m[..., 2, 1] - m[..., 1, 2], t[..., 1], m[..., 0, 1] + m[..., 1, 0],
-            m[..., 0, 2] + m[..., 2, 0]),
-        2: (m[..., 0, 2] - m[..., 2, 0], m[..., 0, 1] + m[..., 1, 0], t[..., 2],
-            m[..., 1, 2] + m[..., 2, 1]),
-        3: (m[..., 1, 0] - m[..., 0, 1], m[..., 0, 2] + m[..., 2, 0], m[..., 1, 2] + m[..., 2, 1],
-            t[..., 3]),
-    }
-    out = np.zeros((*m.shape[:-2], 4))
-    for k, comps in rows.items():
-        out = np.where((pick == k)[..., None], np.stack(comps, -1), out)
-    return out / np.linalg.norm(out, axis=-1, keepdims=True)
 
 
 # -- which BVH joint drives which body joint ----------------------------------------------------

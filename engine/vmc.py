@@ -1,0 +1,197 @@
+"""VMC out: a body's pose as VMC protocol messages (OSC over UDP), one bundle per frame.
+
+Each bundle holds `/VMC/Ext/OK 1`, `/VMC/Ext/T time`, `/VMC/Ext/Root/Pos "root"` (the avatar's
+root object: at the origin, unturned) and one `/VMC/Ext/Bone/Pos name px py pz qx qy qz qw` per
+Unity humanoid bone the body has: its position and rotation in its humanoid parent's frame
+(Hips: in the root's), metres, Unity's left-handed frame. The H-Anim → Unity map and the axis
+conversion are in docs/interchange.md ("VMC out"):
+
+* H-Anim: right-handed, +Y up, facing +Z, +X the humanoid's left. Unity: left-handed, +Y up,
+  +Z forward, +X right. So positions mirror X, (x, y, z) → (−x, y, z), and a rotation R becomes
+  M·R·M with M = diag(−1, 1, 1): quaternion (w, x, y, z) → Unity (x, −y, −z, w).
+* Rotations are relative to the H-Anim rest pose (arms down, every joint frame parallel to the
+  body frame), as the player composes them.
+
+`VmcSender` sends one body's world transforms; `VmcSystem` is the engine system that sends the
+first character's each drawn frame (`snhc play --vmc`, `snhc track --play --vmc`); `snhc stream`
+sends a clip without a window.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from snhc.content.bvh.rotations import to_quaternion
+from snhc.content.errors import ConfigError, OutputError
+from snhc.engine.ecs import World
+from snhc.engine.pose import JointGraph
+from snhc.engine.scene import Skeleton
+
+DEFAULT_PORT = 39539  # the VMC protocol's usual receiver port
+
+
+
+def _bones() -> list[tuple[str, str, tuple[str, ...]]]:
+    """(Unity bone, Unity parent, H-Anim joints that can stand for it, first present wins)."""
+    bones: list[tuple[str, str, tuple[str, ...]]] = [
+        ("Hips", "", ("HumanoidRoot",)),
+        ("Spine", "Hips", tuple(f"vl{i}" for i in range(5, 0, -1))),
+        ("Chest", "Spine", tuple(f"vt{i}" for i in range(12, 6, -1))),
+        ("UpperChest", "Chest", tuple(f"vt{i}" for i in range(6, 0, -1))),
+        ("Neck", "UpperChest", tuple(f"vc{i}" for i in range(7, 0, -1))),
+        ("Head", "Neck", ("skullbase",)),
+    ]
+    fingers = (("Thumb", "thumb", (1, 2, 3)), ("Index", "index", (1, 2, 3)),
+               ("Middle", "middle", (1, 2, 3)), ("Ring", "ring", (1, 2, 3)),
+               ("Little", "pinky", (1, 2, 3)))
+    for side, s in (("Left", "l"), ("Right", "r")):
+        bones += [
+            (f"{side}Eye", "Head", (f"{s}_eyeball_joint",)),
+            (f"{side}Shoulder", "UpperChest", (f"{s}_sternoclavicular", f"{s}_acromioclavicular")),
+            (f"{side}UpperArm", f"{side}Shoulder", (f"{s}_shoulder",)),
+            (f"{side}LowerArm", f"{side}UpperArm", (f"{s}_elbow",)),
+            (f"{side}Hand", f"{side}LowerArm", (f"{s}_wrist",)),
+            (f"{side}UpperLeg", "Hips", (f"{s}_hip",)),
+            (f"{side}LowerLeg", f"{side}UpperLeg", (f"{s}_knee",)),
+            (f"{side}Foot", f"{side}LowerLeg", (f"{s}_ankle",)),
+            (f"{side}Toes", f"{side}Foot", (f"{s}_metatarsal",)),
+        ]
+        for unity, hanim, numbers in fingers:
+            parent = f"{side}Hand"
+            for part, n in zip(("Proximal", "Intermediate", "Distal"), numbers, strict=True):
+                bones.append((f"{side}{unity}{part}", parent, (f"{s}_{hanim}{n}",)))
+                parent = f"{side}{unity}{part}"
+    return bones
+
+
+UNITY_BONES = _bones()
+MIRROR = np.diag([-1.0, 1.0, 1.0])  # H-Anim <-> Unity: X is left in one, right in the other
+
+
+def parse_target(text: str) -> tuple[str, int]:
+    """'HOST:PORT' (or ':PORT', or 'HOST' for the default port 39539) -> (host, port)."""
+    host, sep, port_text = text.rpartition(":")
+    if not sep:
+        host, port_text = text, str(DEFAULT_PORT)
+    try:
+        port = int(port_text)
+    except ValueError:
+        raise ConfigError(f"--vmc {text!r}: the port {port_text!r} is not a number") from None
+    if not 0 < port < 65536:
+        raise ConfigError(f"--vmc {text!r}: port {port} is not in 1..65535")
+    return host or "127.0.0.1", port
+
+
+def to_unity(rotation: np.ndarray, position: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """H-Anim (..., 3, 3) rotation and (..., 3) position -> Unity quaternion (..., 4) as
+    (x, y, z, w) and position: X mirrored (module docstring)."""
+    w, x, y, z = np.moveaxis(to_quaternion(rotation), -1, 0)
+    return np.stack([x, -y, -z, w], axis=-1), position @ MIRROR
+
+
+@dataclass(frozen=True)
+class BoneMap:
+    """The Unity bones one body has: names, their joints and each one's humanoid parent bone."""
+
+    names: tuple[str, ...]
+    joints: np.ndarray  # (B,) joint index of each bone
+    parents: np.ndarray  # (B,) index into names of the parent bone, -1 for Hips
+
+    @classmethod
+    def for_graph(cls, graph: JointGraph) -> BoneMap:
+        present = set(graph.names)
+        chosen: dict[str, int] = {}
+        parent_of: dict[str, str] = {}
+        for unity, parent, candidates in UNITY_BONES:
+            joint = next((c for c in candidates if c in present), None)
+            parent_of[unity] = parent
+            if joint is not None and graph.index(joint) not in chosen.values():
+                chosen[unity] = graph.index(joint)
+        if "Hips" not in chosen:  # a body rooted elsewhere: its first root is the hips
+            chosen = {"Hips": int(graph.roots[0]), **chosen}
+        names = tuple(chosen)
+        parents = []
+        for unity in names:
+            up = parent_of[unity]
+            while up and up not in chosen:  # a bone the body lacks: its parent stands in
+                up = parent_of[up]
+            parents.append(names.index(up) if up else -1)
+        return cls(names, np.array([chosen[n] for n in names]), np.array(parents))
+
+    def local(self, graph: JointGraph, world: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(B, 3, 3) rotations and (B, 3) positions (model units) of each bone in its parent
+        bone's frame, from one character's (J, 4, 4) world transforms."""
+        rot = world[self.joints, :3, :3]
+        pos = np.einsum("bij,bj->bi", rot, graph.centers[self.joints]) + world[self.joints, :3, 3]
+        parent_rot = np.where((self.parents < 0)[:, None, None], np.eye(3),
+                              rot[self.parents])
+        parent_pos = np.where((self.parents < 0)[:, None], 0.0, pos[self.parents])
+        inverse = np.swapaxes(parent_rot, -1, -2)
+        return inverse @ rot, np.einsum("bij,bj->bi", inverse, pos - parent_pos)
+
+
+class VmcSender:
+    """Sends VMC bundles over UDP to one receiver."""
+
+    def __init__(self, host: str, port: int) -> None:
+        from pythonosc.udp_client import SimpleUDPClient
+
+        self.target = f"{host}:{port}"
+        try:
+            self.client = SimpleUDPClient(host, port)
+        except OSError as exc:
+            raise OutputError(f"VMC {self.target}: {exc.strerror or exc}") from None
+        self._maps: dict[int, BoneMap] = {}
+        self.sent = 0
+
+    def bones(self, graph: JointGraph) -> BoneMap:
+        key = id(graph)
+        if key not in self._maps:
+            self._maps[key] = BoneMap.for_graph(graph)
+        return self._maps[key]
+
+    def bundle(self, graph: JointGraph, world: np.ndarray, t: float):
+        """One frame's OSC bundle from one character's (J, 4, 4) world transforms."""
+        from pythonosc.osc_bundle_builder import IMMEDIATELY, OscBundleBuilder
+        from pythonosc.osc_message_builder import OscMessageBuilder
+
+        def message(address: str, *args: str | int | float):
+            builder = OscMessageBuilder(address=address)
+            for arg in args:
+                builder.add_arg(arg)
+            return builder.build()
+
+        bones = self.bones(graph)
+        rot, pos = bones.local(graph, world)
+        quats, places = to_unity(rot, pos * graph.metres_per_unit)
+        builder = OscBundleBuilder(IMMEDIATELY)
+        builder.add_content(message("/VMC/Ext/OK", 1))
+        builder.add_content(message("/VMC/Ext/T", float(t)))
+        builder.add_content(message("/VMC/Ext/Root/Pos", "root", 0.0, 0.0, 0.0, 0.0, 0.0, 0.0,
+                                    1.0))
+        for name, p, q in zip(bones.names, places.tolist(), quats.tolist(), strict=True):
+            builder.add_content(message("/VMC/Ext/Bone/Pos", name, *p, *q))
+        return builder.build()
+
+    def send(self, graph: JointGraph, world: np.ndarray, t: float) -> None:
+        """Send one frame; a receiver that is not there is not an error (UDP)."""
+        try:
+            self.client.send(self.bundle(graph, world, t))
+        except OSError as exc:
+            raise OutputError(f"VMC {self.target}: cannot send: {exc.strerror or exc}") from None
+        self.sent += 1
+
+
+class VmcSystem:
+    """The engine system that sends the first character's pose each frame (after skeletons)."""
+
+    def __init__(self, sender: VmcSender) -> None:
+        self.sender = sender
+
+    def update(self, world: World, t: float) -> None:
+        for _, skel in world.query(Skeleton):
+            if skel.world is not None:
+                self.sender.send(skel.graph, skel.world, t)
+                return

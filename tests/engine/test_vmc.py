@@ -1,0 +1,102 @@
+"""VMC out: the axis conversion, the bone map, and `snhc stream` received by a python-osc
+server on 127.0.0.1 (loopback only): the Head and LeftLowerArm rotations equal the FK's after
+the documented conversion, at the clip's frame rate."""
+
+from __future__ import annotations
+
+import threading
+import time
+
+import numpy as np
+import pytest
+from pythonosc.dispatcher import Dispatcher
+from pythonosc.osc_server import ThreadingOSCUDPServer
+
+from snhc.api import load_body, read_bap
+from snhc.content.errors import ConfigError
+from snhc.engine.pose import ClipBinding, JointGraph, forward_kinematics
+from snhc.engine.pose.quat import from_axis_angle, to_matrix
+from snhc.engine.vmc import BoneMap, parse_target, to_unity
+from snhc.tools.cli import main
+
+MIRROR = np.diag([-1.0, 1.0, 1.0])
+
+
+def unity_matrix(x: float, y: float, z: float, w: float) -> np.ndarray:
+    """A received Unity quaternion as the rotation matrix it stands for (Unity's axes)."""
+    return to_matrix(np.array([w, x, y, z]))
+
+
+def test_turning_left_in_hanim_is_turning_left_in_unity():
+    # H-Anim +90° about +Y turns the facing (+Z) to +X, the humanoid's left; in Unity the
+    # avatar's left is -X, so its +Z must go to -X: a -90° turn about Unity's Y
+    turn = to_matrix(from_axis_angle(np.array([0.0, 1.0, 0.0]), np.pi / 2))
+    q, p = to_unity(turn, np.array([0.1, 1.5, 0.2]))
+    np.testing.assert_allclose(unity_matrix(*q) @ [0, 0, 1], [-1, 0, 0], atol=1e-12)
+    np.testing.assert_allclose(p, [-0.1, 1.5, 0.2])
+    # the rule the docs state: M·R·M with M = diag(-1, 1, 1)
+    np.testing.assert_allclose(unity_matrix(*q), MIRROR @ turn @ MIRROR, atol=1e-12)
+
+
+def test_targets():
+    assert parse_target("127.0.0.1:39540") == ("127.0.0.1", 39540)
+    assert parse_target("studio") == ("studio", 39539)
+    for bad in ("host:abc", "host:0", "host:70000"):
+        with pytest.raises(ConfigError):
+            parse_target(bad)
+
+
+def test_nancy_bones_stand_in_for_the_ones_she_lacks(data_file):
+    with pytest.warns(UserWarning):
+        body = load_body(data_file("vrml/nancy_3name3d_v1.2b.wrl"))
+    bones = BoneMap.for_graph(JointGraph.from_body(body))
+    names = list(bones.names)
+    assert {"Hips", "Spine", "Neck", "Head", "LeftUpperArm", "RightLowerLeg"} <= set(names)
+    assert "Chest" not in names and "LeftShoulder" not in names  # she has no vt*, no clavicles
+    assert names[bones.parents[names.index("LeftUpperArm")]] == "Spine"  # vl1 carries her arms
+
+
+@pytest.fixture
+def receiver():
+    """A python-osc server on 127.0.0.1 recording (arrival time, address, args)."""
+    got: list[tuple[float, str, tuple]] = []
+    dispatcher = Dispatcher()
+    dispatcher.set_default_handler(lambda address, *args: got.append(
+        (time.perf_counter(), address, args)))
+    server = ThreadingOSCUDPServer(("127.0.0.1", 0), dispatcher)
+    thread = threading.Thread(target=server.serve_forever, daemon=True)
+    thread.start()
+    yield server.server_address[1], got
+    server.shutdown()
+    server.server_close()
+
+
+def test_stream_sends_the_fk_rotations_at_the_clips_rate(data_file, receiver, capsys):
+    port, got = receiver
+    path = data_file("bap/epfl_1998/applause.bap")
+    assert main(["stream", str(path), "--vmc", f"127.0.0.1:{port}"]) == 0
+    time.sleep(0.2)  # the last datagrams
+    clip = read_bap(path)
+    assert f"sent {clip.num_frames} frames" in capsys.readouterr().out
+    stamps = [(t, args[0]) for t, address, args in got if address == "/VMC/Ext/T"]
+    assert len(stamps) == clip.num_frames
+    rate = (len(stamps) - 1) / (stamps[-1][0] - stamps[0][0])
+    assert abs(rate / clip.fps - 1) < 0.05, rate
+    np.testing.assert_allclose([s for _, s in stamps], np.arange(clip.num_frames) / clip.fps,
+                               atol=1e-6)
+
+    graph = JointGraph.from_body(load_body(None))
+    binding = ClipBinding(clip, graph)
+    world = forward_kinematics(graph, binding.sample(np.arange(clip.num_frames) / clip.fps))
+    bones = {"Head": ("skullbase", "vc7"), "LeftLowerArm": ("l_elbow", "l_shoulder")}
+    for bone, (joint, parent) in bones.items():
+        received = [args[1:] for _, address, args in got
+                    if address == "/VMC/Ext/Bone/Pos" and args[0] == bone]
+        assert len(received) == clip.num_frames
+        for k, values in enumerate(received):
+            ours = world[k, graph.index(parent), :3, :3].T @ world[k, graph.index(joint), :3, :3]
+            np.testing.assert_allclose(unity_matrix(*values[3:]), MIRROR @ ours @ MIRROR,
+                                       atol=1e-4)
+    moving = np.array([args[4:] for _, a, args in got
+                       if a == "/VMC/Ext/Bone/Pos" and args[0] == "LeftLowerArm"])
+    assert np.ptp(moving, axis=0).max() > 0.5  # the clap: the forearm really turns

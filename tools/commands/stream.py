@@ -1,0 +1,81 @@
+"""Stream a motion to a VMC receiver (OSC over UDP) in real time, without a window.
+
+  snhc stream walk.bvh --vmc 127.0.0.1:39539 --loop
+  snhc stream applause.bap --vmc 192.168.1.20:39539 --body nancy.wrl
+
+MOTION is a .bap file (read with --unit/--layout) or a .bvh file (retargeted onto --body, the
+built-in avatar by default; --fps resamples it). Frame k goes out at k / fps seconds after the
+start, at the clip's own rate: one OSC bundle per frame with /VMC/Ext/OK, /VMC/Ext/T,
+/VMC/Ext/Root/Pos and a /VMC/Ext/Bone/Pos per Unity humanoid bone the body has (metres,
+Unity's left-handed frame; the bone map and axis conversion are in docs/interchange.md).
+Without --loop it stops after the last frame; Ctrl-C stops it any time.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+
+from snhc.tools.commands.options import add_reading_arguments
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("motion", help="the .bap or .bvh file to send")
+    parser.add_argument("--vmc", required=True, metavar="HOST:PORT",
+                        help="the VMC receiver (port 39539 if only HOST is given)")
+    parser.add_argument("--body", default=None,
+                        help="content pack, .wrl or .x3d (default: the built-in avatar)")
+    parser.add_argument("--loop", action="store_true", help="start again after the last frame")
+    parser.add_argument("--fps", type=float, default=None, metavar="N",
+                        help="a .bvh: resample to N frames per second (default: the file's)")
+    parser.add_argument("-q", "--quiet", action="store_true", help="print nothing but errors")
+    add_reading_arguments(parser)
+
+
+def run(args: argparse.Namespace) -> int:
+    from snhc.content.load import load_body
+    from snhc.engine.pose import ClipBinding, JointGraph, forward_kinematics
+    from snhc.engine.vmc import VmcSender, parse_target
+
+    host, port = parse_target(args.vmc)
+    body, notes = load_body(args.body)
+    for note in notes:
+        print(f"warning: {note}", file=sys.stderr)
+    clip = _clip(args, body)
+    graph = JointGraph.from_body(body)
+    binding = ClipBinding(clip, graph)
+    sender = VmcSender(host, port)
+    if not args.quiet:
+        print(f"streaming {args.motion} to {host}:{port}: {binding.num_frames} frames at "
+              f"{binding.fps:g} fps ({binding.duration:.1f} s){', looping' if args.loop else ''}"
+              "; Ctrl-C stops", flush=True)
+    start = time.perf_counter()
+    k = 0
+    while args.loop or k < binding.num_frames:
+        frame = k % binding.num_frames
+        world = forward_kinematics(graph, binding.frame_pose(frame))[0]
+        wait = start + k / binding.fps - time.perf_counter()
+        if wait > 0:
+            time.sleep(wait)
+        sender.send(graph, world, k / binding.fps)
+        k += 1
+    if not args.quiet:
+        spent = time.perf_counter() - start
+        print(f"sent {sender.sent} frames in {spent:.2f} s")
+    return 0
+
+
+def _clip(args: argparse.Namespace, body):
+    from snhc.content.bap import read_bap
+    from snhc.content.bvh import import_bvh
+    from snhc.content.errors import ConfigError
+
+    if args.motion.lower().endswith(".bvh"):
+        clip = import_bvh(args.motion, body, fps=args.fps)
+        if not args.quiet:
+            print(clip.warnings[-1], flush=True)  # what was mapped and left out
+        return clip
+    if args.fps is not None:
+        raise ConfigError("--fps resamples a .bvh; a .bap plays at its own rate")
+    return read_bap(args.motion, unit=args.unit, layout=args.layout)
