@@ -69,7 +69,10 @@ def render(clip: str | Path | BapClip, body: str | Path | Body | None = None,
            camera: str = "front", frames: range | slice | None = None,
            progress: bool = False) -> Path:
     """Render the clip on the body, headless, to `out`: a .mp4, a .gif, or a folder (ending with
-    "/", or existing) of PNG frames named by clip frame number. Returns the written path."""
+    "/", or existing) of PNG frames named by the file's frame numbers. `frames`: a range of those
+    numbers (a file numbered 639.. renders range(639, 641) as its first two) or a slice of the
+    clip's frames by position. The output appears only when complete; a path that cannot take
+    it raises OutputError before anything is drawn. Returns the written path."""
     from snhc.engine.headless import render_clip
 
     return render_clip(_clip(clip), load_body(body), str(out), size=size, camera=camera,
