@@ -195,3 +195,10 @@ class VmcSystem:
             if skel.world is not None:
                 self.sender.send(skel.graph, skel.world, t)
                 return
+
+
+def vmc_systems(target: str | None) -> list[VmcSystem]:
+    """The systems `--vmc HOST:PORT` adds to a played scene: none without the option."""
+    if target is None:
+        return []
+    return [VmcSystem(VmcSender(*parse_target(target)))]

@@ -15,6 +15,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from snhc.content.errors import NoContextError, NoDisplayError
+from snhc.engine.ecs import System
 from snhc.engine.engine import Engine
 from snhc.engine.framing import box
 from snhc.engine.player import Player
@@ -46,6 +47,7 @@ def play_window(
     report: bool = True,
     also: Sequence[tuple[AnimationSource, float]] = (),
     audio: str | Path | None = None,
+    systems: Sequence[System] = (),
 ) -> Player:
     """Play `source` on `body` in a glfw window until Esc or close; returns the player.
 
@@ -57,6 +59,7 @@ def play_window(
     what the body does with the BAPs (driven, folded, dropped) first. `also` adds more
     characters beside the first, each a (source, start time in seconds). `audio` is a sound
     file played in step with the clock (`snhc.engine.soundtrack`; silent without a device).
+    `systems` run after the built-in ones each frame (`snhc.engine.vmc.VmcSystem` sends VMC).
     """
     from snhc.engine.render.keys import key_name
     from snhc.engine.render.window import Window, refresh_rate
@@ -76,6 +79,7 @@ def play_window(
         raise type(exc)(f"{exc}; to render to a file instead: snhc render FILE.bap --out "
                         "out/clip.mp4") from exc
     engine = Engine(win.renderer)
+    engine.world.systems.extend(systems)
     try:
         engine.add_lineup(body, [(source, 0.0), *also])
         if report:

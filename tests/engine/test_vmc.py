@@ -4,6 +4,10 @@ the documented conversion, at the clip's frame rate."""
 
 from __future__ import annotations
 
+import os
+import shutil
+import subprocess
+import sys
 import threading
 import time
 
@@ -100,3 +104,23 @@ def test_stream_sends_the_fk_rotations_at_the_clips_rate(data_file, receiver, ca
     moving = np.array([args[4:] for _, a, args in got
                        if a == "/VMC/Ext/Bone/Pos" and args[0] == "LeftLowerArm"])
     assert np.ptp(moving, axis=0).max() > 0.5  # the clap: the forearm really turns
+
+
+@pytest.mark.window
+def test_play_sends_each_drawn_frame(data_file, receiver, tmp_path):
+    """`snhc play --vmc` in a real window under Xvfb (its own process: never EGL and GLX in
+    one): the engine's VMC system sends the drawn poses."""
+    if shutil.which("xvfb-run") is None:
+        pytest.skip("needs xvfb-run (apt-get install -y xvfb xauth)")
+    port, got = receiver
+    cmd = ["xvfb-run", "-a", "-s", "-screen 0 800x600x24", sys.executable, "-m",
+           "snhc.tools.cli", "play", str(data_file("bap/epfl_1998/applause.bap")), "--vmc",
+           f"127.0.0.1:{port}", "--quit-after", "3", "-q"]
+    done = subprocess.run(cmd, capture_output=True, text=True, timeout=120,
+                          env={**os.environ, "OMP_NUM_THREADS": "1"}, cwd=tmp_path)
+    assert done.returncode == 0, done.stderr
+    time.sleep(0.2)
+    arms = [args for _, address, args in got
+            if address == "/VMC/Ext/Bone/Pos" and args[0] == "LeftLowerArm"]
+    assert len(arms) > 20  # a few seconds of drawn frames
+    assert len({tuple(a[4:]) for a in arms}) > 5  # the forearm claps with the clip

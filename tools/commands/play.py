@@ -31,6 +31,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--audio", type=Path, default=None, metavar="SOUND.wav",
                         help="a soundtrack played in step with the animation: pause, steps, "
                              "speed and loops follow the clock (silent with no audio device)")
+    parser.add_argument("--vmc", default=None, metavar="HOST:PORT",
+                        help="also send the first character's pose to a VMC receiver (OSC over "
+                             "UDP) each drawn frame; see snhc stream --help")
     # test hooks, not shown in --help
     parser.add_argument("--screenshot", type=Path, default=None, help=argparse.SUPPRESS)
     parser.add_argument("--screenshot-frame", type=int, default=10, help=argparse.SUPPRESS)
@@ -44,6 +47,7 @@ def run(args: argparse.Namespace) -> int:
     from snhc.content.load import load_body
     from snhc.engine.clock import SPEED_MAX, SPEED_MIN
     from snhc.engine.headless import check_body, open_animation
+    from snhc.engine.vmc import vmc_systems
     from snhc.engine.windowed import NO_DISPLAY, has_display, play_window
 
     if not has_display():  # say so before loading anything
@@ -61,7 +65,8 @@ def run(args: argparse.Namespace) -> int:
     player = play_window(source, body, size=args.size, camera=args.camera, speed=args.speed,
                          loop=args.loop, screenshot=args.screenshot,
                          screenshot_frame=args.screenshot_frame, quit_after=args.quit_after,
-                         also=also, report=args.verbose, audio=args.audio)
+                         also=also, report=args.verbose, audio=args.audio,
+                         systems=vmc_systems(args.vmc))
     if args.quiet:
         return 0
     clock = player.clock
