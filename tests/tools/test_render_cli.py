@@ -233,6 +233,13 @@ def test_frames_and_png_names_are_the_files_frame_numbers(tmp_path, applause, na
                                                         "frame_00640.png"]
     assert main(["render", str(tracked), "--out", "x.gif", "--frames", "0:2"]) == 1
     assert "outside the clip's frames 639:698" in capsys.readouterr().err
+    from snhc.api import render  # the Python API numbers frames the same way
+
+    with pytest.warns(UserWarning):  # Nancy's converter notes
+        render(read_bap(tracked), nancy, f"{tmp_path / 'api'}/", size=(64, 48),
+               frames=range(639, 641))
+    assert sorted(p.name for p in (tmp_path / "api").iterdir()) == ["frame_00639.png",
+                                                                   "frame_00640.png"]
 
 
 # -- nothing lost, nothing half-written, every mistake one line -------------------------------
@@ -288,6 +295,20 @@ def test_bad_outputs_and_inputs_are_refused_before_rendering(tmp_path, applause,
     assert message in err and len(err.splitlines()) == 1 and "Traceback" not in err
     assert "frames/s" not in err  # refused before the first frame
     assert sorted(tmp_path.rglob("*")) == before and (tmp_path / "keep.txt").read_text() == "keep"
+
+
+@pytest.mark.parametrize(("out", "message"), [("keep.txt", "keep.txt is a file, not a folder"),
+                                              ("/dev/null/x", "/dev/null is a file, not a folder")])
+def test_demo_refuses_an_output_folder_it_cannot_use(tmp_path, capsys, monkeypatch, out,
+                                                     message):
+    monkeypatch.delenv("DISPLAY", raising=False)
+    monkeypatch.delenv("WAYLAND_DISPLAY", raising=False)
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "keep.txt").write_text("keep")
+    assert main(["demo", "--out", out]) == 1
+    err = capsys.readouterr().err
+    assert message in err and len(err.splitlines()) == 1
+    assert [p.name for p in tmp_path.iterdir()] == ["keep.txt"]
 
 
 @pytest.mark.parametrize("start", ["nan", "inf", "-inf", "1e308", "-1"])
