@@ -13,6 +13,9 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
+from snhc.content.centres import centre_warnings, misplaced
+from snhc.content.centres import fit_centres as fit
+from snhc.content.checks import clamp_materials, escape_text, far_points
 from snhc.content.errors import SnhcError
 from snhc.content.hanim import Extraction, extract, find_humanoids
 from snhc.content.vrml import parse_file
@@ -29,8 +32,10 @@ class Conversion(Extraction):
     source: Path | None = None
 
 
-def convert(path: str | Path, progress: Callable[[str], None] | None = None) -> Conversion:
-    """Read a VRML 2.0 (.wrl, gzipped or not) or X3D (.x3d) H-Anim model into a Body."""
+def convert(path: str | Path, progress: Callable[[str], None] | None = None, *,
+            fit_centres: bool = False) -> Conversion:
+    """Read a VRML 2.0 (.wrl, gzipped or not) or X3D (.x3d, gzipped or not) H-Anim model
+    into a Body. `fit_centres` moves misplaced joint centres next to their geometry."""
     path = Path(path)
     if path.is_dir():
         raise SnhcError(f"{path}: is a folder; give a model file (.wrl, .wrl.gz or .x3d)")
@@ -45,6 +50,11 @@ def convert(path: str | Path, progress: Callable[[str], None] | None = None) -> 
     result = extract(scene)
     body = result.body
     body.provenance = provenance(path, scene)
+    found = far_points(scene) + clamp_materials(body.materials) + escape_text(body)
+    wrong = misplaced(body)
+    if fit_centres:
+        fit(body, [i for i, _ in wrong])
+    found += centre_warnings(wrong, body, fit_centres)
     stats = dict(result.stats)
     lo, hi = body.bounds()
     stats.update(
@@ -54,7 +64,7 @@ def convert(path: str | Path, progress: Callable[[str], None] | None = None) -> 
         extract_s=round(time.perf_counter() - parsed, 4),
     )
     # our findings first: the parser may add one line per missing Inline or EXTERNPROTO
-    warnings = result.warnings + list(scene.warnings)
+    warnings = result.warnings + found + list(scene.warnings)
     return Conversion(body, result.mapped, warnings, stats, result.sites, source=path)
 
 
@@ -127,7 +137,8 @@ def provenance(path: Path, scene: Scene) -> dict[str, str]:
     out["author"] = items.get("authorName") or meta.get("creator", "")
     rights = [items.get("copyright", ""), meta.get("rights", "")]
     rights += world_rights
-    if path.suffix.lower() != ".x3d":  # XML comments are not rights statements in X3D files
+    if not path.name.lower().endswith((".x3d", ".x3d.gz", ".x3dz")):  # XML comments are
+        # not rights statements in X3D files
         rights += _header_comments(path)
     out["copyright"] = " | ".join(_distinct(rights))
     out["usage"] = items.get("usageRestrictions", "")

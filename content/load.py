@@ -10,7 +10,7 @@ from snhc.content.errors import SnhcError
 if TYPE_CHECKING:
     from snhc.content.model import Body
 
-VRML_SUFFIXES = (".wrl", ".wrl.gz", ".wrz", ".x3d")
+VRML_SUFFIXES = (".wrl", ".wrl.gz", ".wrz", ".x3d", ".x3d.gz", ".x3dz")  # what convert reads
 
 
 def load_body(spec: str | Path | None) -> tuple[Body, list[str]]:

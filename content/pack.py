@@ -46,6 +46,13 @@ def is_pack(folder: Path) -> bool:
     return True
 
 
+def check_output(folder: Path) -> None:
+    """Refuse to write a pack into a non-empty folder that is not a content pack."""
+    if folder.is_dir() and any(folder.iterdir()) and not is_pack(folder):
+        raise SnhcError(f"{folder}: a folder with other files, not a content pack: not "
+                        "overwritten (choose an empty or new folder, or --force)")
+
+
 def save_pack(body: Body, path: str | Path, *, force: bool = False) -> Path:
     """Write `body` as a pack folder at `path` (created if needed); returns the folder.
 
@@ -55,9 +62,8 @@ def save_pack(body: Body, path: str | Path, *, force: bool = False) -> Path:
     folder = Path(path)
     if folder.exists() and not folder.is_dir():
         raise SnhcError(f"{folder}: a content pack is a folder, and this is a file")
-    if not force and folder.is_dir() and any(folder.iterdir()) and not is_pack(folder):
-        raise SnhcError(f"{folder}: a folder with other files, not a content pack: not "
-                        "overwritten (choose an empty or new folder, or --force)")
+    if not force:
+        check_output(folder)
     manifest = {
         "format": FORMAT,
         "version": VERSION,

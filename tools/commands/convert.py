@@ -15,6 +15,8 @@ import argparse
 import sys
 from pathlib import Path
 
+from snhc.content.printable import printable
+
 # Files above this size show progress lines while they convert.
 _PROGRESS_BYTES = 1 << 20
 _SHOWN = 12  # warnings listed without --verbose
@@ -30,6 +32,15 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--progress", action="store_true", help="show progress even for a small file"
     )
+    parser.add_argument(
+        "--force", action="store_true",
+        help="write into OUTPUT even if it is a non-empty folder that is not a content pack",
+    )
+    parser.add_argument(
+        "--fit-centres", action="store_true",
+        help="move joint centres that lie far from their parent and their geometry next to "
+        "that geometry (convert warns about them either way)",
+    )
 
 
 def _progress(message: str) -> None:
@@ -37,7 +48,12 @@ def _progress(message: str) -> None:
 
 
 def summary_lines(conv, verbose: bool = False) -> list[str]:
-    """The human-readable report of a Conversion."""
+    """The human-readable report of a Conversion (text from the file escaped: no terminal
+    escape sequence of a model reaches the terminal)."""
+    return [printable(line) for line in _summary(conv, verbose)]
+
+
+def _summary(conv, verbose: bool) -> list[str]:
     s, body = conv.stats, conv.body
     lines = [
         f"{conv.source.name if conv.source else body.name}: humanoid {body.name!r}",
@@ -66,14 +82,17 @@ def summary_lines(conv, verbose: bool = False) -> list[str]:
 
 def run(args: argparse.Namespace) -> int:
     from snhc.content.convert import convert
-    from snhc.content.pack import save_pack
+    from snhc.content.pack import check_output, save_pack
 
+    if not args.force:
+        check_output(args.output)  # before the work, not after it
     big = args.model.is_file() and args.model.stat().st_size > _PROGRESS_BYTES
     show = (args.progress or big) and not args.quiet
-    conv = convert(args.model, progress=_progress if show else None)
+    conv = convert(args.model, progress=_progress if show else None,
+                   fit_centres=args.fit_centres)
     if show:
         _progress(f"writing {args.output}")
-    folder = save_pack(conv.body, args.output)
+    folder = save_pack(conv.body, args.output, force=args.force)
     if not args.quiet:
         print("\n".join(summary_lines(conv, args.verbose)))
         print(f"wrote {folder}")

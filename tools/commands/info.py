@@ -12,6 +12,8 @@ import argparse
 import re
 from pathlib import Path
 
+from snhc.content.printable import printable
+
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("pack", type=Path, help="pack folder, manifest.json or .bdp file")
@@ -67,5 +69,6 @@ def run(args: argparse.Namespace) -> int:
     from snhc.content.pack import load_pack
 
     body = load_pack(args.pack)
-    print("\n".join(describe(body, joints=args.joints, segments=args.segments)))
+    lines = describe(body, joints=args.joints, segments=args.segments)
+    print("\n".join(printable(line) for line in lines))  # a pack's text may hold escapes
     return 0
