@@ -1,0 +1,63 @@
+"""BVH import speed: frames per second of `.bvh -> BAP` (parse, the file's FK, retarget onto the
+body, decompose into BAPs), for the shared mocap files on Nancy and the built-in avatar.
+
+    .venv/bin/python benchmarks/bench_bvh.py [--runs 3] [--repeat 8]
+
+Each file is timed as it is and with its motion tiled `--repeat` times (a long take: the fixed
+cost, the joint graph and the per-joint numpy calls, spread over more frames). Best of
+`--runs`; bodies are loaded once, outside the timing. Parsing the text is timed on its own.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import time
+import warnings
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+
+import snhc
+from snhc.content.bvh.reader import parse_bvh
+from snhc.content.bvh.retarget import retarget
+
+DATA = Path(os.environ.get("SNHC_SHARED_DATA", Path(__file__).resolve().parents[2] / "shared"
+                           / "data"))
+
+
+def best(fn, runs: int) -> float:
+    times = []
+    for _ in range(runs):
+        start = time.perf_counter()
+        fn()
+        times.append(time.perf_counter() - start)
+    return min(times)
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--runs", type=int, default=3)
+    parser.add_argument("--repeat", type=int, default=8)
+    args = parser.parse_args()
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        bodies = {"avatar": snhc.load_body(None),
+                  "nancy": snhc.load_body(DATA / "vrml" / "nancy_3name3d_v1.2b.wrl")}
+    print(f"{'file':10} {'body':7} {'frames':>7} {'parse':>10} {'import':>10} {'frames/s':>9}")
+    for name in ("cmu_walk", "karate"):
+        text = (DATA / "bvh" / f"{name}.bvh").read_text()
+        bvh = parse_bvh(text, name)
+        parse = best(lambda text=text, name=name: parse_bvh(text, name), args.runs)
+        long = replace(bvh, motion=np.tile(bvh.motion, (args.repeat, 1)))
+        for body_name, body in bodies.items():
+            for take in (bvh, long):
+                spent = best(lambda take=take, body=body: retarget(take, body), args.runs)
+                frames = take.num_frames
+                print(f"{name:10} {body_name:7} {frames:7d} {parse * 1e3:8.1f}ms "
+                      f"{spent * 1e3:8.1f}ms {frames / spent:9.0f}")
+
+
+if __name__ == "__main__":
+    main()
