@@ -212,7 +212,7 @@ def triangulate_polygon(points: np.ndarray) -> np.ndarray:
             out.extend((remaining[0], remaining[t], remaining[t + 1]) for t in range(1, m - 1))
             remaining = []
     if len(remaining) == 3:
-        out.append(tuple(remaining))
+        out.append((remaining[0], remaining[1], remaining[2]))
     return np.array(out, np.int64).reshape(-1, 3)
 
 
@@ -307,11 +307,11 @@ def _normal_indices(
     warn: list[str],
 ) -> list[np.ndarray] | None:
     """Index into the explicit normals for every corner of every face, as VRML defines it."""
-    given = normal_index is not None and len(normal_index) > 0
+    given = normal_index if normal_index is not None and len(normal_index) > 0 else None
     if per_vertex:
-        out = _split_faces(normal_index) if given else faces
+        out = _split_faces(given) if given is not None else faces
     else:
-        per_face = np.asarray(normal_index, np.int64) if given else np.arange(len(faces))
+        per_face = np.asarray(given, np.int64) if given is not None else np.arange(len(faces))
         if len(per_face) < len(faces):
             out = None
         else:
@@ -436,7 +436,7 @@ def indexed_face_set(
     fn = face_normals(coords, tris)
     good = np.linalg.norm(fn, axis=1) > 0.5  # slivers an ear clip can leave on a flat run
     tris, fn, corner, tri_face = tris[good], fn[good], corner.reshape(-1, 3)[good], tri_face[good]
-    if nidx is not None:
+    if nidx is not None and normals is not None:
         cn = unit(normals[np.concatenate(nidx)[corner.reshape(-1)]])
     else:
         cn = corner_normals(tris.reshape(-1), np.repeat(tri_face, 3), pnormals, crease_angle,
@@ -463,7 +463,9 @@ def _from_grid(positions: np.ndarray, normals: np.ndarray, tris: np.ndarray) -> 
 def box(size: tuple[float, float, float] = (2.0, 2.0, 2.0)) -> Mesh:
     """A VRML Box centred on the origin: 6 flat faces, 24 vertices, 12 triangles."""
     half = np.asarray(size, np.float64) / 2
-    pos, nrm, tris = [], [], []
+    pos: list[np.ndarray] = []
+    nrm: list[np.ndarray] = []
+    tris: list[tuple[int, int, int]] = []
     for axis in range(3):
         for sign in (1.0, -1.0):
             n = np.zeros(3)

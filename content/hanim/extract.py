@@ -81,7 +81,7 @@ def _extract(scene: Scene, name: str | None) -> Extraction:
         segments=segments,
         materials=materials,
     )
-    stats = {
+    stats: dict[str, float] = {
         "joints": len(body.joints),
         "segments": len(walker.segments),
         "joint_nodes": len(nodes["Joint"]),

@@ -38,7 +38,7 @@ def skin_weights(walker: Walker, coord: Node, num_points: int) -> tuple[np.ndarr
         points.append(index[ok])
         joints.append(np.full(int(ok.sum()), j))
         values.append(weight[ok])
-    point, joint, value = (np.concatenate(a) for a in (points, joints, values))
+    point, joint, value = np.concatenate(points), np.concatenate(joints), np.concatenate(values)
     order = np.argsort(point, kind="stable")
     point, joint, value = point[order], joint[order], value[order]
     k = min(MAX_INFLUENCES, njoints)

@@ -463,7 +463,7 @@ Transform
 
 
 def _expand(text: str) -> list[str]:
-    lines = []
+    lines: list[str] = []
     for raw in text.splitlines():
         line = raw.strip()
         if line in _MACROS:
@@ -476,7 +476,7 @@ def _expand(text: str) -> list[str]:
 def parse_specs(text: str, origin: str) -> dict[str, NodeSpec]:
     """Read a table in the compact syntax above into NodeSpecs."""
     specs: dict[str, NodeSpec] = {}
-    spec = None
+    spec = NodeSpec("", {}, {})  # replaced by the first node line of the table
 
     def no_warnings(message: str, pos: int) -> None:
         raise AssertionError(f"{origin}: {message}")

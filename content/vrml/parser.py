@@ -97,7 +97,7 @@ class Parser:
 
     def _statements(self, end: str) -> list[Node]:
         """Statements up to `end` ("" = end of file, "]" or "}"), which is not consumed."""
-        nodes = []
+        nodes: list[Node] = []
         lex = self.lex
         while True:
             tok, pos = lex.peek()
@@ -139,13 +139,13 @@ class Parser:
             lex.next()
             name, npos = lex.word("a name after USE")
             scope = self.scopes[-1]
-            node = scope.defs.get(name)
-            if node is None:
+            used = scope.defs.get(name)
+            if used is None:
                 self.warn(f"USE of undefined name {name!r} (ignored)", npos)
-            elif scope.encloses(node):
-                raise self.src.error(f"USE {name} inside the {node.type} it names (DEF at line "
-                                     f"{node.loc[1]}): a cycle", npos)
-            return node
+            elif scope.encloses(used):
+                raise self.src.error(f"USE {name} inside the {used.type} it names (DEF at line "
+                                     f"{used.loc[1]}): a cycle", npos)
+            return used
         if tok == "NULL":
             lex.next()
             return None
@@ -157,7 +157,7 @@ class Parser:
         src, spos = lex.word("'node.eventOut' after ROUTE")
         lex.expect("TO", " in ROUTE")
         dst, dpos = lex.word("'node.eventIn' after TO")
-        parts = []
+        parts: list[str] = []
         for text, p in ((src, spos), (dst, dpos)):
             node, dot, event = text.partition(".")
             if not dot or not node or not event:
@@ -165,7 +165,9 @@ class Parser:
             if node not in self.scopes[-1].defs:
                 self.warn(f"ROUTE names {node!r}, which is not DEFined", p)
             parts += [node, event]
-        self.scopes[-1].routes.append(Route(*parts, self.src.loc(pos)))
+        from_node, from_field, to_node, to_field = parts
+        self.scopes[-1].routes.append(
+            Route(from_node, from_field, to_node, to_field, self.src.loc(pos)))
 
     # -- nodes -------------------------------------------------------------------------
 
@@ -206,7 +208,7 @@ class Parser:
             fresh_defaults(proto, node.fields, self.budget)
             node.body = instantiate(proto, node.fields, self.budget, loc)
         elif type_name == "Inline" and self.resolver is not None and len(self.scopes) == 1:
-            node.body = self.resolver.inline(node.fields["url"], loc)
+            node.body = self.resolver.inline(_strings(node.fields["url"]), loc)
         return node
 
     def _node_body(self, node: Node, spec: NodeSpec, known: bool) -> None:
@@ -289,7 +291,7 @@ class Parser:
         tok, pos = lex.peek()
         if tok != "[":
             node = self._value("SFNode")
-            return [] if node is None else [node]
+            return [node] if isinstance(node, Node) else []
         lex.next()
         nodes = self._statements(end="]")
         lex.next()
@@ -334,7 +336,7 @@ class Parser:
 
     def _finish_list(self, item, starts: str) -> list:
         lex = self.lex
-        out = []
+        out: list[object] = []
         while True:
             tok, pos = lex.peek()
             if tok == "]":
@@ -401,7 +403,7 @@ class Parser:
         _, pos = lex.next()
         name, _ = lex.word("an EXTERNPROTO name")
         fields, events = self._interface(with_values=False)
-        urls = F.parse_value(lex, "MFString", self.warn)
+        urls = _strings(F.parse_value(lex, "MFString", self.warn))
         loc = self.src.loc(pos)
         proto = ProtoDef(name, NodeSpec(name, fields, events), None, loc, url=urls)
         found = self._resolve_extern(name, urls, loc)
@@ -422,3 +424,8 @@ class Parser:
             )
             return None
         return self.resolver.extern_proto([u for u in urls if not u.startswith("#")], loc)
+
+
+def _strings(value: object) -> list[str]:
+    """An MFString value (a list of str) as the list it is."""
+    return [str(v) for v in value] if isinstance(value, list) else []

@@ -167,7 +167,7 @@ def fresh_defaults(proto: ProtoDef, values: dict[str, object], budget: Budget) -
         default, value = decl.default, values.get(name)
         if isinstance(default, Node) and value is default:
             values[name] = _copy(default, budget)
-        elif _same_nodes(value, default):
+        elif isinstance(default, list) and _same_nodes(value, default):
             values[name] = [_copy(n, budget) for n in default]
 
 
@@ -182,4 +182,6 @@ def _same_nodes(value: object, default: object) -> bool:
 def _copy(node: Node, budget: Budget) -> Node:
     """A deep copy of a node (a one-node PROTO body with no interface)."""
     holder = ProtoDef("", NodeSpec("", {}, {}), [node], node.loc)
-    return instantiate(holder, {}, budget, node.loc)[0]
+    body = instantiate(holder, {}, budget, node.loc)
+    assert body is not None  # the holder has a body
+    return body[0]

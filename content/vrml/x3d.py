@@ -57,9 +57,22 @@ class _Frame:
     decl: FieldDecl | None = None  # <field>/<fieldValue>: the field being given nodes
     proto: ProtoDef | None = None  # ProtoDeclare / ExternProtoDeclare / ProtoInstance
     nodes: list[Node] = field(default_factory=list)  # Scene, ProtoBody, fieldValue children
-    values: dict[str, object] = field(default_factory=dict)  # ProtoInstance field values
+    text: list[str] = field(default_factory=list)  # a Script's character data (its code)
     skip: bool = False  # inside a USE element or an ignored element
     opened: bool = False  # the node is open in the current scope until the element ends
+
+    # The handler that made a frame set what its end handler reads: these say so to the types.
+    def the_node(self) -> Node:
+        assert self.node is not None
+        return self.node
+
+    def the_decl(self) -> FieldDecl:
+        assert self.decl is not None
+        return self.decl
+
+    def the_proto(self) -> ProtoDef:
+        assert self.proto is not None
+        return self.proto
 
 
 class X3DReader:
@@ -160,19 +173,21 @@ class X3DReader:
         if handler is not None:
             handler(frame)
         elif frame.node is not None:
-            source = "".join(frame.values.get("source", ())).strip()
-            if source:  # a Script's inline code (CDATA), kept as VRML97 keeps it: in url
-                frame.node.fields["url"].append("ecmascript:" + source)
-            if frame.node.type == "Inline" and not frame.skip and not self._in_proto_body() \
-                    and self.resolver is not None:
-                frame.node.body = self.resolver.inline(frame.node.fields["url"], frame.loc)
-            self._attach(frame.node, frame.container, frame.loc)
+            node = frame.node
+            source = "".join(frame.text).strip()
+            url = node.fields.get("url")
+            if source and isinstance(url, list):  # a Script's code (CDATA), kept in url as
+                url.append("ecmascript:" + source)  # VRML97 keeps it
+            if node.type == "Inline" and not frame.skip and not self._in_proto_body() \
+                    and self.resolver is not None and isinstance(url, list):
+                node.body = self.resolver.inline([str(u) for u in url], frame.loc)
+            self._attach(node, frame.container, frame.loc)
 
     def _chars(self, data: str) -> None:
         frame = self.stack[-1] if self.stack else None
         if frame is not None and frame.node is not None and frame.node.type == "Script" \
                 and not frame.skip:
-            frame.values.setdefault("source", []).append(data)
+            frame.text.append(data)
 
     # -- nodes -------------------------------------------------------------------------
 
@@ -269,7 +284,7 @@ class X3DReader:
         return _Frame(tag, loc, decl=decl)
 
     def _end_field(self, frame: _Frame) -> None:
-        decl = frame.decl
+        decl = frame.the_decl()
         if decl.type == "MFNode":
             decl = decl._replace(default=list(frame.nodes))
         elif decl.type == "SFNode" and frame.nodes:
@@ -279,7 +294,8 @@ class X3DReader:
             return
         if parent.proto is not None and parent.tag in ("ProtoInterface", "ExternProtoDeclare"):
             target = parent.proto.spec
-        elif parent.node is not None and parent.node.type == "Script" and not parent.skip:
+        elif parent.node is not None and parent.node.type == "Script" and not parent.skip \
+                and parent.spec is not None:
             target = parent.spec
             if decl.kind in ("field", "exposedField"):
                 parent.node.fields[decl.name] = decl.default
@@ -299,10 +315,11 @@ class X3DReader:
         return _Frame(tag, loc, proto=proto)
 
     def _end_ProtoDeclare(self, frame: _Frame) -> None:
-        if frame.proto.body is None:
-            self._warn(frame.loc, f"ProtoDeclare {frame.proto.name} has no ProtoBody")
-            frame.proto.body = []
-        self.scopes[-1].protos[frame.proto.name] = frame.proto
+        proto = frame.the_proto()
+        if proto.body is None:
+            self._warn(frame.loc, f"ProtoDeclare {proto.name} has no ProtoBody")
+            proto.body = []
+        self.scopes[-1].protos[proto.name] = proto
 
     def _start_ProtoInterface(self, tag, attrs, loc, parent) -> _Frame:
         if parent is None or parent.tag != "ProtoDeclare":
@@ -320,25 +337,28 @@ class X3DReader:
 
     def _end_ProtoBody(self, frame: _Frame) -> None:
         scope = self.scopes.pop()
-        frame.proto.body = frame.nodes
-        frame.proto.routes = scope.routes
+        proto = frame.the_proto()
+        proto.body = frame.nodes
+        proto.routes = scope.routes
 
     def _start_ExternProtoDeclare(self, tag, attrs, loc, parent) -> _Frame:
         name = attrs.get("name")
         if not name:
             raise self._error(loc, "<ExternProtoDeclare> needs a name")
-        urls = self._value(attrs.get("url", ""), "MFString", loc, "ExternProtoDeclare.url")
+        value = self._value(attrs.get("url", ""), "MFString", loc, "ExternProtoDeclare.url")
+        urls = [str(u) for u in value] if isinstance(value, list) else []
         return _Frame(tag, loc, proto=ProtoDef(name, NodeSpec(name, {}, {}), None, loc,
                                                url=urls))
 
     def _end_ExternProtoDeclare(self, frame: _Frame) -> None:
-        proto = frame.proto
+        proto = frame.the_proto()
+        urls = proto.url or []
         found = None
-        for url in proto.url:
+        for url in urls:
             if url.startswith("#"):
                 found = found or find_proto(self.scopes, url[1:])
         if found is None and self.resolver is not None:
-            found = self.resolver.extern_proto([u for u in proto.url if not u.startswith("#")],
+            found = self.resolver.extern_proto([u for u in urls if not u.startswith("#")],
                                                frame.loc)
         elif found is None:
             self._warn(frame.loc, f"ExternProtoDeclare {proto.name}: no folder to look in")
@@ -364,17 +384,19 @@ class X3DReader:
                       container=attrs.get("containerField") or "children", opened=True)
 
     def _end_ProtoInstance(self, frame: _Frame) -> None:
-        node = frame.node
+        node = frame.the_node()
         if frame.skip:  # a USE
             self._attach(node, frame.container, frame.loc)
             return
         if not self._in_proto_body():
-            fresh_defaults(frame.proto, node.fields, self.budget)
-            node.body = instantiate(frame.proto, node.fields, self.budget, frame.loc)
+            proto = frame.the_proto()
+            fresh_defaults(proto, node.fields, self.budget)
+            node.body = instantiate(proto, node.fields, self.budget, frame.loc)
         self._attach(node, frame.container, frame.loc)
 
     def _start_fieldValue(self, tag, attrs, loc, parent) -> _Frame:
-        if parent is None or parent.tag != "ProtoInstance" or parent.node is None:
+        if parent is None or parent.tag != "ProtoInstance" or parent.node is None \
+                or parent.spec is None:
             raise self._error(loc, "<fieldValue> outside <ProtoInstance>")
         name = attrs.get("name", "")
         decl = parent.spec.lookup(name)
@@ -387,11 +409,12 @@ class X3DReader:
         return _Frame(tag, loc, decl=decl)
 
     def _end_fieldValue(self, frame: _Frame) -> None:
-        parent = self.stack[-1]
-        if frame.decl.type == "MFNode":
-            parent.node.fields[frame.decl.name] = list(frame.nodes)
-        elif frame.decl.type == "SFNode" and frame.nodes:
-            parent.node.fields[frame.decl.name] = frame.nodes[-1]
+        fields = self.stack[-1].the_node().fields
+        decl = frame.the_decl()
+        if decl.type == "MFNode":
+            fields[decl.name] = list(frame.nodes)
+        elif decl.type == "SFNode" and frame.nodes:
+            fields[decl.name] = frame.nodes[-1]
 
     def _start_IS(self, tag, attrs, loc, parent) -> _Frame:
         if not self._in_proto_body() or parent is None or parent.node is None:
@@ -407,13 +430,14 @@ class X3DReader:
         owner = self.stack[-2]
         node_field, proto_field = attrs.get("nodeField", ""), attrs.get("protoField", "")
         decl = owner.spec.lookup(node_field) if owner.spec else None
-        iface = parent.proto.spec.lookup(proto_field)
+        proto = parent.the_proto()
+        iface = proto.spec.lookup(proto_field)
         if iface is None:
-            self._warn(loc, f"IS {proto_field!r}: no such field in PROTO {parent.proto.name}")
+            self._warn(loc, f"IS {proto_field!r}: no such field in PROTO {proto.name}")
         elif decl is not None and decl.type != iface.type:
             self._warn(loc, f"IS {proto_field!r}: {iface.type} mapped to {decl.type}")
         elif iface.kind in ("field", "exposedField") and is_field_target(decl, node_field):
-            owner.node.fields[node_field] = IsRef(proto_field)
+            owner.the_node().fields[node_field] = IsRef(proto_field)
         return _Frame(tag, loc, skip=True)
 
     # -- Scene, ROUTE ------------------------------------------------------------------
@@ -433,5 +457,5 @@ class X3DReader:
         for name in (parts[0], parts[2]):
             if name not in self.scopes[-1].defs:
                 self._warn(loc, f"ROUTE names {name!r}, which is not DEFined")
-        self.scopes[-1].routes.append(Route(*parts, loc))
+        self.scopes[-1].routes.append(Route(parts[0], parts[1], parts[2], parts[3], loc))
         return _Frame(tag, loc, skip=True)

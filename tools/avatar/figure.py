@@ -192,11 +192,11 @@ def left_fingers() -> list[Piece]:
         out.append(Piece(f"l_thumb_{seg}", thumb[k], [("skin", mesh)], sites))
     for finger, scale in FINGERS.items():
         chain = [f"l_{finger}1", f"l_{finger}2", f"l_{finger}3", f"l_{finger}_distal_tip"]
-        radii = [0.0098, 0.0088, 0.0080, 0.0072]
+        widths = [0.0098, 0.0088, 0.0080, 0.0072]
         for k, seg in enumerate(PHALANGES):
             a, b = c(chain[k]), c(chain[k + 1])
             tip = k == 2
-            r0, r1 = radii[k] * scale, radii[k + 1] * scale
+            r0, r1 = widths[k] * scale, widths[k + 1] * scale
             end = 1.0 - (r1 / np.linalg.norm(b - a) if tip else 0.0)
             mesh = limb(a, b, [(0, r0, r0 * 0.92), (end, r1, r1 * 0.88)], m=8, rows=3, cap=2)
             sites = (chain[3],) if tip else ()
