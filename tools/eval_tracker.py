@@ -9,9 +9,14 @@
 2. The composite with exact ground truth (../shared/tools/make_composite.py, generated into
    a temporary folder unless --composite names one): mask IoU, centroid errors, roll error
    (mean absolute, 95th percentile) and the turn's correlation with gt_yaw_ref_deg.
-3. The webcam clips with reference angles (reference/*.ref.csv). None of them shows the empty
-   scene, so the method's reference phase cannot be met; the run uses their first 150 frames
-   anyway and reports what that gives, as a measured note on where the method does not apply.
+3. The face method (tracker.face) on the webcam clips with reference angles
+   (reference/*.ref.csv; the person is in view from frame 0), whole clips at 320x240: roll
+   MAE after removing the median offset (the tracker's neutral is the first pose) and that
+   offset, turn correlation with mp_yaw, nod correlation with mp_pitch, share of frames
+   tracked, share of frames with a held measure.
+4. The background method on the same clips. None of them shows the empty scene, so its
+   reference phase cannot be met; the run uses their first 150 frames anyway and reports what
+   that gives, as a measured note on where the method does not apply.
 """
 
 from __future__ import annotations
@@ -39,13 +44,16 @@ CLIPS = {
 }
 
 
-def track(path: Path, start: int = 0, stop: int | None = None, **config) -> list:
+def track(path: Path, start: int = 0, stop: int | None = None, face: bool = False,
+          **config) -> list:
     from snhc.tracker.capture import VideoSource
+    from snhc.tracker.face import FaceTracker
     from snhc.tracker.pipeline import Tracker, TrackerConfig
 
-    src = VideoSource(path, config.pop("size", (160, 120)))
+    src = VideoSource(path, config.pop("size", (320, 240) if face else (160, 120)))
     src.skip(start)
-    tracker = Tracker(TrackerConfig(size=src.size, **config), keep_masks=True)
+    cfg = TrackerConfig(size=src.size, **config)
+    tracker = FaceTracker(cfg) if face else Tracker(cfg, keep_masks=True)
     out = []
     while stop is None or src.index < stop:
         frames = src.read_batch(32 if stop is None else min(32, stop - src.index))
@@ -132,9 +140,32 @@ def composite(folder: Path) -> list[str]:
     ]
 
 
+def face_webcam(data: Path) -> list[str]:
+    """The face method on the whole of each webcam clip, against the reference CSVs."""
+    lines = ["| face method, 320x240 | frames | tracked | roll MAE (offset removed) | offset | "
+             "turn r vs mp_yaw | nod r vs mp_pitch | held |", "|---|---|---|---|---|---|---|---|"]
+    for name, rel in CLIPS.items():
+        obs = track(data / rel, face=True)
+        with open(data / "video" / "reference" / f"{name}.ref.csv") as fh:
+            ref = {int(r["frame"]): r for r in csv.DictReader(fh)}
+        hit = [o for o in obs if o.found and o.calibrated and o.frame in ref]
+        mp = {k: np.array([float(ref[o.frame][k]) for o in hit])
+              for k in ("mp_roll", "mp_yaw", "mp_pitch")}
+        err = np.degrees([o.roll for o in hit]) - mp["mp_roll"]
+        offset = float(np.median(err))
+        turn_r = np.corrcoef(np.degrees([o.turn for o in hit]), mp["mp_yaw"])[0, 1]
+        nod_r = np.corrcoef(np.degrees([o.nod for o in hit]), mp["mp_pitch"])[0, 1]
+        held = np.mean([o.roll_held or o.turn_held or o.nod_held for o in hit])
+        tracked = sum(o.found for o in obs) / len(obs)
+        lines.append(f"| {name} | {len(obs)} | {100 * tracked:.1f}% | "
+                     f"{np.abs(err - offset).mean():.2f}° | {offset:+.1f}° | {turn_r:.2f} | "
+                     f"{nod_r:.2f} | {100 * held:.1f}% |")
+    return lines
+
+
 def webcam(data: Path) -> list[str]:
-    lines = ["| clip | frames | person found | roll MAE vs mp_roll | roll r | turn r vs mp_yaw |",
-             "|---|---|---|---|---|---|"]
+    lines = ["| background method, first 600 frames | frames | person found | roll MAE vs mp_roll |"
+             " roll r | turn r vs mp_yaw |", "|---|---|---|---|---|---|"]
     for name, rel in CLIPS.items():
         obs = track(data / rel, stop=600)
         with open(data / "video" / "reference" / f"{name}.ref.csv") as fh:
@@ -168,6 +199,7 @@ def main(argv: list[str] | None = None) -> int:
     else:
         with tempfile.TemporaryDirectory() as tmp:
             print("\n".join(composite(make_composite(args.data, Path(tmp)))), end="\n\n")
+    print("\n".join(face_webcam(args.data)), end="\n\n")
     print("\n".join(webcam(args.data)))
     return 0
 

@@ -33,7 +33,7 @@ import torch
 
 from snhc.tracker.baps import head_mask, head_values
 from snhc.tracker.capture import Frame
-from snhc.tracker.face_colour import ColourModel, chroma_bins
+from snhc.tracker.face_colour import ColourModel, colour_index
 from snhc.tracker.face_detect import Box, detect_face
 from snhc.tracker.moments import moments_from_rows, power_table, row_table, shape_from_moments
 from snhc.tracker.pipeline import Observation, TrackerConfig
@@ -41,7 +41,7 @@ from snhc.tracker.smoothing import OneEuroFilter
 
 STAGES = ("colour", "window", "detect", "bap")
 AXES = (0.6, 0.75)  # search window's semi-axes (across, along the face) in face widths
-BROAD = 2.0  # the first pass's window, times the normal one (a head that moved)
+BROAD = 1.6  # the first pass's window, times the normal one (a head that moved)
 ITERATIONS = 4  # mean-shift passes after the broad one
 LOST_DENSITY = 0.35  # face probability per window pixel, times the learnt one: below, lost
 CROWDED = 1.6  # above this times the learnt density a hand or a neck is in the window
@@ -120,25 +120,25 @@ class FaceTracker:
         clock = time.perf_counter
         t0 = clock()
         images = torch.from_numpy(np.stack([f.image for f in frames]))
-        bins = chroma_bins(images)
+        colours = colour_index(images)
         self.timings["colour"] += clock() - t0
         i = 0
         while i < len(frames):
             if self._window is None or self._since_detect >= REDETECT_EVERY:
-                self._detect(frames[i], bins[i])
+                self._detect(frames[i], images[i])
                 if self._window is None:
                     out.append(Observation(frames[i].index, frames[i].t, False))
                     i += 1
                     continue
             # track until the next planned detection or the end of the batch
             j = min(len(frames), i + max(1, REDETECT_EVERY - self._since_detect))
-            done = self._track(frames[i:j], bins[i:j])
+            done = self._track(frames[i:j], colours[i:j])
             out += done
             i += len(done)
         self.frames_timed += len(frames)
         return out
 
-    def _detect(self, frame: Frame, bins: torch.Tensor) -> None:
+    def _detect(self, frame: Frame, image: torch.Tensor) -> None:
         """Run the detector: (re)start the window there, learning the colour if it is new."""
         t0 = time.perf_counter()
         box = detect_face(frame.image)
@@ -148,7 +148,7 @@ class FaceTracker:
                 w, h = self.config.size
                 x0, y0 = max(0, int(box.x0)), max(0, int(box.y0))
                 x1, y1 = min(w, math.ceil(box.x1)), min(h, math.ceil(box.y1))
-                self._model = ColourModel.learn(bins, (x0, y0, x1, y1))
+                self._model = ColourModel.learn(image, (x0, y0, x1, y1))
             self._window = self._adopt(box, self._window)
         self.timings["detect"] += time.perf_counter() - t0
 
@@ -162,12 +162,12 @@ class FaceTracker:
             return Window(cx, cy, 0.0 if window is None else window.roll, box.width)
         return Window(window.cx, window.cy, window.roll, box.width)
 
-    def _track(self, frames: list[Frame], bins: torch.Tensor) -> list[Observation]:
+    def _track(self, frames: list[Frame], colours: torch.Tensor) -> list[Observation]:
         """Follow the window through `frames` (all starting from the last window); stops after
         the first frame on which the face is lost (the caller detects again)."""
         assert self._model is not None and self._window is not None
         t0 = time.perf_counter()
-        prob = self._model.probability(bins)
+        prob = self._model.probability(colours)
         n = len(frames)
         win = self._windows([self._window] * n)
         shape, mass = self._moments(prob, win, BROAD)
@@ -212,21 +212,36 @@ class FaceTracker:
     def _area(width: float) -> float:
         return math.pi * AXES[0] * AXES[1] * width * width
 
-    def _inside(self, win: torch.Tensor, scale: float) -> torch.Tensor:
-        """(n, H, W) bool: the pixels inside each rotated elliptical window."""
-        dx = self._xs.view(1, 1, -1) - win[:, 0].view(-1, 1, 1)
-        dy = self._ys.view(1, -1, 1) - win[:, 1].view(-1, 1, 1)
+    def _inside(self, win: torch.Tensor, scale: float,
+                box: tuple[int, int, int, int] | None = None) -> torch.Tensor:
+        """(n, h, w) bool: the pixels inside each rotated elliptical window, over `box`
+        (x0, y0, x1, y1; the whole frame by default)."""
+        x0, y0, x1, y1 = box or (0, 0, *self.config.size)
+        dx = self._xs[x0:x1].view(1, 1, -1) - win[:, 0].view(-1, 1, 1)
+        dy = self._ys[y0:y1].view(1, -1, 1) - win[:, 1].view(-1, 1, 1)
         c, s = torch.cos(win[:, 2]).view(-1, 1, 1), torch.sin(win[:, 2]).view(-1, 1, 1)
         a = (AXES[0] * scale * win[:, 3]).view(-1, 1, 1)
         b = (AXES[1] * scale * win[:, 3]).view(-1, 1, 1)
         u, v = (c * dx + s * dy) / a, (c * dy - s * dx) / b
         return u * u + v * v <= 1.0
 
+    def _box(self, win: torch.Tensor, scale: float) -> tuple[int, int, int, int]:
+        """The pixels every window of the batch can reach (x0, y0, x1, y1), in the frame."""
+        w, h = self.config.size
+        r = AXES[1] * scale * win[:, 3]
+        x0, y0 = (win[:, 0] - r).min().item(), (win[:, 1] - r).min().item()
+        x1, y1 = (win[:, 0] + r).max().item(), (win[:, 1] + r).max().item()
+        x0, y0 = max(0, min(w - 1, math.floor(x0))), max(0, min(h - 1, math.floor(y0)))
+        x1, y1 = max(x0 + 1, min(w, math.ceil(x1) + 1)), max(y0 + 1, min(h, math.ceil(y1) + 1))
+        return x0, y0, x1, y1
+
     def _moments(self, prob: torch.Tensor, win: torch.Tensor, scale: float):
-        """Moments of the probability map inside each window: (Shape, (n,) mass)."""
-        masked = prob * self._inside(win, scale)
-        rows = row_table(masked, self._xp)
-        m = moments_from_rows(rows, self._yp)
+        """Moments of the probability map inside each window: (Shape, (n,) mass). Only the
+        batch's reach of the windows is read (`_box`)."""
+        x0, y0, x1, y1 = box = self._box(win, scale)
+        masked = prob[:, y0:y1, x0:x1] * self._inside(win, scale, box)
+        rows = row_table(masked, self._xp[x0:x1])
+        m = moments_from_rows(rows, self._yp[y0:y1])
         return shape_from_moments(m), m[:, 0, 0]
 
     def _on_edge(self, win: torch.Tensor) -> torch.Tensor:

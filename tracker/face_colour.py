@@ -11,7 +11,9 @@ the share of the frame's pixels of that colour that lie on the face. It is the p
 common in the background (a beige wall) get a low weight by themselves. Both histograms are
 smoothed by a small Gaussian (chroma noise moves a pixel by a bin), the ratio is scaled so
 its top is 1/GAIN and clipped at 1: the whole face, shaded side included, comes out near 1.
-Everything is batched torch: colour conversion and the lookup are a few whole-tensor ops.
+Per frame the map is one table lookup: the model is expanded once into a table over 15-bit
+colours (5 bits of B, G and R: the CrCb bin of each cell's centre), so a pixel costs three
+shifts, two adds and a gather, batched in torch; no colour conversion per frame.
 """
 
 from __future__ import annotations
@@ -29,11 +31,24 @@ _CB = (0.5, -0.331264, -0.168736)
 
 
 def chroma_bins(images: torch.Tensor) -> torch.Tensor:
-    """(B, H, W, 3) uint8 BGR -> (B, H, W) int64 chroma bin index Cr_bin * BINS + Cb_bin."""
+    """(..., 3) uint8 BGR -> (...) int64 chroma bin index Cr_bin * BINS + Cb_bin."""
     weights = torch.tensor([_CR, _CB], dtype=torch.float32).T  # (3, 2)
-    crcb = images.to(torch.float32) @ weights  # (B, H, W, 2), each in [-128, 128)
+    crcb = images.to(torch.float32) @ weights  # (..., 2), each in [-128, 128)
     q = ((crcb + 128.0) * (BINS / 256.0)).clamp_(0, BINS - 1).to(torch.int64)
     return q[..., 0] * BINS + q[..., 1]
+
+
+def colour_index(images: torch.Tensor) -> torch.Tensor:
+    """(B, H, W, 3) uint8 BGR -> (B, H, W) int32 15-bit colour (B5 G5 R5)."""
+    q = (images >> 3).to(torch.int32)
+    return (q[..., 0] << 10) | (q[..., 1] << 5) | q[..., 2]
+
+
+def _cell_bins() -> torch.Tensor:
+    """(32768,) int64: the chroma bin of each 15-bit colour cell's centre."""
+    levels = torch.arange(32, dtype=torch.uint8) * 8 + 4
+    b, g, r = torch.meshgrid(levels, levels, levels, indexing="ij")
+    return chroma_bins(torch.stack([b, g, r], dim=-1).reshape(-1, 3))
 
 
 def _smooth(hist: torch.Tensor) -> torch.Tensor:
@@ -48,14 +63,20 @@ def _smooth(hist: torch.Tensor) -> torch.Tensor:
 
 
 class ColourModel:
-    """P(face | chroma bin) as a lookup table, learnt from one frame and a face box."""
+    """P(face | colour) as lookup tables, learnt from one frame and a face box."""
+
+    _cells: torch.Tensor | None = None  # the 15-bit cells' chroma bins, made once
 
     def __init__(self, table: torch.Tensor) -> None:
-        self.table = table  # (BINS*BINS,) float32 in [0, 1]
+        self.table = table  # (BINS*BINS,) float32 in [0, 1], by chroma bin
+        if ColourModel._cells is None:
+            ColourModel._cells = _cell_bins()
+        self.lookup = table[ColourModel._cells]  # (32768,) by 15-bit colour
 
     @classmethod
-    def learn(cls, bins: torch.Tensor, box: tuple[int, int, int, int]) -> ColourModel:
-        """From one frame's (H, W) chroma bins and the face box (x0, y0, x1, y1) in pixels."""
+    def learn(cls, image: torch.Tensor, box: tuple[int, int, int, int]) -> ColourModel:
+        """From one (H, W, 3) uint8 BGR frame and the face box (x0, y0, x1, y1) in pixels."""
+        bins = chroma_bins(image)
         x0, y0, x1, y1 = box
         dx, dy = round((x1 - x0) * INNER[0]), round((y1 - y0) * INNER[1])
         face = bins[y0 + dy : y1 - dy, x0 + dx : x1 - dx].reshape(-1)
@@ -66,6 +87,6 @@ class ColourModel:
         top = ratio.max().clamp_min(1e-6)
         return cls((ratio * (GAIN / top)).clamp_(max=1.0))
 
-    def probability(self, bins: torch.Tensor) -> torch.Tensor:
-        """(B, H, W) chroma bins -> (B, H, W) float32 face probability."""
-        return self.table[bins]
+    def probability(self, colours: torch.Tensor) -> torch.Tensor:
+        """(B, H, W) 15-bit colours (`colour_index`) -> (B, H, W) float32 face probability."""
+        return self.lookup[colours]
