@@ -349,8 +349,12 @@ class Progress:
         self.done = 0
         self._start = time.perf_counter()
         tty = bool(getattr(self.stream, "isatty", lambda: False)())
+        # a terminal that reports no size (0x0, as a bare pty does) gets no bar at all from
+        # tqdm: give it 80x24 then
+        size = shutil.get_terminal_size((80, 24))
         self._bar = tqdm(total=total, desc=label, unit=unit, file=self.stream,
-                         disable=quiet or not tty, dynamic_ncols=True)
+                         disable=quiet or not tty, ncols=size.columns or 80,
+                         nrows=size.lines or 24)
 
     def update(self, n: int = 1) -> None:
         self.done += n
