@@ -72,6 +72,20 @@ def test_gif_and_png_frames_match_the_deterministic_mode(tmp_path, applause, nan
     np.testing.assert_array_equal(np.asarray(Image.open(again / "frame_00041.png")), pngs[1])
 
 
+def test_a_whole_clip_as_gif_lasts_as_long_as_the_clip(tmp_path, applause, ctx):
+    from PIL import Image
+
+    gif = tmp_path / "applause.gif"
+    assert main(["render", applause, "--out", str(gif), "--size", "64x48", "-q"]) == 0
+    with Image.open(gif) as im:
+        delays = []
+        for i in range(im.n_frames):
+            im.seek(i)
+            delays.append(im.info["duration"])
+    assert len(delays) == 59  # every frame kept, none merged
+    assert abs(sum(delays) / 1000 - 59 / 30) < 1 / 30  # 1.97 s, to one frame (the old: 1.78 s)
+
+
 @pytest.mark.parametrize(
     ("extra", "message"),
     [
