@@ -83,7 +83,7 @@ def test_a_whole_clip_as_gif_lasts_as_long_as_the_clip(tmp_path, applause, ctx):
             im.seek(i)
             delays.append(im.info["duration"])
     assert len(delays) == 59  # every frame kept, none merged
-    assert abs(sum(delays) / 1000 - 59 / 30) < 1 / 30  # 1.97 s, to one frame (the old: 1.78 s)
+    assert abs(sum(delays) / 1000 - 59 / 30) < 1 / 30  # 1.97 s, to one frame (was 1.77)
 
 
 @pytest.mark.parametrize(
