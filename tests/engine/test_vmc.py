@@ -124,3 +124,33 @@ def test_play_sends_each_drawn_frame(data_file, receiver, tmp_path):
             if address == "/VMC/Ext/Bone/Pos" and args[0] == "LeftLowerArm"]
     assert len(arms) > 20  # a few seconds of drawn frames
     assert len({tuple(a[4:]) for a in arms}) > 5  # the forearm claps with the clip
+
+
+@pytest.mark.window
+def test_the_tracked_head_drives_the_receiver(data_file, receiver, tmp_path):
+    """`snhc track VIDEO --play --vmc`: the live tracker's head BAPs reach the receiver as the
+    Head bone's rotation (Wallflower: 15 empty frames, then John walks in and sits)."""
+    cv2 = pytest.importorskip("cv2")
+    if shutil.which("xvfb-run") is None:
+        pytest.skip("needs xvfb-run (apt-get install -y xvfb xauth)")
+    port, got = receiver
+    cap = cv2.VideoCapture(str(data_file("video/wallflower/MovedObject_b00000-b00900_ffv1.avi")))
+    for _ in range(622):
+        cap.grab()
+    clip = tmp_path / "clip.avi"
+    out = cv2.VideoWriter(str(clip), cv2.VideoWriter_fourcc(*"FFV1"), 15, (160, 120))
+    for _ in range(622, 760):
+        out.write(cap.read()[1])
+    out.release()
+    cmd = ["xvfb-run", "-a", "-s", "-screen 0 800x600x24", sys.executable, "-m",
+           "snhc.tools.cli", "track", str(clip), "--play", "--reference-frames", "15",
+           "--out", str(tmp_path / "live.bap"), "--vmc", f"127.0.0.1:{port}",
+           "--quit-after", "10", "-q"]
+    done = subprocess.run(cmd, capture_output=True, text=True, timeout=120, cwd=tmp_path,
+                          env={**os.environ, "OMP_NUM_THREADS": "1"})
+    assert done.returncode == 0, done.stdout + done.stderr
+    time.sleep(0.2)
+    heads = [args[4:] for _, address, args in got
+             if address == "/VMC/Ext/Bone/Pos" and args[0] == "Head"]
+    assert len(heads) > 20
+    assert min(abs(q[3]) for q in heads) < 1.0 - 1e-6  # the head turned at some frame
