@@ -20,12 +20,13 @@ Frames are streamed to disk as they come; none is held in memory.
 from __future__ import annotations
 
 import io
-import logging
 import os
 import shutil
+import subprocess
 import sys
 import tempfile
 import time
+from fractions import Fraction
 from pathlib import Path
 from typing import IO, Any
 
@@ -198,37 +199,59 @@ def remove(path: Path) -> None:
 
 
 class Mp4Writer(FrameWriter):
-    """H.264 (yuv420p) through imageio-ffmpeg's bundled ffmpeg binary (no system ffmpeg)."""
+    """H.264 (yuv420p, crf 10) through the ffmpeg binary imageio-ffmpeg bundles (no system
+    ffmpeg), fed raw RGB on a pipe. ffmpeg runs in its own process group (Ctrl-C reaches us,
+    not it) and its exit status is checked: a full disk is an error, not a short video."""
 
     kind = "mp4"
-
-    _pipe: Any = None
+    _ffmpeg: subprocess.Popen | None = None
 
     def _open(self) -> None:
         import imageio_ffmpeg
 
-        self._pipe = imageio_ffmpeg.write_frames(
-            str(self.temporary), self.size, fps=self.fps, codec="libx264",
-            pix_fmt_out="yuv420p", quality=8, macro_block_size=1, ffmpeg_log_level="error")
-        self._pipe.send(None)  # start ffmpeg
+        w, h = self.size
+        rate = str(Fraction(self.fps).limit_denominator())
+        self._log = tempfile.TemporaryFile()
+        self._ffmpeg = subprocess.Popen(
+            [imageio_ffmpeg.get_ffmpeg_exe(), "-y", "-v", "error", "-f", "rawvideo",
+             "-pix_fmt", "rgb24", "-s", f"{w}x{h}", "-r", rate, "-i", "-", "-an",
+             "-vcodec", "libx264", "-pix_fmt", "yuv420p", "-crf", "10", "-f", "mp4",
+             str(self.temporary)],
+            stdin=subprocess.PIPE, stdout=subprocess.DEVNULL, stderr=self._log,
+            start_new_session=True)
 
     def _write(self, rgb: np.ndarray, number: int) -> None:
+        assert self._ffmpeg is not None and self._ffmpeg.stdin is not None
         try:
-            self._pipe.send(rgb)
-        except OSError:
-            raise
-        except Exception as exc:  # imageio-ffmpeg reports ffmpeg's end as a plain error
-            raise OSError(str(exc).splitlines()[0]) from None
+            self._ffmpeg.stdin.write(rgb.tobytes())
+        except BrokenPipeError:  # ffmpeg stopped: its own words say why
+            self._ffmpeg.wait()
+            raise OSError(self._ffmpeg_error()) from None
 
     def _finish(self) -> None:
-        if self._pipe is not None:
-            pipe, self._pipe = self._pipe, None
-            if not self.frames:  # an aborted, empty video: imageio-ffmpeg would warn of it
-                logging.getLogger("imageio_ffmpeg").disabled = True
-            try:
-                pipe.close()
-            finally:
-                logging.getLogger("imageio_ffmpeg").disabled = False
+        ffmpeg, self._ffmpeg = self._ffmpeg, None
+        if ffmpeg is None:
+            return
+        try:
+            assert ffmpeg.stdin is not None
+            ffmpeg.stdin.close()
+        except BrokenPipeError:
+            pass
+        try:
+            if ffmpeg.wait() != 0:
+                raise OSError(self._ffmpeg_error())
+        finally:
+            self._log.close()
+
+    def abort(self) -> None:
+        if self._ffmpeg is not None:  # nothing to finish: stop ffmpeg now
+            self._ffmpeg.kill()
+        super().abort()
+
+    def _ffmpeg_error(self) -> str:
+        self._log.seek(0)
+        lines = self._log.read().decode("utf-8", "replace").strip().splitlines()
+        return f"ffmpeg failed: {lines[-1].split('] ')[-1]}" if lines else "ffmpeg failed"
 
 
 class GifWriter(FrameWriter):

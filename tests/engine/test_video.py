@@ -194,3 +194,29 @@ def test_progress_on_a_terminal_shows_rate_and_eta():
     assert "clip.mp4" in shown and "4/10" in shown and "<" in shown  # tqdm: elapsed<eta
     assert "frame/s" in shown or "s/frame" in shown
     bar.close()
+
+
+@pytest.fixture
+def full_disk(tmp_path):
+    """A 64 KiB tmpfs (needs the right to mount: root in a container; skipped elsewhere)."""
+    import subprocess
+
+    small = tmp_path / "small"
+    small.mkdir()
+    mounted = subprocess.run(["mount", "-t", "tmpfs", "-o", "size=64k", "tmpfs", str(small)],
+                             capture_output=True)
+    if mounted.returncode != 0:
+        pytest.skip("cannot mount a small tmpfs here (not root)")
+    yield small
+    subprocess.run(["umount", str(small)], check=True)
+
+
+@pytest.mark.parametrize("name", ["clip.mp4", "clip.gif", "frames/"])
+def test_a_full_disk_is_one_error_and_leaves_nothing(full_disk, name):
+    noise = np.random.default_rng(0).integers(0, 256, (240, 320, 3), dtype=np.uint8)
+    writer = open_writer(f"{full_disk}/{name}", 30, (320, 240))
+    with pytest.raises(OutputError, match="No space left on device"):
+        for _ in range(30):  # 30 frames of noise do not fit in 64 KiB in any format
+            writer.write(noise)
+        writer.close()
+    assert list(full_disk.iterdir()) == []
