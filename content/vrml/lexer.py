@@ -30,10 +30,10 @@ _VECTORS = {k: re.compile((_GAP + _NUMBER) * k) for k in (2, 3, 4)}
 
 
 _BLOCK = 1 << 12  # characters per entry of the line index
-# Values read one token at a time (strings, lone numbers, pixels) that one file may hold:
-# each costs a Python object and a few microseconds, where a numeric list costs 8 bytes a
-# number. Real models have thousands; a million is seconds and tens of megabytes.
-MAX_ITEMS = 1 << 20
+# Values read one token at a time (strings, lone numbers, pixels, hexadecimal integers) that
+# one file may hold: each costs a Python object and microseconds, where a numeric list costs
+# 8 bytes a number. The real models use under 300; 262,144 take a second or two.
+MAX_ITEMS = 1 << 18
 
 
 class Source:
