@@ -249,3 +249,12 @@ class Engine:
         """Ask every source for a neutral pose (the live tracker takes the next frames)."""
         for source in self.sources():
             source.recalibrate()
+
+    def relearn(self) -> None:
+        """Ask every source to learn its scene again (the live tracker's empty background)."""
+        for source in self.sources():
+            source.relearn()
+
+    def status(self) -> str:
+        """The sources' own status, for the status line ('' when none says anything)."""
+        return "  ".join(text for source in self.sources() if (text := source.status))

@@ -66,6 +66,8 @@ class Player:
             self.quit_reason = "escape"
         elif key == "n":  # neutral: a live source (the tracker) takes the next frames as rest
             self.engine.recalibrate()
+        elif key == "b":  # background: the live tracker learns the empty scene again
+            self.engine.relearn()
         elif key in KEYS:
             KEYS[key](self.clock)
 
@@ -80,4 +82,6 @@ class Player:
             inst = 1.0 / (wall - self._last)
             self._fps = inst if self._fps == 0 else 0.9 * self._fps + 0.1 * inst
         self._last = wall
-        return status_line(self.name, self.clock, self._fps)
+        line = status_line(self.name, self.clock, self._fps)
+        extra = self.engine.status()  # what a live source needs and sees
+        return f"{line}  {extra}" if extra else line

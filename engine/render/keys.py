@@ -1,4 +1,4 @@
-"""glfw key codes -> the player's key names (`snhc.engine.player.KEYS`, plus Esc and N)."""
+"""glfw key codes -> the player's key names (`snhc.engine.player.KEYS`, plus Esc, N and B)."""
 
 from __future__ import annotations
 
@@ -7,7 +7,7 @@ import glfw
 NAMES: dict[int, str] = {
     glfw.KEY_SPACE: "space", glfw.KEY_RIGHT: "right", glfw.KEY_LEFT: "left",
     glfw.KEY_LEFT_BRACKET: "[", glfw.KEY_RIGHT_BRACKET: "]", glfw.KEY_HOME: "home",
-    glfw.KEY_L: "l", glfw.KEY_N: "n", glfw.KEY_ESCAPE: "escape",
+    glfw.KEY_L: "l", glfw.KEY_N: "n", glfw.KEY_B: "b", glfw.KEY_ESCAPE: "escape",
 }
 
 

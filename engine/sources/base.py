@@ -56,3 +56,12 @@ class AnimationSource(ABC):
 
     def recalibrate(self) -> None:  # noqa: B027 (a hook: a no-op unless overridden)
         """Take the coming frames as the neutral pose (a tracker). Nothing to do by default."""
+
+    def relearn(self) -> None:  # noqa: B027 (a hook: a no-op unless overridden)
+        """Learn the scene again (a tracker's empty background: the B key). Nothing by default."""
+
+    @property
+    def status(self) -> str:
+        """What the source needs or sees, for the status line ('' for nothing): the tracker's
+        'learning the empty scene: step out of view - 3 s', 'person found', ..."""
+        return ""
