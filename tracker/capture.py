@@ -78,6 +78,11 @@ class VideoSource:
             self._peeked.append(raw)
         return min(n, len(self._peeked))
 
+    @property
+    def held(self) -> int:
+        """Frames read ahead by `peek` and not delivered yet."""
+        return len(self._peeked)
+
     def peeked(self, n: int | None = None) -> Iterator[Frame]:
         """The held frames (the first n), at the analysis size, one at a time."""
         for index, t, image in self._peeked[:n]:

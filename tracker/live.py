@@ -55,29 +55,32 @@ class TrackerSource(LiveSource):
         self.error: str | None = None
         self.tracker: Tracker | None = None
         self._learning: int | None = None  # reference frames still to come while choosing
-        self._found: bool | None = None  # the newest observation's, None before the first
+        self._found: bool | None = None  # the newest observation's; None before a first find
         self._asked: set[str] = set()  # keys pressed, done by the tracking thread
+        self.statuses: list[str] = []  # the status line's texts so far, each change once
         self._stop = threading.Event()
         self._thread: threading.Thread | None = None
 
     @property
     def status(self) -> str:
-        """'learning the empty scene: step out of view — 3 s', 'person found', 'face found',
-        ... (read by the render thread: only reads of single attributes)."""
+        """'learning the empty scene: step out of view - 3 s', 'person found', 'face found',
+        ... (ASCII: the window's font has no dash; read by the render thread, which only
+        reads single attributes)."""
         if self.error:
             return self.error
         tracker, learning = self.tracker, self._learning
-        needed = getattr(tracker, "reference_needed", 0) if tracker is not None else learning
-        if needed:
-            return (f"learning the empty scene: step out of view — "
-                    f"{math.ceil(needed / self.fps)} s")
+        if tracker is not None:  # the frames read ahead while choosing were learned already
+            learning = getattr(tracker, "reference_needed", 0) - self._source.held
+        if learning is not None and learning > 0:
+            return (f"learning the empty scene: step out of view - "
+                    f"{math.ceil(learning / self.fps)} s")
         if tracker is None:
             return "starting"
         if hasattr(tracker, "status"):  # the face method says what it sees
             return str(tracker.status)
         found = self._found
         return "looking for a person" if found is None else (
-            "person found" if found else "person lost")
+            "person found" if found else "person lost")  # None until the first find
 
     def start(self) -> None:
         if self._thread is None:
@@ -124,7 +127,8 @@ class TrackerSource(LiveSource):
             self.report = run_tracking(self._source, self.tracker, out=self.out,
                                        debug_video=self.debug_video, csv=self.csv,
                                        on_observation=self._push,
-                                       realtime=self.realtime, batch=1, stop=self._stop)
+                                       realtime=self.realtime, batch=1, stop=self._stop,
+                                       progress=lambda n: self._note())
             self.error = self.report.problem()
         except Exception as exc:  # the thread must say why it died, never take the app down
             self.error = f"tracker stopped: {exc}"
@@ -137,6 +141,7 @@ class TrackerSource(LiveSource):
         started = time.perf_counter()
         for k in range(1, n + 1):
             self._learning = n - k + 1
+            self._note()
             if self._stop.is_set() or self._source.peek(k) < k:
                 return
             ahead = k / self.fps - (time.perf_counter() - started)
@@ -144,11 +149,18 @@ class TrackerSource(LiveSource):
                 time.sleep(ahead)  # a file stands in for a camera: at its own speed
 
     def _push(self, obs: Observation) -> None:
-        self._found = obs.found
+        if obs.found or self._found is not None:
+            self._found = obs.found
         if self._asked:
             self._do_asked()
+        self._note()
         if obs.found and obs.values is not None:
             self.push(obs.frame, obs.values, obs.mask)
+
+    def _note(self) -> None:
+        text = self.status
+        if not self.statuses or self.statuses[-1] != text:
+            self.statuses.append(text)
 
     def _do_asked(self) -> None:
         """The keys' requests, in the tracking thread (between frames, never mid-batch)."""

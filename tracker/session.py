@@ -97,7 +97,7 @@ def run_tracking(
     bap, debug, table = writers
     size = tracker.config.size
     batch = 1 if source.is_camera or realtime else batch_size(batch, size)
-    started = time.perf_counter()
+    pace = _Pacer()
     capture_s = 0.0
     try:
         while not (stop is not None and stop.is_set()):
@@ -107,7 +107,7 @@ def run_tracking(
             if not frames:
                 break
             if realtime and not source.is_camera:
-                _pace(started, frames[-1].t)
+                pace(frames[-1].t)
             report.frames_read += len(frames)
             reference = min(getattr(tracker, "reference_needed", 0), len(frames))
             observations = {obs.frame: obs for obs in tracker.process(frames)}
@@ -209,8 +209,21 @@ def _record(report: TrackReport, obs: Observation) -> None:
         report.missing += 1
 
 
-def _pace(started: float, t: float) -> None:
-    """Sleep until the frame's timestamp has come (a file played at its own speed)."""
-    ahead = t - (time.perf_counter() - started)
-    if ahead > 0:
-        time.sleep(ahead)
+class _Pacer:
+    """Sleeps until a frame's timestamp has come (a file played at its own speed). Time lost
+    (start-up, frames already read ahead) is not caught up: a late frame sets a new anchor."""
+
+    LATE = 0.1  # seconds
+
+    def __init__(self) -> None:
+        self._anchor: tuple[float, float] | None = None  # (wall clock, frame time)
+
+    def __call__(self, t: float) -> None:
+        now = time.perf_counter()
+        if self._anchor is None:
+            self._anchor = (now, t)
+        due = self._anchor[0] + (t - self._anchor[1])
+        if due < now - self.LATE:
+            self._anchor = (now, t)
+        elif due > now:
+            time.sleep(due - now)

@@ -1,5 +1,6 @@
 """`snhc track` end to end on real video, through the real command-line entry point."""
 
+import re
 import subprocess
 import sys
 
@@ -25,7 +26,11 @@ def test_track_writes_a_bap_and_a_debug_video(data_file, tmp_path, capsys):
     done = _snhc(capsys, str(data_file(WALLFLOWER)), "--start", "487", "--out", str(out),
                  "--debug-video", str(dbg), "--csv", str(table), "--verbose")
     assert done.returncode == 0, done.stderr
+    assert done.stdout.startswith("method: background (the reference frames 487-636 show an "
+                                  "empty, still scene)")
     assert "person first found at frame 6" in done.stdout  # 637..641
+    assert f"wrote {out} (" in done.stdout and f"wrote {dbg}" in done.stdout
+    assert not list(tmp_path.glob("*.partial.*"))
     assert "ms per frame: capture" in done.stdout and "moments" in done.stdout
     clip = read_bap(out)
     assert clip.fps == 15 and clip.nbaps == 186 and not clip.warnings
@@ -57,32 +62,122 @@ def test_a_broken_video_ends_with_a_message_and_a_valid_file(data_file, tmp_path
     assert done.returncode == 1
     assert "error: " in done.stderr and "ended early" in done.stderr
     assert "Traceback" not in done.stderr
-    clip = read_bap(out)
+    clip = read_bap(out)  # what was tracked is saved under the name asked for
     assert 0 < len(clip.frame_numbers) and clip.frame_numbers[0] >= 637
 
 
 @pytest.mark.parametrize("args, message", [
-    ([], "give a VIDEO file or --camera N"),
-    (["x.mp4", "--camera", "0"], "give a VIDEO file or --camera N"),
+    ([], "give a VIDEO file or --device N"),
+    (["x.mp4", "--device", "0"], "give a VIDEO file or --device N"),
+    (["--camera", "0"], "--camera N is now --device N"),
     (["missing.mp4"], "no such video file"),
-    (["--camera", "57"], "camera could not be opened"),
+    (["--device", "57"], "camera could not be opened"),
     (["v.mp4", "--size", "160"], "bad size"),
-    (["v.mp4", "--alpha", "-1"], "--alpha must be positive"),
-    (["v.mp4", "--reference-frames", "0"], "--reference-frames must be within 1..33025"),
+    (["v.mp4", "--size", "0x0"], "bad size"),
+    (["v.mp4", "--alpha", "-1"], "--alpha must be a finite number in (0, 1000]"),
+    (["v.mp4", "--alpha", "nan"], "--alpha must be a finite number"),
+    (["v.mp4", "--alpha", "inf"], "--alpha must be a finite number"),
+    (["v.mp4", "--reference-frames", "0"], "--reference-frames must be an integer within 1..33025"),
+    (["v.mp4", "--reference-frames", "99999"], "--reference-frames must be an integer"),
+    (["v.mp4", "--batch", "0"], "--batch must be within 1..1024"),
+    (["v.mp4", "--start", "-3"], "--start must be >= 0"),
+    (["v.mp4", "--out", "v.mp4"], "is the input"),
+    (["v.mp4", "--out", "."], "is a folder"),
+    (["v.mp4", "--csv", "v.mp4/t.csv"], "is a file, not a folder"),
+    (["v.mp4", "--out", "a.bap", "--csv", "a.bap"], "given twice"),
 ])
 def test_user_mistakes_are_one_line_errors(args, message, tmp_path, capsys, monkeypatch):
     monkeypatch.chdir(tmp_path)
     (tmp_path / "v.mp4").write_bytes(b"")
     assert main(["track", *args]) == 1
     err = capsys.readouterr().err
-    assert message in err and "Traceback" not in err
+    assert message in err and "Traceback" not in err and len(err.splitlines()) == 1
+    assert (tmp_path / "v.mp4").read_bytes() == b""
+    assert not (tmp_path / "out").exists()  # nothing written
 
 
-def test_an_absent_camera_leaves_an_empty_valid_file(tmp_path, capsys):
+@pytest.mark.parametrize("video", ["typo.mp4", "empty.mp4", "noise.mp4"])
+@pytest.mark.parametrize("extra", [[], ["--csv", "sub/t.csv"]])
+def test_a_bad_video_leaves_an_existing_bap_untouched(video, extra, tmp_path, capsys,
+                                                      monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "empty.mp4").write_bytes(b"")
+    (tmp_path / "noise.mp4").write_bytes(bytes(range(256)) * 64)  # not a video
+    (tmp_path / "keep.bap").write_text("my old head")
+    assert main(["track", video, "--out", "keep.bap", *extra]) == 1
+    err = capsys.readouterr().err
+    assert "snhc track: error: " in err and "Traceback" not in err
+    assert (tmp_path / "keep.bap").read_text() == "my old head"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["empty.mp4", "keep.bap", "noise.mp4"]
+
+
+def test_unwritable_side_outputs_leave_the_bap_untouched(data_file, tmp_path, capsys):
+    keep = tmp_path / "keep.bap"
+    keep.write_text("my old head")
+    (tmp_path / "file").write_text("x")
+    video = str(data_file(WALLFLOWER))
+    for extra in (["--csv", str(tmp_path / "file" / "t.csv")],
+                  ["--debug-video", str(tmp_path / "dbg.txt")]):
+        assert main(["track", video, "--start", "487", "--out", str(keep), *extra]) == 1
+        err = capsys.readouterr().err
+        assert "error: " in err and "Traceback" not in err
+        assert keep.read_text() == "my old head"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["file", "keep.bap"]
+
+
+def test_background_on_a_webcam_clip_stops_with_one_line(data_file, tmp_path, capsys):
+    keep = tmp_path / "keep.bap"
+    keep.write_text("my old head")
+    code = main(["track", str(data_file("video/headtrackr/capture4.mp4")), "--method",
+                 "background", "--out", str(keep)])
+    err = capsys.readouterr().err
+    assert code == 1 and len(err.splitlines()) == 1, err
+    assert "the reference frames 0-149 are not an empty, still scene: something moved" in err
+    assert "step out of view" in err and "--start FRAME" in err and "--method face" in err
+    assert keep.read_text() == "my old head"  # no misleading .bap
+
+
+def test_ctrl_c_exits_130_and_keeps_the_partial_file(data_file, tmp_path, capsys,
+                                                     monkeypatch):
+    from snhc.tracker import table
+
+    calls = []
+
+    def write(self, obs):  # the user presses Ctrl-C after 40 tracked frames
+        calls.append(obs.frame)
+        if len(calls) == 40:
+            raise KeyboardInterrupt
+
+    monkeypatch.setattr(table.MeasurementTable, "write", write)
+    keep = tmp_path / "keep.bap"
+    keep.write_text("my old head")
+    code = main(["track", str(data_file(WALLFLOWER)), "--start", "487", "--out", str(keep),
+                 "--csv", str(tmp_path / "t.csv")])
+    err = capsys.readouterr().err
+    assert code == 130
+    partial = tmp_path / "keep.partial.bap"
+    said = re.search(r"snhc track: interrupted after (\d+) tracked frames; the partial output "
+                     r"is kept in (\S+),", err)
+    assert said and said[2] == str(partial), err
+    assert keep.read_text() == "my old head"
+    clip = read_bap(partial, lenient=True)  # every tracked frame, up to the last one
+    assert len(clip.frame_numbers) == int(said[1]) > 30 and clip.frame_numbers[-1] == calls[-1]
+
+
+def test_quiet_prints_nothing(data_file, tmp_path, capsys):
+    out = tmp_path / "head.bap"
+    assert main(["track", str(data_file(WALLFLOWER)), "--start", "487", "--out", str(out),
+                 "-q"]) == 0
+    captured = capsys.readouterr()
+    assert captured.out == "" and captured.err == ""
+    assert len(read_bap(out).frame_numbers) > 250
+
+
+def test_an_absent_camera_writes_nothing(tmp_path, capsys):
     out = tmp_path / "cam.bap"
-    assert main(["track", "--camera", "57", "--out", str(out)]) == 1
+    assert main(["track", "--device", "57", "--out", str(out)]) == 1
     assert "camera could not be opened" in capsys.readouterr().err
-    assert len(read_bap(out).frame_numbers) == 0
+    assert not out.exists()
 
 
 def test_play_without_a_display_says_so(data_file, capsys, monkeypatch):
@@ -97,9 +192,10 @@ def test_help_describes_the_command(capsys):
     with pytest.raises(SystemExit):
         main(["track", "--help"])
     text = capsys.readouterr().out
-    for option in ("--camera", "--out", "--play", "--size", "--reference-frames", "--alpha",
-                   "--debug-video"):
+    for option in ("--device", "--method", "--out", "--play", "--size", "--reference-frames",
+                   "--alpha", "--debug-video", "--quiet"):
         assert option in text
+    assert "--camera" not in text  # the old name is only explained when used
 
 
 @pytest.mark.window
@@ -125,10 +221,16 @@ def test_play_drives_the_avatar_live_in_a_window(data_file, tmp_path):
     done = subprocess.run(
         ["xvfb-run", "-a", "-s", "-screen 0 800x600x24", sys.executable, "-m", "snhc.tools.cli",
          "track", str(clip), "--play", "--reference-frames", "15", "--out", str(bap),
-         "--screenshot", str(shot), "--quit-after", "4"],
+         "--screenshot", str(shot), "--quit-after", "10", "-v"],
         env=env, capture_output=True, text=True, timeout=120)
     assert done.returncode == 0, done.stdout + done.stderr
     assert "quit: time limit" in done.stdout
+    assert "method: background (the reference frames 0-14 show an empty" in done.stdout
+    # the status line told the user what the tracker needed, then what it saw
+    statuses = next(line for line in done.stdout.splitlines() if line.startswith("status: "))
+    steps = statuses[len("status: "):].split(" | ")
+    assert steps[0] == "learning the empty scene: step out of view - 1 s", steps
+    assert "person found" in steps and steps.index("person found") > 0
     clip_read = read_bap(bap, lenient=True)
     assert len(clip_read.frame_numbers) > 10  # tracked live while the window ran
     assert clip_read.frame_numbers[0] >= 637 - 622

@@ -45,3 +45,79 @@ def test_closing_stops_the_thread_early(wallflower_clip):
     assert source.wait(timeout=10)
     assert source.report is None or source.report.stopped  # stopped while learning the scene
     assert source.error is None
+
+
+def test_the_status_says_what_the_tracker_needs_then_what_it_sees(wallflower_clip):
+    """A video stands in for the camera: 15 empty frames, then John from frame 15."""
+    from snhc.tracker.pipeline import TrackerConfig
+
+    source = TrackerSource(str(wallflower_clip(622, 700)), realtime=False,
+                           config=TrackerConfig(reference_frames=15))
+    assert source.status == "starting"
+    source.start()
+    assert source.wait(timeout=120)
+    source.close()
+    assert source.error is None, source.error
+    assert source.choice.method == "background"
+    steps = source.statuses
+    assert steps[0] == "learning the empty scene: step out of view - 1 s"
+    assert steps[steps.index("person found") - 1] in ("looking for a person", steps[0])
+    assert steps[-1] == "person found"
+
+
+def test_b_learns_the_empty_scene_again_and_n_takes_a_neutral(wallflower_clip):
+    """B in the middle of a run: the tracker counts down a new reference phase (in the
+    tracking thread, between frames), then finds the person; N starts a new neutral."""
+    from snhc.tracker.pipeline import TrackerConfig
+
+    source = TrackerSource(str(wallflower_clip(400, 760)), realtime=False,
+                           config=TrackerConfig(reference_frames=50))
+    neutral = []
+
+    def press(obs):  # B at video frame 460 (the room still empty), N at 700 (John seated)
+        if obs.frame == 60:
+            source.relearn()
+        if obs.frame == 300:
+            source.recalibrate()
+        if obs.frame == 301:
+            neutral.append(source.tracker.default_ratio)
+        push(obs)
+
+    push, source._push = source._push, press
+    source.start()
+    assert source.wait(timeout=120)
+    source.close()
+    assert source.error is None, source.error
+    assert source.report.reference_frames == 100  # the first phase and the new one
+    assert neutral == [None]  # the Default Ratio is being measured again
+    assert source.tracker.default_ratio is not None
+    countdown = [f"learning the empty scene: step out of view - {n} s" for n in (4, 3, 2, 1)]
+    assert source.statuses == [*countdown, "looking for a person", *countdown,
+                               "looking for a person", "person found"]
+
+
+def test_the_player_passes_b_and_the_status_to_its_sources():
+    from snhc.engine.engine import Engine
+    from snhc.engine.player import Player
+    from snhc.engine.sources.live import LiveSource
+
+    class Probe(LiveSource):
+        relearned = 0
+
+        def relearn(self):
+            self.relearned += 1
+
+        @property
+        def status(self):
+            return "person found"
+
+    from snhc.content.load import load_body
+
+    engine = Engine()
+    body, _ = load_body(None)
+    probe = Probe(fps=15.0, name="probe")
+    engine.add_lineup(body, [(probe, 0.0)])
+    player = Player(engine, engine.make_clock(), "probe")
+    player.on_key("b")
+    assert probe.relearned == 1
+    assert player.frame().endswith("  person found")
