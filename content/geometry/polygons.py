@@ -1,0 +1,102 @@
+"""Ear clipping of one planar polygon, convex or concave, and the per-file budget for it."""
+
+from __future__ import annotations
+
+import numpy as np
+
+# Ear clipping costs about n (n + 64) units (~1 us each) for a polygon of n corners: n clips,
+# each a few numpy calls over up to n points. The units of one file's polygons of 5 or more
+# corners are charged before any is clipped (5 000 spirals of 256 corners would take minutes).
+# Real models: polygons of at most 5 corners (Nancy, the most: 690 units).
+MAX_EAR_CLIP_WORK = 10_000_000
+
+
+class WorkLimit(Exception):
+    """A file's polygons need more ear-clipping work than its `Work` allows."""
+
+
+class Work:
+    """The ear-clipping units left to one file (shared by every IndexedFaceSet in it)."""
+
+    def __init__(self, limit: int | None = None) -> None:
+        self.limit = MAX_EAR_CLIP_WORK if limit is None else limit
+        self.spent = 0
+
+    def spend(self, units: int) -> None:
+        self.spent += units
+        if self.spent > self.limit:
+            raise WorkLimit(f"triangulating the polygons takes {self.spent:,} ear-clipping "
+                            f"units, over the file's {self.limit:,} (MAX_EAR_CLIP_WORK)")
+
+
+def _newell_normal(pts: np.ndarray) -> np.ndarray:
+    """The polygon's normal by Newell's method: robust for concave and slightly warped faces."""
+    nxt = np.roll(pts, -1, axis=0)
+    return np.array(
+        [
+            np.sum((pts[:, 1] - nxt[:, 1]) * (pts[:, 2] + nxt[:, 2])),
+            np.sum((pts[:, 2] - nxt[:, 2]) * (pts[:, 0] + nxt[:, 0])),
+            np.sum((pts[:, 0] - nxt[:, 0]) * (pts[:, 1] + nxt[:, 1])),
+        ]
+    )
+
+
+def _project_2d(pts: np.ndarray) -> np.ndarray:
+    """The polygon in its own plane, oriented so that it winds counter-clockwise."""
+    n = _newell_normal(pts)
+    length = np.linalg.norm(n)
+    if length < 1e-30:
+        return pts[:, :2].copy()
+    n = n / length
+    helper = np.array([1.0, 0.0, 0.0]) if abs(n[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
+    u = np.cross(helper, n)
+    u /= np.linalg.norm(u)
+    v = np.cross(n, u)
+    return np.stack([pts @ u, pts @ v], axis=1)
+
+
+def _cross2(o: np.ndarray, a: np.ndarray, b: np.ndarray) -> float:
+    return float((a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0]))
+
+
+def _any_inside(q: np.ndarray, a: np.ndarray, b: np.ndarray, c: np.ndarray) -> bool:
+    """Whether any of the points q (k, 2) lies inside or on the triangle a b c (ccw)."""
+    qx, qy = q[:, 0], q[:, 1]
+    inside = (b[0] - a[0]) * (qy - a[1]) - (b[1] - a[1]) * (qx - a[0]) >= 0
+    inside &= (c[0] - b[0]) * (qy - b[1]) - (c[1] - b[1]) * (qx - b[0]) >= 0
+    inside &= (a[0] - c[0]) * (qy - c[1]) - (a[1] - c[1]) * (qx - c[0]) >= 0
+    return bool(inside.any())
+
+
+def triangulate_polygon(points: np.ndarray) -> np.ndarray:
+    """Ear-clip one planar polygon (convex or concave) given as (n, 3) points in order.
+
+    Returns (n - 2, 3) indices into `points`, wound like the polygon itself.
+    """
+    n = len(points)
+    if n == 3:
+        return np.array([[0, 1, 2]], np.int64)
+    p2 = _project_2d(np.asarray(points, np.float64))
+    scale = max(float(np.ptp(p2, axis=0).max()), 1e-30)
+    eps = 1e-12 * scale * scale
+    remaining = list(range(n))
+    out: list[tuple[int, int, int]] = []
+    while len(remaining) > 3:
+        m = len(remaining)
+        left = p2[remaining]
+        for k in range(m):
+            i, j, c = remaining[k - 1], remaining[k], remaining[(k + 1) % m]
+            if _cross2(p2[i], p2[j], p2[c]) <= eps:
+                continue  # reflex or flat corner: not an ear
+            others = np.delete(left, [k - 1 if k else m - 1, k, (k + 1) % m], axis=0)
+            if _any_inside(others, p2[i], p2[j], p2[c]):
+                continue
+            out.append((i, j, c))
+            del remaining[k]
+            break
+        else:  # degenerate (collinear or self-touching) leftovers: fan what remains
+            out.extend((remaining[0], remaining[t], remaining[t + 1]) for t in range(1, m - 1))
+            remaining = []
+    if len(remaining) == 3:
+        out.append((remaining[0], remaining[1], remaining[2]))
+    return np.array(out, np.int64).reshape(-1, 3)
