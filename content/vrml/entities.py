@@ -26,10 +26,12 @@ class EntityGuard:
     type declaration (before any element is read), refuse a text whose expansion would be
     over `max_bytes` characters."""
 
-    def __init__(self, text: str, max_bytes: int, where: Callable[[], Loc]) -> None:
+    def __init__(self, text: str, max_bytes: int, where: Callable[[], Loc],
+                 byte_index: Callable[[], int]) -> None:
         self.text = text
         self.max_bytes = max_bytes
         self.where = where  # the parser's current file, line and column
+        self.byte_index = byte_index  # the parser's offset in the UTF-8 text
         self.entities: dict[str, str] = {}
 
     def declare(self, name: str, is_parameter: int, value: str | None, *_rest: object) -> None:
@@ -60,8 +62,15 @@ class EntityGuard:
                 )
             return sizes[name]
 
-        grown = (self.text.count(f"&{n};") * max(0, size(n) - len(n) - 2) for n in entities)
+        body = self._after_doctype()  # references in the declarations are counted above
+        grown = (body.count(f"&{n};") * max(0, size(n) - len(n) - 2) for n in entities)
         return len(self.text) + sum(grown)
+
+    def _after_doctype(self) -> str:
+        offset = self.byte_index()
+        if not self.text.isascii():  # expat counts UTF-8 bytes, a str counts characters
+            offset = len(self.text.encode("utf-8")[:offset].decode("utf-8", "ignore"))
+        return self.text[offset:]
 
     def _error(self, message: str) -> ParseError:
         return ParseError(message, *self.where())

@@ -45,11 +45,11 @@ class Source:
     within one block.
     """
 
-    def __init__(self, text: str, filename: str, max_items: int = MAX_ITEMS) -> None:
+    def __init__(self, text: str, filename: str, max_items: int | None = None) -> None:
         self.text = text
         self.filename = filename
-        self.items_left = max_items
-        self.max_items = max_items
+        self.max_items = MAX_ITEMS if max_items is None else max_items
+        self.items_left = self.max_items
         self._lines_before: array | None = None
         self._line_start: array | None = None
 

@@ -99,7 +99,7 @@ class X3DReader:
         p.EndElementHandler = self._end
         p.CharacterDataHandler = self._chars
         if self.max_bytes is not None:  # refused before expat expands anything
-            guard = EntityGuard(self.text, self.max_bytes, self._loc)
+            guard = EntityGuard(self.text, self.max_bytes, self._loc, lambda: p.CurrentByteIndex)
             p.EntityDeclHandler = guard.declare
             p.EndDoctypeDeclHandler = guard.check
         self.p = p

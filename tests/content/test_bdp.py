@@ -11,7 +11,7 @@ from hypothesis import strategies as st
 from hypothesis.extra import numpy as hnp
 
 from snhc.content.bdp import dumps, loads, read_bdp, write_bdp
-from snhc.content.errors import ParseError
+from snhc.content.errors import ParseError, SnhcError
 from snhc.content.model import Body, Joint, Material, Segment
 
 
@@ -264,6 +264,55 @@ def test_error_bad_parent_and_segment_joint():
     text = dumps(sample_body()).replace('segment "pelvis" joint 1', 'segment "pelvis" joint 3')
     err = parse_error(text)
     assert err.line == line_of(text, 'segment "pelvis"') and "segment joint 3" in err.message
+
+
+@pytest.mark.parametrize("parents", [(-1, 2, 1), (-1, 1, 1), (-1, 0, 2), (0, -1, 1)])
+def test_error_forward_or_cyclic_parent(parents):
+    """A parent comes before its child (docs/bdp-format.md): a forward link, a joint its own
+    parent, or a loop (1 -> 2 -> 1) is refused at the first joint that breaks the rule."""
+    body = sample_body()
+    for joint, parent in zip(body.joints, parents, strict=True):
+        joint.parent = parent
+    text = dumps(body)
+    bad = next(i for i, p in enumerate(parents) if p >= i)
+    err = parse_error(text)
+    assert "not a joint before it" in err.message
+    assert err.line == line_of(text, f'"{body.joints[bad].name}"')
+
+
+def test_error_rows_split_across_lines():
+    """2 + 4 numbers over two rows hold the right total: still a damaged block."""
+    text = dumps(sample_body())
+    line = line_of(text, "positions") + 1
+    rows = text.split("\n")
+    first = rows[line - 1].split(" ")
+    rows[line - 1 : line + 1] = [" ".join(first[:2]), first[2] + " " + rows[line]]
+    err = parse_error("\n".join(rows))
+    assert err.line == line and "expected 3 numbers" in err.message
+
+
+def test_error_lone_surrogate_in_a_name():
+    text = dumps(sample_body()).replace('name "Nancy', 'name "\\ud800Nancy')
+    err = parse_error(text)
+    assert err.line == 2 and "lone surrogate" in err.message
+
+
+def test_blank_lines_between_records_are_skipped_in_bulk():
+    text = dumps(sample_body()).replace("\nmaterials", "\n" + "\n" * 200_000 + "materials")
+    body = loads(text)
+    assert len(body.materials) == 2
+
+
+def test_unreadable_file_is_one_line(tmp_path, monkeypatch):
+    path = tmp_path / "b.bdp"
+    path.write_text(dumps(sample_body()))
+
+    def refuse(self):
+        raise PermissionError(13, "Permission denied")
+
+    monkeypatch.setattr(Path, "read_bytes", refuse)
+    with pytest.raises(SnhcError, match="b.bdp: cannot read: Permission denied"):
+        read_bdp(path)
 
 
 def test_error_text_after_end_and_bad_string():

@@ -100,3 +100,62 @@ def test_nancy_pack_round_trips(data_file, tmp_path):
     skull = back.segments[[s.name for s in back.segments].index("skull")]
     assert back.joints[skull.joint].name == "skullbase"
     assert np.allclose(back.joints[skull.joint].center, [0, 1.54, -0.0409])
+
+
+def _point_body_at(folder: Path, name: str) -> None:
+    manifest = json.loads((folder / MANIFEST).read_text(encoding="utf-8"))
+    manifest["body"] = name
+    (folder / MANIFEST).write_text(json.dumps(manifest), encoding="utf-8")
+
+
+@pytest.mark.parametrize("name", ["/etc/passwd", "../other/body.bdp", "/proc/self/mem",
+                                  "sub/../../other/body.bdp"])
+def test_body_file_must_lie_inside_the_pack(tmp_path, name):
+    save_pack(sample_body(), tmp_path / "other")
+    folder = save_pack(sample_body(), tmp_path / "p")
+    _point_body_at(folder, name)
+    with pytest.raises(SnhcError, match="it leaves the pack folder"):
+        load_pack(folder)
+
+
+def test_body_file_linked_out_of_the_pack_is_refused(tmp_path):
+    other = save_pack(sample_body(), tmp_path / "other")
+    folder = save_pack(sample_body(), tmp_path / "p")
+    (folder / BODY_FILE).unlink()
+    (folder / BODY_FILE).symlink_to(other / BODY_FILE)
+    with pytest.raises(SnhcError, match="leaves the pack folder"):
+        load_pack(folder)
+
+
+def test_pack_reached_through_a_linked_folder_loads(tmp_path):
+    save_pack(sample_body(), tmp_path / "real")
+    (tmp_path / "link").symlink_to(tmp_path / "real")
+    assert_same_body(sample_body(), load_pack(tmp_path / "link"))
+
+
+def test_deeply_nested_or_unreadable_manifest_is_one_line(tmp_path, monkeypatch):
+    folder = tmp_path / "p"
+    folder.mkdir()
+    (folder / MANIFEST).write_text("[" * 100_000)
+    with pytest.raises(SnhcError, match="nested too deeply"):
+        read_manifest(folder)
+
+    def refuse(self, *args, **kwargs):
+        raise PermissionError(13, "Permission denied")
+
+    monkeypatch.setattr(Path, "read_text", refuse)
+    with pytest.raises(SnhcError, match="manifest.json: cannot read: Permission denied"):
+        read_manifest(folder)
+
+
+def test_a_folder_that_is_not_a_pack_is_not_overwritten(tmp_path):
+    folder = tmp_path / "mine"
+    folder.mkdir()
+    (folder / MANIFEST).write_text('{"mine": true}')
+    with pytest.raises(SnhcError, match="not a content pack: not overwritten"):
+        save_pack(sample_body(), folder)
+    assert (folder / MANIFEST).read_text() == '{"mine": true}'
+    save_pack(sample_body(), folder, force=True)  # unless asked
+    assert snhc.content.pack.is_pack(folder)
+    save_pack(sample_body(), folder)  # a pack is replaced without asking
+    assert_same_body(sample_body(), load_pack(folder))
