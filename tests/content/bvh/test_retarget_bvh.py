@@ -112,3 +112,40 @@ def test_resampling_keeps_the_motion(shared_data):
     # 120 / 30 = 4: every resampled frame is an original one, to rounding
     diff = np.abs(slow.values - full.values[::4][:86])
     assert diff.max() <= 2
+
+
+UNKNOWN = """HIERARCHY
+ROOT Body
+{
+  OFFSET 0 0 0
+  CHANNELS 3 Zrotation Xrotation Yrotation
+  JOINT Tail
+  {
+    OFFSET 0 -1 0
+    CHANNELS 3 Zrotation Xrotation Yrotation
+    End Site
+    {
+      OFFSET 0 -1 0
+    }
+  }
+}
+MOTION
+Frames: 2
+Frame Time: 0.1
+0 0 0 0 0 0
+0 0 0 10 0 0
+"""
+
+
+def test_names_snhc_does_not_know_and_bad_rates_are_one_line():
+    from snhc.content.bvh.reader import parse_bvh
+    from snhc.content.errors import ConfigError, SnhcError
+
+    body = load_body(None)
+    with pytest.raises(SnhcError, match="no joint name is one snhc knows"):
+        retarget(parse_bvh(UNKNOWN, "tail.bvh"), body)
+    named = parse_bvh(UNKNOWN.replace("Body", "Hips").replace("Tail", "LeftHip"), "hip.bvh")
+    for fps in (0.0, -5.0, float("nan"), 5000.0):
+        with pytest.raises(ConfigError, match="frame rate"):
+            retarget(named, body, fps=fps)
+    assert retarget(named, body, fps=25).clip.num_frames == 3  # 0.1 s at 25 fps: 0, 0.04, 0.08
