@@ -13,6 +13,7 @@ import os
 import sys
 
 from snhc.content.errors import SnhcError
+from snhc.content.printable import printable
 
 # name -> (module, one-line help). The help is repeated here so `snhc --help` imports nothing.
 # Modules are under snhc.tools.commands.
@@ -60,7 +61,8 @@ def main(argv: list[str] | None = None) -> int:
     try:
         return int(args._run(args) or 0)
     except SnhcError as exc:
-        print(f"snhc {args.command}: error: {exc}", file=sys.stderr)
+        # the message may quote a file's text: no terminal escape of it reaches the terminal
+        print(f"snhc {args.command}: error: {printable(str(exc))}", file=sys.stderr)
         return 1
     except KeyboardInterrupt:
         print(f"snhc {args.command}: interrupted", file=sys.stderr)
