@@ -40,7 +40,8 @@ def convert(path: str | Path, progress: Callable[[str], None] | None = None, *,
     if path.is_dir():
         raise SnhcError(f"{path}: is a folder; give a model file (.wrl, .wrl.gz or .x3d)")
     if not path.is_file():
-        raise SnhcError(f"{path}: no such file")
+        what = "not a regular file" if path.exists() else "no such file"
+        raise SnhcError(f"{path}: {what}")
     say = progress or (lambda message: None)
     start = time.perf_counter()
     say(f"parsing {path.name} ({path.stat().st_size / 1024:.0f} KiB)")

@@ -157,6 +157,18 @@ def build(d: Path) -> dict[str, Case]:
     cases["lone surrogate in a BDP name"] = Case(["info", str(lone)], "lone surrogate",
                                                  f"{lone}:2:")
 
+    raw = d / "raw_escape.bdp"
+    raw.write_text(_bdp_text(lambda t: t.replace('name "Nancy', 'name "\x1b[2JNancy')))
+    cases["raw escape inside a BDP string"] = Case(["info", str(raw)], "bad string",
+                                                   f"{raw}:2:")
+    defs = d / "escape_def.wrl"
+    defs.write_text(HEAD + humanoid(extra="DEF \x1bX Joint { }"))
+    cases["escape in a DEF name"] = Case(
+        ["convert", str(defs), "-o", str(d / "o6")], warned="\\x1bX",
+        check=lambda: "\x1b" not in (d / "o6" / "body.bdp").read_text())
+    cases["a device as the model"] = Case(["convert", "/dev/zero", "-o", str(d / "o7")],
+                                          "not a regular file", "/dev/zero")
+
     # -- a model behind a linked folder ----------------------------------------------------
     real = d / "real_model"
     real.mkdir()
