@@ -9,8 +9,10 @@ conversion are in docs/interchange.md ("VMC out"):
 * H-Anim: right-handed, +Y up, facing +Z, +X the humanoid's left. Unity: left-handed, +Y up,
   +Z forward, +X right. So positions mirror X, (x, y, z) → (−x, y, z), and a rotation R becomes
   M·R·M with M = diag(−1, 1, 1): quaternion (w, x, y, z) → Unity (x, −y, −z, w).
-* Rotations are relative to the H-Anim rest pose (arms down, every joint frame parallel to the
-  body frame), as the player composes them.
+* Rotations are from the T-pose, the rest a Unity humanoid (a VRM model) gives identity local
+  rotations: the H-Anim rest (arms down, every joint frame parallel to the body frame) is the
+  T-pose with the arms a quarter turn lower (`t_pose_rest`), so a bone's rotation sent is
+  A_pᵀ·(R_pᵀ·R_b)·A_b, with R the player's world rotations and A that rest turn.
 
 `VmcSender` sends one body's world transforms; `VmcSystem` is the engine system that sends the
 first character's each drawn frame (`snhc play --vmc`, `snhc track --play --vmc`); `snhc stream`
@@ -70,6 +72,19 @@ UNITY_BONES = _bones()
 MIRROR = np.diag([-1.0, 1.0, 1.0])  # H-Anim <-> Unity: X is left in one, right in the other
 
 
+def t_pose_rest(bone: str) -> np.ndarray:
+    """The rotation taking a Unity bone from the T-pose (a humanoid's rest, every local rotation
+    identity) to the H-Anim rest, in the H-Anim body frame: the arms from the upper arm down,
+    hands and fingers included, hang a quarter turn about the forward axis (Z) lower; the rest of
+    the body rests alike in both."""
+    arm = ("UpperArm", "LowerArm", "Hand", "Thumb", "Index", "Middle", "Ring", "Little")
+    if not any(part in bone for part in arm):
+        return np.eye(3)
+    angle = -np.pi / 2 if bone.startswith("Left") else np.pi / 2  # left arm: +X down to -Y
+    c, s = np.cos(angle), np.sin(angle)
+    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+
+
 def parse_target(text: str) -> tuple[str, int]:
     """'HOST:PORT' (or ':PORT', or 'HOST' for the default port 39539) -> (host, port)."""
     host, sep, port_text = text.rpartition(":")
@@ -98,6 +113,7 @@ class BoneMap:
     names: tuple[str, ...]
     joints: np.ndarray  # (B,) joint index of each bone
     parents: np.ndarray  # (B,) index into names of the parent bone, -1 for Hips
+    rest: np.ndarray  # (B, 3, 3) each bone's H-Anim rest orientation from the T-pose
 
     @classmethod
     def for_graph(cls, graph: JointGraph) -> BoneMap:
@@ -118,13 +134,16 @@ class BoneMap:
             while up and up not in chosen:  # a bone the body lacks: its parent stands in
                 up = parent_of[up]
             parents.append(names.index(up) if up else -1)
-        return cls(names, np.array([chosen[n] for n in names]), np.array(parents))
+        return cls(names, np.array([chosen[n] for n in names]), np.array(parents),
+                   np.stack([t_pose_rest(n) for n in names]))
 
     def local(self, graph: JointGraph, world: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(B, 3, 3) rotations and (B, 3) positions (model units) of each bone in its parent
-        bone's frame, from one character's (J, 4, 4) world transforms."""
-        rot = world[self.joints, :3, :3]
-        pos = np.einsum("bij,bj->bi", rot, graph.centers[self.joints]) + world[self.joints, :3, 3]
+        bone's frame, from the T-pose rest, from one character's (J, 4, 4) world transforms
+        (still in the H-Anim body frame: `to_unity` converts)."""
+        rot = world[self.joints, :3, :3] @ self.rest  # from the T-pose, not H-Anim's rest
+        pos = np.einsum("bij,bj->bi", world[self.joints, :3, :3], graph.centers[self.joints]) \
+            + world[self.joints, :3, 3]
         parent_rot = np.where((self.parents < 0)[:, None, None], np.eye(3),
                               rot[self.parents])
         parent_pos = np.where((self.parents < 0)[:, None], 0.0, pos[self.parents])

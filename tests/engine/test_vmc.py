@@ -18,7 +18,7 @@ from pythonosc.osc_server import ThreadingOSCUDPServer
 
 from snhc.api import load_body, read_bap
 from snhc.content.errors import ConfigError
-from snhc.engine.pose import ClipBinding, JointGraph, forward_kinematics
+from snhc.engine.pose import ClipBinding, JointGraph, forward_kinematics, rest_pose
 from snhc.engine.pose.quat import from_axis_angle, to_matrix
 from snhc.engine.vmc import BoneMap, parse_target, to_unity
 from snhc.tools.cli import main
@@ -40,6 +40,20 @@ def test_turning_left_in_hanim_is_turning_left_in_unity():
     np.testing.assert_allclose(p, [-0.1, 1.5, 0.2])
     # the rule the docs state: M·R·M with M = diag(-1, 1, 1)
     np.testing.assert_allclose(unity_matrix(*q), MIRROR @ turn @ MIRROR, atol=1e-12)
+
+
+def test_the_rest_pose_is_sent_as_arms_down_from_the_t_pose():
+    graph = JointGraph.from_body(load_body(None))
+    bones = BoneMap.for_graph(graph)
+    rot, _ = bones.local(graph, forward_kinematics(graph, rest_pose(graph))[0])
+    q, _ = to_unity(rot, np.zeros((len(rot), 3)))
+    for side, out in (("Left", -1.0), ("Right", 1.0)):  # Unity: the avatar's left is -X
+        upper = unity_matrix(*q[bones.names.index(f"{side}UpperArm")])
+        np.testing.assert_allclose(upper @ [out, 0, 0], [0, -1, 0], atol=1e-12)  # hangs down
+        lower = unity_matrix(*q[bones.names.index(f"{side}LowerArm")])
+        np.testing.assert_allclose(lower, np.eye(3), atol=1e-12)  # straight on the upper arm
+    np.testing.assert_allclose(unity_matrix(*q[bones.names.index("Head")]), np.eye(3),
+                               atol=1e-12)
 
 
 def test_targets():
@@ -92,13 +106,17 @@ def test_stream_sends_the_fk_rotations_at_the_clips_rate(data_file, receiver, ca
     graph = JointGraph.from_body(load_body(None))
     binding = ClipBinding(clip, graph)
     world = forward_kinematics(graph, binding.sample(np.arange(clip.num_frames) / clip.fps))
-    bones = {"Head": ("skullbase", "vc7"), "LeftLowerArm": ("l_elbow", "l_shoulder")}
-    for bone, (joint, parent) in bones.items():
+    # (joint, its Unity parent's joint, the T-pose -> H-Anim rest turn of both: docs)
+    down = to_matrix(from_axis_angle(np.array([0.0, 0.0, 1.0]), -np.pi / 2))
+    bones = {"Head": ("skullbase", "vc7", np.eye(3)),
+             "LeftLowerArm": ("l_elbow", "l_shoulder", down)}
+    for bone, (joint, parent, rest) in bones.items():
         received = [args[1:] for _, address, args in got
                     if address == "/VMC/Ext/Bone/Pos" and args[0] == bone]
         assert len(received) == clip.num_frames
         for k, values in enumerate(received):
-            ours = world[k, graph.index(parent), :3, :3].T @ world[k, graph.index(joint), :3, :3]
+            local = world[k, graph.index(parent), :3, :3].T @ world[k, graph.index(joint), :3, :3]
+            ours = rest.T @ local @ rest
             np.testing.assert_allclose(unity_matrix(*values[3:]), MIRROR @ ours @ MIRROR,
                                        atol=1e-4)
     moving = np.array([args[4:] for _, a, args in got
