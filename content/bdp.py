@@ -118,7 +118,7 @@ def _segment_lines(s: Segment) -> list[str]:
     lines += ["normals", *_float_rows(s.normals, 3)]
     lines += ["triangles", *_int_rows(s.triangles, 3)]
     lines += ["face_normals", *_float_rows(s.face_normals, 3)]
-    if skinned:
+    if s.skin_joints is not None and s.skin_weights is not None:  # both, by _check_shapes
         lines += ["skin_joints", *_int_rows(s.skin_joints, 4)]
         lines += ["skin_weights", *_float_rows(s.skin_weights, 4)]
     return lines
@@ -309,7 +309,8 @@ class _Reader:
         if len(t) != _MATERIAL_FIELDS + 1:
             raise self.error(f"a material is a name and {_MATERIAL_FIELDS} numbers")
         v = [self.number(x, "material") for x in t[1:]]
-        return Material(self.string(t[0]), tuple(v[0:3]), tuple(v[3:6]), tuple(v[6:9]), *v[9:])
+        diffuse, specular, emissive = ((v[k], v[k + 1], v[k + 2]) for k in (0, 3, 6))
+        return Material(self.string(t[0]), diffuse, specular, emissive, *v[9:])
 
     def joint(self, index: int) -> Joint:
         t = self.record("a joint")
@@ -372,7 +373,7 @@ class _Reader:
             warnings.simplefilter("error")  # fromstring warns (not raises) on a bad token
             try:
                 span = self.lines.span(start, stop)
-                flat = np.fromstring(span, dtype=dtype, sep=" ")
+                flat: np.ndarray | None = np.fromstring(span, dtype=dtype, sep=" ")
             except (ValueError, DeprecationWarning):
                 flat = None
         if flat is None or flat.size != rows * cols or not _rows_intact(span, cols):

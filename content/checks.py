@@ -48,11 +48,11 @@ def clamp_materials(materials: list[Material]) -> list[str]:
                 setattr(m, name, fixed)
                 changed.append(f"{name} {_show(value)}")
         for name in _SCALARS:
-            value = getattr(m, name)
-            fixed = float(np.clip(value, 0.0, 1.0))
-            if fixed != value:
-                setattr(m, name, fixed)
-                changed.append(f"{name} {value:g}")
+            scalar = getattr(m, name)
+            clamped = float(np.clip(scalar, 0.0, 1.0))
+            if clamped != scalar:
+                setattr(m, name, clamped)
+                changed.append(f"{name} {scalar:g}")
         if changed:
             out.append(f"material {printable(m.name)!r}: " + ", ".join(changed)
                        + " outside [0, 1]: clamped")

@@ -91,6 +91,11 @@ def _header_comments(path: Path) -> list[str]:
     return out
 
 
+def _strings(value: object) -> list[str]:
+    """An MFString field's value as a list of str (an unknown node's field may be anything)."""
+    return [str(v) for v in value] if isinstance(value, list) else []
+
+
 def _info_items(info: list[str]) -> dict[str, str]:
     items = {}
     for entry in info:
@@ -106,7 +111,7 @@ def _world_info(scene: Scene) -> tuple[str, list[str]]:
         if node.type != "WorldInfo":
             continue
         title = title or str(node.fields.get("title") or "").strip()
-        for entry in node.fields.get("info") or []:
+        for entry in _strings(node.fields.get("info")):
             lines = [ln.strip() for ln in str(entry).splitlines()]
             for k, line in enumerate(lines):
                 if not _RIGHTS.search(line):
@@ -131,7 +136,7 @@ def provenance(path: Path, scene: Scene) -> dict[str, str]:
     """Source file name plus the authorship and rights text the file itself states."""
     out = {"source": path.name}
     humanoids = find_humanoids(scene)
-    items = _info_items(humanoids[0].fields.get("info") or []) if humanoids else {}
+    items = _info_items(_strings(humanoids[0].fields.get("info"))) if humanoids else {}
     meta = scene.meta or {}
     title, world_rights = _world_info(scene)
     out["title"] = meta.get("title") or title

@@ -156,8 +156,11 @@ def to_numbers(run: str, src: Source, start: int, end: int, integer: bool) -> np
         parts = []  # counted as values read one by one (each is a Python int for a while)
         for chunk in _chunks(text):
             src.spend(start, chunk.count("x") + chunk.count("X"))
-            parts.append(_ints(chunk))
-        if all(part is not None for part in parts):
+            part = _ints(chunk)
+            if part is None:
+                break
+            parts.append(part)
+        else:
             return np.concatenate(parts)
     raise _first_bad(src, start, end, integer)
 
@@ -168,7 +171,7 @@ def _bulk(text: str, dtype: type) -> np.ndarray | None:
     with warnings.catch_warnings():
         warnings.simplefilter("error")  # fromstring warns (not raises) on a bad token
         try:
-            values = np.fromstring(text, dtype=dtype, sep=" ")
+            values: np.ndarray = np.fromstring(text, dtype=dtype, sep=" ")
         except (ValueError, DeprecationWarning):
             return None
     if dtype is np.float64:
@@ -326,11 +329,12 @@ def parse_text(text: str, ftype: str, src_name: str, warn: Warn) -> object:
             body = text.strip()
             return [] if body in ("", "[]") else [body]
         if lex.peek()[0] == "[":
-            values = parse_value(lex, ftype, warn)
-        else:
-            values = []
-            while lex.peek()[0]:
-                values.append(_parse_sf(lex, "SF" + ftype[2:]))
+            bracketed = parse_value(lex, ftype, warn)
+            _expect_end(lex, ftype)
+            return bracketed
+        values: list[object] = []
+        while lex.peek()[0]:
+            values.append(_parse_sf(lex, "SF" + ftype[2:]))
         _expect_end(lex, ftype)
         return values
     if is_mf(ftype):

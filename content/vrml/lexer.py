@@ -97,6 +97,7 @@ class Lexer:
         """The next token and its offset; ("", len) at the end of the text."""
         if self._peeked is None:
             m = _TOKEN.match(self.text, self.pos)
+            assert m is not None  # every part of _TOKEN is optional: it always matches
             tok = m.group(1)
             if tok is None:
                 end = m.end()
@@ -111,6 +112,7 @@ class Lexer:
         peeked = self._peeked
         if peeked is None:
             m = _TOKEN.match(self.text, self.pos)
+            assert m is not None
             tok = m.group(1)
             if tok is not None:  # the common case, without building a peeked tuple
                 self.pos = m.end()
@@ -162,7 +164,9 @@ class Lexer:
         start = pos = self.pos
         pieces = []
         while True:
-            end = _NUMBERS.match(text, pos).end()
+            m = _NUMBERS.match(text, pos)  # matches everywhere, if only the empty string
+            assert m is not None
+            end = m.end()
             pieces.append(text[pos:end])
             if end >= len(text):
                 raise self.src.error("unterminated '[' list", start - 1)
@@ -171,7 +175,9 @@ class Lexer:
                 self.pos = end + 1
                 return " ".join(pieces), start, end
             if ch == "#":
-                pos = _COMMENT.match(text, end).end()
+                comment = _COMMENT.match(text, end)  # text[end] is '#'
+                assert comment is not None
+                pos = comment.end()
                 continue
             raise self.src.error(f"expected a number or ']', found {describe(ch)}", end)
 
