@@ -28,13 +28,14 @@ import time
 from collections import defaultdict
 from dataclasses import dataclass
 
+import cv2
 import numpy as np
 import torch
 
 from snhc.tracker.baps import head_mask, head_values
 from snhc.tracker.capture import Frame
 from snhc.tracker.face_colour import ColourModel, colour_index
-from snhc.tracker.face_detect import Box, detect_face
+from snhc.tracker.face_detect import Box, detect_face, locate_face
 from snhc.tracker.moments import moments_from_rows, power_table, row_table, shape_from_moments
 from snhc.tracker.pipeline import Observation, TrackerConfig
 from snhc.tracker.smoothing import OneEuroFilter
@@ -103,7 +104,7 @@ class FaceTracker:
         face sits (turn and nod zero) and, with `roll`, the roll that counts as upright."""
         self._calib: list[tuple[float, float, float]] = []
         self._calib_roll = roll
-        self._neutral: tuple[float, float] | None = None
+        self._neutral: tuple[float, ...] | None = None
         if roll:
             self.roll_zero = 0.0
         self._held = (0.0, 0.0, 0.0)  # last trusted roll, turn, nod
@@ -259,28 +260,30 @@ class FaceTracker:
         obs = Observation(frame.index, frame.t, True, area=int(mass), cx=win.cx, cy=win.cy,
                           theta=win.roll - math.pi / 2, head_cx=win.cx, head_cy=win.cy,
                           roll=win.roll, ratio=ratio)
-        if self._neutral is None:
-            self._calib.append((win.cx / win.width, win.cy / win.width, win.roll))
+        cues = self._cues(frame, win)
+        self._cues_seen = cues
+        if self._neutral is None and cues is not None:
+            self._calib.append((*cues, win.roll))
             if len(self._calib) >= self.config.calibration_frames:
-                x, y, r = np.median(np.array(self._calib), axis=0)
-                self._neutral = (float(x), float(y))
+                *neutral, r = np.median(np.array(self._calib), axis=0).tolist()
+                self._neutral = tuple(neutral)
                 if self._calib_roll:
                     self.roll_zero = float(r)
         obs.roll = win.roll - self.roll_zero
-        turn = nod = 0.0
+        turn, nod = self._held[1], self._held[2]
+        located = cues is not None
         if self._neutral is not None:
             obs.calibrated = True
-            dx = win.cx / win.width - self._neutral[0]
-            dy = win.cy / win.width - self._neutral[1]
-            c, s = math.cos(obs.roll), math.sin(obs.roll)  # into the head's upright frame
-            turn = _asin(-(c * dx + s * dy) / TURN_FULL)
-            nod = _asin((c * dy - s * dx) / NOD_FULL)
+            if located:
+                du, dv = (c - n for c, n in zip(cues, self._neutral, strict=True))
+                turn, nod = _asin(-du / TURN_FULL), _asin(dv / NOD_FULL)
         trusted = not edge and ratio <= CROWDED
         roll_ok = trusted and abs(obs.roll - self._held[0]) <= ROLL_JUMP
         roll = obs.roll if roll_ok else self._held[0]
-        turn = turn if trusted else self._held[1]
-        nod = nod if trusted else self._held[2]
-        obs.roll_held, obs.turn_held, obs.nod_held = not roll_ok, not trusted, not trusted
+        face_ok = trusted and located
+        turn = turn if face_ok else self._held[1]
+        nod = nod if face_ok else self._held[2]
+        obs.roll_held, obs.turn_held, obs.nod_held = not roll_ok, not face_ok, not face_ok
         obs.turn, obs.nod = turn, nod
         self._held = (roll, turn, nod)
         mirrored = self.config.mirrored
@@ -289,6 +292,18 @@ class FaceTracker:
         obs.values = head_values(float(f_roll), float(f_turn), mirrored, nod_down=float(f_nod))
         obs.mask = head_mask(nod=True)
         return obs
+
+    def _cues(self, frame: Frame, win: Window) -> tuple[float, float] | None:
+        """Where the detector puts the face (its eyes, nose and mouth) against the colour
+        moments' centroid, in face widths in the head's upright frame (u to image-right, v
+        down): the face's features turn and nod with the nose, the skin outline much less."""
+        grey = cv2.cvtColor(frame.image, cv2.COLOR_BGR2GRAY)
+        found = locate_face(grey, win.cx, win.cy, win.roll, win.width)
+        if found is None:
+            return None
+        dx, dy = (found[0] - win.cx) / win.width, (found[1] - win.cy) / win.width
+        c, s = math.cos(win.roll), math.sin(win.roll)
+        return c * dx + s * dy, c * dy - s * dx
 
     def stage_ms(self) -> dict[str, float]:
         """Mean milliseconds per frame and stage."""

@@ -1,13 +1,17 @@
 """Find a face once: dlib's built-in HOG frontal-face detector (it ships inside the `dlib-bin`
 wheel; nothing is downloaded at run time).
 
-The face method runs it on the first frame and again whenever it has lost the face; between
-detections the face is followed by its colour (tracker.face). dlib's detector looks for faces
-of at least 80x80 pixels, so small frames are enlarged to `DETECT_WIDTH` first.
+The face method runs it on the whole first frame and again whenever it has lost the face;
+between those the face is followed by its colour (tracker.face), and the detector only looks
+in a small upright crop around the tracked face (`locate_face`): where it puts the box tells
+where the eyes, nose and mouth are, which the turn and nod measures compare with the colour
+moments. dlib's detector looks for faces of at least 80x80 pixels, so small frames are
+enlarged to `DETECT_WIDTH` first, and crops are scaled so the face is `CROP_FACE` pixels wide.
 """
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from functools import cache
 
@@ -16,6 +20,9 @@ import numpy as np
 
 DETECT_WIDTH = 320  # frames narrower than this are enlarged before detection
 MIN_SCORE = 0.0  # dlib's detection threshold (its default)
+CROP_FACE = 84  # face width in the crop, pixels (dlib's window is 80)
+CROP_SIDE = 1.45  # crop side in face widths
+CROP_SCORE = -0.5  # a lower threshold inside the crop: a face is known to be there
 
 
 @dataclass(frozen=True)
@@ -66,3 +73,29 @@ def detect_face(image: np.ndarray) -> Box | None:
     r = boxes[best]
     return Box(r.left() / zoom, r.top() / zoom, (r.right() + 1) / zoom, (r.bottom() + 1) / zoom,
                float(scores[best]))
+
+
+def locate_face(grey: np.ndarray, cx: float, cy: float, roll: float,
+                width: float) -> tuple[float, float, float] | None:
+    """The detector's face box centre (x, y, in the frame's pixels) and width near a tracked
+    face: centre (cx, cy), clockwise roll (rad) and width (px). The detector runs on a crop
+    around it turned upright (a frontal detector misses tilted faces); None when it finds no
+    face there."""
+    zoom = CROP_FACE / width
+    side = round(CROP_SIDE * CROP_FACE)
+    m = cv2.getRotationMatrix2D((cx, cy), math.degrees(roll), zoom)
+    m[:, 2] += (side / 2 - cx, side / 2 - cy)
+    crop = cv2.warpAffine(grey, m, (side, side), flags=cv2.INTER_LINEAR,
+                          borderMode=cv2.BORDER_REPLICATE)
+    boxes, scores, _ = _detector().run(crop, 0, CROP_SCORE)
+    best, best_d = None, 0.5 * CROP_FACE  # the box nearest the crop's centre, if near
+    for r, _score in zip(boxes, scores, strict=True):
+        bx, by = (r.left() + r.right() + 1) / 2, (r.top() + r.bottom() + 1) / 2
+        d = math.hypot(bx - side / 2, by - side / 2)
+        if d < best_d:
+            best, best_d = (bx, by, r.width()), d
+    if best is None:
+        return None
+    back = cv2.invertAffineTransform(m)
+    x, y = back @ np.array([best[0], best[1], 1.0])
+    return float(x), float(y), best[2] / zoom
