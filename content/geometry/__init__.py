@@ -19,6 +19,7 @@ from snhc.content.geometry.polygons import (
     Work,
     WorkLimit,
     triangulate_polygon,
+    triangulate_quads,
 )
 from snhc.content.geometry.primitives import box, cone, cylinder, sphere
 
@@ -26,5 +27,5 @@ __all__ = [
     "MAX_EAR_CLIP", "MAX_EAR_CLIP_WORK", "MAX_SMOOTH_FACES", "Mesh", "Work", "WorkLimit", "box",
     "concat", "cone", "corner_normals", "cylinder", "empty_mesh", "face_normals",
     "indexed_face_set", "polygon_normals", "smooth_mesh", "sphere", "triangulate_polygon",
-    "unit", "weld",
+    "triangulate_quads", "unit", "weld",
 ]

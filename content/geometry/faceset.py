@@ -6,7 +6,12 @@ import numpy as np
 
 from snhc.content.geometry.mesh import Mesh, empty_mesh, face_normals, unit
 from snhc.content.geometry.normals import corner_normals, weld
-from snhc.content.geometry.polygons import Work, triangulate_polygon
+from snhc.content.geometry.polygons import (
+    Work,
+    clip_units,
+    triangulate_polygon,
+    triangulate_quads,
+)
 
 # Ear clipping costs n² or more: a polygon of more corners is fanned (real models: at most 5).
 MAX_EAR_CLIP = 256  # polygon vertices; larger polygons are fanned
@@ -80,13 +85,15 @@ def _triangulate_faces(
 ) -> tuple[np.ndarray, ...]:
     """Face-local corner numbers (T, 3) of every triangle, and the face (T,) it came from."""
     lengths = np.array([len(f) for f in faces])
-    if work is not None:  # quads cost a constant each: only larger polygons are charged
-        clipped = lengths[(lengths > 4) & (lengths <= MAX_EAR_CLIP)].astype(np.int64)
-        work.spend(int(np.sum(clipped * (clipped + 64))))
-    tri = np.flatnonzero(lengths == 3)  # the common case, in bulk
-    corners, owner = [np.tile(_TRIANGLE, (len(tri), 1))], [tri]
+    if work is not None:  # charged before any is clipped (larger polygons are fanned)
+        work.spend(clip_units(lengths[lengths <= MAX_EAR_CLIP]))
+    tri = np.flatnonzero(lengths == 3)  # the common cases, in bulk
+    quad = np.flatnonzero(lengths == 4)
+    quads = np.array([faces[f] for f in quad], np.int64).reshape(-1, 4)
+    corners = [np.tile(_TRIANGLE, (len(tri), 1)), triangulate_quads(coords[quads]).reshape(-1, 3)]
+    owner = [tri, np.repeat(quad, 2)]
     huge = 0
-    for f in np.flatnonzero(lengths > 3):
+    for f in np.flatnonzero(lengths > 4):
         if lengths[f] > MAX_EAR_CLIP:  # ear clipping costs n² or more: fan it
             n = int(lengths[f])
             local = np.c_[np.zeros(n - 2, np.int64), np.arange(1, n - 1), np.arange(2, n)]

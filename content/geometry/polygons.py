@@ -4,11 +4,19 @@ from __future__ import annotations
 
 import numpy as np
 
-# Ear clipping costs about n (n + 64) units (~1 us each) for a polygon of n corners: n clips,
-# each a few numpy calls over up to n points. The units of one file's polygons of 5 or more
-# corners are charged before any is clipped (5 000 spirals of 256 corners would take minutes).
-# Real models: polygons of at most 5 corners (Nancy, the most: 690 units).
-MAX_EAR_CLIP_WORK = 10_000_000
+# Ear clipping a polygon of n >= 5 corners takes a projection and n - 3 clips, each a few
+# numpy calls over up to n points: about 400 + (n - 3) (n + 40) units of roughly a
+# microsecond (`clip_units`; quads go in bulk, `triangulate_quads`). A file's polygons are
+# charged before any is clipped, so this bounds its ear clipping to seconds (5 000 spirals of
+# 256 corners took 313 s). Real models: at most 980 units (Nancy's 2 pentagons).
+MAX_EAR_CLIP_WORK = 2_000_000
+
+
+def clip_units(corners: np.ndarray) -> int:
+    """The ear-clipping cost of polygons with these corner counts (5 or more; triangles and
+    quads are taken in bulk)."""
+    n = corners[corners > 4].astype(np.int64)
+    return int(np.sum(400 + (n - 3) * (n + 40)))
 
 
 class WorkLimit(Exception):
@@ -55,8 +63,10 @@ def _project_2d(pts: np.ndarray) -> np.ndarray:
     return np.stack([pts @ u, pts @ v], axis=1)
 
 
-def _cross2(o: np.ndarray, a: np.ndarray, b: np.ndarray) -> float:
-    return float((a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0]))
+def _cross2(o: np.ndarray, a: np.ndarray, b: np.ndarray):
+    """The turn o → a → b (> 0: counter-clockwise), for points (2,) or rows of points (Q, 2)."""
+    return (a[..., 0] - o[..., 0]) * (b[..., 1] - o[..., 1]) - (a[..., 1] - o[..., 1]) * (
+        b[..., 0] - o[..., 0])
 
 
 def _any_inside(q: np.ndarray, a: np.ndarray, b: np.ndarray, c: np.ndarray) -> bool:
@@ -66,6 +76,53 @@ def _any_inside(q: np.ndarray, a: np.ndarray, b: np.ndarray, c: np.ndarray) -> b
     inside &= (c[0] - b[0]) * (qy - b[1]) - (c[1] - b[1]) * (qx - b[0]) >= 0
     inside &= (a[0] - c[0]) * (qy - c[1]) - (a[1] - c[1]) * (qx - c[0]) >= 0
     return bool(inside.any())
+
+
+# For an ear at corner k of a quad: the triangle (k-1, k, k+1), the corner left to test inside
+# it, and the triangle that remains, exactly as the ear clipper below takes them.
+_QUAD_EARS = [((3, 0, 1), 2, (1, 2, 3)), ((0, 1, 2), 3, (0, 2, 3)),
+              ((1, 2, 3), 0, (0, 1, 3)), ((2, 3, 0), 1, (0, 1, 2))]
+
+
+def triangulate_quads(points: np.ndarray) -> np.ndarray:
+    """`triangulate_polygon` for many quads at once: (Q, 4, 3) points → (Q, 2, 3) indices.
+
+    The same projection, the same first ear and the same fan for a degenerate quad, in numpy
+    over all the quads: a mesh of quads costs no Python loop per face.
+    """
+    pts = np.asarray(points, np.float64).reshape(-1, 4, 3)
+    nxt = np.roll(pts, -1, axis=1)
+    x, y, z = pts[..., 0], pts[..., 1], pts[..., 2]
+    nx, ny, nz = nxt[..., 0], nxt[..., 1], nxt[..., 2]
+    terms = [(y - ny) * (z + nz), (z - nz) * (x + nx), (x - nx) * (y + ny)]
+    normal = np.stack([((a[:, 0] + a[:, 1]) + a[:, 2]) + a[:, 3] for a in terms], axis=1)
+    length = np.linalg.norm(normal, axis=1)
+    flat = length < 1e-30
+    n = normal / np.where(flat, 1.0, length)[:, None]
+    helper = np.where((np.abs(n[:, 0]) < 0.9)[:, None], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0])
+    u = np.cross(helper, n)
+    u /= np.where(flat, 1.0, np.linalg.norm(u, axis=1))[:, None]
+    v = np.cross(n, u)
+    p2 = np.stack([(pts @ u[:, :, None])[..., 0], (pts @ v[:, :, None])[..., 0]], axis=2)
+    p2[flat] = pts[flat][..., :2]
+    scale = np.maximum(np.ptp(p2, axis=1).max(axis=1), 1e-30)
+    eps = 1e-12 * scale * scale
+    out = np.tile(np.array([[0, 1, 2], [0, 2, 3]], np.int64), (len(pts), 1, 1))  # the fan
+    todo = np.ones(len(pts), bool)
+    for ear, other, rest in _QUAD_EARS:
+        a, b, c, q = (p2[:, k] for k in (*ear, other))
+        convex = _cross2(a, b, c) > eps
+        inside = (_side(a, b, q) >= 0) & (_side(b, c, q) >= 0) & (_side(c, a, q) >= 0)
+        take = todo & convex & ~inside
+        out[take] = [ear, rest]
+        todo &= ~take
+    return out
+
+
+def _side(a: np.ndarray, b: np.ndarray, q: np.ndarray) -> np.ndarray:
+    """Which side of the line a→b the points q lie on (> 0: left), for (Q, 2) arrays."""
+    return (b[..., 0] - a[..., 0]) * (q[..., 1] - a[..., 1]) - (b[..., 1] - a[..., 1]) * (
+        q[..., 0] - a[..., 0])
 
 
 def triangulate_polygon(points: np.ndarray) -> np.ndarray:

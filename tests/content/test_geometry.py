@@ -245,3 +245,28 @@ def test_smooth_mesh_keeps_shared_vertices_and_averages_face_normals():
     assert np.allclose(mesh.face_normals, np.sign(pos[tris].sum(axis=1)) / math.sqrt(3))
     assert np.array_equal(mesh.source, np.arange(6))
     assert np.array_equal(g.unit(np.array([0.0, 3.0, 4.0])), [0.0, 0.6, 0.8])
+
+
+def test_quads_in_bulk_match_the_ear_clipper_one_by_one():
+    # Warped, planar, concave and grid-snapped quads (points on each other's edges: ties).
+    rng = np.random.default_rng(7)
+    flat = np.c_[rng.normal(size=(8000, 2)), np.zeros(8000)].reshape(-1, 4, 3)
+    quads = np.concatenate([rng.normal(size=(2000, 4, 3)), flat,
+                            np.round(rng.normal(size=(2000, 4, 3)) * 2) / 2,
+                            np.round(flat * 2) / 2, np.zeros((5, 4, 3))])
+    bulk = g.triangulate_quads(quads)
+    one_by_one = np.stack([g.triangulate_polygon(q) for q in quads])
+    assert np.array_equal(bulk, one_by_one)
+    assert len({tuple(t.ravel()) for t in bulk}) == 4  # each first ear (one is the fan)
+
+
+def test_ear_clipping_is_charged_to_the_files_budget():
+    work = g.Work(limit=900)
+    square = np.array([[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0]], float)
+    mesh = g.indexed_face_set(square, [0, 1, 2, 3, -1], work=work)  # quads go free, in bulk
+    assert mesh.num_triangles == 2 and work.spent == 0
+    pentagon = np.array([[0, 0, 0], [1, 0, 0], [1.5, 1, 0], [0.5, 1.5, 0], [-0.5, 1, 0]])
+    g.indexed_face_set(pentagon, [0, 1, 2, 3, 4, -1], work=work)
+    assert work.spent == 400 + 2 * 45
+    with pytest.raises(g.WorkLimit, match="980 ear-clipping units, over the file's 900"):
+        g.indexed_face_set(pentagon, [0, 1, 2, 3, 4, -1], work=work)
