@@ -26,6 +26,7 @@ DEFAULT_ALPHA = 4.0
 DEFAULT_SIGMA_FLOOR = 2.0  # grey levels
 DEFAULT_ADAPT = 0.01  # per frame: the mean follows a change of the light in about 100 frames
 MAX_FRAMES = (2**31 - 1) // 255**2  # 33025 reference frames keep Sq exact in int32
+CHUNK = 2**18  # values per step of the bounds' float64 arithmetic (bounded memory at 4096²)
 
 
 class BackgroundModel:
@@ -95,9 +96,18 @@ class BackgroundModel:
         """(lo, hi) uint8 (H, W, C): background iff lo <= x <= hi in every channel."""
         if self.n == 0:
             raise ValueError("the background model has no reference frames")
-        band = alpha * self.std.clamp_min(sigma_floor)
-        lo = torch.ceil(self.mean - band).clamp(0, 255).to(torch.uint8)
-        hi = torch.floor(self.mean + band).clamp(0, 255).to(torch.uint8)
+        lo = torch.empty(self.shape, dtype=torch.uint8)
+        hi = torch.empty(self.shape, dtype=torch.uint8)
+        h, w, c = self.shape
+        step = max(1, CHUNK // (w * c))  # rows at a time: float64 temporaries stay small
+        for r in range(0, h, step):
+            rows = slice(r, r + step)
+            s, sq = self.s[rows].double() / self.n, self.sq[rows].double() / self.n
+            std = (sq - s * s).clamp_min(0).sqrt()
+            mean = s if self._mean is None else self._mean[rows]
+            band = alpha * std.clamp_min(sigma_floor)
+            lo[rows] = torch.ceil(mean - band).clamp(0, 255).to(torch.uint8)
+            hi[rows] = torch.floor(mean + band).clamp(0, 255).to(torch.uint8)
         return lo, hi
 
 

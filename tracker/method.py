@@ -10,18 +10,22 @@ tracker for it.
 
 from __future__ import annotations
 
+import dataclasses
+import itertools
 from collections.abc import Iterable
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 from snhc.content.errors import ConfigError, SourceError
-from snhc.tracker.reference import ReferenceReport, check_reference
+from snhc.tracker.capture import Frame
+from snhc.tracker.reference import ReferenceReport, check_reference, thumbnail
 
 if TYPE_CHECKING:
-    from snhc.tracker.capture import Frame, VideoSource
+    from snhc.tracker.capture import VideoSource
     from snhc.tracker.pipeline import Tracker, TrackerConfig
 
 METHODS = ("auto", "background", "face")
+FACE_STEP = 5  # the face detector looks at every 5th reference frame (about 1 s for 150)
 
 
 @dataclass
@@ -63,8 +67,9 @@ def choose_method(source: VideoSource, config: TrackerConfig, method: str = "aut
         return Choice("face", f"the input has only {held} frames, fewer than the "
                       f"{n} of a reference phase")
     report = check_reference(source.peeked(n), config.min_area)
-    if report.still and face_tracker_class() is not None:
-        report.faces = face_frames(source.peeked(n), config)
+    if report.still and face_tracker_class() is not None:  # a person sitting very still?
+        looked = itertools.islice(source.peeked(n), 0, None, FACE_STEP)
+        report.faces, report.faces_of = face_frames(looked, config), len(range(0, n, FACE_STEP))
     if method == "background":
         if not report.empty:
             raise SourceError(str(report.problem()))
@@ -78,17 +83,24 @@ def choose_method(source: VideoSource, config: TrackerConfig, method: str = "aut
 
 
 def face_frames(frames: Iterable[Frame], config: TrackerConfig, batch: int = 16) -> list[int]:
-    """The frames among `frames` in which the face method finds a face."""
+    """The frames among `frames` in which the face method finds a face, looked for on
+    thumbnails (`reference.thumbnail`): the check's cost does not grow with --size."""
     cls = face_tracker_class()
     if cls is None:
         return []
-    tracker, found, chunk = cls(config), [], []
+    tracker, found, chunk = None, [], []
     for frame in frames:
-        chunk.append(frame)
+        small = thumbnail(frame.image)
+        if tracker is None:
+            h, w = small.shape[:2]
+            tracker = cls(dataclasses.replace(config, size=(w, h)))
+        chunk.append(Frame(frame.index, frame.t, small))
         if len(chunk) == batch:
             found += [obs.frame for obs in tracker.process(chunk) if obs.found]
             chunk = []
-    return found + [obs.frame for obs in tracker.process(chunk) if obs.found]
+    if tracker is not None and chunk:
+        found += [obs.frame for obs in tracker.process(chunk) if obs.found]
+    return found
 
 
 def make_tracker(choice: Choice, config: TrackerConfig, keep_masks: bool = False) -> Tracker:

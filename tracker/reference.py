@@ -9,8 +9,9 @@ Two cues, both on thumbnails at most `CHECK_WIDTH` pixels wide:
   `MOVING_STD` grey levels that form a region of at least `min_area` of the frame (the same
   block-grid regions the tracker uses) mean the phase is not still; the frames that differ
   from the phase's median inside that region are the frames named.
-- a face: the face method's detector, run by the caller (`snhc.tracker.method`), gives the
-  frames in which it found a face; one in at least `FACE_SHARE` of the frames counts.
+- a face: the face method's detector, run by the caller (`snhc.tracker.method`) on some of
+  the frames, gives those in which it found a face; one in at least `FACE_SHARE` of the
+  frames looked at counts (a person sitting too still to move the pixels).
 
 Measured (first 150 frames, 160x120): the empty Wallflower room and the composite's reference
 have no moving region (0.09% of pixels spread over 6 levels, scattered); the webcam clips have
@@ -44,6 +45,7 @@ class ReferenceReport:
     region_at: tuple[float, float] = (0.5, 0.5)  # its centre, fractions of width and height
     moving: list[int] = field(default_factory=list)  # frames that differ inside the region
     faces: list[int] = field(default_factory=list)  # frames with a face (the face detector)
+    faces_of: int = 0  # how many frames the face detector looked at
 
     @property
     def still(self) -> bool:
@@ -51,7 +53,7 @@ class ReferenceReport:
 
     @property
     def has_face(self) -> bool:
-        return len(self.faces) >= FACE_SHARE * len(self.frames) > 0
+        return len(self.faces) >= FACE_SHARE * self.faces_of > 0
 
     @property
     def empty(self) -> bool:
@@ -70,7 +72,8 @@ class ReferenceReport:
             parts.append(f"something moved in {len(moving)} of them ({_span(moving)}; a region "
                          f"of {100 * self.region:.0f}% of the frame around {_place(x, y)})")
         if self.has_face:
-            parts.append(f"a face was found in {len(self.faces)} of them ({_span(self.faces)})")
+            parts.append(f"a face was found in {len(self.faces)} of the {self.faces_of} "
+                         f"looked at ({_span(self.faces)})")
         return " and ".join(parts)
 
     def problem(self) -> str | None:
@@ -92,15 +95,14 @@ def thumbnail(image: np.ndarray) -> np.ndarray:
     return cv2.resize(image, size, interpolation=cv2.INTER_AREA)
 
 
-def check_reference(frames: Iterable[Frame], min_area: float,
-                    faces: list[int] | None = None) -> ReferenceReport:
-    """Check the reference `frames` (see the module docstring); `faces` are the frames in
-    which a face detector found a face, when one was run. Only thumbnails are kept."""
+def check_reference(frames: Iterable[Frame], min_area: float) -> ReferenceReport:
+    """Check the reference `frames` for movement (see the module docstring); the caller
+    adds the face detector's findings. Only thumbnails are kept."""
     indices, thumbs = [], []
     for f in frames:
         indices.append(f.index)
         thumbs.append(thumbnail(f.image))
-    report = ReferenceReport(indices, faces=list(faces or []))
+    report = ReferenceReport(indices)
     if len(thumbs) < 2:
         return report
     with torch.inference_mode():

@@ -72,3 +72,34 @@ def test_a_clip_shorter_than_the_reference_phase(wallflower_clip):
     with pytest.raises(SourceError, match="ended during the reference phase"):
         choose_method(VideoSource(short), TrackerConfig(), "background")
     assert choose_method(VideoSource(short), TrackerConfig(), "auto").method == "face"
+
+
+def test_a_face_in_a_still_reference_is_seen():
+    from snhc.tracker.reference import ReferenceReport
+
+    report = ReferenceReport(list(range(150)), faces=list(range(0, 150, 5)), faces_of=30)
+    assert report.still and report.has_face and not report.empty
+    assert "a face was found in 30 of the 30 looked at (0-145)" in report.problem()
+    assert ReferenceReport(list(range(150)), faces=[5, 10], faces_of=30).empty
+
+
+def test_a_person_sitting_perfectly_still_is_found_by_the_face_detector(data_file, tmp_path):
+    """One real webcam frame held for the whole phase: nothing moves, but there is a face."""
+    import cv2
+
+    from snhc.tracker.method import face_tracker_class
+
+    if face_tracker_class() is None:
+        pytest.skip("the face method is not installed")
+    cap = cv2.VideoCapture(str(data_file(WEBCAM[1])))
+    for _ in range(75):
+        cap.grab()
+    frame = cv2.resize(cap.read()[1], (160, 120), interpolation=cv2.INTER_AREA)
+    still = tmp_path / "still.avi"
+    out = cv2.VideoWriter(str(still), cv2.VideoWriter_fourcc(*"FFV1"), 25, (160, 120))
+    for _ in range(160):
+        out.write(frame)
+    out.release()
+    choice = choose_method(VideoSource(still), TrackerConfig(), "auto")
+    assert choice.method == "face" and choice.reference.still
+    assert "a face was found in 30 of the 30 looked at" in choice.line()
