@@ -3,6 +3,7 @@ report of how it was found (renamings, warnings, counts, sites)."""
 
 from __future__ import annotations
 
+import sys
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -18,7 +19,7 @@ from snhc.content.hanim.humanoid import (
 from snhc.content.hanim.nodes import label, transform_matrix
 from snhc.content.hanim.segments import placement_warnings, rigid_segments
 from snhc.content.hanim.skin import skin_segments
-from snhc.content.hanim.walk import Site, Walker
+from snhc.content.hanim.walk import MAX_DEPTH, Site, Walker
 from snhc.content.model import Body, Joint, Material
 from snhc.content.vrml.scene import Node, Scene
 
@@ -36,8 +37,14 @@ class Extraction:
 
 def extract(scene: Scene, name: str | None = None) -> Extraction:
     """The Body of the scene's (first) humanoid, with names mapped and a report."""
-    with np.errstate(over="ignore", invalid="ignore"):  # `finite` reports what overflows
-        return _extract(scene, name)
+    # The walk recurses, three frames a level: room for MAX_DEPTH levels wherever it is called.
+    old = sys.getrecursionlimit()
+    sys.setrecursionlimit(max(old, 4 * MAX_DEPTH + 1000))
+    try:
+        with np.errstate(over="ignore", invalid="ignore"):  # `finite` reports what overflows
+            return _extract(scene, name)
+    finally:
+        sys.setrecursionlimit(old)
 
 
 def _extract(scene: Scene, name: str | None) -> Extraction:
