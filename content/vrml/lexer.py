@@ -11,6 +11,9 @@ from __future__ import annotations
 import math
 import re
 from array import array
+from collections.abc import Iterator
+from contextlib import contextmanager
+from contextvars import ContextVar
 
 from snhc.content.errors import ParseError
 
@@ -36,6 +39,29 @@ _BLOCK = 1 << 12  # characters per entry of the line index
 MAX_ITEMS = 1 << 18
 
 
+class Items:
+    """The count of values read one by one, shared by every `Source` made while one file is
+    parsed (an X3D file makes one per attribute): see `file_items`."""
+
+    def __init__(self, limit: int) -> None:
+        self.limit = limit
+        self.left = limit
+
+
+_FILE_ITEMS: ContextVar[Items | None] = ContextVar("snhc_vrml_file_items", default=None)
+
+
+@contextmanager
+def file_items(limit: int | None = None) -> Iterator[Items]:
+    """Within this block every new `Source` draws on one budget of `limit` (MAX_ITEMS)."""
+    items = Items(MAX_ITEMS if limit is None else limit)
+    token = _FILE_ITEMS.set(items)
+    try:
+        yield items
+    finally:
+        _FILE_ITEMS.reset(token)
+
+
 class Source:
     """A text with its file name, mapping offsets to 1-based line and column.
 
@@ -45,20 +71,20 @@ class Source:
     within one block.
     """
 
-    def __init__(self, text: str, filename: str, max_items: int | None = None) -> None:
+    def __init__(self, text: str, filename: str) -> None:
         self.text = text
         self.filename = filename
-        self.max_items = MAX_ITEMS if max_items is None else max_items
-        self.items_left = self.max_items
+        self.items = _FILE_ITEMS.get() or Items(MAX_ITEMS)  # the file's, or its own
         self._lines_before: array | None = None
         self._line_start: array | None = None
 
     def spend(self, pos: int, n: int = 1) -> None:
-        """Count `n` values read one by one; past `max_items` the file is refused."""
-        self.items_left -= n
-        if self.items_left < 0:
-            raise self.error(f"more than {self.max_items} values read one by one (strings, lone "
-                             "numbers, hexadecimal integers; max_items): input too large", pos)
+        """Count `n` values read one by one; past the budget the file is refused."""
+        self.items.left -= n
+        if self.items.left < 0:
+            raise self.error(f"more than {self.items.limit} values read one by one (strings, "
+                             "lone numbers, hexadecimal integers; max_items): input too large",
+                             pos)
 
     def _index(self) -> tuple[array, array]:
         if self._lines_before is None or self._line_start is None:

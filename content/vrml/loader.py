@@ -15,7 +15,7 @@ from contextlib import contextmanager
 from pathlib import Path
 
 from snhc.content.errors import ParseError, SnhcError
-from snhc.content.vrml.lexer import Source
+from snhc.content.vrml.lexer import Source, file_items
 from snhc.content.vrml.parser import Parser
 from snhc.content.vrml.protos import Budget, ProtoDef
 from snhc.content.vrml.scene import Loc, Node, Scene
@@ -135,7 +135,7 @@ class Loader:
 
     def parse_text(self, text: str, filename: str) -> Scene:
         text = text.removeprefix("\ufeff")
-        with _recursion_room(self.max_depth):
+        with _recursion_room(self.max_depth), file_items():  # one budget for the whole file
             try:
                 if _XML_START.match(text) or filename.lower().endswith(".x3d"):
                     reader = X3DReader(text, filename, self, self.budget, self.warnings,

@@ -203,6 +203,11 @@ def build(d: Path) -> dict[str, Case]:
         path = _gz(d / (name.replace(" ", "_") + ".wrl.gz"), HEAD + text + "\n")
         cases[name] = Case(["convert", path, "-o", str(d / name)], "max_items", f"{path}:2:")
 
+    strings = ("<WorldInfo info='" + '"ab" ' * 140_000 + "'/>") * 2
+    x3d_strings = _gz(d / "strings.x3d.gz", f"<X3D><Scene>{strings}</Scene></X3D>")
+    cases["X3D MFString attributes, each under the limit"] = Case(
+        ["convert", x3d_strings, "-o", str(d / "o8")], "max_items", f"{x3d_strings}:1:")
+
     # -- validation -------------------------------------------------------------------------
     far = d / "far_points.wrl"
     far.write_text(HEAD + humanoid(SHAPE % ("", TRIANGLE + ", 1e300 0 0", "0 1 2 -1 0 3 2 -1")))
