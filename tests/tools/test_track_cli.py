@@ -235,3 +235,19 @@ def test_play_drives_the_avatar_live_in_a_window(data_file, tmp_path):
     assert len(clip_read.frame_numbers) > 10  # tracked live while the window ran
     assert clip_read.frame_numbers[0] >= 637 - 622
     assert shot.is_file()
+
+
+def test_auto_tracks_a_webcam_user_with_the_face_method(data_file, tmp_path, capsys):
+    from snhc.tracker.method import face_tracker_class
+
+    if face_tracker_class() is None:
+        pytest.skip("the face method is not installed")
+    out, table = tmp_path / "head.bap", tmp_path / "t.csv"
+    done = _snhc(capsys, str(data_file("video/headtrackr/capture4.mp4")), "--out", str(out),
+                 "--csv", str(table))
+    assert done.returncode == 0, done.stderr
+    first = done.stdout.splitlines()[0]
+    assert first.startswith("method: face (the reference frames 0-149 are not an empty scene: "
+                            "something moved"), first
+    clip = read_bap(out)
+    assert clip.frame_numbers[0] < 10 and len(clip.frame_numbers) > 0.9 * 391

@@ -97,3 +97,13 @@ def test_batch_size_does_not_change_the_result(wallflower_clip, tmp_path, batch)
     ref = read_bap(ref_path)
     assert report.tracked == len(ref.frame_numbers)
     assert (bap.values == ref.values).all()
+
+
+def test_a_camera_that_vanishes_ends_with_what_was_tracked_saved(wallflower_clip, tmp_path):
+    source = VideoSource(wallflower_clip(487, 690))
+    source.is_camera, source.name = True, "camera 0"  # a camera unplugged after 203 frames
+    out = tmp_path / "cam.bap"
+    report = run_tracking(source, Tracker(TrackerConfig()), out=out)
+    assert report.broken and "camera 0 stopped delivering frames" in report.problem()
+    assert report.written == [out] and not (tmp_path / "cam.partial.bap").exists()
+    assert len(read_bap(out).frame_numbers) == report.tracked > 40

@@ -121,3 +121,23 @@ def test_the_player_passes_b_and_the_status_to_its_sources():
     player.on_key("b")
     assert probe.relearned == 1
     assert player.frame().endswith("  person found")
+
+
+def test_a_webcam_user_gets_the_face_method_live(data_file):
+    from snhc.tracker.method import face_tracker_class
+
+    if face_tracker_class() is None:
+        import pytest
+
+        pytest.skip("the face method is not installed")
+    source = TrackerSource(str(data_file("video/headtrackr/capture4.mp4")), realtime=False)
+    source.start()
+    assert source.wait(timeout=120)
+    source.close()
+    assert source.error is None, source.error
+    assert source.choice.method == "face"
+    steps = source.statuses
+    assert steps[0].startswith("learning the empty scene")  # auto looks before it chooses
+    assert steps[-1] == "face found" and set(steps[steps.index("face found"):]) <= {
+        "face found", "looking for a face"}
+    assert source.newest() is not None and source.newest().mask[47]
