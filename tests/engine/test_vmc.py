@@ -14,7 +14,7 @@ import time
 import numpy as np
 import pytest
 from pythonosc.dispatcher import Dispatcher
-from pythonosc.osc_server import ThreadingOSCUDPServer
+from pythonosc.osc_server import BlockingOSCUDPServer
 
 from snhc.api import load_body, read_bap
 from snhc.content.errors import ConfigError
@@ -76,12 +76,13 @@ def test_nancy_bones_stand_in_for_the_ones_she_lacks(data_file):
 
 @pytest.fixture
 def receiver():
-    """A python-osc server on 127.0.0.1 recording (arrival time, address, args)."""
+    """A python-osc server on 127.0.0.1 recording (arrival time, address, args), one datagram
+    after the other in its own thread (a threading server may append them out of order)."""
     got: list[tuple[float, str, tuple]] = []
     dispatcher = Dispatcher()
     dispatcher.set_default_handler(lambda address, *args: got.append(
         (time.perf_counter(), address, args)))
-    server = ThreadingOSCUDPServer(("127.0.0.1", 0), dispatcher)
+    server = BlockingOSCUDPServer(("127.0.0.1", 0), dispatcher)
     thread = threading.Thread(target=server.serve_forever, daemon=True)
     thread.start()
     yield server.server_address[1], got

@@ -10,7 +10,7 @@ import time
 
 import pytest
 from pythonosc.dispatcher import Dispatcher
-from pythonosc.osc_server import ThreadingOSCUDPServer
+from pythonosc.osc_server import BlockingOSCUDPServer
 
 from snhc.tools.cli import main
 
@@ -45,7 +45,7 @@ def receiver():
     got: list[tuple[str, tuple]] = []
     dispatcher = Dispatcher()
     dispatcher.set_default_handler(lambda address, *args: got.append((address, args)))
-    server = ThreadingOSCUDPServer(("127.0.0.1", 0), dispatcher)
+    server = BlockingOSCUDPServer(("127.0.0.1", 0), dispatcher)
     threading.Thread(target=server.serve_forever, daemon=True).start()
     yield server.server_address[1], got
     server.shutdown()
