@@ -33,6 +33,9 @@ VERSION = "1.0"
 
 _TOKEN = re.compile(r'"(?:[^"\\]|\\.)*"|\S+')
 _NONBLANK = re.compile(rb"\S")
+# The longest record line (not a numeric block row): a header, a joint or a material is a few
+# words, a provenance entry a paragraph; a 60 MB line would be millions of Python strings.
+MAX_RECORD = 1 << 20
 _SEGMENT_KEYS = (
     "segment",
     None,
@@ -184,6 +187,9 @@ class _Lines:
     def start(self, i: int) -> int:
         return int(self.ends[i - 1]) + 1 if i else 0
 
+    def length(self, i: int) -> int:
+        return int(self.ends[i]) - self.start(i)
+
     def __getitem__(self, i: int) -> str:
         return self.data[self.start(i) : int(self.ends[i])].decode("utf-8")
 
@@ -228,6 +234,9 @@ class _Reader:
             self.pos = self.lines.skip_blank(self.pos)
             if self.pos >= len(self.lines):
                 break
+            if self.lines.length(self.pos) > MAX_RECORD:  # a record is a line of a few words
+                self.pos += 1
+                raise self.error(f"line longer than {MAX_RECORD} bytes where {what} was expected")
             line = self.lines[self.pos].strip()
             self.pos += 1
             if line and not line.startswith("#"):

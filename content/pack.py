@@ -116,7 +116,10 @@ def _inside(folder: Path, name: str) -> Path:
     resolving links (the rule Inline follows): a manifest must not reach /etc/passwd or the
     BDP file of another pack."""
     root = folder.resolve()
-    target = (root / name).resolve()
+    try:
+        target = (root / name).resolve()
+    except (OSError, ValueError) as exc:  # a NUL byte, a link loop
+        raise SnhcError(f"{folder / MANIFEST}: bad body file name {name!r} ({exc})") from None
     if root not in target.parents:
         raise SnhcError(f"{folder / MANIFEST}: refused body file {name!r}: it leaves the pack "
                         "folder")

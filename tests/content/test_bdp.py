@@ -297,6 +297,12 @@ def test_error_lone_surrogate_in_a_name():
     assert err.line == 2 and "lone surrogate" in err.message
 
 
+def test_error_a_record_line_of_megabytes():
+    text = dumps(sample_body()).replace('"skin" 0.87', '"skin" ' + "12 " * 400_000 + "0.87")
+    err = parse_error(text)
+    assert err.line == line_of(text, '"skin"') and "line longer than" in err.message
+
+
 def test_blank_lines_between_records_are_skipped_in_bulk():
     text = dumps(sample_body()).replace("\nmaterials", "\n" + "\n" * 200_000 + "materials")
     body = loads(text)

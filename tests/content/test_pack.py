@@ -118,6 +118,13 @@ def test_body_file_must_lie_inside_the_pack(tmp_path, name):
         load_pack(folder)
 
 
+def test_body_file_name_with_a_nul_byte_is_one_line(tmp_path):
+    folder = save_pack(sample_body(), tmp_path / "p")
+    _point_body_at(folder, "body\u0000.bdp")
+    with pytest.raises(SnhcError, match="bad body file name .*embedded null byte"):
+        load_pack(folder)
+
+
 def test_body_file_linked_out_of_the_pack_is_refused(tmp_path):
     other = save_pack(sample_body(), tmp_path / "other")
     folder = save_pack(sample_body(), tmp_path / "p")
