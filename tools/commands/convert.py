@@ -1,9 +1,11 @@
 """Convert a VRML 2.0 / X3D H-Anim model into a content pack.
 
-Reads MODEL (.wrl, gzipped .wrl, or .x3d), finds the humanoid's joints, segments and sites,
+Reads MODEL (.wrl or .x3d, gzipped or not), finds the humanoid's joints, segments and sites,
 maps non-standard joint names onto the H-Anim ones, flattens the geometry into the body frame
 and writes a content pack folder. Prints what was found: joints, segments, vertices,
-triangles, the names that were mapped, and any warnings.
+triangles, the names that were mapped, and any warnings (materials clamped into range, points
+out of range, joint centres far from their geometry). OUTPUT may be new, empty or an existing
+pack; another non-empty folder is refused unless --force.
 
 example:
   snhc convert ../shared/data/vrml/nancy_3name3d_v1.2b.wrl -o packs/nancy
@@ -23,7 +25,7 @@ _SHOWN = 12  # warnings listed without --verbose
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("model", type=Path, help="the .wrl, .wrl.gz or .x3d model")
+    parser.add_argument("model", type=Path, help="the .wrl, .wrl.gz, .x3d or .x3d.gz model")
     parser.add_argument("-o", "--output", type=Path, required=True, help="pack folder to write")
     parser.add_argument("-q", "--quiet", action="store_true", help="print only errors")
     parser.add_argument(
