@@ -16,7 +16,8 @@ import pytest
 from pythonosc.dispatcher import Dispatcher
 from pythonosc.osc_server import BlockingOSCUDPServer
 
-from snhc.api import load_body, read_bap
+from snhc.api import import_bvh, load_body, read_bap
+from snhc.content.bap import write_bap
 from snhc.content.errors import ConfigError
 from snhc.engine.pose import ClipBinding, JointGraph, forward_kinematics, rest_pose
 from snhc.engine.pose.quat import from_axis_angle, to_matrix
@@ -127,14 +128,16 @@ def test_stream_sends_the_fk_rotations_at_the_clips_rate(data_file, receiver, ca
 
 @pytest.mark.window
 def test_play_sends_each_drawn_frame(data_file, receiver, tmp_path):
-    """`snhc play --vmc` in a real window under Xvfb (its own process: never EGL and GLX in
-    one): the engine's VMC system sends the drawn poses."""
+    """`snhc play --vmc` of imported mocap in a real window under Xvfb (its own process: never
+    EGL and GLX in one): the clip plays, and the engine's VMC system sends the drawn poses."""
     if shutil.which("xvfb-run") is None:
         pytest.skip("needs xvfb-run (apt-get install -y xvfb xauth)")
     port, got = receiver
+    walk = tmp_path / "walk.bap"
+    write_bap(import_bvh(data_file("bvh/cmu_walk.bvh"), fps=30), walk)
     cmd = ["xvfb-run", "-a", "-s", "-screen 0 800x600x24", sys.executable, "-m",
-           "snhc.tools.cli", "play", str(data_file("bap/epfl_1998/applause.bap")), "--vmc",
-           f"127.0.0.1:{port}", "--quit-after", "3", "-q"]
+           "snhc.tools.cli", "play", str(walk), "--vmc", f"127.0.0.1:{port}", "--quit-after",
+           "3", "-q"]
     done = subprocess.run(cmd, capture_output=True, text=True, timeout=120,
                           env={**os.environ, "OMP_NUM_THREADS": "1"}, cwd=tmp_path)
     assert done.returncode == 0, done.stderr
@@ -142,7 +145,10 @@ def test_play_sends_each_drawn_frame(data_file, receiver, tmp_path):
     arms = [args for _, address, args in got
             if address == "/VMC/Ext/Bone/Pos" and args[0] == "LeftLowerArm"]
     assert len(arms) > 20  # a few seconds of drawn frames
-    assert len({tuple(a[4:]) for a in arms}) > 5  # the forearm claps with the clip
+    assert len({tuple(a[4:]) for a in arms}) > 5  # the forearm swings with the walk
+    hips = [args[1:4] for _, address, args in got
+            if address == "/VMC/Ext/Bone/Pos" and args[0] == "Hips"]
+    assert hips[-1][2] - hips[0][2] > 0.5  # and the walker goes forward (Unity +Z)
 
 
 @pytest.mark.window
