@@ -33,12 +33,15 @@ def _sided(template: dict[str, str]) -> dict[str, str]:
 
 
 FAMILIES: dict[str, dict[str, str]] = {
-    # Daz/Poser skeletons as the CMU conversions use them
+    # Daz/Poser skeletons as the CMU conversions use them, and Daz Genesis' Bend joints (its
+    # Twist joints are left out: the bone runs on to the next Bend joint)
     "CMU/Daz": _sided({
-        "hip": "HumanoidRoot", "abdomen": SPINE, "abdomen2": SPINE, "chest": SPINE,
-        "chestLower": SPINE, "chestUpper": SPINE, "neck": NECK, "neckLower": NECK,
-        "head": "skullbase", "{s}Collar": "{h}_sternoclavicular", "{s}Shldr": "{h}_shoulder",
-        "{s}ForeArm": "{h}_elbow", "{s}Hand": "{h}_wrist", "{s}Thigh": "{h}_hip",
+        "hip": "HumanoidRoot", "abdomen": SPINE, "abdomen2": SPINE, "abdomenLower": SPINE,
+        "abdomenUpper": SPINE, "chest": SPINE, "chestLower": SPINE, "chestUpper": SPINE,
+        "neck": NECK, "neckLower": NECK, "head": "skullbase",
+        "{s}Collar": "{h}_sternoclavicular", "{s}Shldr": "{h}_shoulder",
+        "{s}ShldrBend": "{h}_shoulder", "{s}ForeArm": "{h}_elbow", "{s}ForearmBend": "{h}_elbow",
+        "{s}Hand": "{h}_wrist", "{s}Thigh": "{h}_hip", "{s}ThighBend": "{h}_hip",
         "{s}Shin": "{h}_knee", "{s}Foot": "{h}_ankle", "{s}Toe": "{h}_metatarsal",
     }),
     # the classic Biovision skeleton and its Up/Low variant
