@@ -33,7 +33,9 @@ _VECTORS = {k: re.compile((_GAP + _NUMBER) * k) for k in (2, 3, 4)}
 
 
 _BLOCK = 1 << 12  # characters per entry of the line index
-# Values read one token at a time (strings, lone numbers, pixels, hexadecimal integers) that
+_VALUE_START = frozenset('"TF')
+_BOOLEANS = frozenset({"TRUE", "FALSE"})
+# Values read one token at a time (strings, booleans, lone numbers, pixels, hex integers) that
 # one file may hold: each costs a Python object and microseconds, where a numeric list costs
 # 8 bytes a number. The real models use under 300; 262,144 take a second or two.
 MAX_ITEMS = 1 << 18
@@ -83,7 +85,7 @@ class Source:
         self.items.left -= n
         if self.items.left < 0:
             raise self.error(f"more than {self.items.limit} values read one by one (strings, "
-                             "lone numbers, hexadecimal integers; max_items): input too large",
+                             "booleans, lone numbers, hex integers; max_items): input too large",
                              pos)
 
     def _index(self) -> tuple[array, array]:
@@ -142,14 +144,14 @@ class Lexer:
             tok = m.group(1)
             if tok is not None:  # the common case, without building a peeked tuple
                 self.pos = m.end()
-                if tok[0] == '"':
-                    self.src.spend(m.start(1))
+                if tok[0] in _VALUE_START and (tok[0] == '"' or tok in _BOOLEANS):
+                    self.src.spend(m.start(1))  # a string or a boolean: a value of its own
                 return tok, m.start(1)
             peeked = self.peek()
         self._peeked = None
         tok, pos = peeked
         self.pos = pos + len(tok)
-        if tok[:1] == '"':
+        if tok[:1] == '"' or tok in _BOOLEANS:
             self.src.spend(pos)
         return peeked
 

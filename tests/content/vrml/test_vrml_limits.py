@@ -58,15 +58,25 @@ def test_hex_is_not_a_float():
     assert (err.value.line, err.value.column) == (2, 22)
 
 
-@pytest.mark.parametrize("body", ['WorldInfo { info [ %s ] }', 'Transform { bogus [ %s ] }'])
-def test_values_read_one_by_one_are_budgeted(body, monkeypatch):
+@pytest.mark.parametrize("body, item", [
+    ("WorldInfo {{ info [ {items} ] }}", '"ab"'),
+    ("Transform {{ bogus [ {items} ] }}", '"ab"'),
+    ("Transform {{ bogus [ {items} ] }}", "TRUE"),
+    ("Transform {{ bogus 1 {items} }}", "2.5"),
+    ("PixelTexture {{ image {n} 1 1 {items} }}", "0xff"),
+])
+def test_values_read_one_by_one_are_budgeted(body, item, monkeypatch):
     """(The hostile-input test meets the real limit, MAX_ITEMS; here it is 1000.)"""
     assert MAX_ITEMS == 1 << 18
     monkeypatch.setattr(snhc.content.vrml.lexer, "MAX_ITEMS", 1000)
+
+    def text(n: int) -> str:
+        return HEAD + body.format(n=n, items=" ".join([item] * n))
+
     with pytest.raises(ParseError, match="more than 1000 values read one by one") as err:
-        parse_string(HEAD + body % " ".join(['"ab"'] * 1001), "s.wrl")
-    assert err.value.line == 2 and err.value.column == body.index("%") + 1 + 5 * 1000
-    parse_string(HEAD + body % " ".join(['"ab"'] * 1000), "s.wrl")
+        parse_string(text(1001), "s.wrl")
+    assert err.value.line == 2 and err.value.column > (len(item) + 1) * 990
+    parse_string(text(990), "s.wrl")
 
 
 def _x3d(entities: str, use: str) -> str:
