@@ -155,6 +155,7 @@ class Solver:
         assert grandchild is not None
         goal_k = self.world_rot[:, self.assign[k]] @ rot.between(hk, rot.unit(
             self.rest[self.assign[grandchild]] - self.rest[self.assign[k]]))
+        reach = np.sqrt(max(1.0 - float(hk[inner]) ** 2, 0.0))
         for _ in range(3):  # the child's own twist moves its reach a little: settle it
             twist = rot.twist_angle(np.swapaxes(goal, -1, -2) @ goal_k, np.eye(3)[inner])
             wanted = (rot.axis_angle(np.eye(3)[inner], twist) @ hk) @ e1
@@ -164,7 +165,11 @@ class Solver:
             b_ = np.cross(h, u) @ e1
             c_ = h[outer] * along
             radius = np.hypot(a_, b_)
-            ratio = np.clip((wanted - c_) / np.maximum(radius, 1e-12), -1.0, 1.0)
+            # turning j sweeps u·e1 over c ± radius; the child reaches |u·e1| <= reach: aim at
+            # the wanted value, else at the nearest one the child can still reach
+            low, high = np.maximum(-reach, c_ - radius), np.minimum(reach, c_ + radius)
+            aim = np.where(low <= high, np.clip(wanted, low, high), wanted)
+            ratio = np.clip((aim - c_) / np.maximum(radius, 1e-12), -1.0, 1.0)
             delta = np.arctan2(b_, a_)
             spread = np.arccos(ratio)
             psi = np.stack([delta + spread, delta - spread])
