@@ -46,9 +46,12 @@ def is_pack(folder: Path) -> bool:
     return True
 
 
-def check_output(folder: Path) -> None:
-    """Refuse to write a pack into a non-empty folder that is not a content pack."""
-    if folder.is_dir() and any(folder.iterdir()) and not is_pack(folder):
+def check_output(folder: Path, *, force: bool = False) -> None:
+    """Refuse to write a pack over a file or (unless `force`) into a non-empty folder that is
+    not a content pack."""
+    if folder.exists() and not folder.is_dir():
+        raise SnhcError(f"{folder}: a content pack is a folder, and this is a file")
+    if not force and folder.is_dir() and any(folder.iterdir()) and not is_pack(folder):
         raise SnhcError(f"{folder}: a folder with other files, not a content pack: not "
                         "overwritten (choose an empty or new folder, or --force)")
 
@@ -60,10 +63,7 @@ def save_pack(body: Body, path: str | Path, *, force: bool = False) -> Path:
     files may be anything, such as another program's manifest.json) unless `force`.
     """
     folder = Path(path)
-    if folder.exists() and not folder.is_dir():
-        raise SnhcError(f"{folder}: a content pack is a folder, and this is a file")
-    if not force:
-        check_output(folder)
+    check_output(folder, force=force)
     manifest = {
         "format": FORMAT,
         "version": VERSION,

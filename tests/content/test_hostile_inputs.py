@@ -115,6 +115,9 @@ def build(d: Path) -> dict[str, Case]:
     cases["convert into a non-pack folder"] = Case(
         ["convert", str(model), "-o", str(other)], "not a content pack", str(other),
         check=lambda: (other / "manifest.json").read_text() == '{"mine": true}\n')
+    cases["convert onto its own model file"] = Case(
+        ["convert", str(model), "-o", str(model), "--force"], "is a file", str(model),
+        check=lambda: model.read_text() == HEAD + humanoid())
     forced = d / "forced"
     forced.mkdir()
     (forced / "notes.txt").write_text("x")

@@ -86,8 +86,7 @@ def run(args: argparse.Namespace) -> int:
     from snhc.content.convert import convert
     from snhc.content.pack import check_output, save_pack
 
-    if not args.force:
-        check_output(args.output)  # before the work, not after it
+    check_output(args.output, force=args.force)  # before the work, not after it
     big = args.model.is_file() and args.model.stat().st_size > _PROGRESS_BYTES
     show = (args.progress or big) and not args.quiet
     conv = convert(args.model, progress=_progress if show else None,
