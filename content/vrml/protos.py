@@ -44,23 +44,41 @@ def is_field_target(decl: FieldDecl | None, name: str) -> bool:
     return decl is None or (decl.kind in ("field", "exposedField") and decl.name == name)
 
 
+# Nodes PROTO instantiation may make in one model (the real models make at most 161): PROTOs
+# whose defaults or bodies double at every level stop here in a second or two, long before
+# the whole-file node limit (each copied node costs some microseconds and ~300 bytes).
+MAX_COPIES = 100_000
+
+
 class Budget:
     """Counts nodes made (parsed or cloned) so that exponential PROTO nesting stops."""
 
-    def __init__(self, max_nodes: int) -> None:
+    def __init__(self, max_nodes: int, max_copies: int = MAX_COPIES) -> None:
         self.max_nodes = max_nodes
+        self.max_copies = max_copies
         self.count = 0
+        self.copies = 0
 
-    def spend(self, loc: Loc, n: int = 1, what: str = "") -> None:
+    def spend(self, loc: Loc, n: int = 1) -> None:
         self.count += n
         if self.count > self.max_nodes:
-            made = f"{what} makes {n:,} nodes: " if what else ""
             raise ParseError(
-                f"{made}more than {self.max_nodes} nodes (max_nodes): input too large",
+                f"more than {self.max_nodes} nodes (max_nodes): input too large",
                 loc[0],
                 loc[1],
                 loc[2],
             )
+
+    def spend_copies(self, loc: Loc, n: int, what: str) -> None:
+        """Charge `n` nodes that `what` is about to copy, before any is made."""
+        self.copies += n
+        try:
+            self.spend(loc, n)
+        except ParseError as exc:
+            raise ParseError(f"{what} makes {n:,} nodes: {exc.message}", *loc) from None
+        if self.copies > self.max_copies:
+            raise ParseError(f"{what} makes {n:,} nodes: PROTO instances would make more than "
+                             f"{self.max_copies:,} nodes (MAX_COPIES)", *loc)
 
 
 def instantiate(proto: ProtoDef, values: dict[str, object], budget: Budget,
@@ -74,7 +92,7 @@ def instantiate(proto: ProtoDef, values: dict[str, object], budget: Budget,
     if proto.body is None:
         return None
     what = f"an instance of PROTO {proto.name}" if proto.name else "a copy of a field default"
-    budget.spend(loc, expanded_size(proto), what)
+    budget.spend_copies(loc, expanded_size(proto), what)
     return _build(proto, values)
 
 

@@ -164,3 +164,29 @@ def test_proto_doubling_stops_at_the_first_instance(tmp_path):
     line = convert_fails(path, tmp_path)
     assert f"{path}:46:57: an instance of PROTO P39 makes 2,199,023,255,549 nodes" in line
     assert "(max_nodes)" in line
+
+
+def test_proto_defaults_doubling_stops_at_the_copy_limit(tmp_path):
+    # P_i's interface default holds two P_(i-1): each level copies twice the last one's
+    # nodes, under the file's node limit for 20 levels (it ran 56 s and 690 MB).
+    protos = "\n".join(["PROTO P0 [ field MFNode k [] ] { Group { children IS k } }"] + [
+        f"PROTO P{i} [ field MFNode k [ P{i - 1} {{}} P{i - 1} {{}} ] ] "
+        "{ Group { children IS k } }" for i in range(1, 40)])
+    path = tmp_path / "defaults.wrl"
+    path.write_text(HEAD + protos + "\n" + ROOT % "P39 {}")
+    line = convert_fails(path, tmp_path)
+    assert f"{path}:19:30: a copy of a field default makes 16,382 nodes" in line
+    assert "more than 100,000 nodes (MAX_COPIES)" in line
+
+
+def test_x3d_proto_doubling_stops_at_the_first_instance(tmp_path):
+    decls = ["<ProtoDeclare name='P0'><ProtoBody><Group/></ProtoBody></ProtoDeclare>"] + [
+        f"<ProtoDeclare name='P{i}'><ProtoBody><Group><ProtoInstance name='P{i - 1}'/>"
+        f"<ProtoInstance name='P{i - 1}'/></Group></ProtoBody></ProtoDeclare>"
+        for i in range(1, 40)]
+    path = tmp_path / "protos.x3d"
+    path.write_text("<X3D><Scene>\n" + "\n".join(decls) + "\n<HAnimHumanoid><HAnimJoint "
+                    "containerField='skeleton' name='HumanoidRoot'><ProtoInstance name='P39'/>"
+                    "</HAnimJoint></HAnimHumanoid></Scene></X3D>\n")
+    line = convert_fails(path, tmp_path)
+    assert f"{path}:42:74: an instance of PROTO P39 makes 2,199,023,255,549 nodes" in line
