@@ -89,15 +89,15 @@ def render_all(ctx, size: tuple[int, int], out: Path, third_party: Path) -> Iter
 
     avatar, _ = load_body(None)
     engine, _ = scene(ctx, DEMO, avatar, size, "front")
-    yield contact_sheet(engine, out / "demo-sheet.png")
+    yield str(contact_sheet(engine, out / "demo-sheet.png"))
     engine.renderer.release()
 
     engine, source = scene(ctx, DEMO, avatar, size, "three-quarter")
-    yield save(player_frame(engine, source.name, PLAYER_SECONDS), out / "player.png")
+    yield str(save(player_frame(engine, source.name, PLAYER_SECONDS), out / "player.png"))
     engine.renderer.release()
 
     engine, _ = scene(ctx, DEMO, avatar, size, "front", starts=(0.0, 0.8, 1.6))
-    yield save(engine.render_frame(int(round(3.0 * engine.fps))), out / "lineup.png")
+    yield str(save(engine.render_frame(int(round(3.0 * engine.fps))), out / "lineup.png"))
     engine.renderer.release()
 
     if not (NANCY.is_file() and APPLAUSE.is_file()):
