@@ -12,6 +12,7 @@ reported as left out.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -29,6 +30,7 @@ from snhc.engine.pose.graph import JointGraph
 from snhc.engine.pose.skeleton import ROOT
 
 _TRANSLATION = (181, 182, 183)
+CHUNK = 2048  # frames solved at once: bounds memory on long takes and paces the progress
 
 
 @dataclass
@@ -49,42 +51,56 @@ class Retargeted:
 
 
 def import_bvh(path: str | Path, body: Body | str | Path | None = None,
-               fps: float | None = None) -> BapClip:
+               fps: float | None = None,
+               progress: Callable[[int], None] | None = None) -> BapClip:
     """A .bvh file retargeted onto `body` (default: the built-in avatar) as a BapClip at the
-    file's frame rate, or resampled to `fps` (slerp). The mapping report is in clip.warnings."""
+    file's frame rate, or resampled to `fps` (slerp). The mapping report is in clip.warnings;
+    `progress(n)` is called after each block of n frames."""
     if not isinstance(body, Body):
         from snhc.content.load import load_body
 
         body, _ = load_body(body)
-    result = retarget(read_bvh(path), body, fps)
+    result = retarget(read_bvh(path), body, fps, progress=progress)
     result.clip.warnings.append(result.report())
     return result.clip
 
 
-def retarget(bvh: Bvh, body: Body, fps: float | None = None) -> Retargeted:
-    """Retarget a parsed BVH onto a body (see the module docstring)."""
+def retarget(bvh: Bvh, body: Body, fps: float | None = None,
+             progress: Callable[[int], None] | None = None) -> Retargeted:
+    """Retarget a parsed BVH onto a body (see the module docstring), CHUNK frames at a time."""
     graph = JointGraph.from_body(body)
     local, trans, rate = _motion(bvh, fps)
-    world_rot, world_pos = bvh.forward_kinematics(local, trans)
     names = map_names(bvh.names)
-    align = _facing(bvh, names.roles)
-    world_rot = align @ world_rot @ align.T  # the file's frame -> the body frame
-    world_pos = world_pos @ align.T
+    align = _facing(bvh, names.roles)  # the file's frame -> the body frame
     rest = bvh.rest_positions() @ align.T
     assign, left_out = _assign(names.roles, rest, graph, bvh.names)
     if not assign:
         raise SnhcError(f"{bvh.source}: no joint name is one snhc knows "
                         f"(CMU/Daz, Biovision, Mixamo or H-Anim); nothing to import")
-    solver = Solver(graph, assign, world_rot, world_pos, rest)
-    values = solver.solve()
+    root_b = assign.get(int(graph.roots[0]), 0)
+    frames = len(local)
+    values = np.zeros((frames, NUM_BAPS), dtype=np.int64)
+    path = np.empty((frames, 3))  # the root's, body frame, file units
+    lowest = np.inf
+    written: list[int] = []
+    for start in range(0, frames, CHUNK):
+        part = slice(start, min(start + CHUNK, frames))
+        world_rot, world_pos = bvh.forward_kinematics(local[part], trans[part])
+        world_rot = align @ world_rot @ align.T
+        world_pos = world_pos @ align.T
+        solver = Solver(graph, assign, world_rot, world_pos, rest)
+        values[part] = solver.solve()
+        written = solver.written
+        path[part] = world_pos[:, root_b]
+        lowest = min(lowest, _lowest(bvh, world_rot, world_pos, align))
+        if progress is not None:
+            progress(part.stop - part.start)
     values[:, np.array(_TRANSLATION) - 1] = _translation(
-        bvh, body, graph, assign, world_rot, world_pos, rest, align, names.family == "H-Anim")
-    written = np.zeros(NUM_BAPS, dtype=bool)
-    written[np.array(solver.written, dtype=np.intp) - 1] = True
-    written[np.array(_TRANSLATION) - 1] = True
-    frames = len(values)
+        body, graph, assign, path, lowest, rest, names.family == "H-Anim")
+    mask = np.zeros(NUM_BAPS, dtype=bool)
+    mask[np.array(written + list(_TRANSLATION), dtype=np.intp) - 1] = True
     clip = BapClip("3.1", Path(bvh.source).stem or "bvh", rate, values,
-                   np.broadcast_to(written, (frames, NUM_BAPS)).copy(), np.arange(frames),
+                   np.broadcast_to(mask, (frames, NUM_BAPS)).copy(), np.arange(frames),
                    186, source=bvh.source, warnings=list(bvh.warnings))
     mapped = {bvh.names[b]: graph.names[j] for j, b in sorted(assign.items(), key=lambda x: x[1])}
     return Retargeted(clip, names.family, mapped, names.left_out + left_out)
@@ -184,11 +200,21 @@ def _assign_spine(spine: list[int], assign: dict[int, int], rest: np.ndarray,
     return left_out
 
 
-def _translation(bvh: Bvh, body: Body, graph: JointGraph, assign: dict[int, int],
-                 world_rot: np.ndarray, world_pos: np.ndarray, rest: np.ndarray,
-                 align: np.ndarray, absolute: bool) -> np.ndarray:
-    """(F, 3) BAPs 181-183 in mm: the root's path scaled by the leg-length ratio. `absolute`
-    (a file in the body's own frame, as `snhc export` writes them): the root's place as it is."""
+def _lowest(bvh: Bvh, world_rot: np.ndarray, world_pos: np.ndarray, align: np.ndarray) -> float:
+    """The lowest height the motion reaches: joints and End Sites (the toes, under the feet)."""
+    lowest = float(world_pos[..., 1].min())
+    for b, joint in enumerate(bvh.joints):
+        if joint.end is not None:
+            tip = world_pos[:, b] + world_rot[:, b] @ (align @ joint.end)
+            lowest = min(lowest, float(tip[:, 1].min()))
+    return lowest
+
+
+def _translation(body: Body, graph: JointGraph, assign: dict[int, int], path: np.ndarray,
+                 lowest: float, rest: np.ndarray, absolute: bool) -> np.ndarray:
+    """(F, 3) BAPs 181-183 in mm: the root's path scaled by the leg-length ratio, the lowest
+    point of the motion on the body's floor. `absolute` (a file in the body's own frame, as
+    `snhc export` writes them): the root's place as it is."""
     root_j = int(graph.roots[0])
     root_b = assign.get(root_j, 0)
     ankles = [j for j in assign if graph.names[j] in ("l_ankle", "r_ankle")]
@@ -197,15 +223,10 @@ def _translation(bvh: Bvh, body: Body, graph: JointGraph, assign: dict[int, int]
     bvh_leg = rest[root_b, 1] - np.mean([rest[assign[j], 1] for j in ankles]) \
         if ankles else np.ptp(rest[:, 1])
     scale = body_leg / bvh_leg if bvh_leg > 0 else 1.0  # BVH units -> model units
-    path = world_pos[:, root_b] * scale
+    path = path * scale
     if absolute:
         t = path - graph.centers[root_j]
     else:
-        lowest = world_pos[..., 1].min()
-        for b, joint in enumerate(bvh.joints):  # End Sites: the toes too; the floor is under
-            if joint.end is not None:
-                tip = world_pos[:, b] + world_rot[:, b] @ (align @ joint.end)
-                lowest = min(lowest, tip[:, 1].min())
         floor = min((float(s.positions[:, 1].min()) for s in body.segments if len(s.positions)),
                     default=float(graph.centers[:, 1].min()))
         t = path - path[0]

@@ -149,3 +149,17 @@ def test_names_snhc_does_not_know_and_bad_rates_are_one_line():
         with pytest.raises(ConfigError, match="frame rate"):
             retarget(named, body, fps=fps)
     assert retarget(named, body, fps=25).clip.num_frames == 3  # 0.1 s at 25 fps: 0, 0.04, 0.08
+
+
+def test_blocks_of_frames_give_the_same_baps_and_progress(shared_data, monkeypatch):
+    from snhc.content.bvh import retarget as module
+
+    bvh = read_bvh(shared_data / "bvh" / "karate.bvh")
+    body = load_body(None)
+    whole = retarget(bvh, body).clip
+    monkeypatch.setattr(module, "CHUNK", 50)
+    done: list[int] = []
+    blocks = retarget(bvh, body, progress=done.append).clip
+    assert done == [50, 50, 50, 50, 15]
+    np.testing.assert_array_equal(blocks.values, whole.values)
+    np.testing.assert_array_equal(blocks.masks, whole.masks)
