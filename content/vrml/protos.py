@@ -92,8 +92,11 @@ def instantiate(proto: ProtoDef, values: dict[str, object], budget: Budget,
     if proto.body is None:
         return None
     what = f"an instance of PROTO {proto.name}" if proto.name else "a copy of a field default"
-    budget.spend_copies(loc, expanded_size(proto), what)
-    return _build(proto, values)
+    try:
+        budget.spend_copies(loc, expanded_size(proto), what)
+        return _build(proto, values)
+    except RecursionError:  # thousands of PROTOs, each instancing the one before
+        raise ParseError(f"{what} nests PROTO instances too deep to copy", *loc) from None
 
 
 def expanded_size(proto: ProtoDef) -> int:

@@ -190,3 +190,13 @@ def test_x3d_proto_doubling_stops_at_the_first_instance(tmp_path):
                     "</HAnimJoint></HAnimHumanoid></Scene></X3D>\n")
     line = convert_fails(path, tmp_path)
     assert f"{path}:42:74: an instance of PROTO P39 makes 2,199,023,255,549 nodes" in line
+
+
+def test_a_long_chain_of_protos_is_located_at_its_instance():
+    protos = ["PROTO P0 [] { Group {} }"] + [
+        f"PROTO P{i} [] {{ Group {{ children P{i - 1} {{}} }} }}" for i in range(1, 3000)]
+    text = "#VRML V2.0 utf8\n" + "\n".join(protos) + "\nGroup { children P2999 {} }\n"
+    with pytest.raises(ParseError, match="PROTO P2999 nests PROTO instances too deep") as err:
+        parse_string(text, "chain.wrl")
+    assert (err.value.line, err.value.column) == (3002, 18)
+    assert parse_string(text.replace("P2999 {}", "P200 {}"), "chain.wrl").roots
