@@ -141,13 +141,13 @@ def test_many_large_concave_faces_are_refused_before_triangulating(tmp_path):
 
 
 def test_large_faces_spread_over_many_shapes_share_the_files_budget(tmp_path):
-    # The same spiral in 1,000 separate IndexedFaceSets: the 27th passes the file's budget.
+    # The same spiral in 60 separate IndexedFaceSets: the 27th passes the file's budget.
     points = ", ".join(f"{x:.4f} {y:.4f} 0" for x, y in _spiral(256))
     face = " ".join(map(str, range(256)))
     shape = (f"Shape {{ geometry IndexedFaceSet {{ coord Coordinate {{ point [ {points} ] }} "
              f"coordIndex [ {face} ] }} }}\n")
     path = tmp_path / "shapes.wrl.gz"
-    path.write_bytes(gzip.compress((HEAD + ROOT % f"[\n{shape * 1000}]").encode()))
+    path.write_bytes(gzip.compress((HEAD + ROOT % f"[\n{shape * 60}]").encode()))
     assert path.stat().st_size < 75_000
     line = convert_fails(path, tmp_path)
     assert f"{path}:33:18: IndexedFaceSet: triangulating the polygons takes 2,032,776" in line
