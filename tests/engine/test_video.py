@@ -4,14 +4,14 @@ output checks, and the progress line."""
 from __future__ import annotations
 
 import io
-import tracemalloc
+import os
 
 import numpy as np
 import pytest
 from PIL import Image
 
 from snhc.content.errors import OutputError
-from snhc.engine.video import GifWriter, Progress, open_writer
+from snhc.engine.video import Progress, open_writer
 
 
 def frames(n: int, size=(48, 32)) -> list[np.ndarray]:
@@ -63,18 +63,41 @@ def test_identical_frames_are_not_merged(tmp_path):
     assert len(delays) == 30 and sum(delays) == 1000  # a still second stays 30 frames, 1 s
 
 
+STREAM_CHECK = """
+import resource, sys
+from pathlib import Path
+import numpy as np
+from snhc.engine.video import GifWriter
+w, h, n = 160, 120, 1000
+base = np.zeros((h, w, 3), np.uint8)
+base[..., 0] = np.linspace(0, 255, w, dtype=np.uint8)
+frames = [base.copy() for _ in range(8)]
+for i, f in enumerate(frames):
+    f[:, i * 10] = 255
+writer = GifWriter(Path(sys.argv[1]), 30, (w, h))
+writer.write(frames[0])
+before = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+for i in range(1, n):
+    writer.write(frames[i % 8])
+writer.close()
+print((resource.getrusage(resource.RUSAGE_SELF).ru_maxrss - before) / 1024)
+"""
+
+
 def test_gif_frames_are_streamed_not_held(tmp_path):
-    """1,000 frames of 96x72 would hold 7 MB as palette images, 21 MB as RGB."""
-    rgb = frames(8, (96, 72))
-    writer = GifWriter(tmp_path / "long.gif", 30, (96, 72))
-    tracemalloc.start()
-    for i in range(1000):
-        writer.write(rgb[i % 8])
-    peak = tracemalloc.get_traced_memory()[1]
-    tracemalloc.stop()
-    writer.close()
-    assert peak < 3_000_000, f"peak {peak / 1e6:.1f} MB"
-    assert len(gif_delays(tmp_path / "long.gif")) == 1000
+    """Peak resident memory while writing 1,000 frames of 160x120 (pillow's own allocations
+    are invisible to tracemalloc, so a fresh process measures it): pillow's multi-frame save,
+    holding them, grew it by about 40 MB; streamed, it stays within a few MB."""
+    import subprocess
+    import sys
+
+    path = tmp_path / "long.gif"
+    done = subprocess.run([sys.executable, "-c", STREAM_CHECK, str(path)], capture_output=True,
+                          text=True, timeout=120, env={**os.environ, "OMP_NUM_THREADS": "1"})
+    assert done.returncode == 0, done.stderr
+    growth_mb = float(done.stdout)
+    assert growth_mb < 10, f"resident memory grew {growth_mb:.1f} MB"
+    assert len(gif_delays(path)) == 1000
 
 
 def test_mp4_and_png_frames(tmp_path):

@@ -411,29 +411,43 @@ def test_two_frames_of_a_300000_frame_clip_pose_only_what_they_need(tmp_path, ap
     assert peak < 40_000_000, f"peak {peak / 1e6:.0f} MB"
 
 
-def test_a_3000_frame_gif_keeps_no_frames_in_memory(tmp_path, applause, nancy, ctx):
-    """The render loop and the GIF writer on 3,000 frames (real frames of Nancy clapping,
-    drawn once and handed out again so the test stays quick): holding them would take 27 MB."""
-    import tracemalloc
+RENDER_3000 = """
+import resource, sys
+from pathlib import Path
+from snhc.engine.headless import build_engine, render_frames
+long, body, out = sys.argv[1:4]
+engine, _ = build_engine(long, body, (96, 72), "front", quiet=True)
+drawn = [engine.render_frame(k) for k in range(0, 59, 6)]
+engine.render_frame = lambda k: drawn[k % len(drawn)]
+before = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+render_frames(engine, range(3000), Path(out), "gif", quiet=True)
+print((resource.getrusage(resource.RUSAGE_SELF).ru_maxrss - before) / 1024)
+"""
+
+
+def test_a_3000_frame_gif_keeps_no_frames_in_memory(tmp_path, applause, nancy):
+    """The render loop and the GIF writer on a 3,000-frame .bap (real frames of Nancy clapping,
+    drawn once and handed out again so the test stays quick), in a fresh process that measures
+    its peak resident memory: holding the frames would add about 45 MB."""
+    import subprocess
+    import sys
 
     from PIL import Image
 
     from snhc.content.bap import read_bap, write_bap
-    from snhc.engine.headless import build_engine, render_frames
 
     clip = read_bap(applause)
     reps = -(-3000 // clip.num_frames)
-    clip.values, clip.masks = np.tile(clip.values, (reps, 1))[:3000], np.tile(clip.masks,
-                                                                             (reps, 1))[:3000]
+    clip.values = np.tile(clip.values, (reps, 1))[:3000]
+    clip.masks = np.tile(clip.masks, (reps, 1))[:3000]
     clip.frame_numbers = np.arange(3000)
     long = write_bap(clip, tmp_path / "long.bap")
-    engine, _ = build_engine(str(long), nancy, (64, 48), "front", ctx=ctx, quiet=True)
-    drawn = [engine.render_frame(k) for k in range(0, 59, 6)]
-    engine.render_frame = lambda k: drawn[k % len(drawn)]
-    tracemalloc.start()
-    render_frames(engine, range(3000), tmp_path / "long.gif", "gif", quiet=True)
-    peak = tracemalloc.get_traced_memory()[1]
-    tracemalloc.stop()
-    with Image.open(tmp_path / "long.gif") as im:
+    gif = tmp_path / "long.gif"
+    done = subprocess.run([sys.executable, "-c", RENDER_3000, str(long), nancy, str(gif)],
+                          capture_output=True, text=True, timeout=120,
+                          env={**os.environ, "OMP_NUM_THREADS": "1"})
+    assert done.returncode == 0, done.stderr
+    growth_mb = float(done.stdout)
+    with Image.open(gif) as im:
         assert im.n_frames == 3000
-    assert peak < 6_000_000, f"peak {peak / 1e6:.1f} MB"
+    assert growth_mb < 10, f"resident memory grew {growth_mb:.1f} MB"
