@@ -1,24 +1,25 @@
 """The face method: a head tracker for a person in view from the first frame (no empty scene).
 
-Per face: find it once with a detector (tracker.face_detect), learn its colour (a CrCb ratio
+Per face: find it with a detector (tracker.face_detect), learn its colour (a YCrCb ratio
 histogram, tracker.face_colour), then per frame back-project the colour into a face
-probability map and follow the face with an elliptical search window that moves, turns and
-keeps the face's size (CAMShift-style mean shift), and take the **image moments** of the map
-inside the window (tracker.moments):
+probability map, follow the face with an elliptical search window that moves and turns with
+it (CAMShift-style mean shift), and take **image moments** in the window (tracker.face_window):
 
-- roll: the orientation of the map's second moments (Eq. 6), clockwise on screen;
-- turn and nod: the face centroid's offset from the calibrated neutral, in face widths, in
-  the head's upright frame: a head turns and nods about the neck, behind the face, so the
-  face moves sideways when the nose turns and down when it nods (`TURN_FULL`, `NOD_FULL`).
+- roll: the mean of two orientations (Eq. 6): the probability map's (the face's outline) and
+  the eye band's dark pixels' (the eye line), clockwise on screen;
+- turn and nod: where the detector, run on an upright crop around the window, puts the face
+  (its eyes, nose and mouth) against the map's centroid, in face widths in the head's upright
+  frame, minus the same at the neutral: the features turn and nod with the nose, the skin's
+  outline much less (`TURN_FULL`, `NOD_FULL`).
 
-Everything per pixel (colour conversion, the lookup, the window's moments) is batched torch:
-the window iterations run on the whole batch at once, all frames starting from the last
-frame's window, with a first, broad pass that catches a head that moved. The face is detected
-again every `REDETECT_EVERY` frames (its size, and a check that the window still holds it),
-and on every frame once it is lost (the window's face density fell under `LOST_DENSITY` of the
-learnt one): the person left, and is found again when they come back. A measure that cannot
-be trusted on a frame (the window cut by the frame's edge, half the face missing or a hand
-over it, a roll jump) is held at its last trusted value, and the Observation says so.
+Per pixel everything is batched torch: the colour lookup and every window pass run on the
+whole batch at once, all frames starting from the last frame's window, with a first, broad
+pass that catches a head that moved. The whole frame is searched again every
+`REDETECT_EVERY` frames (the face's size; a window that drifted off it), and on every frame
+once the face is lost (the window's face density fell under `LOST_DENSITY` of the learnt one):
+the person left, and is found again when they come back. A measure that cannot be trusted on
+a frame (the window cut by the frame's edge, a hand over the face, a roll jump, no face in
+the crop) is held at its last trusted value, and the Observation says so (`*_held`).
 """
 
 from __future__ import annotations
@@ -26,7 +27,6 @@ from __future__ import annotations
 import math
 import time
 from collections import defaultdict
-from dataclasses import dataclass
 
 import cv2
 import numpy as np
@@ -36,30 +36,20 @@ from snhc.tracker.baps import head_mask, head_values
 from snhc.tracker.capture import Frame
 from snhc.tracker.face_colour import ColourModel, colour_index
 from snhc.tracker.face_detect import Box, detect_face, locate_face
-from snhc.tracker.moments import moments_from_rows, power_table, row_table, shape_from_moments
+from snhc.tracker.face_window import Window, WindowGeometry, window_area, window_tensor
 from snhc.tracker.pipeline import Observation, TrackerConfig
 from snhc.tracker.smoothing import OneEuroFilter
 
 STAGES = ("colour", "window", "detect", "bap")
-AXES = (0.6, 0.75)  # search window's semi-axes (across, along the face) in face widths
 BROAD = 1.6  # the first pass's window, times the normal one (a head that moved)
 ITERATIONS = 4  # mean-shift passes after the broad one
 LOST_DENSITY = 0.35  # face probability per window pixel, times the learnt one: below, lost
 CROWDED = 1.6  # above this times the learnt density a hand or a neck is in the window
 ROLL_JUMP = math.radians(20.0)  # a roll change per frame no head makes: not trusted
-REDETECT_EVERY = 50  # frames between detector runs while the face is tracked
-TURN_FULL = 0.5  # centroid shift (face widths) of a 90° turn: fitted on the webcam clips
-NOD_FULL = 0.5  # centroid shift (face widths) of a 90° nod: fitted on the webcam clips
-
-
-@dataclass
-class Window:
-    """The search window: centre (px), clockwise roll (rad), face width (px)."""
-
-    cx: float
-    cy: float
-    roll: float
-    width: float
+EYE_AGREES = math.radians(20.0)  # an eye line further than this from the outline is not one
+REDETECT_EVERY = 50  # frames between whole-frame detections while the face is tracked
+TURN_FULL = 0.5  # feature shift (face widths) of a 90° turn: slope 0.9-1.2 against mp_yaw
+NOD_FULL = 0.35  # feature shift (face widths) of a 90° nod: slope ~1 against mp_pitch
 
 
 class FaceTracker:
@@ -68,16 +58,12 @@ class FaceTracker:
     def __init__(self, config: TrackerConfig | None = None, keep_masks: bool = False) -> None:
         self.config = config or TrackerConfig()
         self.keep_masks = keep_masks  # attach the probability map and window to Observations
-        w, h = self.config.size
-        self._xp, self._yp = power_table(w), power_table(h)
-        self._xs = torch.arange(w, dtype=torch.float32)
-        self._ys = torch.arange(h, dtype=torch.float32)
+        self.geometry = WindowGeometry(self.config.size)
         self.timings: dict[str, float] = defaultdict(float)
         self.frames_timed = 0
         self._filter = OneEuroFilter(self.config.min_cutoff, self.config.beta)
+        self.roll_zero = 0.0
         self.relearn()
-
-    # -- state ----------------------------------------------------------------------------
 
     @property
     def status(self) -> str:
@@ -100,13 +86,11 @@ class FaceTracker:
         self.recalibrate()
 
     def recalibrate(self, roll: bool = True) -> None:
-        """Take the next `calibration_frames` tracked frames as the neutral head: where the
-        face sits (turn and nod zero) and, with `roll`, the roll that counts as upright."""
+        """Take the next `calibration_frames` frames with the face located as the neutral
+        head: turn and nod zero and, with `roll`, the roll that counts as upright."""
         self._calib: list[tuple[float, float, float]] = []
         self._calib_roll = roll
-        self._neutral: tuple[float, ...] | None = None
-        if roll:
-            self.roll_zero = 0.0
+        self._neutral: tuple[float, float] | None = None
         self._held = (0.0, 0.0, 0.0)  # last trusted roll, turn, nod
         self._filter.reset()
 
@@ -118,11 +102,10 @@ class FaceTracker:
         out: list[Observation] = []
         if not frames:
             return out
-        clock = time.perf_counter
-        t0 = clock()
+        t0 = time.perf_counter()
         images = torch.from_numpy(np.stack([f.image for f in frames]))
         colours = colour_index(images)
-        self.timings["colour"] += clock() - t0
+        self.timings["colour"] += time.perf_counter() - t0
         i = 0
         while i < len(frames):
             if self._window is None or self._since_detect >= REDETECT_EVERY:
@@ -131,16 +114,16 @@ class FaceTracker:
                     out.append(Observation(frames[i].index, frames[i].t, False))
                     i += 1
                     continue
-            # track until the next planned detection or the end of the batch
+            # track until the next whole-frame detection or the end of the batch
             j = min(len(frames), i + max(1, REDETECT_EVERY - self._since_detect))
-            done = self._track(frames[i:j], colours[i:j])
+            done = self._track(frames[i:j], images[i:j], colours[i:j])
             out += done
             i += len(done)
         self.frames_timed += len(frames)
         return out
 
     def _detect(self, frame: Frame, image: torch.Tensor) -> None:
-        """Run the detector: (re)start the window there, learning the colour if it is new."""
+        """Search the whole frame; (re)start the window there, learning the colour if new."""
         t0 = time.perf_counter()
         box = detect_face(frame.image)
         self._since_detect = 0
@@ -150,139 +133,79 @@ class FaceTracker:
                 x0, y0 = max(0, int(box.x0)), max(0, int(box.y0))
                 x1, y1 = min(w, math.ceil(box.x1)), min(h, math.ceil(box.y1))
                 self._model = ColourModel.learn(image, (x0, y0, x1, y1))
-            self._window = self._adopt(box, self._window)
+            self._window = _adopt(box, self._window)
         self.timings["detect"] += time.perf_counter() - t0
 
-    @staticmethod
-    def _adopt(box: Box, window: Window | None) -> Window:
-        """The window after a detection: a lost face, or a window that drifted off the face
-        (its centre over half a face width from the box's), starts at the box; a tracked one
-        keeps its place and roll and takes the box's size."""
-        cx, cy = box.centre
-        if window is None or math.hypot(window.cx - cx, window.cy - cy) > 0.5 * box.width:
-            return Window(cx, cy, 0.0 if window is None else window.roll, box.width)
-        return Window(window.cx, window.cy, window.roll, box.width)
-
-    def _track(self, frames: list[Frame], colours: torch.Tensor) -> list[Observation]:
+    def _track(self, frames: list[Frame], images: torch.Tensor,
+               colours: torch.Tensor) -> list[Observation]:
         """Follow the window through `frames` (all starting from the last window); stops after
-        the first frame on which the face is lost (the caller detects again)."""
+        the first frame on which the face is lost (the caller searches the frame again)."""
         assert self._model is not None and self._window is not None
         t0 = time.perf_counter()
-        prob = self._model.probability(colours)
-        n = len(frames)
-        win = self._windows([self._window] * n)
-        shape, mass = self._moments(prob, win, BROAD)
+        geo, prob = self.geometry, self._model.probability(colours)
+        win = window_tensor([self._window] * len(frames))
+        shape, mass = geo.moments(prob, win, BROAD)
         win[:, 0], win[:, 1] = _keep(shape.cx, win[:, 0]), _keep(shape.cy, win[:, 1])
         for _ in range(ITERATIONS):
-            shape, mass = self._moments(prob, win, 1.0)
+            shape, mass = geo.moments(prob, win, 1.0)
             win[:, 0], win[:, 1] = _keep(shape.cx, win[:, 0]), _keep(shape.cy, win[:, 1])
             win[:, 2] = _keep(shape.roll, win[:, 2])
-        density = (mass / self._area(self._window.width)).tolist()
+        eye = _keep(geo.eye_line(images, prob, win), win[:, 2])
+        eye = torch.where((eye - win[:, 2]).abs() <= EYE_AGREES, eye, win[:, 2])
+        rolls = (0.5 * (win[:, 2] + eye)).tolist()
+        density = (mass / window_area(self._window.width)).tolist()
         if self._density == 0.0:  # the first frame of a new face: its density is the norm
             self._density = max(density[0], 1e-6)
-        edge = self._on_edge(win).tolist()
-        t1 = time.perf_counter()
+        edge = geo.on_edge(win).tolist()
+        t1, detect0 = time.perf_counter(), self.timings["detect"]
         out = []
         for k, frame in enumerate(frames):
             cx, cy, roll, width = win[k].tolist()
             ratio = density[k] / self._density
             if ratio < LOST_DENSITY:
                 out.append(Observation(frame.index, frame.t, False, area=int(mass[k])))
-                self._window = None  # lost: detect on the next frame
+                self._window = None  # lost: search the whole frame from the next one
                 break
             self._window = Window(cx, cy, roll, width)
-            obs = self._finish(frame, self._window, ratio, bool(edge[k]), float(mass[k]))
+            trusted = not edge[k] and ratio <= CROWDED
+            obs = self._finish(frame, self._window, rolls[k], trusted)
+            obs.area, obs.ratio = int(mass[k]), ratio
             if self.keep_masks:
                 obs.fg = (prob[k] >= 0.5).numpy()
-                obs.person = self._inside(win[k : k + 1], 1.0)[0].numpy()
+                obs.person = geo.inside(win[k : k + 1], 1.0)[0].numpy()
             out.append(obs)
         self._since_detect += len(out)
-        t2 = time.perf_counter()
         self.timings["window"] += t1 - t0
-        self.timings["bap"] += t2 - t1
+        self.timings["bap"] += time.perf_counter() - t1 - (self.timings["detect"] - detect0)
         return out
-
-    # -- the window's moments -------------------------------------------------------------
-
-    def _windows(self, windows: list[Window]) -> torch.Tensor:
-        """(n, 4) float32 tensor of cx, cy, roll, width."""
-        return torch.tensor([[w.cx, w.cy, w.roll, w.width] for w in windows],
-                            dtype=torch.float32)
-
-    @staticmethod
-    def _area(width: float) -> float:
-        return math.pi * AXES[0] * AXES[1] * width * width
-
-    def _inside(self, win: torch.Tensor, scale: float,
-                box: tuple[int, int, int, int] | None = None) -> torch.Tensor:
-        """(n, h, w) bool: the pixels inside each rotated elliptical window, over `box`
-        (x0, y0, x1, y1; the whole frame by default)."""
-        x0, y0, x1, y1 = box or (0, 0, *self.config.size)
-        dx = self._xs[x0:x1].view(1, 1, -1) - win[:, 0].view(-1, 1, 1)
-        dy = self._ys[y0:y1].view(1, -1, 1) - win[:, 1].view(-1, 1, 1)
-        c, s = torch.cos(win[:, 2]).view(-1, 1, 1), torch.sin(win[:, 2]).view(-1, 1, 1)
-        a = (AXES[0] * scale * win[:, 3]).view(-1, 1, 1)
-        b = (AXES[1] * scale * win[:, 3]).view(-1, 1, 1)
-        u, v = (c * dx + s * dy) / a, (c * dy - s * dx) / b
-        return u * u + v * v <= 1.0
-
-    def _box(self, win: torch.Tensor, scale: float) -> tuple[int, int, int, int]:
-        """The pixels every window of the batch can reach (x0, y0, x1, y1), in the frame."""
-        w, h = self.config.size
-        r = AXES[1] * scale * win[:, 3]
-        x0, y0 = (win[:, 0] - r).min().item(), (win[:, 1] - r).min().item()
-        x1, y1 = (win[:, 0] + r).max().item(), (win[:, 1] + r).max().item()
-        x0, y0 = max(0, min(w - 1, math.floor(x0))), max(0, min(h - 1, math.floor(y0)))
-        x1, y1 = max(x0 + 1, min(w, math.ceil(x1) + 1)), max(y0 + 1, min(h, math.ceil(y1) + 1))
-        return x0, y0, x1, y1
-
-    def _moments(self, prob: torch.Tensor, win: torch.Tensor, scale: float):
-        """Moments of the probability map inside each window: (Shape, (n,) mass). Only the
-        batch's reach of the windows is read (`_box`)."""
-        x0, y0, x1, y1 = box = self._box(win, scale)
-        masked = prob[:, y0:y1, x0:x1] * self._inside(win, scale, box)
-        rows = row_table(masked, self._xp[x0:x1])
-        m = moments_from_rows(rows, self._yp[y0:y1])
-        return shape_from_moments(m), m[:, 0, 0]
-
-    def _on_edge(self, win: torch.Tensor) -> torch.Tensor:
-        """(n,) bool: the window reaches past the frame's edge (the face is cut)."""
-        w, h = self.config.size
-        r = AXES[1] * win[:, 3]
-        return ((win[:, 0] - r < 0) | (win[:, 0] + r > w) | (win[:, 1] - r < 0)
-                | (win[:, 1] + r > h))
 
     # -- per frame ------------------------------------------------------------------------
 
-    def _finish(self, frame: Frame, win: Window, ratio: float, edge: bool,
-                mass: float) -> Observation:
+    def _finish(self, frame: Frame, win: Window, roll: float, trusted: bool) -> Observation:
         """Calibration, the measures, holding, the filter and BAP values for one frame."""
-        obs = Observation(frame.index, frame.t, True, area=int(mass), cx=win.cx, cy=win.cy,
-                          theta=win.roll - math.pi / 2, head_cx=win.cx, head_cy=win.cy,
-                          roll=win.roll, ratio=ratio)
+        obs = Observation(frame.index, frame.t, True, cx=win.cx, cy=win.cy,
+                          theta=win.roll - math.pi / 2, head_cx=win.cx, head_cy=win.cy)
+        t0 = time.perf_counter()
         cues = self._cues(frame, win)
-        self._cues_seen = cues
+        self.timings["detect"] += time.perf_counter() - t0
         if self._neutral is None and cues is not None:
-            self._calib.append((*cues, win.roll))
+            self._calib.append((*cues, roll))
             if len(self._calib) >= self.config.calibration_frames:
-                *neutral, r = np.median(np.array(self._calib), axis=0).tolist()
-                self._neutral = tuple(neutral)
+                du, dv, r = np.median(np.array(self._calib), axis=0).tolist()
+                self._neutral = (du, dv)
                 if self._calib_roll:
-                    self.roll_zero = float(r)
-        obs.roll = win.roll - self.roll_zero
+                    self.roll_zero = r
+        obs.roll = roll - self.roll_zero
         turn, nod = self._held[1], self._held[2]
-        located = cues is not None
         if self._neutral is not None:
             obs.calibrated = True
-            if located:
-                du, dv = (c - n for c, n in zip(cues, self._neutral, strict=True))
+            if cues is not None:
+                du, dv = cues[0] - self._neutral[0], cues[1] - self._neutral[1]
                 turn, nod = _asin(-du / TURN_FULL), _asin(dv / NOD_FULL)
-        trusted = not edge and ratio <= CROWDED
         roll_ok = trusted and abs(obs.roll - self._held[0]) <= ROLL_JUMP
+        face_ok = trusted and cues is not None
         roll = obs.roll if roll_ok else self._held[0]
-        face_ok = trusted and located
-        turn = turn if face_ok else self._held[1]
-        nod = nod if face_ok else self._held[2]
+        turn, nod = (turn, nod) if face_ok else self._held[1:]
         obs.roll_held, obs.turn_held, obs.nod_held = not roll_ok, not face_ok, not face_ok
         obs.turn, obs.nod = turn, nod
         self._held = (roll, turn, nod)
@@ -294,9 +217,8 @@ class FaceTracker:
         return obs
 
     def _cues(self, frame: Frame, win: Window) -> tuple[float, float] | None:
-        """Where the detector puts the face (its eyes, nose and mouth) against the colour
-        moments' centroid, in face widths in the head's upright frame (u to image-right, v
-        down): the face's features turn and nod with the nose, the skin outline much less."""
+        """Where the detector puts the face against the window's centroid, in face widths in
+        the head's upright frame (u to the face's image-right, v down); None if not found."""
         grey = cv2.cvtColor(frame.image, cv2.COLOR_BGR2GRAY)
         found = locate_face(grey, win.cx, win.cy, win.roll, win.width)
         if found is None:
@@ -306,9 +228,19 @@ class FaceTracker:
         return c * dx + s * dy, c * dy - s * dx
 
     def stage_ms(self) -> dict[str, float]:
-        """Mean milliseconds per frame and stage."""
+        """Mean milliseconds per frame and stage ("detect" includes the per-frame crop)."""
         n = max(self.frames_timed, 1)
         return {s: 1e3 * self.timings[s] / n for s in STAGES if s in self.timings}
+
+
+def _adopt(box: Box, window: Window | None) -> Window:
+    """The window after a whole-frame detection: a lost face, or a window that drifted off the
+    face (its centre over half a face width from the box's), starts at the box; a tracked one
+    keeps its place and roll and takes the box's size."""
+    cx, cy = box.centre
+    if window is None or math.hypot(window.cx - cx, window.cy - cy) > 0.5 * box.width:
+        return Window(cx, cy, 0.0 if window is None else window.roll, box.width)
+    return Window(window.cx, window.cy, window.roll, box.width)
 
 
 def _keep(new: torch.Tensor, old: torch.Tensor) -> torch.Tensor:

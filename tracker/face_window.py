@@ -1,0 +1,127 @@
+"""The face method's search window and the image moments measured in it, batched in torch.
+
+A window is an ellipse over the face: centre (cx, cy), clockwise roll, and the face's width w
+(from the detector); its semi-axes are AXES · w across and along the face, turned by the
+roll. Its coordinates in the head's upright frame, in face widths, are
+
+    u = ( cos r · dx + sin r · dy) / w      (towards image-right of the face)
+    v = (-sin r · dx + cos r · dy) / w      (down the face)
+
+for dx, dy from the centre. Each measure reads only the batch's reach of the windows (the
+box every window of the batch can touch), so its cost follows the face's size, not the frame's.
+
+- `moments`: the raw moments of the face probability map inside each window (tracker.moments:
+  two matrix products), giving the centroid and the orientation of the face (Eq. 5, 6).
+- `eye_line`: the orientation of the dark pixels (eyes, brows) in the band of the face just
+  above its centroid. The skin's outline leans with a turned or nodding head (the neck, a
+  shaded cheek); the eyes lie on the line the reference's roll is measured on.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import torch
+
+from snhc.tracker.moments import (
+    Shape,
+    moments_from_rows,
+    power_table,
+    row_table,
+    shape_from_moments,
+)
+
+AXES = (0.6, 0.75)  # semi-axes (across, along the face) in face widths
+EYE_BAND = (-0.3, 0.0, 0.3)  # the eye band: v from, v to, |u| up to (face widths)
+_Y = torch.tensor([0.114, 0.587, 0.299])  # BT.601 luma from B, G, R
+
+
+@dataclass
+class Window:
+    """The search window: centre (px), clockwise roll (rad), face width (px)."""
+
+    cx: float
+    cy: float
+    roll: float
+    width: float
+
+
+def window_tensor(windows: list[Window]) -> torch.Tensor:
+    """(n, 4) float32 tensor of cx, cy, roll, width."""
+    return torch.tensor([[w.cx, w.cy, w.roll, w.width] for w in windows], dtype=torch.float32)
+
+
+def window_area(width: float) -> float:
+    """Pixels inside a window for a face `width` px wide."""
+    return math.pi * AXES[0] * AXES[1] * width * width
+
+
+Box = tuple[int, int, int, int]  # x0, y0, x1, y1 (pixels; x1, y1 exclusive)
+
+
+class WindowGeometry:
+    """Coordinate and power tables for one frame size, and the measures over windows."""
+
+    def __init__(self, size: tuple[int, int]) -> None:
+        self.size = size
+        w, h = size
+        self.xs = torch.arange(w, dtype=torch.float32)
+        self.ys = torch.arange(h, dtype=torch.float32)
+        self.xp, self.yp = power_table(w), power_table(h)
+
+    def reach(self, win: torch.Tensor, scale: float) -> Box:
+        """The pixels every window of the batch (times `scale`) can touch, in the frame."""
+        w, h = self.size
+        r = AXES[1] * scale * win[:, 3]
+        x0 = max(0, min(w - 1, math.floor((win[:, 0] - r).min().item())))
+        y0 = max(0, min(h - 1, math.floor((win[:, 1] - r).min().item())))
+        x1 = max(x0 + 1, min(w, math.ceil((win[:, 0] + r).max().item()) + 1))
+        y1 = max(y0 + 1, min(h, math.ceil((win[:, 1] + r).max().item()) + 1))
+        return x0, y0, x1, y1
+
+    def face_coords(self, win: torch.Tensor, box: Box) -> tuple[torch.Tensor, torch.Tensor]:
+        """(n, h, w) u and v of the box's pixels in each window's upright frame (face widths)."""
+        x0, y0, x1, y1 = box
+        dx = self.xs[x0:x1].view(1, 1, -1) - win[:, 0].view(-1, 1, 1)
+        dy = self.ys[y0:y1].view(1, -1, 1) - win[:, 1].view(-1, 1, 1)
+        c, s = torch.cos(win[:, 2]).view(-1, 1, 1), torch.sin(win[:, 2]).view(-1, 1, 1)
+        width = win[:, 3].view(-1, 1, 1)
+        return (c * dx + s * dy) / width, (c * dy - s * dx) / width
+
+    def inside(self, win: torch.Tensor, scale: float, box: Box | None = None) -> torch.Tensor:
+        """(n, h, w) bool: the box's pixels inside each window times `scale` (box: the frame)."""
+        u, v = self.face_coords(win, box or (0, 0, *self.size))
+        a, b = AXES[0] * scale, AXES[1] * scale
+        return (u / a) ** 2 + (v / b) ** 2 <= 1.0
+
+    def moments(self, prob: torch.Tensor, win: torch.Tensor,
+                scale: float) -> tuple[Shape, torch.Tensor]:
+        """Moments of the (n, H, W) probability map inside each window: (Shape, (n,) mass)."""
+        x0, y0, x1, y1 = box = self.reach(win, scale)
+        masked = prob[:, y0:y1, x0:x1] * self.inside(win, scale, box)
+        m = moments_from_rows(row_table(masked, self.xp[x0:x1]), self.yp[y0:y1])
+        return shape_from_moments(m), m[:, 0, 0]
+
+    def eye_line(self, images: torch.Tensor, prob: torch.Tensor,
+                 win: torch.Tensor) -> torch.Tensor:
+        """(n,) clockwise angle (rad) of the eye band's dark pixels' major axis; NaN where the
+        band holds nothing darker than its skin. Dark = below the band's mean skin luma, by
+        how much (a weight, not a threshold)."""
+        x0, y0, x1, y1 = box = self.reach(win, 1.0)
+        u, v = self.face_coords(win, box)
+        v0, v1, half = EYE_BAND
+        band = ((v >= v0) & (v <= v1) & (u.abs() <= half)).to(torch.float32)
+        luma = images[:, y0:y1, x0:x1].to(torch.float32) @ _Y
+        skin = band * prob[:, y0:y1, x0:x1]
+        level = (skin * luma).sum((1, 2)) / skin.sum((1, 2)).clamp_min(1e-6)
+        dark = (level.view(-1, 1, 1) - luma).clamp_(min=0) * band
+        m = moments_from_rows(row_table(dark, self.xp[x0:x1]), self.yp[y0:y1])
+        return shape_from_moments(m).theta
+
+    def on_edge(self, win: torch.Tensor) -> torch.Tensor:
+        """(n,) bool: the window reaches past the frame's edge (the face is cut)."""
+        w, h = self.size
+        r = AXES[1] * win[:, 3]
+        return ((win[:, 0] - r < 0) | (win[:, 0] + r > w) | (win[:, 1] - r < 0)
+                | (win[:, 1] + r > h))
