@@ -88,7 +88,7 @@ def read_manifest(path: str | Path) -> dict:
     path = Path(path)
     if not path.exists():
         raise SnhcError(f"{path}: no such pack folder or file")
-    file = path / MANIFEST if path.is_dir() else path
+    file = _inside(path, MANIFEST, "manifest") if path.is_dir() else path
     if not file.is_file():
         raise SnhcError(f"{path}: not a content pack (no {MANIFEST})")
     if file.stat().st_size > MAX_MANIFEST_BYTES:
@@ -111,17 +111,17 @@ def read_manifest(path: str | Path) -> dict:
     return manifest
 
 
-def _inside(folder: Path, name: str) -> Path:
+def _inside(folder: Path, name: str, what: str = "body file") -> Path:
     """The file `name` of the pack in `folder`, refused unless it lies inside the folder after
     resolving links (the rule Inline follows): a manifest must not reach /etc/passwd or the
-    BDP file of another pack."""
+    BDP file of another pack, nor be a link to them."""
     root = folder.resolve()
     try:
         target = (root / name).resolve()
     except (OSError, ValueError) as exc:  # a NUL byte, a link loop
-        raise SnhcError(f"{folder / MANIFEST}: bad body file name {name!r} ({exc})") from None
+        raise SnhcError(f"{folder / MANIFEST}: bad {what} name {name!r} ({exc})") from None
     if root not in target.parents:
-        raise SnhcError(f"{folder / MANIFEST}: refused body file {name!r}: it leaves the pack "
+        raise SnhcError(f"{folder / MANIFEST}: refused {what} {name!r}: it leaves the pack "
                         "folder")
     return target
 

@@ -134,6 +134,15 @@ def test_body_file_linked_out_of_the_pack_is_refused(tmp_path):
         load_pack(folder)
 
 
+def test_manifest_linked_out_of_the_pack_is_refused(tmp_path):
+    other = save_pack(sample_body(), tmp_path / "other")
+    folder = tmp_path / "p"
+    folder.mkdir()
+    (folder / MANIFEST).symlink_to(other / MANIFEST)
+    with pytest.raises(SnhcError, match="refused manifest 'manifest.json': it leaves the pack"):
+        load_pack(folder)
+
+
 def test_pack_reached_through_a_linked_folder_loads(tmp_path):
     save_pack(sample_body(), tmp_path / "real")
     (tmp_path / "link").symlink_to(tmp_path / "real")
