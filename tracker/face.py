@@ -207,7 +207,7 @@ class FaceTracker:
         roll = obs.roll if roll_ok else self._held[0]
         turn, nod = (turn, nod) if face_ok else self._held[1:]
         obs.roll_held, obs.turn_held, obs.nod_held = not roll_ok, not face_ok, not face_ok
-        obs.turn, obs.nod = turn, nod
+        obs.roll, obs.turn, obs.nod = roll, turn, nod  # a held measure: its last trusted value
         self._held = (roll, turn, nod)
         mirrored = self.config.mirrored
         obs.raw = head_values(roll, turn, mirrored, nod_down=nod)

@@ -1,0 +1,122 @@
+"""The face method on real frames: a webcam clip (headtrackr capture4, the person in view from
+frame 0) against its reference angles, a real face rotated by known angles, a person who
+leaves (Wallflower's empty room stands in) and comes back."""
+
+from __future__ import annotations
+
+import csv
+import math
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+pytest.importorskip("torch")
+pytest.importorskip("dlib")
+
+from snhc.tracker.baps import TILT, head_values  # noqa: E402
+from snhc.tracker.capture import Frame, VideoSource  # noqa: E402
+from snhc.tracker.face import FaceTracker  # noqa: E402
+from snhc.tracker.pipeline import TrackerConfig  # noqa: E402
+
+CAPTURE4 = "video/headtrackr/capture4.mp4"
+REFERENCE = "video/reference/capture4.ref.csv"
+WALLFLOWER = "video/wallflower/MovedObject_b00000-b00900_ffv1.avi"
+SIZE = (320, 240)
+
+
+def read(path, n: int, start: int = 0) -> list[Frame]:
+    src = VideoSource(path, SIZE)
+    src.skip(start)
+    frames = src.read_batch(n)
+    src.close()
+    return frames
+
+
+def run(tracker: FaceTracker, frames: list[Frame], batch: int = 16) -> list:
+    out = []
+    for i in range(0, len(frames), batch):
+        out += tracker.process(frames[i : i + batch])
+    return out
+
+
+@pytest.fixture(scope="module")
+def capture4(shared_data) -> list[Frame]:
+    return read(shared_data / CAPTURE4, 150)
+
+
+def test_webcam_clip_follows_the_reference(capture4, shared_data):
+    tracker = FaceTracker(TrackerConfig(size=SIZE))
+    obs = run(tracker, capture4)
+    with open(shared_data / REFERENCE) as fh:
+        ref = {int(r["frame"]): r for r in csv.DictReader(fh)}
+    assert [o.frame for o in obs] == list(range(150))
+    assert all(o.found for o in obs) and tracker.status == "face found"
+    hit = [o for o in obs if o.calibrated]
+    assert len(hit) >= 140
+    err = np.degrees([o.roll for o in hit]) - [float(ref[o.frame]["mp_roll"]) for o in hit]
+    assert np.abs(err - np.median(err)).mean() < 2.0  # he rolls -13..+10 degrees here
+    yaw = [float(ref[o.frame]["mp_yaw"]) for o in hit]
+    assert np.corrcoef(np.degrees([o.turn for o in hit]), yaw)[0, 1] > 0.8
+    last = obs[-1]
+    assert last.mask[[47, 48, 49]].all() and last.mask.sum() == 3
+    assert last.values is not None and last.raw is not None
+
+
+def rotated(image: np.ndarray, centre: tuple[float, float], degrees_cw: float) -> np.ndarray:
+    import cv2
+
+    m = cv2.getRotationMatrix2D(centre, -degrees_cw, 1.0)  # OpenCV: positive = anticlockwise
+    return cv2.warpAffine(image, m, SIZE, flags=cv2.INTER_LINEAR, borderMode=cv2.BORDER_REFLECT)
+
+
+def test_roll_follows_a_real_face_rotated_by_known_angles(capture4):
+    image = capture4[0].image
+    angles = [0.0] * 12 + [a for k in range(1, 5) for a in [5.0 * k] * 3]
+    angles += [a for k in range(3, -5, -1) for a in [5.0 * k] * 3]
+    frames = [Frame(i, i / 20, rotated(image, (177, 153), a)) for i, a in enumerate(angles)]
+    obs = run(FaceTracker(TrackerConfig(size=SIZE)), frames)
+    assert all(o.found and o.calibrated for o in obs[12:])
+    for o, angle in zip(obs, angles, strict=True):
+        if o.frame >= 12 and angles[o.frame - 1] == angle:  # settled on this angle
+            assert math.degrees(o.roll) == pytest.approx(angle, abs=1.5), o.frame
+
+
+def test_face_found_again_after_the_person_leaves(capture4, shared_data):
+    empty = read(shared_data / WALLFLOWER, 20, start=300)  # the empty conference room
+    frames = capture4[:40] + empty + capture4[40:80]
+    frames = [replace(f, index=i, t=i / 20) for i, f in enumerate(frames)]
+    tracker = FaceTracker(TrackerConfig(size=SIZE))
+    obs = run(tracker, frames)
+    found = [o.found for o in obs]
+    assert all(found[:40]) and not any(found[42:60])  # lost within two frames of leaving
+    assert all(found[62:])  # and found again on his return
+    assert tracker.status == "face found"
+
+
+def test_nothing_found_on_an_empty_scene(shared_data):
+    tracker = FaceTracker(TrackerConfig(size=SIZE))
+    obs = run(tracker, read(shared_data / WALLFLOWER, 10, start=300))
+    assert not any(o.found for o in obs) and tracker.status == "looking for a face"
+
+
+def test_a_face_cut_by_the_frame_edge_is_held(capture4):
+    import cv2
+
+    image = capture4[0].image
+    shifted = cv2.warpAffine(image, np.float32([[1, 0, 120], [0, 1, 0]]), SIZE,
+                             borderMode=cv2.BORDER_REPLICATE)  # the face half out, right
+    frames = [Frame(i, i / 20, image if i < 15 else shifted) for i in range(25)]
+    obs = run(FaceTracker(TrackerConfig(size=SIZE)), frames)
+    assert not any(o.roll_held or o.turn_held or o.nod_held for o in obs[:15])
+    tail = [o for o in obs[15:] if o.found]
+    assert len(tail) >= 8
+    assert all(o.roll_held and o.turn_held and o.nod_held for o in tail)
+    held = obs[14]
+    assert all((o.roll, o.turn, o.nod) == (held.roll, held.turn, held.nod) for o in tail)
+
+
+def test_nod_bap_sign():
+    values = head_values(0.0, 0.0, nod_down=0.1)
+    assert values[TILT - 1] == -10000  # a nod down is a negative skullbase_tilt
+    assert head_values(0.0, 0.0, mirrored=True, nod_down=0.1)[TILT - 1] == -10000
