@@ -36,32 +36,33 @@ _BLOCK = 1 << 12  # characters per entry of the line index
 _VALUE_START = frozenset('"TF')
 _BOOLEANS = frozenset({"TRUE", "FALSE"})
 # Values read one token at a time (strings, booleans, lone numbers, pixels, hex integers) that
-# one file may hold: each costs a Python object and microseconds, where a numeric list costs
-# 8 bytes a number. The real models use under 300; 262,144 take a second or two.
+# one model, its Inline files included, may hold: each costs a Python object and microseconds,
+# where a numeric list costs 8 bytes a number. The real models use under 300; 262,144 take a
+# second or two.
 MAX_ITEMS = 1 << 18
 
 
 class Items:
-    """The count of values read one by one, shared by every `Source` made while one file is
-    parsed (an X3D file makes one per attribute): see `file_items`."""
+    """The count of values read one by one, shared by every `Source` made while one model is
+    parsed (an X3D file makes one per attribute, a model may Inline 256 files): see
+    `drawing_on`."""
 
-    def __init__(self, limit: int) -> None:
-        self.limit = limit
-        self.left = limit
+    def __init__(self, limit: int | None = None) -> None:
+        self.limit = MAX_ITEMS if limit is None else limit
+        self.left = self.limit
 
 
-_FILE_ITEMS: ContextVar[Items | None] = ContextVar("snhc_vrml_file_items", default=None)
+_ITEMS: ContextVar[Items | None] = ContextVar("snhc_vrml_items", default=None)
 
 
 @contextmanager
-def file_items(limit: int | None = None) -> Iterator[Items]:
-    """Within this block every new `Source` draws on one budget of `limit` (MAX_ITEMS)."""
-    items = Items(MAX_ITEMS if limit is None else limit)
-    token = _FILE_ITEMS.set(items)
+def drawing_on(items: Items) -> Iterator[Items]:
+    """Within this block every new `Source` draws on `items`."""
+    token = _ITEMS.set(items)
     try:
         yield items
     finally:
-        _FILE_ITEMS.reset(token)
+        _ITEMS.reset(token)
 
 
 class Source:
@@ -76,7 +77,7 @@ class Source:
     def __init__(self, text: str, filename: str) -> None:
         self.text = text
         self.filename = filename
-        self.items = _FILE_ITEMS.get() or Items(MAX_ITEMS)  # the file's, or its own
+        self.items = _ITEMS.get() or Items()  # the model's, or its own
         self._lines_before: array | None = None
         self._line_start: array | None = None
 

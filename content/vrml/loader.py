@@ -15,7 +15,7 @@ from contextlib import contextmanager
 from pathlib import Path
 
 from snhc.content.errors import ParseError, SnhcError
-from snhc.content.vrml.lexer import Source, file_items
+from snhc.content.vrml.lexer import Items, Source, drawing_on
 from snhc.content.vrml.parser import Parser
 from snhc.content.vrml.protos import Budget, ProtoDef
 from snhc.content.vrml.scene import Loc, Node, Scene
@@ -49,6 +49,7 @@ def parse_string(text: str, filename: str = "<string>", *, max_bytes: int = MAX_
         raise ParseError(f"text is {len(text)} characters, over the {max_bytes} limit "
                          "(max_bytes)", filename, 1, 1)
     loader = Loader(Path(base_dir) if base_dir else None, max_bytes, max_depth, max_nodes)
+    loader.bytes_left -= len(text)
     return loader.parse_text(text, filename)
 
 
@@ -119,12 +120,15 @@ class Loader:
         self.max_bytes = max_bytes
         self.max_depth = max_depth
         self.budget = Budget(max_nodes)
+        self.items = Items()  # values read one by one, over all the model's files
+        self.bytes_left = max_bytes  # text read, over all the model's files
         self.warnings: list[str] = []
         self.active: list[Path] = []  # files being parsed, to catch include cycles
         self.scenes: dict[Path, Scene] = {}
 
     def load(self, path: Path) -> Scene:
-        text, warning = read_text(path, self.max_bytes)
+        text, warning = read_text(path, self.bytes_left)
+        self.bytes_left -= len(text)  # a model and its Inline files share max_bytes
         if warning:
             self.warnings.append(warning)
         self.active.append(path.resolve())
@@ -135,7 +139,7 @@ class Loader:
 
     def parse_text(self, text: str, filename: str) -> Scene:
         text = text.removeprefix("\ufeff")
-        with _recursion_room(self.max_depth), file_items():  # one budget for the whole file
+        with _recursion_room(self.max_depth), drawing_on(self.items):
             try:
                 if _XML_START.match(text) or filename.lower().endswith(".x3d"):
                     reader = X3DReader(text, filename, self, self.budget, self.warnings,

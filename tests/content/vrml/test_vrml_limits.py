@@ -107,3 +107,21 @@ def test_local_files_behind_a_linked_folder(tmp_path):
     inside, outside = scene.roots
     assert [n.type for n in inside.body] == ["Group"] and outside.body is None
     assert any("leaves the model folder" in w for w in scene.warnings)
+
+
+def test_a_model_and_its_inline_files_share_the_limits(tmp_path, monkeypatch):
+    """max_bytes and the item budget hold for the model with all its Inline files: 256 files
+    of 63 MiB each (or of 262,144 strings each) are not 256 times the work."""
+    monkeypatch.setattr(snhc.content.vrml.lexer, "MAX_ITEMS", 1000)
+    part = HEAD + "WorldInfo { info [ " + '"ab" ' * 600 + "] }\n"  # 3,022 characters
+    for k in range(3):
+        (tmp_path / f"p{k}.wrl").write_text(part)
+    top = tmp_path / "m.wrl"
+    top.write_text(HEAD + "".join(f'Inline {{ url "p{k}.wrl" }}\n' for k in range(3)))
+    with pytest.raises(ParseError, match="more than 1000 values") as err:
+        parse_file(top)  # 1,800 strings in all: p1 runs out, then the model's next URL
+    assert (err.value.file, err.value.line) == (str(top), 4)
+    monkeypatch.setattr(snhc.content.vrml.lexer, "MAX_ITEMS", 1 << 18)
+    scene = parse_file(top, max_bytes=7000)  # room for two parts after the top file
+    assert [n.body is not None for n in scene.roots] == [True, True, False]
+    assert any("p2.wrl not loaded" in w and "limit (max_bytes)" in w for w in scene.warnings)
