@@ -84,7 +84,7 @@ def locate_face(grey: np.ndarray, cx: float, cy: float, roll: float,
     zoom = CROP_FACE / width
     side = round(CROP_SIDE * CROP_FACE)
     m = cv2.getRotationMatrix2D((cx, cy), math.degrees(roll), zoom)
-    m[:, 2] += (side / 2 - cx, side / 2 - cy)
+    m[:, 2] += np.array([side / 2 - cx, side / 2 - cy])
     crop = cv2.warpAffine(grey, m, (side, side), flags=cv2.INTER_LINEAR,
                           borderMode=cv2.BORDER_REPLICATE)
     boxes, scores, _ = _detector().run(crop, 0, CROP_SCORE)
