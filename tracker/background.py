@@ -13,9 +13,10 @@ With lo <= hi, "lo <= x <= hi" is one comparison in wrapping uint8 arithmetic:
 channel, with no float arithmetic at all.
 
 Long sessions: after the reference phase the mean adapts slowly where there is no person (a
-selective running average, `update`), so a slow change of the light does not flood the mask.
+selective running average over chunks of frames, `accumulate` then `adapt`), and follows a
+change of the light everywhere, so a slow change of the light does not flood the mask.
 σ stays the reference's: it is the sensor noise, which the light barely changes. The tracker
-refreshes the bounds from the adapted mean every few frames.
+refreshes the bounds from the adapted mean after each chunk.
 """
 
 from __future__ import annotations
@@ -27,6 +28,8 @@ DEFAULT_SIGMA_FLOOR = 2.0  # grey levels
 DEFAULT_ADAPT = 0.01  # per frame: the mean follows a change of the light in about 100 frames
 MAX_FRAMES = (2**31 - 1) // 255**2  # 33025 reference frames keep Sq exact in int32
 CHUNK = 2**18  # values per step of the bounds' float64 arithmetic (bounded memory at 4096²)
+LIGHT_SAMPLE = 7  # the light's change is the median of every 7th free pixel (cheaper, as good)
+ADAPT_SAMPLE = 4  # every 4th frame goes into the selective average
 
 
 class BackgroundModel:
@@ -42,6 +45,8 @@ class BackgroundModel:
         self.s = torch.zeros(self.shape, dtype=torch.int32)
         self.sq = torch.zeros(self.shape, dtype=torch.int32)
         self._mean: torch.Tensor | None = None  # float64, adapted after the reference phase
+        self._chunk: torch.Tensor | None = None  # int32 sum of the frames since the last adapt
+        self._band: tuple[tuple[float, float], torch.Tensor] | None = None  # cached, float32
 
     def add(self, frames: torch.Tensor) -> None:
         """Accumulate (H, W, C) or (B, H, W, C) uint8 frames."""
@@ -69,27 +74,39 @@ class BackgroundModel:
         mean = self.reference_mean
         return (self.sq.double() / max(self.n, 1) - mean * mean).clamp_min(0).sqrt()
 
-    def update(self, frames: torch.Tensor, keep: torch.Tensor, rate: float) -> None:
-        """Selective running average: each (B, H, W, C) uint8 frame pulls the mean towards
-        itself by `rate`, except where `keep` (B, H, W) bool holds (the person)."""
-        if self._mean is None:
-            self._mean = self.reference_mean
-        weight = (~keep).to(torch.float64).mul_(rate).unsqueeze(-1)
-        for x, w in zip(frames, weight, strict=True):  # in order: batch size does not matter
-            self._mean.lerp_(x.to(torch.float64), w)
+    def accumulate(self, frames: torch.Tensor, keep: torch.Tensor, first: int = 0) -> None:
+        """Add (B, H, W, C) uint8 frames, numbered from `first`, to the running chunk of the
+        selective average (every ADAPT_SAMPLE-th: the light changes slowly); `keep` (H, W)
+        bool is where the person was in any of them. Exact int32 sums of frames chosen by
+        number: the result does not depend on how the chunk was batched."""
+        if self._chunk is None:
+            self._chunk = torch.zeros(self.shape, dtype=torch.int32)
+            self._chunk_keep = torch.zeros(self.shape[:2], dtype=torch.bool)
+            self._chunk_n = 0
+        for k in range(-first % ADAPT_SAMPLE, len(frames), ADAPT_SAMPLE):
+            self._chunk.add_(frames[k])  # in place: a sum over dim 0 with a cast is 30x slower
+            self._chunk_n += 1
+        self._chunk_keep.logical_or_(keep)
 
-    def follow_light(self, frame: torch.Tensor, keep: torch.Tensor) -> None:
-        """Shift the whole mean by the median change of the (H, W, C) uint8 `frame` where
-        `keep` (H, W) bool does not hold: a change of the light reaches every pixel, also those
-        behind the person, and a selective average alone would fall behind it there and then
-        take the flooded part for the person."""
-        if self._mean is None:
-            self._mean = self.reference_mean
-        free = ~keep
-        if int(free.sum()) < 0.1 * free.numel():
-            return  # too little of the scene in view to tell the light from the person
-        change = (frame.to(torch.float64) - self._mean)[free]  # (K, C)
-        self._mean.add_(change.median(dim=0).values)
+    def adapt(self, per_frame: float) -> None:
+        """End of a chunk: move the mean towards the chunk's mean. First the whole mean by the
+        median change where no person was (a change of the light reaches every pixel, also
+        those behind the person, where a selective average alone would fall behind it and
+        then take the flooded part for the person), then, where no person was, by the share
+        of what remains that `per_frame` gives over the chunk's frames (the selective running
+        average)."""
+        if self._chunk is None or not self._chunk_n:
+            return
+        rate = 1 - (1 - per_frame) ** (self._chunk_n * ADAPT_SAMPLE)
+        if self._mean is None:  # float32 from now on: exactness matters only for the reference
+            self._mean = self.reference_mean.float()
+        change = self._chunk.float().div_(self._chunk_n).sub_(self._mean)
+        free = ~self._chunk_keep
+        if int(free.sum()) >= 0.1 * free.numel():  # else too little scene to tell the light
+            shift = change[free][::LIGHT_SAMPLE].median(dim=0).values
+            self._mean.add_(shift)
+            self._mean.add_(change.sub_(shift).mul_(free.unsqueeze(-1)).mul_(rate))
+        self._chunk = None
 
     def thresholds(self, alpha: float = DEFAULT_ALPHA,
                    sigma_floor: float = DEFAULT_SIGMA_FLOOR) -> tuple[torch.Tensor, torch.Tensor]:
@@ -98,6 +115,13 @@ class BackgroundModel:
             raise ValueError("the background model has no reference frames")
         lo = torch.empty(self.shape, dtype=torch.uint8)
         hi = torch.empty(self.shape, dtype=torch.uint8)
+        if self._mean is not None:  # adapted: the band is the reference's, made once
+            if self._band is None or self._band[0] != (alpha, sigma_floor):
+                self._band = ((alpha, sigma_floor), self._bands(alpha, sigma_floor))
+            band = self._band[1]
+            lo.copy_(torch.ceil(self._mean - band).clamp_(0, 255))
+            hi.copy_(torch.floor(self._mean + band).clamp_(0, 255))
+            return lo, hi
         h, w, c = self.shape
         step = max(1, CHUNK // (w * c))  # rows at a time: float64 temporaries stay small
         for r in range(0, h, step):
@@ -109,6 +133,10 @@ class BackgroundModel:
             lo[rows] = torch.ceil(mean - band).clamp(0, 255).to(torch.uint8)
             hi[rows] = torch.floor(mean + band).clamp(0, 255).to(torch.uint8)
         return lo, hi
+
+    def _bands(self, alpha: float, sigma_floor: float) -> torch.Tensor:
+        """α·max(σ, σ_floor) of the reference, (H, W, C) float32."""
+        return self.std.clamp_min_(sigma_floor).mul_(alpha).float()
 
 
 def foreground(frames: torch.Tensor, lo: torch.Tensor, hi: torch.Tensor,

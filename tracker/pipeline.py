@@ -34,7 +34,7 @@ from snhc.tracker.smoothing import DEFAULT_BETA, DEFAULT_MIN_CUTOFF, OneEuroFilt
 
 STAGES = ("capture", "mask", "cleanup", "moments", "bap")
 STILL = 0.01  # calibration frames: the silhouette centroid moves under 1% of the width
-ADAPT_EVERY = 32  # tracked frames between refreshes of the adapted background's bounds
+ADAPT_EVERY = 32  # frames between refreshes of the adapted background (a batch's worth)
 TURN_FULL = 0.028  # head width asymmetry (Eq. 8) of a 90° turn: fitted on the composite
 
 
@@ -169,6 +169,11 @@ class Tracker:
         return self.background.n >= self.config.reference_frames
 
     @property
+    def _frames(self) -> int:
+        """Frames since the reference phase began (the adaptation's clock)."""
+        return self.background.n + self.tracked
+
+    @property
     def reference_needed(self) -> int:
         return max(0, self.config.reference_frames - self.background.n)
 
@@ -196,30 +201,31 @@ class Tracker:
             return []
         if not self.config.adapt:
             return self._track(frames, images)
-        # the adapted bounds are refreshed every ADAPT_EVERY tracked frames, counted from the
-        # reference phase, so the result does not depend on how frames are batched
+        # the background adapts every ADAPT_EVERY frames counted from the start of the
+        # reference phase, so the result does not depend on how frames are batched (and
+        # batches of ADAPT_EVERY are never split)
         out: list[Observation] = []
         while frames:
-            n = ADAPT_EVERY - self.tracked % ADAPT_EVERY
+            n = ADAPT_EVERY - self._frames % ADAPT_EVERY
             out += self._track(frames[:n], images[:n])
             frames, images = frames[n:], images[n:]
         return out
 
     def _track(self, frames: list[Frame], images: torch.Tensor) -> list[Observation]:
         cfg = self.config
-        if self._bounds is None or (cfg.adapt and self.tracked % ADAPT_EVERY == 0):
+        if self._bounds is None or (cfg.adapt and self._frames % ADAPT_EVERY == 0):
             self._bounds = self.background.thresholds(cfg.alpha, cfg.sigma_floor)
         clock = time.perf_counter
         t0 = clock()
         fg = foreground(images, *self._bounds, self._scratch)
         t1 = clock()
         regions = person_region(fg, cfg.min_area)
+        first = self._frames
         self.tracked += len(frames)
         if cfg.adapt:
-            covered = regions.covered
-            self.background.update(images, covered, cfg.adapt)
-            if self.tracked % ADAPT_EVERY == 0:  # the end of a chunk: its last frame's light
-                self.background.follow_light(images[-1], covered[-1])
+            self.background.accumulate(images, regions.covered_any, first)
+            if self._frames % ADAPT_EVERY == 0:  # a chunk ends
+                self.background.adapt(cfg.adapt)
         t2 = clock()
         y0, y1, x0, x1 = regions.box  # later stages see only the person's box
         person = regions.crop.to(torch.float32)

@@ -54,9 +54,19 @@ class Regions:
     def covered(self) -> torch.Tensor:
         """(B, H, W) bool: every pixel of the chosen region's grown blocks, foreground or not
         (where the person is, including parts that look like the background)."""
-        h, w = self.shape
-        b = block_size(w)
-        return self.blocks.repeat_interleave(b, 1).repeat_interleave(b, 2)[:, :h, :w]
+        return _pixels(self.blocks, self.shape)
+
+    @property
+    def covered_any(self) -> torch.Tensor:
+        """(H, W) bool: `covered` in any frame of the batch."""
+        return _pixels(self.blocks.any(0, keepdim=True), self.shape)[0]
+
+
+def _pixels(blocks: torch.Tensor, shape: tuple[int, int]) -> torch.Tensor:
+    """(B, Hb, Wb) block grid -> (B, H, W) pixels."""
+    h, w = shape
+    b = block_size(w)
+    return blocks.repeat_interleave(b, 1).repeat_interleave(b, 2)[:, :h, :w]
 
 
 def block_size(width: int) -> int:
