@@ -20,8 +20,8 @@ from pathlib import Path
 import numpy as np
 
 import snhc
-from snhc.content.bvh.reader import parse_bvh
-from snhc.content.bvh.retarget import retarget
+from snhc.engine.bvh.reader import parse_bvh
+from snhc.engine.bvh.retarget import retarget
 
 DATA = Path(os.environ.get("SNHC_SHARED_DATA", Path(__file__).resolve().parents[2] / "shared"
                            / "data"))

@@ -25,7 +25,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from snhc.content.bvh.rotations import to_quaternion
+from snhc.engine.bvh.rotations import to_quaternion
 from snhc.content.errors import ConfigError, OutputError
 from snhc.engine.ecs import World
 from snhc.engine.pose import JointGraph

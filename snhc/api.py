@@ -96,7 +96,7 @@ def export_gltf(clip: str | Path | BapClip, body: str | Path | Body | None = Non
                 progress: Callable[[int], None] | None = None) -> list[Path]:
     """Write the clip on the body as glTF 2.0: OUT.glb, or OUT.gltf with OUT.bin beside it; one
     skinned mesh, one animation, metres (docs/interchange.md). Returns the paths written."""
-    from snhc.content.gltf import export_gltf as _export
+    from snhc.engine.gltf import export_gltf as _export
 
     return _export(_clip(clip), load_body(body), out, progress=progress)
 
@@ -106,7 +106,7 @@ def export_bvh(clip: str | Path | BapClip, body: str | Path | Body | None = None
                progress: Callable[[int], None] | None = None) -> Path:
     """Write the clip on the body's skeleton as BVH: H-Anim names, metres, degrees in the
     player's rotation order (docs/interchange.md). Returns the path written."""
-    from snhc.content.bvh.writer import write_bvh
+    from snhc.engine.bvh.writer import write_bvh
 
     return write_bvh(_clip(clip), load_body(body), out, progress=progress)
 
@@ -116,6 +116,6 @@ def import_bvh(path: str | Path, body: str | Path | Body | None = None, *,
     """A .bvh motion retargeted onto the body (default: the built-in avatar) as a BapClip, at
     the file's frame rate or resampled to `fps`; what was mapped and left out is in
     clip.warnings (docs/interchange.md)."""
-    from snhc.content.bvh import import_bvh as _import
+    from snhc.engine.bvh import import_bvh as _import
 
     return _import(path, load_body(body), fps=fps)

@@ -44,6 +44,21 @@ def data_file(shared_data: Path):
 
 
 @pytest.fixture(scope="session")
+def converted(shared_data: Path):
+    """`converted("vrml/nancy_3name3d_v1.2b.wrl")` -> its Conversion, converted once a session."""
+    from snhc.content.convert import convert
+
+    cache: dict = {}
+
+    def get(rel: str):
+        if rel not in cache:
+            cache[rel] = convert(_need_data(shared_data / rel))
+        return cache[rel]
+
+    return get
+
+
+@pytest.fixture(scope="session")
 def _gl_session():
     moderngl = pytest.importorskip("moderngl")
     try:

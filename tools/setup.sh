@@ -57,7 +57,7 @@ case "$job" in
     exec .venv/bin/snhc demo "$@" ;;
   test)
     shift || true
-    # The Khronos glTF-Validator checks `snhc export` output (tests/content/test_gltf*.py).
+    # The Khronos glTF-Validator checks `snhc export` output (tests/engine/test_gltf*.py).
     gltf_validator="gltf-validator@2.0.0-dev.3.10"
     if [ ! -f .node/node_modules/gltf-validator/package.json ]; then
       if ! command -v npm >/dev/null 2>&1; then

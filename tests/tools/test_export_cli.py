@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 import snhc
-import snhc.content.bvh
+import snhc.engine.bvh
 from snhc.content.bap import write_bap
 from snhc.content.load import load_body
 from snhc.tools.cli import main
@@ -89,7 +89,7 @@ def test_bvh_to_bap_goes_through_import_bvh(tmp_path, applause, monkeypatch, cap
         calls.append((path, body.name, fps))
         return clip
 
-    monkeypatch.setattr(snhc.content.bvh, "import_bvh", fake_import, raising=False)
+    monkeypatch.setattr(snhc.engine.bvh, "import_bvh", fake_import, raising=False)
     motion = tmp_path / "walk.bvh"
     motion.write_text("HIERARCHY\n")
     out = tmp_path / "walk.bap"
@@ -108,7 +108,7 @@ def test_real_bvh_to_bap(tmp_path, data_file, capsys):
 
 
 def test_bvh_import_missing_is_one_line(tmp_path, monkeypatch, capsys):
-    monkeypatch.delattr(snhc.content.bvh, "import_bvh", raising=False)
+    monkeypatch.delattr(snhc.engine.bvh, "import_bvh", raising=False)
     motion = tmp_path / "walk.bvh"
     motion.write_text("HIERARCHY\n")
     assert main(["export", str(motion), "-o", str(tmp_path / "walk.bap")]) == 1

@@ -105,10 +105,10 @@ def _from_bvh(args: argparse.Namespace) -> int:
     from snhc.content.bap import write_bap
 
     # the BVH reader and retargeting are their own part: look the entry point up when used
-    import_bvh = getattr(importlib.import_module("snhc.content.bvh"), "import_bvh", None)
+    import_bvh = getattr(importlib.import_module("snhc.engine.bvh"), "import_bvh", None)
     if import_bvh is None:
         raise SnhcError("BVH import is not available in this installation "
-                        "(snhc.content.bvh.import_bvh is missing)")
+                        "(snhc.engine.bvh.import_bvh is missing)")
     if args.fps is not None and not args.fps > 0:
         raise ConfigError(f"--fps {args.fps:g}: the frame rate must be positive")
     body = _body(args.body)

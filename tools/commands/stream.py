@@ -68,7 +68,7 @@ def run(args: argparse.Namespace) -> int:
 
 def _clip(args: argparse.Namespace, body):
     from snhc.content.bap import read_bap
-    from snhc.content.bvh import import_bvh
+    from snhc.engine.bvh import import_bvh
     from snhc.content.errors import ConfigError
 
     if args.motion.lower().endswith(".bvh"):

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from snhc.content.bvh.names import NECK, SPINE, map_names
+from snhc.engine.bvh.names import NECK, SPINE, map_names
 
 
 def meaning(names: list[str]) -> tuple[str, dict[str, str], list[str]]:

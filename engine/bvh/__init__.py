@@ -4,6 +4,6 @@
 `import_bvh(path, body, fps=None)` retargets a .bvh onto a body as a BapClip (`retarget`).
 """
 
-from snhc.content.bvh.retarget import import_bvh
+from snhc.engine.bvh.retarget import import_bvh
 
 __all__ = ["import_bvh"]

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from snhc.content.bvh.reader import axis_rotation
+from snhc.engine.bvh.reader import axis_rotation
 
 
 def unit(v: np.ndarray) -> np.ndarray:

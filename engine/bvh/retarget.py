@@ -19,10 +19,10 @@ from pathlib import Path
 import numpy as np
 
 from snhc.content.bap import BAPS, NUM_BAPS, BapClip
-from snhc.content.bvh import rotations as rot
-from snhc.content.bvh.names import NECK, SPINE, map_names
-from snhc.content.bvh.reader import Bvh, read_bvh
-from snhc.content.bvh.solver import CERVICAL, TORSO, Solver
+from snhc.engine.bvh import rotations as rot
+from snhc.engine.bvh.names import NECK, SPINE, map_names
+from snhc.engine.bvh.reader import Bvh, read_bvh
+from snhc.engine.bvh.solver import CERVICAL, TORSO, Solver
 from snhc.content.errors import ConfigError, SnhcError
 from snhc.content.model import Body
 from snhc.engine.pose import quat

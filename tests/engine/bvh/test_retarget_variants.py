@@ -11,11 +11,11 @@ import pytest
 
 from snhc.api import load_body, read_bap
 from snhc.content.bap import BAPS
-from snhc.content.bvh import import_bvh
-from snhc.content.bvh.reader import Bvh, parse_bvh, read_bvh
-from snhc.content.bvh.retarget import retarget
-from snhc.content.bvh.rotations import euler
-from snhc.content.bvh.writer import write_bvh
+from snhc.engine.bvh import import_bvh
+from snhc.engine.bvh.reader import Bvh, parse_bvh, read_bvh
+from snhc.engine.bvh.retarget import retarget
+from snhc.engine.bvh.rotations import euler
+from snhc.engine.bvh.writer import write_bvh
 from snhc.engine.pose import ClipBinding, JointGraph
 
 ORDERS = ("xyz", "yzx", "zyx", "xzy", "yxz", "zxy")

@@ -15,7 +15,7 @@ import pytest
 
 import snhc
 from snhc.content.errors import OutputError
-from snhc.content.gltf import export_gltf
+from snhc.engine.gltf import export_gltf
 
 pygltflib = pytest.importorskip("pygltflib")
 

@@ -9,7 +9,7 @@ from typing import Any
 
 import numpy as np
 
-from snhc.content.gltf.buffer import ARRAY_BUFFER, ELEMENT_ARRAY_BUFFER, BufferBuilder
+from snhc.engine.gltf.buffer import ARRAY_BUFFER, ELEMENT_ARRAY_BUFFER, BufferBuilder
 from snhc.content.model import Body, Material, Segment
 
 

@@ -10,8 +10,8 @@ import numpy as np
 import pytest
 
 from snhc.api import load_body
-from snhc.content.bvh.reader import read_bvh
-from snhc.content.bvh.retarget import retarget
+from snhc.engine.bvh.reader import read_bvh
+from snhc.engine.bvh.retarget import retarget
 from snhc.engine.pose import ClipBinding, JointGraph, forward_kinematics, joint_positions
 from snhc.engine.pose.skeleton import CHAINS
 
@@ -138,7 +138,7 @@ Frame Time: 0.1
 
 
 def test_names_snhc_does_not_know_and_bad_rates_are_one_line():
-    from snhc.content.bvh.reader import parse_bvh
+    from snhc.engine.bvh.reader import parse_bvh
     from snhc.content.errors import ConfigError, SnhcError
 
     body = load_body(None)
@@ -152,7 +152,7 @@ def test_names_snhc_does_not_know_and_bad_rates_are_one_line():
 
 
 def test_blocks_of_frames_give_the_same_baps_and_progress(shared_data, monkeypatch):
-    from snhc.content.bvh import retarget as module
+    from snhc.engine.bvh import retarget as module
 
     bvh = read_bvh(shared_data / "bvh" / "karate.bvh")
     body = load_body(None)

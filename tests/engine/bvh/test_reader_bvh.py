@@ -6,7 +6,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from snhc.content.bvh.reader import parse_bvh, read_bvh
+from snhc.engine.bvh.reader import parse_bvh, read_bvh
 from snhc.content.errors import ParseError
 
 

@@ -16,7 +16,7 @@ from typing import Any
 import numpy as np
 
 from snhc.content.bap import UNIT_SI, BapClip
-from snhc.content.gltf.buffer import BufferBuilder
+from snhc.engine.gltf.buffer import BufferBuilder
 from snhc.engine.pose import JointGraph, pose_from_values
 
 CHUNK = 1024  # frames posed at once: bounds memory on long clips and paces the progress bar

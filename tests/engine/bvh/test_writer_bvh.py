@@ -8,7 +8,7 @@ import pytest
 
 import snhc
 from snhc.content.bap import BAPS
-from snhc.content.bvh.writer import write_bvh
+from snhc.engine.bvh.writer import write_bvh
 from snhc.content.errors import SnhcError
 from snhc.content.model import Body, Joint
 
@@ -122,7 +122,7 @@ def test_bap_to_bvh_to_bap_gives_the_same_values(clips, bodies, tmp_path):
     """Through the BVH reader and retargeting (`import_bvh`): on the avatar, which has every
     joint, each rotation BAP comes back to 0.01°; on Nancy, whose folded joints carry several
     BAPs in one rotation, the values differ but the pose is the same (FK to 1e-4)."""
-    from snhc.content.bvh import import_bvh
+    from snhc.engine.bvh import import_bvh
 
     avatar, nancy = bodies["avatar"], bodies["nancy"]
     rotations = [b.number - 1 for b in BAPS if b.kind == "rotation"
