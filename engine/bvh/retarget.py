@@ -19,12 +19,12 @@ from pathlib import Path
 import numpy as np
 
 from snhc.content.bap import BAPS, NUM_BAPS, BapClip
+from snhc.content.errors import ConfigError, SnhcError
+from snhc.content.model import Body
 from snhc.engine.bvh import rotations as rot
 from snhc.engine.bvh.names import NECK, SPINE, map_names
 from snhc.engine.bvh.reader import Bvh, read_bvh
 from snhc.engine.bvh.solver import CERVICAL, TORSO, Solver
-from snhc.content.errors import ConfigError, SnhcError
-from snhc.content.model import Body
 from snhc.engine.pose import quat
 from snhc.engine.pose.graph import JointGraph
 from snhc.engine.pose.skeleton import ROOT

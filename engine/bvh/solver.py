@@ -25,8 +25,8 @@ from __future__ import annotations
 import numpy as np
 
 from snhc.content.bap import BAPS, NUM_BAPS
-from snhc.engine.bvh import rotations as rot
 from snhc.content.errors import SnhcError
+from snhc.engine.bvh import rotations as rot
 from snhc.engine.pose.graph import JointGraph
 from snhc.engine.pose.skeleton import CHAIN_OF, CHAINS
 

@@ -14,10 +14,10 @@ import numpy as np
 
 from snhc.content.bap import BapClip
 from snhc.content.errors import SnhcError
+from snhc.content.model import Body
 from snhc.engine.gltf.animation import add_animation
 from snhc.engine.gltf.buffer import BufferBuilder, write_gltf
 from snhc.engine.gltf.mesh import add_mesh, material_json
-from snhc.content.model import Body
 from snhc.engine.pose import JointGraph
 
 

@@ -9,8 +9,8 @@ from typing import Any
 
 import numpy as np
 
-from snhc.engine.gltf.buffer import ARRAY_BUFFER, ELEMENT_ARRAY_BUFFER, BufferBuilder
 from snhc.content.model import Body, Material, Segment
+from snhc.engine.gltf.buffer import ARRAY_BUFFER, ELEMENT_ARRAY_BUFFER, BufferBuilder
 
 
 def material_json(material: Material) -> dict[str, Any]:

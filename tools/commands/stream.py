@@ -68,8 +68,8 @@ def run(args: argparse.Namespace) -> int:
 
 def _clip(args: argparse.Namespace, body):
     from snhc.content.bap import read_bap
-    from snhc.engine.bvh import import_bvh
     from snhc.content.errors import ConfigError
+    from snhc.engine.bvh import import_bvh
 
     if args.motion.lower().endswith(".bvh"):
         clip = import_bvh(args.motion, body, fps=args.fps)

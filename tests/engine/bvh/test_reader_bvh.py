@@ -6,8 +6,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from snhc.engine.bvh.reader import parse_bvh, read_bvh
 from snhc.content.errors import ParseError
+from snhc.engine.bvh.reader import parse_bvh, read_bvh
 
 
 def _file(channels: str, values: str, root: str = "Xposition Yposition Zposition") -> str:

@@ -138,8 +138,8 @@ Frame Time: 0.1
 
 
 def test_names_snhc_does_not_know_and_bad_rates_are_one_line():
-    from snhc.engine.bvh.reader import parse_bvh
     from snhc.content.errors import ConfigError, SnhcError
+    from snhc.engine.bvh.reader import parse_bvh
 
     body = load_body(None)
     with pytest.raises(SnhcError, match="no joint name is one snhc knows"):

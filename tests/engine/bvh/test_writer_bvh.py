@@ -8,9 +8,9 @@ import pytest
 
 import snhc
 from snhc.content.bap import BAPS
-from snhc.engine.bvh.writer import write_bvh
 from snhc.content.errors import SnhcError
 from snhc.content.model import Body, Joint
+from snhc.engine.bvh.writer import write_bvh
 
 bvhio = pytest.importorskip("bvhio")
 
