@@ -48,6 +48,7 @@ CROWDED = 1.6  # above this times the learnt density a hand or a neck is in the 
 ROLL_JUMP = math.radians(20.0)  # a roll change per frame no head makes: not trusted
 EYE_AGREES = math.radians(20.0)  # an eye line further than this from the outline is not one
 REDETECT_EVERY = 50  # frames between whole-frame detections while the face is tracked
+TRACK_CHUNK = 8  # frames whose windows are followed at once (more: temporaries leave the cache)
 TURN_FULL = 0.5  # feature shift (face widths) of a 90° turn: slope 0.9-1.2 against mp_yaw
 NOD_FULL = 0.35  # feature shift (face widths) of a 90° nod: slope ~1 against mp_pitch
 
@@ -114,8 +115,8 @@ class FaceTracker:
                     out.append(Observation(frames[i].index, frames[i].t, False))
                     i += 1
                     continue
-            # track until the next whole-frame detection or the end of the batch
-            j = min(len(frames), i + max(1, REDETECT_EVERY - self._since_detect))
+            # track until the next whole-frame detection, the end of the batch or of a chunk
+            j = min(len(frames), i + TRACK_CHUNK, i + max(1, REDETECT_EVERY - self._since_detect))
             done = self._track(frames[i:j], images[i:j], colours[i:j])
             out += done
             i += len(done)

@@ -42,10 +42,18 @@ def colour_bins(images: torch.Tensor) -> torch.Tensor:
     return (y * BINS + q[..., 0]) * BINS + q[..., 1]
 
 
-def colour_index(images: torch.Tensor) -> torch.Tensor:
-    """(B, H, W, 3) uint8 BGR -> (B, H, W) int32 15-bit colour (B5 G5 R5)."""
-    q = (images >> 3).to(torch.int32)
-    return (q[..., 0] << 10) | (q[..., 1] << 5) | q[..., 2]
+def colour_index(images: torch.Tensor, chunk: int = 4) -> torch.Tensor:
+    """(B, H, W, 3) uint8 BGR -> (B, H, W) int32 15-bit colour (B5 G5 R5) = 1024 B5 + 32 G5
+    + R5. `chunk` frames at a time: the int32 temporaries of a whole batch fall out of the
+    cache (at 320x240, one thread: 1.0 ms per frame for 32 frames at once, 0.3 in fours)."""
+    out = torch.empty(images.shape[:-1], dtype=torch.int32)
+    for i in range(0, len(images), chunk):
+        q = (images[i : i + chunk] >> 3).to(torch.int32)
+        idx = out[i : i + chunk]
+        torch.mul(q[..., 0], 1024, out=idx)
+        idx += q[..., 1] * 32
+        idx += q[..., 2]
+    return out
 
 
 def _cell_bins() -> torch.Tensor:
