@@ -99,7 +99,7 @@ class BackgroundModel:
             return
         rate = 1 - (1 - per_frame) ** (self._chunk_n * ADAPT_SAMPLE)
         if self._mean is None:  # float32 from now on: exactness matters only for the reference
-            self._mean = self.reference_mean.float()
+            self._mean = self.s.float().div_(max(self.n, 1))
         change = self._chunk.float().div_(self._chunk_n).sub_(self._mean)
         free = ~self._chunk_keep
         if int(free.sum()) >= 0.1 * free.numel():  # else too little scene to tell the light
@@ -135,8 +135,15 @@ class BackgroundModel:
         return lo, hi
 
     def _bands(self, alpha: float, sigma_floor: float) -> torch.Tensor:
-        """α·max(σ, σ_floor) of the reference, (H, W, C) float32."""
-        return self.std.clamp_min_(sigma_floor).mul_(alpha).float()
+        """α·max(σ, σ_floor) of the reference, (H, W, C) float32 (made by rows, as above)."""
+        band = torch.empty(self.shape, dtype=torch.float32)
+        h, w, c = self.shape
+        step = max(1, CHUNK // (w * c))
+        for r in range(0, h, step):
+            rows = slice(r, r + step)
+            s, sq = self.s[rows].double() / self.n, self.sq[rows].double() / self.n
+            band[rows] = (sq - s * s).clamp_min(0).sqrt().clamp_min(sigma_floor).mul(alpha)
+        return band
 
 
 def foreground(frames: torch.Tensor, lo: torch.Tensor, hi: torch.Tensor,

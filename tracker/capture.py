@@ -19,6 +19,7 @@ from snhc.content.errors import ConfigError, SourceError
 
 DEFAULT_SIZE = (160, 120)  # the paper's analysis size (width, height)
 MAX_SIDE = 4096  # pixels, either side of the analysis size
+MAX_PIXELS = 1920 * 1080  # the analysis size's area: bounds the tracker's memory (~0.7 GB)
 PEEK_BYTES = 2**30  # decoded frames held to look at the reference phase before tracking
 
 
@@ -37,6 +38,10 @@ def parse_size(text: str) -> tuple[int, int]:
         raise ConfigError(f"bad size {text!r}: expected WIDTHxHEIGHT, e.g. 160x120") from None
     if w < 16 or h < 16 or w > MAX_SIDE or h > MAX_SIDE:
         raise ConfigError(f"bad size {text!r}: width and height must be within 16..{MAX_SIDE}")
+    if w * h > MAX_PIXELS:  # the background model and a batch grow with it
+        raise ConfigError(f"bad size {text!r}: {w * h / 1e6:.1f} Mpixels; the tracker analyses "
+                          f"at most {MAX_PIXELS / 1e6:.1f} (1920x1080), and the paper's 160x120 "
+                          "is the default")
     return w, h
 
 
@@ -45,11 +50,11 @@ class VideoSource:
 
     def __init__(self, spec: str | Path | int, size: tuple[int, int] = DEFAULT_SIZE) -> None:
         self.is_camera = isinstance(spec, int)
-        self.name = f"camera {spec}" if self.is_camera else Path(spec).name
+        self.name = f"camera {spec}" if isinstance(spec, int) else Path(spec).name
         self.size = size
-        if not self.is_camera and not Path(spec).is_file():
+        if not isinstance(spec, int) and not Path(spec).is_file():
             raise SourceError(f"{spec}: no such video file")
-        self._cap = cv2.VideoCapture(spec if self.is_camera else str(spec))
+        self._cap = cv2.VideoCapture(spec if isinstance(spec, int) else str(spec))
         if not self._cap.isOpened():
             what = "camera could not be opened (absent or busy)" if self.is_camera else (
                 "cannot be decoded as a video")

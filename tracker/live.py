@@ -164,9 +164,11 @@ class TrackerSource(LiveSource):
 
     def _do_asked(self) -> None:
         """The keys' requests, in the tracking thread (between frames, never mid-batch)."""
-        asked, self._asked = self._asked, set()
-        if "background" in asked and hasattr(self.tracker, "relearn"):
-            self.tracker.relearn()
+        asked, self._asked, tracker = self._asked, set(), self.tracker
+        if tracker is None:
+            return
+        if "background" in asked:  # the face method forgets the face and finds it again
+            tracker.relearn()
             self._found = None
-        elif "neutral" in asked and self.tracker is not None:
-            self.tracker.recalibrate()
+        elif "neutral" in asked:
+            tracker.recalibrate()

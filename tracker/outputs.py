@@ -11,6 +11,7 @@ untouched, and an interrupted run keeps its partial file under the temporary nam
 from __future__ import annotations
 
 import os
+from collections.abc import Sequence
 from pathlib import Path
 
 from snhc.content.errors import OutputError
@@ -21,7 +22,7 @@ def partial_path(path: Path) -> Path:
     return path.with_name(f"{path.stem}.partial{path.suffix}")
 
 
-def check_outputs(outputs: list[Path], inputs: list[Path] = ()) -> None:
+def check_outputs(outputs: Sequence[Path], inputs: Sequence[Path] = ()) -> None:
     """Refuse (OutputError, one line) any output that cannot or must not be written."""
     seen: dict[Path, Path] = {}
     for out in outputs:

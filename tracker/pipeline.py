@@ -26,7 +26,7 @@ from snhc.tracker.background import (
     foreground,
 )
 from snhc.tracker.baps import head_mask, head_values
-from snhc.tracker.capture import DEFAULT_SIZE, MAX_SIDE, Frame
+from snhc.tracker.capture import DEFAULT_SIZE, MAX_PIXELS, MAX_SIDE, Frame
 from snhc.tracker.head import measure_head
 from snhc.tracker.moments import moments_from_rows, power_table, row_table, shape_from_moments
 from snhc.tracker.regions import DEFAULT_MIN_AREA, person_region
@@ -63,6 +63,8 @@ class TrackerConfig:
             if not isinstance(value, int) or not lo <= value <= MAX_SIDE:
                 raise _bad("size", f"{name} must be an integer within {lo}..{MAX_SIDE}, "
                            f"got {value!r}")
+        if w * h > MAX_PIXELS:
+            raise _bad("size", f"must be at most {MAX_PIXELS} pixels (1920x1080), got {w}x{h}")
         _check_int(self, "reference_frames", 1, MAX_FRAMES)
         _check_int(self, "calibration_frames", 1, 10_000)
         _check_real(self, "alpha", 0, 1e3, low_open=True)

@@ -1,5 +1,6 @@
 """`snhc track` end to end on real video, through the real command-line entry point."""
 
+import os
 import re
 import subprocess
 import sys
@@ -74,6 +75,7 @@ def test_a_broken_video_ends_with_a_message_and_a_valid_file(data_file, tmp_path
     (["--device", "57"], "camera could not be opened"),
     (["v.mp4", "--size", "160"], "bad size"),
     (["v.mp4", "--size", "0x0"], "bad size"),
+    (["v.mp4", "--size", "4096x4096"], "the tracker analyses at most 2.1 (1920x1080)"),
     (["v.mp4", "--alpha", "-1"], "--alpha must be a finite number in (0, 1000]"),
     (["v.mp4", "--alpha", "nan"], "--alpha must be a finite number"),
     (["v.mp4", "--alpha", "inf"], "--alpha must be a finite number"),
@@ -201,7 +203,6 @@ def test_help_describes_the_command(capsys):
 @pytest.mark.window
 def test_play_drives_the_avatar_live_in_a_window(data_file, tmp_path):
     """Under Xvfb: the tracker thread feeds the player while the window renders."""
-    import os
     import shutil
 
     import cv2
@@ -251,3 +252,28 @@ def test_auto_tracks_a_webcam_user_with_the_face_method(data_file, tmp_path, cap
                             "something moved"), first
     clip = read_bap(out)
     assert clip.frame_numbers[0] < 10 and len(clip.frame_numbers) > 0.9 * 391
+
+
+def test_the_largest_size_tracks_within_a_bounded_memory(data_file, tmp_path):
+    """1920x1080 analysis (the largest allowed), default batch: lowered to fit its pixel
+    budget; the whole process (Python, torch, the model, the batch) stays under 1.5 GB."""
+    import cv2
+
+    cap = cv2.VideoCapture(str(data_file(WALLFLOWER)))
+    for _ in range(600):
+        cap.grab()
+    clip = tmp_path / "clip.avi"
+    out = cv2.VideoWriter(str(clip), cv2.VideoWriter_fourcc(*"FFV1"), 15, (160, 120))
+    for _ in range(50):  # 20 empty frames, then John from 637
+        out.write(cap.read()[1])
+    out.release()
+    code = ("import resource, sys; from snhc.tools.cli import main; "
+            "rc = main(sys.argv[1:]); "
+            "print('peak', resource.getrusage(resource.RUSAGE_SELF).ru_maxrss); sys.exit(rc)")
+    done = subprocess.run(
+        [sys.executable, "-c", code, "track", str(clip), "--size", "1920x1080",
+         "--reference-frames", "20", "--out", str(tmp_path / "h.bap"), "-q"],
+        capture_output=True, text=True, timeout=300, env={**os.environ, "OMP_NUM_THREADS": "1"})
+    assert done.returncode == 0, done.stderr
+    peak_kb = int(done.stdout.split("peak")[-1])
+    assert peak_kb < 1.5 * 2**20, f"{peak_kb / 2**20:.2f} GB"

@@ -85,7 +85,7 @@ def _config(args: argparse.Namespace):
         name = getattr(exc, "field", None)
         if name is None:
             raise
-        raise ConfigError(f"--{name.replace('_', '-')} {exc.reason}") from None
+        raise ConfigError(f"--{name.replace('_', '-')} {getattr(exc, 'reason', exc)}") from None
 
 
 def _spec(args: argparse.Namespace) -> str | int:
