@@ -7,8 +7,8 @@ than the crease angle apart from the face in question, so sharp edges stay sharp
 is split wherever its corners end up with different normals.
 
 Everything here works in the node's local frame; `Mesh.transformed` takes it to the body frame.
-The modules: `mesh` (the Mesh), `polygons` (ear clipping and its budget), `normals` (crease
-angles, welding), `faceset` (IndexedFaceSet), `primitives`.
+The modules: `mesh` (the Mesh), `polygons` (ear clipping and its budget; quads and convex
+polygons in bulk), `normals` (crease angles, welding), `faceset` (IndexedFaceSet), `primitives`.
 """
 
 from snhc.content.geometry.faceset import MAX_EAR_CLIP, indexed_face_set, polygon_normals
@@ -18,6 +18,8 @@ from snhc.content.geometry.polygons import (
     MAX_EAR_CLIP_WORK,
     Work,
     WorkLimit,
+    convex_polygons,
+    fans,
     triangulate_polygon,
     triangulate_quads,
 )
@@ -25,7 +27,7 @@ from snhc.content.geometry.primitives import box, cone, cylinder, sphere
 
 __all__ = [
     "MAX_EAR_CLIP", "MAX_EAR_CLIP_WORK", "MAX_SMOOTH_FACES", "Mesh", "Work", "WorkLimit", "box",
-    "concat", "cone", "corner_normals", "cylinder", "empty_mesh", "face_normals",
-    "indexed_face_set", "polygon_normals", "smooth_mesh", "sphere", "triangulate_polygon",
-    "triangulate_quads", "unit", "weld",
+    "concat", "cone", "convex_polygons", "corner_normals", "cylinder", "empty_mesh",
+    "face_normals", "fans", "indexed_face_set", "polygon_normals", "smooth_mesh", "sphere",
+    "triangulate_polygon", "triangulate_quads", "unit", "weld",
 ]

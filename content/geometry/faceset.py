@@ -9,12 +9,15 @@ from snhc.content.geometry.normals import corner_normals, weld
 from snhc.content.geometry.polygons import (
     Work,
     clip_units,
+    convex_polygons,
+    fans,
     triangulate_polygon,
     triangulate_quads,
 )
 
-# Ear clipping costs n² or more: a polygon of more corners is fanned (real models: at most 5).
-MAX_EAR_CLIP = 256  # polygon vertices; larger polygons are fanned
+# Ear clipping costs n² or more: a concave polygon of more corners is fanned (real models: at
+# most 5 corners). Convex polygons of any size are fanned as the ear clipper would.
+MAX_EAR_CLIP = 256  # polygon vertices; larger concave polygons are fanned
 
 
 def _split_faces(index: np.ndarray) -> list[np.ndarray]:
@@ -85,15 +88,22 @@ def _triangulate_faces(
 ) -> tuple[np.ndarray, ...]:
     """Face-local corner numbers (T, 3) of every triangle, and the face (T,) it came from."""
     lengths = np.array([len(f) for f in faces])
-    if work is not None:  # charged before any is clipped (larger polygons are fanned)
-        work.spend(clip_units(lengths[lengths <= MAX_EAR_CLIP]))
     tri = np.flatnonzero(lengths == 3)  # the common cases, in bulk
     quad = np.flatnonzero(lengths == 4)
     quads = np.array([faces[f] for f in quad], np.int64).reshape(-1, 4)
     corners = [np.tile(_TRIANGLE, (len(tri), 1)), triangulate_quads(coords[quads]).reshape(-1, 3)]
     owner = [tri, np.repeat(quad, 2)]
+    big = np.flatnonzero(lengths > 4)
+    if len(big):
+        convex = convex_polygons(coords[np.concatenate([faces[f] for f in big])], lengths[big])
+        local, which = fans(lengths[big[convex]])
+        corners.append(local)
+        owner.append(big[convex][which])
+        big = big[~convex]
+    if work is not None:  # charged before any is clipped (larger polygons are fanned)
+        work.spend(clip_units(lengths[big][lengths[big] <= MAX_EAR_CLIP]))
     huge = 0
-    for f in np.flatnonzero(lengths > 4):
+    for f in big:
         if lengths[f] > MAX_EAR_CLIP:  # ear clipping costs n² or more: fan it
             n = int(lengths[f])
             local = np.c_[np.zeros(n - 2, np.int64), np.arange(1, n - 1), np.arange(2, n)]

@@ -6,9 +6,10 @@ import numpy as np
 
 # Ear clipping a polygon of n >= 5 corners takes a projection and n - 3 clips, each a few
 # numpy calls over up to n points: about 400 + (n - 3) (n + 40) units of roughly a
-# microsecond (`clip_units`; quads go in bulk, `triangulate_quads`). A file's polygons are
-# charged before any is clipped, so this bounds its ear clipping to seconds (5 000 spirals of
-# 256 corners took 313 s). Real models: at most 980 units (Nancy's 2 pentagons).
+# microsecond (`clip_units`). Only the polygons that need it are charged: quads go in bulk
+# (`triangulate_quads`), and so do convex polygons of any size (`convex_polygons`, `fans`).
+# A file's polygons are charged before any is clipped, so this bounds its ear clipping to
+# seconds (5 000 concave spirals of 256 corners took 313 s); a concave pentagon costs 490.
 MAX_EAR_CLIP_WORK = 2_000_000
 
 
@@ -157,3 +158,65 @@ def triangulate_polygon(points: np.ndarray) -> np.ndarray:
     if len(remaining) == 3:
         out.append((remaining[0], remaining[1], remaining[2]))
     return np.array(out, np.int64).reshape(-1, 3)
+
+
+def convex_polygons(points: np.ndarray, lengths: np.ndarray) -> np.ndarray:
+    """Which polygons are strictly convex in their own plane, clear of rounding: (P,) bool.
+
+    `points` (C, 3) holds every polygon's corners in order, `lengths` (P,) their counts (3 or
+    more). Each is projected as `triangulate_polygon` projects it; it is convex when every
+    corner turns left by more than a tolerance and the turns add up to one turn, not two.
+    In a convex polygon no triangle of corners is smaller than the smallest corner's (three
+    consecutive corners), so every test the ear clipper makes is then that far from a tie, and
+    it takes the fan `fans` gives. Flat runs, spikes and tiny corners are left to the clipper.
+    """
+    lengths = np.asarray(lengths, np.int64)
+    starts = np.r_[0, np.cumsum(lengths)[:-1]]
+    nxt = np.arange(len(points)) + 1
+    nxt[starts + lengths - 1] = starts
+    p2, flat = _project_all(np.asarray(points, np.float64), nxt, starts, lengths)
+    lo, hi = np.minimum.reduceat(p2, starts), np.maximum.reduceat(p2, starts)
+    scale = (hi - lo).max(axis=1)
+    reach = np.maximum(np.abs(lo), np.abs(hi)).max(axis=1)
+    tol = 1e-9 * scale * (scale + reach)  # far above the clipper's eps and its rounding
+    edge = p2[nxt] - p2  # the edge out of each corner
+    into = np.empty_like(edge)
+    into[nxt] = edge  # the edge into each corner
+    turn = into[:, 0] * edge[:, 1] - into[:, 1] * edge[:, 0]
+    sharp = np.minimum.reduceat(turn - np.repeat(tol, lengths), starts) > 0
+    angle = np.arctan2(turn, np.sum(into * edge, axis=1))
+    once = np.add.reduceat(angle, starts) < 3 * np.pi
+    return ~flat & (scale > 0) & sharp & once
+
+
+def _project_all(pts: np.ndarray, nxt: np.ndarray, starts: np.ndarray, lengths: np.ndarray):
+    """`_project_2d` for many polygons at once (flat corners, `nxt` closing each one): the 2D
+    corners (C, 2) and whether each polygon's Newell normal vanished (`_project_2d`'s xy)."""
+    x, y, z = pts.T
+    nx, ny, nz = pts[nxt].T
+    terms = np.stack([(y - ny) * (z + nz), (z - nz) * (x + nx), (x - nx) * (y + ny)], axis=1)
+    normal = np.add.reduceat(terms, starts, axis=0)
+    length = np.linalg.norm(normal, axis=1)
+    flat = length < 1e-30
+    n = normal / np.where(flat, 1.0, length)[:, None]
+    helper = np.where((np.abs(n[:, 0]) < 0.9)[:, None], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0])
+    u = np.cross(helper, n)
+    u /= np.where(flat, 1.0, np.linalg.norm(u, axis=1))[:, None]
+    v = np.cross(n, u)
+    u, v = np.repeat(u, lengths, axis=0), np.repeat(v, lengths, axis=0)
+    return np.stack([np.sum(pts * u, axis=1), np.sum(pts * v, axis=1)], axis=1), flat
+
+
+def fans(lengths: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """What `triangulate_polygon` gives a convex polygon, for many at once: its first ear is
+    always corner 0, then 1, ..., a fan from the last corner, (n-1, k, k+1), and the last
+    three corners in order. Returns the face-local corners (T, 3) and each one's polygon (T,).
+    """
+    lengths = np.asarray(lengths, np.int64)
+    owner = np.repeat(np.arange(len(lengths)), lengths - 2)
+    n = lengths[owner]
+    k = np.arange(len(owner)) - np.repeat(np.cumsum(lengths - 2) - (lengths - 2), lengths - 2)
+    local = np.stack([n - 1, k, k + 1], axis=1)
+    last = k == n - 3
+    local[last] = np.stack([n - 3, n - 2, n - 1], axis=1)[last]
+    return local, owner

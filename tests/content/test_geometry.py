@@ -266,7 +266,54 @@ def test_ear_clipping_is_charged_to_the_files_budget():
     mesh = g.indexed_face_set(square, [0, 1, 2, 3, -1], work=work)  # quads go free, in bulk
     assert mesh.num_triangles == 2 and work.spent == 0
     pentagon = np.array([[0, 0, 0], [1, 0, 0], [1.5, 1, 0], [0.5, 1.5, 0], [-0.5, 1, 0]])
-    g.indexed_face_set(pentagon, [0, 1, 2, 3, 4, -1], work=work)
+    mesh = g.indexed_face_set(pentagon, [0, 1, 2, 3, 4, -1], work=work)  # convex: free
+    assert mesh.num_triangles == 3 and work.spent == 0
+    dented = pentagon.copy()
+    dented[3] = [0.5, 0.5, 0]  # a reflex corner: ear clipped, and charged
+    g.indexed_face_set(dented, [0, 1, 2, 3, 4, -1], work=work)
     assert work.spent == 400 + 2 * 45
     with pytest.raises(g.WorkLimit, match="980 ear-clipping units, over the file's 900"):
-        g.indexed_face_set(pentagon, [0, 1, 2, 3, 4, -1], work=work)
+        g.indexed_face_set(dented, [0, 1, 2, 3, 4, -1], work=work)
+
+
+def _convex_polygons(count: int, seed: int) -> list[np.ndarray]:
+    """Convex polygons of 5 to 299 corners: on ellipses at random or even angles, either
+    way round, planar or slightly warped, turned, scaled and moved at random."""
+    rng = np.random.default_rng(seed)
+    out = []
+    for k in range(count):
+        n = int(rng.integers(5, 30 if k % 10 else 300))
+        ang = np.sort(rng.uniform(0, math.tau, n)) if k % 2 else np.linspace(0, math.tau, n, False)
+        flat = np.c_[np.cos(ang) * rng.uniform(0.05, 3), np.sin(ang)][:: 1 if k % 3 else -1]
+        warp = rng.normal(size=n) * (1e-3 if k % 5 == 0 else 0)
+        turn = np.linalg.qr(rng.normal(size=(3, 3)))[0]
+        out.append(np.c_[flat, warp] @ turn * 10 ** rng.uniform(-3, 3)
+                   + rng.normal(size=3) * 10 ** rng.uniform(-3, 3))
+    return out
+
+
+def test_convex_polygons_in_bulk_match_the_ear_clipper_one_by_one():
+    polygons = _convex_polygons(1500, seed=3)
+    lengths = np.array([len(p) for p in polygons])
+    convex = g.convex_polygons(np.concatenate(polygons), lengths)
+    local, owner = g.fans(lengths[convex])
+    taken = np.flatnonzero(convex)
+    for k, f in enumerate(taken):
+        assert np.array_equal(local[owner == k], g.triangulate_polygon(polygons[f]))
+    even = np.arange(len(polygons)) % 2 == 0
+    assert convex[even].mean() > 0.9 and convex[~even].mean() > 0.5  # the rest are clipped
+
+
+def test_only_clearly_convex_polygons_go_in_bulk():
+    square = [[0, 0, 0], [2, 0, 0], [2, 2, 0], [0, 2, 0]]
+    cases = {
+        "convex": [[0, 0, 0], [1, 0, 0], [1.5, 1, 0], [0.5, 1.5, 0], [-0.5, 1, 0]],
+        "reflex corner": [[0, 0, 0], [1, 0, 0], [1.5, 1, 0], [0.5, 0.5, 0], [-0.5, 1, 0]],
+        "flat run": [*square[:1], [1, 0, 0], *square[1:]],
+        "repeated corner": [*square[:2], square[1], *square[2:]],
+        "wound twice": [[math.cos(a), math.sin(a), 0] for a in np.arange(5) * 4 * math.pi / 5],
+        "nearly flat corner": [*square[:1], [1, -1e-9, 0], *square[1:]],
+    }
+    points = [np.array(p, float) for p in cases.values()]
+    convex = g.convex_polygons(np.concatenate(points), np.array([len(p) for p in points]))
+    assert convex.tolist() == [True, False, False, False, False, False]
