@@ -2,12 +2,13 @@
 
 Each file is generated here; `snhc convert` runs on it in a subprocess under a 1.5 GB address
 space limit and a 20 s timeout, and must print one error line naming file:line:column and the
-limit, write nothing, and exit 1.
+limit, write nothing, and exit 1. A large ordinary model (convex hexagons) must convert.
 """
 
 from __future__ import annotations
 
 import gzip
+import json
 import math
 import os
 import resource
@@ -34,14 +35,19 @@ def _limit_memory() -> None:
     resource.setrlimit(resource.RLIMIT_AS, (MEMORY, MEMORY))
 
 
+def convert(path: Path, out: Path, timeout: float = 20) -> subprocess.CompletedProcess:
+    """`snhc convert path -o out` under the memory limit and the timeout."""
+    return subprocess.run(
+        [sys.executable, "-m", "snhc.tools.cli", "convert", str(path), "-o", str(out)],
+        capture_output=True, text=True, timeout=timeout, preexec_fn=_limit_memory,
+        env={**os.environ, "OMP_NUM_THREADS": "1"},
+    )
+
+
 def convert_fails(path: Path, tmp_path: Path) -> str:
     """`snhc convert path`: its one stderr line, after checking it failed and wrote nothing."""
     out = tmp_path / "pack"
-    proc = subprocess.run(
-        [sys.executable, "-m", "snhc.tools.cli", "convert", str(path), "-o", str(out)],
-        capture_output=True, text=True, timeout=20, preexec_fn=_limit_memory,
-        env={**os.environ, "OMP_NUM_THREADS": "1"},
-    )
+    proc = convert(path, out)
     lines = proc.stderr.strip().splitlines()
     assert proc.returncode == 1 and len(lines) == 1, proc.stderr[-2000:]
     assert not out.exists()
@@ -151,6 +157,31 @@ def test_large_faces_spread_over_many_shapes_share_the_files_budget(tmp_path):
     assert path.stat().st_size < 75_000
     line = convert_fails(path, tmp_path)
     assert f"{path}:33:18: IndexedFaceSet: triangulating the polygons takes 2,032,776" in line
+
+
+def _hexagons(rows: int, per_row: int) -> str:
+    """A Shape of rows x per_row convex hexagons tiling a plane (a grid of points, every other
+    one moved up or down a quarter)."""
+    w = 2 * per_row + 2
+    points = ", ".join(f"{c} {r + (-0.25 if (c + r) % 2 else 0.25)} 0"
+                       for r in range(rows + 1) for c in range(w))
+    faces = " ".join(" ".join(str(r * w + c + k) for k in (0, 1, 2, w + 2, w + 1, w)) + " -1"
+                     for r in range(rows) for c in range(r % 2, 2 * per_row, 2))
+    return (f"Shape {{ geometry IndexedFaceSet {{ coord Coordinate {{ point [ {points} ] }} "
+            f"coordIndex [ {faces} ] }} }}")
+
+
+def test_many_convex_hexagons_convert_without_ear_clipping(tmp_path):
+    # 50,000 hexagons (3 MB): ear-clipped one by one they needed 26,900,000 units (44 s), past
+    # the budget; convex polygons are fanned in bulk and charged nothing (the whole conversion
+    # takes about 4 s: the timeout only guards against a hang).
+    path = tmp_path / "hexagons.wrl"
+    path.write_text(HEAD + ROOT % _hexagons(200, 250))
+    proc = convert(path, tmp_path / "pack", timeout=60)
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    manifest = json.loads((tmp_path / "pack" / "manifest.json").read_text())
+    assert manifest["triangles"] == 200_000
+    assert manifest["vertices"] == 201 * 502 - 2  # every grid point but two corners
 
 
 def test_proto_doubling_stops_at_the_first_instance(tmp_path):
