@@ -173,6 +173,18 @@ def test_a_star_of_256_corners_is_ear_clipped_and_a_bigger_polygon_is_fanned():
                         "(taken as convex)"]
 
 
+def test_a_convex_polygon_of_any_size_is_fanned_in_bulk_without_a_warning():
+    ang = np.linspace(0, 2 * math.pi, 1000, endpoint=False)
+    circle = np.c_[np.cos(ang), np.sin(ang), np.zeros(1000)]
+    warnings: list[str] = []
+    work = g.Work(limit=0)  # nothing to ear clip
+    mesh = g.indexed_face_set(circle, [*range(1000), -1], warnings=warnings, work=work)
+    assert mesh.num_triangles == 998 and not warnings
+    assert _area(mesh.positions, mesh.triangles) == pytest.approx(500 * math.sin(ang[1]))
+    assert np.allclose(mesh.face_normals, [0, 0, 1])
+    assert set(mesh.triangles[:-1, 0]) == {999}  # the ear clipper's fan, from the last corner
+
+
 def test_a_vertex_shared_by_too_many_faces_is_shaded_flat():
     n = 300  # a wavy fan of 300 triangles around vertex 0
     ang = np.linspace(0, 2 * math.pi, n, endpoint=False)
