@@ -83,12 +83,12 @@ def polygon_normals(coords: np.ndarray, faces: list[np.ndarray]) -> np.ndarray:
     return unit(np.add.reduceat(np.cross(p, p[nxt]), starts, axis=0))
 
 
-def _triangulate_faces(
-    coords: np.ndarray, faces: list[np.ndarray], warn: list[str], work: Work | None
-) -> tuple[np.ndarray, ...]:
-    """Face-local corner numbers (T, 3) of every triangle, and the face (T,) it came from."""
-    lengths = np.array([len(f) for f in faces])
-    tri = np.flatnonzero(lengths == 3)  # the common cases, in bulk
+def _in_bulk(
+    coords: np.ndarray, faces: list[np.ndarray], lengths: np.ndarray
+) -> tuple[list[np.ndarray], list[np.ndarray], np.ndarray]:
+    """Triangles, quads and convex polygons, in numpy: their face-local corners and faces
+    (lists of arrays), and the faces left to the ear clipper."""
+    tri = np.flatnonzero(lengths == 3)
     quad = np.flatnonzero(lengths == 4)
     quads = np.array([faces[f] for f in quad], np.int64).reshape(-1, 4)
     corners = [np.tile(_TRIANGLE, (len(tri), 1)), triangulate_quads(coords[quads]).reshape(-1, 3)]
@@ -100,10 +100,19 @@ def _triangulate_faces(
         corners.append(local)
         owner.append(big[convex][which])
         big = big[~convex]
+    return corners, owner, big
+
+
+def _triangulate_faces(
+    coords: np.ndarray, faces: list[np.ndarray], warn: list[str], work: Work | None
+) -> tuple[np.ndarray, ...]:
+    """Face-local corner numbers (T, 3) of every triangle, and the face (T,) it came from."""
+    lengths = np.array([len(f) for f in faces])
+    corners, owner, left = _in_bulk(coords, faces, lengths)
     if work is not None:  # charged before any is clipped (larger polygons are fanned)
-        work.spend(clip_units(lengths[big][lengths[big] <= MAX_EAR_CLIP]))
+        work.spend(clip_units(lengths[left][lengths[left] <= MAX_EAR_CLIP]))
     huge = 0
-    for f in big:
+    for f in left:
         if lengths[f] > MAX_EAR_CLIP:  # ear clipping costs n² or more: fan it
             n = int(lengths[f])
             local = np.c_[np.zeros(n - 2, np.int64), np.arange(1, n - 1), np.arange(2, n)]
