@@ -49,6 +49,7 @@ ROLL_JUMP = math.radians(20.0)  # a roll change per frame no head makes: not tru
 EYE_AGREES = math.radians(20.0)  # an eye line further than this from the outline is not one
 REDETECT_EVERY = 50  # frames between whole-frame detections while the face is tracked
 TRACK_CHUNK = 8  # frames whose windows are followed at once (more: temporaries leave the cache)
+CELL_SHIFTS = ((0.0, 0.0), (4.0, 4.0))  # crop offsets (crop pixels) of the detector's runs
 TURN_FULL = 0.5  # feature shift (face widths) of a 90° turn: slope 0.9-1.2 against mp_yaw
 NOD_FULL = 0.35  # feature shift (face widths) of a 90° nod: slope ~1 against mp_pitch
 
@@ -219,12 +220,19 @@ class FaceTracker:
 
     def _cues(self, frame: Frame, win: Window) -> tuple[float, float] | None:
         """Where the detector puts the face against the window's centroid, in face widths in
-        the head's upright frame (u to the face's image-right, v down); None if not found."""
+        the head's upright frame (u to the face's image-right, v down); None if not found.
+
+        The detector's boxes sit on its 8-pixel HOG cells: alone, the box moves in steps of
+        a tenth of the face (about 11° of turn). So it runs on two crops half a cell apart
+        and the mean of the two boxes is the place (turn r 0.61 -> 0.83 on cap12)."""
         grey = cv2.cvtColor(frame.image, cv2.COLOR_BGR2GRAY)
-        found = locate_face(grey, win.cx, win.cy, win.roll, win.width)
-        if found is None:
+        found = [locate_face(grey, win.cx, win.cy, win.roll, win.width, shift)
+                 for shift in CELL_SHIFTS]
+        places = [f for f in found if f is not None]
+        if not places:
             return None
-        dx, dy = (found[0] - win.cx) / win.width, (found[1] - win.cy) / win.width
+        x, y = np.mean([p[0] for p in places]), np.mean([p[1] for p in places])
+        dx, dy = (float(x) - win.cx) / win.width, (float(y) - win.cy) / win.width
         c, s = math.cos(win.roll), math.sin(win.roll)
         return c * dx + s * dy, c * dy - s * dx
 

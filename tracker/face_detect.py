@@ -75,8 +75,8 @@ def detect_face(image: np.ndarray) -> Box | None:
                float(scores[best]))
 
 
-def locate_face(grey: np.ndarray, cx: float, cy: float, roll: float,
-                width: float) -> tuple[float, float, float] | None:
+def locate_face(grey: np.ndarray, cx: float, cy: float, roll: float, width: float,
+                shift: tuple[float, float] = (0.0, 0.0)) -> tuple[float, float, float] | None:
     """The detector's face box centre (x, y, in the frame's pixels) and width near a tracked
     face: centre (cx, cy), clockwise roll (rad) and width (px). The detector runs on a crop
     around it turned upright (a frontal detector misses tilted faces); None when it finds no
@@ -84,7 +84,7 @@ def locate_face(grey: np.ndarray, cx: float, cy: float, roll: float,
     zoom = CROP_FACE / width
     side = round(CROP_SIDE * CROP_FACE)
     m = cv2.getRotationMatrix2D((cx, cy), math.degrees(roll), zoom)
-    m[:, 2] += np.array([side / 2 - cx, side / 2 - cy])
+    m[:, 2] += np.array([side / 2 - cx + shift[0], side / 2 - cy + shift[1]])
     crop = cv2.warpAffine(grey, m, (side, side), flags=cv2.INTER_LINEAR,
                           borderMode=cv2.BORDER_REPLICATE)
     boxes, scores, _ = _detector().run(crop, 0, CROP_SCORE)
