@@ -25,6 +25,9 @@ if TYPE_CHECKING:
     from snhc.tracker.session import TrackReport
 
 
+MAX_STATUSES = 200
+
+
 def parse_spec(spec: str | int) -> str | int:
     """'0' -> camera 0; anything else is a video file path."""
     text = str(spec).strip()
@@ -57,7 +60,7 @@ class TrackerSource(LiveSource):
         self._learning: int | None = None  # reference frames still to come while choosing
         self._found: bool | None = None  # the newest observation's; None before a first find
         self._asked: set[str] = set()  # keys pressed, done by the tracking thread
-        self.statuses: list[str] = []  # the status line's texts so far, each change once
+        self.statuses: list[str] = []  # the status line's changes (the last MAX_STATUSES)
         self._stop = threading.Event()
         self._thread: threading.Thread | None = None
 
@@ -161,6 +164,7 @@ class TrackerSource(LiveSource):
         text = self.status
         if not self.statuses or self.statuses[-1] != text:
             self.statuses.append(text)
+            del self.statuses[:-MAX_STATUSES]  # a long session: bounded
 
     def _do_asked(self) -> None:
         """The keys' requests, in the tracking thread (between frames, never mid-batch)."""

@@ -39,6 +39,8 @@ def check_outputs(outputs: Sequence[Path], inputs: Sequence[Path] = ()) -> None:
 def _check_writable(out: Path) -> None:
     if out.is_dir():
         raise OutputError(f"{out}: is a folder; give a file name")
+    if out.exists() and not out.is_file():  # /dev/full, a FIFO: never renamed over
+        raise OutputError(f"{out}: is not a regular file; give a file name")
     if out.exists() and not os.access(out, os.W_OK):
         raise OutputError(f"{out}: cannot be replaced (no write permission)")
     folder = out.parent

@@ -133,15 +133,19 @@ def run_tracking(
                 progress(len(frames))
     except KeyboardInterrupt:
         report.stopped, report.interrupted, report.ended = True, True, "interrupted"
-    except OSError as exc:  # a full disk, a vanished folder: say which file, keep the rest
-        report.broken, report.ended = True, f"writing failed ({exc.strerror or exc})"
+    except (OSError, OutputError) as exc:  # a full disk, a vanished folder
+        report.broken, report.ended = True, f"writing failed ({_reason(exc)})"
     finally:
         for writer in writers:
             if writer is not None:
-                writer.close()
+                try:
+                    writer.close()
+                except (OSError, OutputError) as exc:
+                    report.broken, report.ended = True, f"writing failed ({_reason(exc)})"
         source.close()
-    if report.interrupted:
-        report.written = [s.tmp for s in staged]
+    failed = report.ended.startswith("writing failed")
+    if report.interrupted or failed:  # never renamed over a good file: kept as partial
+        report.written = [s.tmp for s in staged if s.tmp.exists()]
     else:
         report.written = [s.commit() for s in staged]
     if stop is not None and stop.is_set():
@@ -192,6 +196,10 @@ def _open_outputs(source: VideoSource, tracker: Any, out, debug_video, csv,
                               f"({exc.strerror or exc})") from None
         raise
     return bap, debug, table
+
+
+def _reason(exc: Exception) -> str:
+    return str(getattr(exc, "strerror", None) or exc)
 
 
 def _add_time(tracker: Any, stage: str, seconds: float) -> None:

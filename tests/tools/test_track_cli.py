@@ -87,6 +87,9 @@ def test_a_broken_video_ends_with_a_message_and_a_valid_file(data_file, tmp_path
     (["v.mp4", "--out", "."], "is a folder"),
     (["v.mp4", "--csv", "v.mp4/t.csv"], "is a file, not a folder"),
     (["v.mp4", "--out", "a.bap", "--csv", "a.bap"], "given twice"),
+    (["v.mp4", "--out", "/dev/full"], "is not a regular file"),
+    (["v.mp4", "--csv", "/dev/null"], "is not a regular file"),
+    (["v.mp4", "--out", "/dev/null/x.bap"], "is a file, not a folder"),
 ])
 def test_user_mistakes_are_one_line_errors(args, message, tmp_path, capsys, monkeypatch):
     monkeypatch.chdir(tmp_path)

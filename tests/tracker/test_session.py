@@ -107,3 +107,25 @@ def test_a_camera_that_vanishes_ends_with_what_was_tracked_saved(wallflower_clip
     assert report.broken and "camera 0 stopped delivering frames" in report.problem()
     assert report.written == [out] and not (tmp_path / "cam.partial.bap").exists()
     assert len(read_bap(out).frame_numbers) == report.tracked > 40
+
+
+def test_a_full_disk_keeps_the_old_file_and_the_partial_one(wallflower_clip, tmp_path,
+                                                            monkeypatch):
+    from snhc.content.bap import BapWriter
+
+    written = []
+    real = BapWriter.write_frame
+
+    def write_frame(self, *args, **kw):  # the disk fills up after 20 frames
+        if len(written) == 20:
+            raise OSError(28, "No space left on device")
+        written.append(args[0])
+        real(self, *args, **kw)
+
+    monkeypatch.setattr(BapWriter, "write_frame", write_frame)
+    keep = tmp_path / "h.bap"
+    keep.write_text("old")
+    report = _run(wallflower_clip(487, 690), keep)
+    assert report.broken and "writing failed (No space left on device)" in report.problem()
+    assert keep.read_text() == "old" and report.written == [tmp_path / "h.partial.bap"]
+    assert read_bap(report.written[0], lenient=True).frame_numbers.tolist() == written

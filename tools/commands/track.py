@@ -157,7 +157,8 @@ def run(args: argparse.Namespace) -> int:
         return 130
     problem = report.problem()
     if problem:
-        raise SnhcError(f"{problem} ({out or 'no file'} holds {report.tracked} frames)")
+        bap = next((p for p in report.written if p.suffix == ".bap"), None)
+        raise SnhcError(f"{problem} ({bap or 'no file'} holds what was written)")
     return 0
 
 
