@@ -280,3 +280,30 @@ def test_the_largest_size_tracks_within_a_bounded_memory(data_file, tmp_path):
     assert done.returncode == 0, done.stderr
     peak_kb = int(done.stdout.split("peak")[-1])
     assert peak_kb < 1.5 * 2**20, f"{peak_kb / 2**20:.2f} GB"
+
+
+@pytest.mark.window
+def test_play_shows_the_face_method_live_in_a_window(data_file, tmp_path):
+    """Under Xvfb, a webcam clip standing in for the camera: auto counts down, picks the face
+    method (the person is in view), and the status line says the face was found."""
+    import shutil
+
+    from snhc.tracker.method import face_tracker_class
+
+    if shutil.which("xvfb-run") is None:
+        pytest.skip("xvfb-run not found (apt-get install -y xvfb xauth)")
+    if face_tracker_class() is None:
+        pytest.skip("the face method is not installed")
+    bap = tmp_path / "live.bap"
+    done = subprocess.run(
+        ["xvfb-run", "-a", "-s", "-screen 0 800x600x24", sys.executable, "-m", "snhc.tools.cli",
+         "track", str(data_file("video/headtrackr/capture4.mp4")), "--play",
+         "--reference-frames", "30", "--out", str(bap), "--quit-after", "10", "-v"],
+        env={**os.environ, "OMP_NUM_THREADS": "1"}, capture_output=True, text=True, timeout=120)
+    assert done.returncode == 0, done.stdout + done.stderr
+    assert "method: face (the reference frames 0-29 are not an empty scene" in done.stdout
+    statuses = next(line for line in done.stdout.splitlines() if line.startswith("status: "))
+    steps = statuses[len("status: "):].split(" | ")
+    assert steps[0] == "learning the empty scene: step out of view - 2 s", steps
+    assert "face found" in steps
+    assert len(read_bap(bap, lenient=True).frame_numbers) > 10
