@@ -130,6 +130,12 @@ def test_unwritable_side_outputs_leave_the_bap_untouched(data_file, tmp_path, ca
     assert sorted(p.name for p in tmp_path.iterdir()) == ["file", "keep.bap"]
 
 
+def test_a_start_past_the_end_is_one_line(data_file, capsys):
+    assert main(["track", str(data_file(WALLFLOWER)), "--start", "5000"]) == 1
+    err = capsys.readouterr().err
+    assert "--start 5000 is past the end of MovedObject_b00000-b00900_ffv1.avi (901 frames)" in err
+
+
 def test_background_on_a_webcam_clip_stops_with_one_line(data_file, tmp_path, capsys):
     keep = tmp_path / "keep.bap"
     keep.write_text("my old head")

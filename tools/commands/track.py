@@ -134,6 +134,9 @@ def run(args: argparse.Namespace) -> int:
     source = VideoSource(spec, config.size)  # a missing or undecodable input: nothing written
     try:
         source.skip(args.start)
+        if source.ended is not None and not source.broken:
+            raise ConfigError(f"--start {args.start} is past the end of {source.name} "
+                              f"({source.index} frames)")
         choice = choose_method(source, config, args.method)
     except BaseException:
         source.close()
