@@ -94,6 +94,7 @@ class FaceTracker:
         self._calib_roll = roll
         self._neutral: tuple[float, float] | None = None
         self._held = (0.0, 0.0, 0.0)  # last trusted roll, turn, nod
+        self._last_cue: tuple[int, tuple[float, float]] | None = None  # frame index, cue
         self._filter.reset()
 
     # -- per batch ------------------------------------------------------------------------
@@ -223,18 +224,23 @@ class FaceTracker:
         the head's upright frame (u to the face's image-right, v down); None if not found.
 
         The detector's boxes sit on its 8-pixel HOG cells: alone, the box moves in steps of
-        a tenth of the face (about 11° of turn). So it runs on two crops half a cell apart
-        and the mean of the two boxes is the place (turn r 0.61 -> 0.83 on cap12)."""
+        a tenth of the face (about 11° of turn). So successive frames search crops half a
+        cell apart (`CELL_SHIFTS`, in turn) and the cue is the mean of this frame's and the
+        previous frame's (turn r 0.61 -> 0.83 on cap12 for both crops on every frame; in
+        turn it costs one detector run per frame, not two)."""
         grey = cv2.cvtColor(frame.image, cv2.COLOR_BGR2GRAY)
-        found = [locate_face(grey, win.cx, win.cy, win.roll, win.width, shift)
-                 for shift in CELL_SHIFTS]
-        places = [f for f in found if f is not None]
-        if not places:
+        shift = CELL_SHIFTS[frame.index % len(CELL_SHIFTS)]
+        found = locate_face(grey, win.cx, win.cy, win.roll, win.width, shift)
+        last, self._last_cue = self._last_cue, None
+        if found is None:
             return None
-        x, y = np.mean([p[0] for p in places]), np.mean([p[1] for p in places])
-        dx, dy = (float(x) - win.cx) / win.width, (float(y) - win.cy) / win.width
+        dx, dy = (found[0] - win.cx) / win.width, (found[1] - win.cy) / win.width
         c, s = math.cos(win.roll), math.sin(win.roll)
-        return c * dx + s * dy, c * dy - s * dx
+        cue = (c * dx + s * dy, c * dy - s * dx)
+        self._last_cue = (frame.index, cue)
+        if last is None or last[0] != frame.index - 1:
+            return cue
+        return (cue[0] + last[1][0]) / 2, (cue[1] + last[1][1]) / 2
 
     def stage_ms(self) -> dict[str, float]:
         """Mean milliseconds per frame and stage ("detect" includes the per-frame crop)."""
