@@ -6,6 +6,7 @@ written under a temporary name beside it (`STEM.partial.EXT`, flushed as it goes
 over the final name only when the run ends (`Staged.commit`). So a typo'd or undecodable
 video, a refused reference phase or an output that cannot be opened leaves an existing file
 untouched, and an interrupted run keeps its partial file under the temporary name.
+`TrackOutputs` holds a run's writers on their partial files.
 """
 
 from __future__ import annotations
@@ -13,8 +14,16 @@ from __future__ import annotations
 import os
 from collections.abc import Sequence
 from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
 from snhc.content.errors import OutputError
+
+if TYPE_CHECKING:
+    from snhc.content.bap import BapWriter
+    from snhc.tracker.capture import Frame
+    from snhc.tracker.debug import DebugVideo
+    from snhc.tracker.pipeline import Observation
+    from snhc.tracker.table import MeasurementTable
 
 
 def partial_path(path: Path) -> Path:
@@ -73,3 +82,73 @@ class Staged:
 
     def discard(self) -> None:
         self.tmp.unlink(missing_ok=True)
+
+
+class TrackOutputs:
+    """A run's writers, each on its partial file: the .bap (`out`), the debug video and the
+    measurement table (each optional). If one cannot be opened, none is left behind."""
+
+    def __init__(self, name: str, fps: float, size: tuple[int, int], out: Any = None,
+                 debug_video: Any = None, csv: Any = None) -> None:
+        self.staged: list[Staged] = []
+        self.bap: BapWriter | None = None
+        self.debug: DebugVideo | None = None
+        self.table: MeasurementTable | None = None
+        try:
+            self._open(name, fps, size, out, debug_video, csv)
+        except BaseException as exc:
+            self.close()
+            for s in self.staged:
+                s.discard()
+            if isinstance(exc, OSError):
+                raise OutputError(f"{self.staged[-1].final}: cannot be written "
+                                  f"({exc.strerror or exc})") from None
+            raise
+
+    def _open(self, name: str, fps: float, size: tuple[int, int], out: Any, debug_video: Any,
+              csv: Any) -> None:
+        if out:
+            from snhc.content.bap import BapWriter
+            from snhc.tracker.baps import NBAPS_OUT
+
+            self.bap = BapWriter(self._stage(out), "snhc_head", fps, NBAPS_OUT,
+                                 comments=(f"head BAPs tracked from {name}",))
+        if debug_video:
+            from snhc.tracker.debug import DebugVideo
+
+            self.debug = DebugVideo(self._stage(debug_video), fps, size)
+        if csv:
+            from snhc.tracker.table import MeasurementTable
+
+            self.table = MeasurementTable(self._stage(csv))
+
+    def _stage(self, path: Any) -> Path:
+        self.staged.append(Staged(path))
+        return self.staged[-1].tmp
+
+    def write(self, frame: Frame, obs: Observation | None, phase: str = "") -> None:
+        """One analysed frame: its observation (None for a reference frame) into each."""
+        if obs is not None and obs.found and self.bap is not None:
+            self.bap.write_frame(obs.frame, obs.values, obs.mask)
+        if obs is not None and self.table is not None:
+            self.table.write(obs)
+        if self.debug is not None:
+            self.debug.write(frame, obs, phase)
+
+    def close(self) -> str | None:
+        """Close every writer; why one failed (a full disk), or None."""
+        failure = None
+        for writer in (self.bap, self.debug, self.table):
+            if writer is not None:
+                try:
+                    writer.close()
+                except (OSError, OutputError) as exc:
+                    failure = str(getattr(exc, "strerror", None) or exc)
+        return failure
+
+    def finish(self, keep_partial: bool) -> list[Path]:
+        """Rename each partial file over its final name, or (`keep_partial`: an interrupted
+        or failed run) leave them; returns the files left."""
+        if keep_partial:
+            return [s.tmp for s in self.staged if s.tmp.exists()]
+        return [s.commit() for s in self.staged]

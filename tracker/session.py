@@ -20,8 +20,8 @@ from pathlib import Path
 from typing import Any
 
 from snhc.content.errors import OutputError
-from snhc.tracker.capture import VideoSource
-from snhc.tracker.outputs import Staged
+from snhc.tracker.capture import Frame, VideoSource
+from snhc.tracker.outputs import TrackOutputs
 from snhc.tracker.pipeline import Observation, Tracker
 
 BATCH_PIXELS = 32 * 640 * 480  # pixels analysed at once: bounds a batch's memory at any size
@@ -92,11 +92,10 @@ def run_tracking(
     player). `progress(n)` is called with the number of frames read by each step.
     """
     report = TrackReport(source.name, source.fps)
-    staged: list[Staged] = []
-    writers = _open_outputs(source, tracker, out, debug_video, csv, staged)
-    bap, debug, table = writers
-    size = tracker.config.size
-    batch = 1 if source.is_camera or realtime else batch_size(batch, size)
+    outputs = TrackOutputs(source.name, source.fps, tracker.config.size, out, debug_video, csv)
+    if outputs.debug is not None and hasattr(tracker, "keep_masks"):
+        tracker.keep_masks = True  # the debug video draws the masks
+    batch = 1 if source.is_camera or realtime else batch_size(batch, tracker.config.size)
     pace = _Pacer()
     capture_s = 0.0
     try:
@@ -108,26 +107,7 @@ def run_tracking(
                 break
             if realtime and not source.is_camera:
                 pace(frames[-1].t)
-            report.frames_read += len(frames)
-            reference = min(getattr(tracker, "reference_needed", 0), len(frames))
-            observations = {obs.frame: obs for obs in tracker.process(frames)}
-            report.reference_frames += reference
-            t0 = time.perf_counter()
-            for k, frame in enumerate(frames):
-                obs = observations.get(frame.index)
-                if obs is None:
-                    if debug is not None:
-                        debug.write(frame, None, "reference" if k < reference else "")
-                    continue
-                _record(report, obs)
-                if obs.found and bap is not None:
-                    bap.write_frame(obs.frame, obs.values, obs.mask)
-                if table is not None:
-                    table.write(obs)
-                if on_observation is not None:
-                    on_observation(obs)
-                if debug is not None:
-                    debug.write(frame, obs, "" if obs.calibrated else "calibrating")
+            t0 = _track_batch(tracker, frames, report, outputs, on_observation)
             _add_time(tracker, "bap", time.perf_counter() - t0)
             if progress is not None:
                 progress(len(frames))
@@ -136,18 +116,12 @@ def run_tracking(
     except (OSError, OutputError) as exc:  # a full disk, a vanished folder
         report.broken, report.ended = True, f"writing failed ({_reason(exc)})"
     finally:
-        for writer in writers:
-            if writer is not None:
-                try:
-                    writer.close()
-                except (OSError, OutputError) as exc:
-                    report.broken, report.ended = True, f"writing failed ({_reason(exc)})"
+        failure = outputs.close()
         source.close()
+    if failure and not report.ended.startswith("writing failed"):
+        report.broken, report.ended = True, f"writing failed ({failure})"
     failed = report.ended.startswith("writing failed")
-    if report.interrupted or failed:  # never renamed over a good file: kept as partial
-        report.written = [s.tmp for s in staged if s.tmp.exists()]
-    else:
-        report.written = [s.commit() for s in staged]
+    report.written = outputs.finish(keep_partial=report.interrupted or failed)
     if stop is not None and stop.is_set():
         report.stopped, report.ended = True, report.ended or "stopped"
     elif not report.ended:
@@ -160,42 +134,25 @@ def run_tracking(
     return report
 
 
-def _open_outputs(source: VideoSource, tracker: Any, out, debug_video, csv,
-                  staged: list[Staged]) -> tuple[Any, Any, Any]:
-    """The writers, each on its temporary file; if one cannot be opened, none is left."""
-    from snhc.content.bap import BapWriter
-    from snhc.tracker.baps import NBAPS_OUT
-
-    def stage(path) -> Path:
-        staged.append(Staged(path))
-        return staged[-1].tmp
-
-    bap = debug = table = None
-    try:
-        if out:
-            bap = BapWriter(stage(out), "snhc_head", source.fps, NBAPS_OUT,
-                            comments=(f"head BAPs tracked from {source.name}",))
-        if debug_video:
-            from snhc.tracker.debug import DebugVideo
-
-            debug = DebugVideo(stage(debug_video), source.fps, tracker.config.size)
-            if hasattr(tracker, "keep_masks"):
-                tracker.keep_masks = True
-        if csv:
-            from snhc.tracker.table import MeasurementTable
-
-            table = MeasurementTable(stage(csv))
-    except BaseException as exc:
-        for writer in (bap, debug, table):
-            if writer is not None:
-                writer.close()
-        for s in staged:
-            s.discard()
-        if isinstance(exc, OSError):
-            raise OutputError(f"{staged[-1].final}: cannot be written "
-                              f"({exc.strerror or exc})") from None
-        raise
-    return bap, debug, table
+def _track_batch(tracker: Any, frames: list[Frame], report: TrackReport,
+                 outputs: TrackOutputs, on_observation: Callable | None) -> float:
+    """Track one batch into the outputs; returns when the tracking ended (the writing's
+    start, for the `bap` stage's time)."""
+    report.frames_read += len(frames)
+    reference = min(getattr(tracker, "reference_needed", 0), len(frames))
+    observations = {obs.frame: obs for obs in tracker.process(frames)}
+    report.reference_frames += reference
+    t0 = time.perf_counter()
+    for k, frame in enumerate(frames):
+        obs = observations.get(frame.index)
+        if obs is None:
+            outputs.write(frame, None, "reference" if k < reference else "")
+            continue
+        _record(report, obs)
+        outputs.write(frame, obs, "" if obs.calibrated else "calibrating")
+        if on_observation is not None:
+            on_observation(obs)
+    return t0
 
 
 def _reason(exc: Exception) -> str:
