@@ -41,11 +41,12 @@ from snhc.tracker.pipeline import Observation, TrackerConfig
 from snhc.tracker.smoothing import OneEuroFilter
 
 STAGES = ("colour", "window", "detect", "bap")
+SIZE = (320, 240)  # the analysis size the method is evaluated at (160x120: a 36 px face)
 BROAD = 1.6  # the first pass's window, times the normal one (a head that moved)
 ITERATIONS = 4  # mean-shift passes after the broad one
 LOST_DENSITY = 0.35  # face probability per window pixel, times the learnt one: below, lost
 CROWDED = 1.6  # above this times the learnt density a hand or a neck is in the window
-ROLL_JUMP = math.radians(20.0)  # a roll change per frame no head makes: not trusted
+ROLL_JUMP = math.radians(20.0)  # a roll change between frames no head makes: not trusted
 EYE_AGREES = math.radians(20.0)  # an eye line further than this from the outline is not one
 REDETECT_EVERY = 50  # frames between whole-frame detections while the face is tracked
 TRACK_CHUNK = 8  # frames whose windows are followed at once (more: temporaries leave the cache)
@@ -94,6 +95,7 @@ class FaceTracker:
         self._calib_roll = roll
         self._neutral: tuple[float, float] | None = None
         self._held = (0.0, 0.0, 0.0)  # last trusted roll, turn, nod
+        self._last_roll: float | None = None  # last frame's measured roll
         self._last_cue: tuple[int, tuple[float, float]] | None = None  # frame index, cue
         self._filter.reset()
 
@@ -205,7 +207,10 @@ class FaceTracker:
             if cues is not None:
                 du, dv = cues[0] - self._neutral[0], cues[1] - self._neutral[1]
                 turn, nod = _asin(-du / TURN_FULL), _asin(dv / NOD_FULL)
-        roll_ok = trusted and abs(obs.roll - self._held[0]) <= ROLL_JUMP
+        # a jump from the last frame's measurement (not from the held value: a measure that
+        # settles again is trusted again)
+        last, self._last_roll = self._last_roll, roll
+        roll_ok = trusted and (last is None or abs(roll - last) <= ROLL_JUMP)
         face_ok = trusted and cues is not None
         roll = obs.roll if roll_ok else self._held[0]
         turn, nod = (turn, nod) if face_ok else self._held[1:]

@@ -82,6 +82,16 @@ def test_roll_follows_a_real_face_rotated_by_known_angles(capture4):
             assert math.degrees(o.roll) == pytest.approx(angle, abs=1.5), o.frame
 
 
+def test_a_roll_jump_is_held_then_trusted_again(capture4):
+    image = capture4[0].image
+    frames = [Frame(i, i / 20, image if i < 12 else rotated(image, (177, 153), 30.0))
+              for i in range(24)]
+    obs = run(FaceTracker(TrackerConfig(size=SIZE)), frames)
+    assert obs[12].roll_held and obs[12].roll == obs[11].roll  # 30° in one frame: held
+    assert not any(o.roll_held for o in obs[14:])  # the measure settled: trusted again
+    assert math.degrees(obs[-1].roll) == pytest.approx(30.0, abs=1.5)
+
+
 def test_face_found_again_after_the_person_leaves(capture4, shared_data):
     empty = read(shared_data / WALLFLOWER, 20, start=300)  # the empty conference room
     frames = capture4[:40] + empty + capture4[40:80]
