@@ -52,7 +52,8 @@ REDETECT_EVERY = 50  # frames between whole-frame detections while the face is t
 TRACK_CHUNK = 8  # frames whose windows are followed at once (more: temporaries leave the cache)
 CELL_SHIFTS = ((0.0, 0.0), (4.0, 4.0))  # crop offsets (crop pixels) of the detector's runs
 TURN_FULL = 0.5  # feature shift (face widths) of a 90° turn: slope 0.9-1.2 against mp_yaw
-NOD_FULL = 0.35  # feature shift (face widths) of a 90° nod: slope ~1 against mp_pitch
+EYE_DROP = 2.0  # the eyes' drop's weight in the nod cue (nod r 0.74/0.73/0.40 -> 0.76/0.68/0.57)
+NOD_FULL = 0.7  # nod cue (face widths) of a 90° nod: slope ~1 against mp_pitch
 
 
 class FaceTracker:
@@ -155,9 +156,11 @@ class FaceTracker:
             shape, mass = geo.moments(prob, win, 1.0)
             win[:, 0], win[:, 1] = _keep(shape.cx, win[:, 0]), _keep(shape.cy, win[:, 1])
             win[:, 2] = _keep(shape.roll, win[:, 2])
-        eye = _keep(geo.eye_line(images, prob, win), win[:, 2])
+        eye, drop = geo.eye_band(images, prob, win)
+        eye = _keep(eye, win[:, 2])
         eye = torch.where((eye - win[:, 2]).abs() <= EYE_AGREES, eye, win[:, 2])
         rolls = (0.5 * (win[:, 2] + eye)).tolist()
+        drops = drop.tolist()
         density = (mass / window_area(self._window.width)).tolist()
         if self._density == 0.0:  # the first frame of a new face: its density is the norm
             self._density = max(density[0], 1e-6)
@@ -173,7 +176,7 @@ class FaceTracker:
                 break
             self._window = Window(cx, cy, roll, width)
             trusted = not edge[k] and ratio <= CROWDED
-            obs = self._finish(frame, self._window, rolls[k], trusted)
+            obs = self._finish(frame, self._window, rolls[k], drops[k], trusted)
             obs.area, obs.ratio = int(mass[k]), ratio
             if self.keep_masks:
                 obs.fg = (prob[k] >= 0.5).numpy()
@@ -186,13 +189,18 @@ class FaceTracker:
 
     # -- per frame ------------------------------------------------------------------------
 
-    def _finish(self, frame: Frame, win: Window, roll: float, trusted: bool) -> Observation:
+    def _finish(self, frame: Frame, win: Window, roll: float, drop: float,
+                trusted: bool) -> Observation:
         """Calibration, the measures, holding, the filter and BAP values for one frame."""
         obs = Observation(frame.index, frame.t, True, cx=win.cx, cy=win.cy,
                           theta=win.roll - math.pi / 2, head_cx=win.cx, head_cy=win.cy)
         t0 = time.perf_counter()
         cues = self._cues(frame, win)
         self.timings["detect"] += time.perf_counter() - t0
+        if cues is not None and math.isfinite(drop):  # the nod's second cue: the eyes' drop
+            cues = (cues[0], cues[1] + EYE_DROP * drop)
+        elif cues is not None:
+            cues = None
         if self._neutral is None and cues is not None:
             self._calib.append((*cues, roll))
             if len(self._calib) >= self.config.calibration_frames:

@@ -12,9 +12,10 @@ box every window of the batch can touch), so its cost follows the face's size, n
 
 - `moments`: the raw moments of the face probability map inside each window (tracker.moments:
   two matrix products), giving the centroid and the orientation of the face (Eq. 5, 6).
-- `eye_line`: the orientation of the dark pixels (eyes, brows) in the band of the face just
-  above its centroid. The skin's outline leans with a turned or nodding head (the neck, a
-  shaded cheek); the eyes lie on the line the reference's roll is measured on.
+- `eye_band`: the dark pixels (eyes, brows) in the band of the face just above its centroid:
+  their orientation (the skin's outline leans with a turned or nodding head, the neck, a
+  shaded cheek; the eyes lie on the line the reference's roll is measured on) and their
+  height in the upper half of the face (they drop in it when the head nods down).
 """
 
 from __future__ import annotations
@@ -103,21 +104,28 @@ class WindowGeometry:
         m = moments_from_rows(row_table(masked, self.xp[x0:x1]), self.yp[y0:y1])
         return shape_from_moments(m), m[:, 0, 0]
 
-    def eye_line(self, images: torch.Tensor, prob: torch.Tensor,
-                 win: torch.Tensor) -> torch.Tensor:
-        """(n,) clockwise angle (rad) of the eye band's dark pixels' major axis; NaN where the
-        band holds nothing darker than its skin. Dark = below the band's mean skin luma, by
-        how much (a weight, not a threshold)."""
+    def eye_band(self, images: torch.Tensor, prob: torch.Tensor,
+                 win: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+        """The eye band's dark pixels (darker than the band's mean skin luma, weighted by how
+        much: eyes and brows), per window: their major axis's clockwise angle (rad) and how
+        far their centroid lies below the centroid of the upper half of the face's map (v,
+        face widths; the eyes drop in the face's outline when the head nods down, and the
+        upper half leaves the jaw out: a talking mouth does not move it). NaN where the band
+        holds nothing darker than its skin."""
         x0, y0, x1, y1 = box = self.reach(win, 1.0)
         u, v = self.face_coords(win, box)
         v0, v1, half = EYE_BAND
         band = ((v >= v0) & (v <= v1) & (u.abs() <= half)).to(torch.float32)
         luma = images[:, y0:y1, x0:x1].to(torch.float32) @ _Y
-        skin = band * prob[:, y0:y1, x0:x1]
+        face = prob[:, y0:y1, x0:x1]
+        skin = band * face
         level = (skin * luma).sum((1, 2)) / skin.sum((1, 2)).clamp_min(1e-6)
         dark = (level.view(-1, 1, 1) - luma).clamp_(min=0) * band
         m = moments_from_rows(row_table(dark, self.xp[x0:x1]), self.yp[y0:y1])
-        return shape_from_moments(m).theta
+        upper = face * ((v < 0) & ((u / AXES[0]) ** 2 + (v / AXES[1]) ** 2 <= 1.0))
+        eyes_v = (dark * v).sum((1, 2)) / dark.sum((1, 2))
+        upper_v = (upper * v).sum((1, 2)) / upper.sum((1, 2))
+        return shape_from_moments(m).theta, (eyes_v - upper_v).to(torch.float64)
 
     def on_edge(self, win: torch.Tensor) -> torch.Tensor:
         """(n,) bool: the window reaches past the frame's edge (the face is cut)."""
