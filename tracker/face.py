@@ -10,10 +10,11 @@ it (CAMShift-style mean shift), and take **image moments** in the window (tracke
 - turn and nod: where the detector, run on an upright crop around the window, puts the face
   (its eyes, nose and mouth) against the map's centroid, in face widths in the head's upright
   frame, minus the same at the neutral: the features turn and nod with the nose, the skin's
-  outline much less (`TURN_FULL`, `NOD_FULL`).
+  outline much less (`TURN_FULL`, `NOD_FULL`); the nod adds the eyes' drop in the upper half
+  of the map (`EYE_DROP`), which a talking jaw does not move.
 
-Per pixel everything is batched torch: the colour lookup and every window pass run on the
-whole batch at once, all frames starting from the last frame's window, with a first, broad
+Per pixel everything is batched torch: the colour lookup and every window pass run on a
+chunk of frames at once, all starting from the last frame's window, with a first, broad
 pass that catches a head that moved. The whole frame is searched again every
 `REDETECT_EVERY` frames (the face's size; a window that drifted off it), and on every frame
 once the face is lost (the window's face density fell under `LOST_DENSITY` of the learnt one):
