@@ -130,3 +130,34 @@ def test_nod_bap_sign():
     values = head_values(0.0, 0.0, nod_down=0.1)
     assert values[TILT - 1] == -10000  # a nod down is a negative skullbase_tilt
     assert head_values(0.0, 0.0, mirrored=True, nod_down=0.1)[TILT - 1] == -10000
+
+
+def test_colour_model_separates_the_face_from_the_room(capture4):
+    import torch
+
+    from snhc.tracker.face_colour import ColourModel, colour_index
+    from snhc.tracker.face_detect import detect_face
+
+    image = capture4[0].image
+    box = detect_face(image)
+    assert box is not None and 60 < box.width < 90  # his face at 320x240
+    x0, y0, x1, y1 = (round(v) for v in (box.x0, box.y0, box.x1, box.y1))
+    model = ColourModel.learn(torch.from_numpy(image), (x0, y0, x1, y1))
+    prob = model.probability(colour_index(torch.from_numpy(image[None])))[0].numpy()
+    face = prob[y0 + 10 : y1 - 10, x0 + 10 : x1 - 10]
+    room = prob[:, :100]  # the wall and the map, left of him
+    assert np.median(face) > 0.9 and room.mean() < 0.05
+
+
+def test_locate_face_finds_a_tilted_face_upright(capture4):
+    import cv2
+
+    from snhc.tracker.face_detect import detect_face, locate_face
+
+    image = rotated(capture4[0].image, (177, 153), 25.0)
+    grey = cv2.cvtColor(image, cv2.COLOR_BGR2GRAY)
+    upright = detect_face(capture4[0].image)
+    assert upright is not None
+    found = locate_face(grey, 177, 153, math.radians(25.0), upright.width)
+    assert found is not None  # searched in a crop turned upright by the roll
+    assert math.hypot(found[0] - 177, found[1] - 153) < 0.3 * upright.width
