@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import gc
 
 from snhc.content.pack import DEFAULT_PACK, load_pack
 from snhc.engine.cache import IdentityCache
@@ -35,8 +34,7 @@ def test_an_entry_goes_with_its_object_and_its_address_is_not_inherited():
     for i in range(200):  # freed objects' addresses get reused: none may see an old value
         key = Key(str(i))
         assert cache.get(key, lambda k: k.name) == key.name
-        del key
-        gc.collect()
+        del key  # the last reference: CPython frees it (and calls the weakref back) now
         assert len(cache) == 0 and not cache._entries
 
 
