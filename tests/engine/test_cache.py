@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-
 from snhc.content.pack import DEFAULT_PACK, load_pack
 from snhc.engine.cache import IdentityCache
 from snhc.engine.engine import Engine
