@@ -3,7 +3,10 @@
 One row per analysed frame after the reference phase (frames without a person included, with
 found=0 and empty measurements). Angles in degrees in the camera view (roll clockwise on
 screen, turn with the nose towards image-left), positions in analysis pixels, BAP values in
-file units (1e-5 rad) before (`raw`) and after the One-Euro filter. Format: docs/tracker.md.
+file units (1e-5 rad) before (`raw`) and after the One-Euro filter. The last columns are the
+face method's: the nod, which measures were held on the frame (1: the last trusted value is
+given, it could not be measured), and BAP 50; the background method leaves the nod and BAP 50
+empty. Format: docs/tracker.md.
 """
 
 from __future__ import annotations
@@ -15,7 +18,8 @@ from pathlib import Path
 from snhc.tracker.pipeline import Observation
 
 COLUMNS = ("frame", "t", "found", "area", "cx", "cy", "theta_deg", "head_cx", "head_cy",
-           "roll_deg", "turn_deg", "ratio", "bap48_raw", "bap49_raw", "bap48", "bap49")
+           "roll_deg", "turn_deg", "ratio", "bap48_raw", "bap49_raw", "bap48", "bap49",
+           "nod_deg", "roll_held", "turn_held", "nod_held", "bap50_raw", "bap50")
 
 
 class MeasurementTable:
@@ -26,14 +30,18 @@ class MeasurementTable:
 
     def write(self, obs: Observation) -> None:
         if not obs.found:
-            self._csv.writerow([obs.frame, f"{obs.t:.4f}", 0, obs.area] + [""] * 12)
+            self._csv.writerow([obs.frame, f"{obs.t:.4f}", 0, obs.area] + [""] * 18)
         else:
             turn = _deg(obs.turn) if obs.calibrated else ""
             raw, val = obs.raw, obs.values
+            nodded = bool(obs.mask[49])  # the face method sets BAP 50
             self._csv.writerow([
                 obs.frame, f"{obs.t:.4f}", 1, obs.area, f"{obs.cx:.2f}", f"{obs.cy:.2f}",
                 _deg(obs.theta), f"{obs.head_cx:.2f}", f"{obs.head_cy:.2f}", _deg(obs.roll),
-                turn, f"{obs.ratio:.4f}", raw[47], raw[48], val[47], val[48]])
+                turn, f"{obs.ratio:.4f}", raw[47], raw[48], val[47], val[48],
+                _deg(obs.nod) if nodded and obs.calibrated else "", int(obs.roll_held),
+                int(obs.turn_held),
+                int(obs.nod_held), raw[49] if nodded else "", val[49] if nodded else ""])
         self._file.flush()
 
     def close(self) -> None:
