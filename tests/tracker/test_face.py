@@ -161,3 +161,24 @@ def test_locate_face_finds_a_tilted_face_upright(capture4):
     found = locate_face(grey, 177, 153, math.radians(25.0), upright.width)
     assert found is not None  # searched in a crop turned upright by the roll
     assert math.hypot(found[0] - 177, found[1] - 153) < 0.3 * upright.width
+
+
+def test_the_table_says_which_measures_were_held(capture4, tmp_path):
+    import cv2
+
+    from snhc.tracker.table import MeasurementTable
+
+    image = capture4[0].image
+    shifted = cv2.warpAffine(image, np.float32([[1, 0, 120], [0, 1, 0]]), SIZE,
+                             borderMode=cv2.BORDER_REPLICATE)
+    frames = [Frame(i, i / 20, image if i < 15 else shifted) for i in range(25)]
+    table = MeasurementTable(tmp_path / "t.csv")
+    for o in run(FaceTracker(TrackerConfig(size=SIZE)), frames):
+        table.write(o)
+    table.close()
+    with open(tmp_path / "t.csv") as fh:
+        rows = list(csv.DictReader(fh))
+    assert [r["roll_held"] for r in rows[12:15]] == ["0"] * 3 and rows[14]["nod_deg"] != ""
+    held = [r for r in rows[15:] if r["found"] == "1"]
+    assert held and all(r["roll_held"] == r["turn_held"] == r["nod_held"] == "1" for r in held)
+    assert all(r["bap50_raw"] == rows[14]["bap50_raw"] for r in held)  # the held nod's BAP
