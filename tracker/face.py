@@ -52,9 +52,9 @@ EYE_AGREES = math.radians(20.0)  # an eye line further than this from the outlin
 REDETECT_EVERY = 50  # frames between whole-frame detections while the face is tracked
 TRACK_CHUNK = 8  # frames whose windows are followed at once (more: temporaries leave the cache)
 CELL_SHIFTS = ((0.0, 0.0), (4.0, 4.0))  # crop offsets (crop pixels) of the detector's runs
-TURN_FULL = 0.5  # feature shift (face widths) of a 90° turn: slope 0.9-1.2 against mp_yaw
-EYE_DROP = 2.0  # the eyes' drop's weight in the nod cue (nod r 0.74/0.73/0.40 -> 0.76/0.68/0.57)
-NOD_FULL = 0.7  # nod cue (face widths) of a 90° nod: slope ~1 against mp_pitch
+TURN_FULL = 0.5  # feature shift (face widths) of a 90° turn: slope 0.8-1.1 against mp_yaw
+EYE_DROP = 2.0  # the eyes' drop's weight in the nod cue (nod r 0.74/0.72/0.40 -> 0.76/0.68/0.57)
+NOD_FULL = 0.7  # nod cue (face widths) of a 90° nod: slope 0.8-1.1 against mp_pitch
 
 
 class FaceTracker:
