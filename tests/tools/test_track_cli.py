@@ -313,3 +313,42 @@ def test_play_shows_the_face_method_live_in_a_window(data_file, tmp_path):
     assert steps[0] == "learning the empty scene: step out of view - 2 s", steps
     assert "face found" in steps
     assert len(read_bap(bap, lenient=True).frame_numbers) > 10
+
+
+def _frame_width(path) -> int:
+    import cv2
+
+    video = cv2.VideoCapture(str(path))
+    try:
+        return int(video.get(cv2.CAP_PROP_FRAME_WIDTH))
+    finally:
+        video.release()
+
+
+def test_the_analysis_size_is_the_chosen_methods_own(data_file, tmp_path, capsys):
+    """No --size: auto picks the face method on a webcam clip and analyses at its 320x240 (the
+    debug video is drawn at twice that); an explicit --size still wins."""
+    import cv2
+
+    from snhc.tracker.method import face_tracker_class
+
+    if face_tracker_class() is None:
+        pytest.skip("the face method is not installed")
+    cap = cv2.VideoCapture(str(data_file("video/headtrackr/capture4.mp4")))
+    clip = tmp_path / "cut.avi"
+    first = cap.read()[1]
+    out = cv2.VideoWriter(str(clip), cv2.VideoWriter_fourcc(*"FFV1"), 15,
+                          (first.shape[1], first.shape[0]))
+    out.write(first)
+    for _ in range(39):  # the person is in view from frame 0
+        out.write(cap.read()[1])
+    out.release()
+    cap.release()
+    for extra, width in (([], 640), (["--size", "160x120"], 320)):
+        dbg = tmp_path / f"dbg{width}.mp4"
+        done = _snhc(capsys, str(clip), "--reference-frames", "20", "--out",
+                     str(tmp_path / f"h{width}.bap"), "--debug-video", str(dbg), *extra)
+        assert done.returncode == 0, done.stderr
+        assert done.stdout.startswith("method: face"), done.stdout
+        assert _frame_width(dbg) == width
+        assert len(read_bap(tmp_path / f"h{width}.bap").frame_numbers) > 30

@@ -21,6 +21,7 @@ with a person are the neutral head. --play drives the avatar in the player windo
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import sys
 from pathlib import Path
 
@@ -44,8 +45,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--vmc", default=None, metavar="HOST:PORT",
                         help="with --play: also send the avatar's pose (the tracked head) to a "
                              "VMC receiver (OSC over UDP) each drawn frame")
-    parser.add_argument("--size", default="160x120", metavar="WxH",
-                        help="analysis size (default 160x120, the paper's)")
+    parser.add_argument("--size", default=None, metavar="WxH",
+                        help="analysis size (default: the method's own, 160x120 for the "
+                             "background method as the paper, 320x240 for the face method)")
     parser.add_argument("--reference-frames", type=int, default=150, metavar="N",
                         help="empty-scene frames for the background model (default 150)")
     parser.add_argument("--alpha", type=float, default=None, metavar="A",
@@ -72,10 +74,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def _config(args: argparse.Namespace):
-    from snhc.tracker.capture import parse_size
+    from snhc.tracker.capture import DEFAULT_SIZE, parse_size
     from snhc.tracker.pipeline import TrackerConfig
 
-    fields = {"size": parse_size(args.size), "reference_frames": args.reference_frames,
+    size = parse_size(args.size) if args.size is not None else DEFAULT_SIZE
+    fields = {"size": size, "reference_frames": args.reference_frames,
               "mirrored": args.mirrored}
     if args.alpha is not None:
         fields["alpha"] = args.alpha
@@ -86,6 +89,19 @@ def _config(args: argparse.Namespace):
         if name is None:
             raise
         raise ConfigError(f"--{name.replace('_', '-')} {getattr(exc, 'reason', exc)}") from None
+
+
+def _method_size(method: str) -> tuple[int, int]:
+    """The analysis size a method is made and evaluated for (no --size given)."""
+    from snhc.tracker.capture import DEFAULT_SIZE
+
+    if method == "face":
+        try:
+            from snhc.tracker.face import SIZE
+        except ImportError:  # not installed: make_tracker says so in one line
+            return DEFAULT_SIZE
+        return SIZE
+    return DEFAULT_SIZE
 
 
 def _spec(args: argparse.Namespace) -> str | int:
@@ -141,6 +157,9 @@ def run(args: argparse.Namespace) -> int:
     except BaseException:
         source.close()
         raise
+    if args.size is None:  # the held reference frames are resized as they are delivered
+        config = dataclasses.replace(config, size=_method_size(choice.method))
+        source.size = config.size
     if not args.quiet:
         print(choice.line(), flush=True)
     tracker = make_tracker(choice, config)
@@ -183,6 +202,8 @@ def _play(args, spec, config, out: Path | None) -> int:
 
     if not has_display():
         raise SnhcError(NO_DISPLAY + "; or track to a file: snhc track VIDEO --out head.bap")
+    if args.size is None and args.method != "auto":  # auto decides later, at 160x120
+        config = dataclasses.replace(config, size=_method_size(args.method))
     source = TrackerSource(spec, config=config, out=out, debug_video=args.debug_video,
                            csv=args.csv, start_frame=args.start, method=args.method)
     body, warnings = load_body(args.body)
