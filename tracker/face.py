@@ -45,6 +45,7 @@ STAGES = ("colour", "window", "detect", "bap")
 SIZE = (320, 240)  # the analysis size the method is evaluated at (160x120: a 36 px face)
 BROAD = 1.6  # the first pass's window, times the normal one (a head that moved)
 ITERATIONS = 4  # mean-shift passes after the broad one
+SETTLED = (0.05, 0.001)  # px, rad: a pass that moves every window less ends the passes
 LOST_DENSITY = 0.35  # face probability per window pixel, times the learnt one: below, lost
 CROWDED = 1.6  # above this times the learnt density a hand or a neck is in the window
 ROLL_JUMP = math.radians(20.0)  # a roll change between frames no head makes: not trusted
@@ -151,12 +152,15 @@ class FaceTracker:
         t0 = time.perf_counter()
         geo, prob = self.geometry, self._model.probability(colours)
         win = window_tensor([self._window] * len(frames))
-        shape, mass = geo.moments(prob, win, BROAD)
-        win[:, 0], win[:, 1] = _keep(shape.cx, win[:, 0]), _keep(shape.cy, win[:, 1])
+        cx, cy, _, mass = geo.moments(prob, win, BROAD)
+        win[:, 0], win[:, 1] = _keep(cx, win[:, 0]), _keep(cy, win[:, 1])
         for _ in range(ITERATIONS):
-            shape, mass = geo.moments(prob, win, 1.0)
-            win[:, 0], win[:, 1] = _keep(shape.cx, win[:, 0]), _keep(shape.cy, win[:, 1])
-            win[:, 2] = _keep(shape.roll, win[:, 2])
+            cx, cy, roll, mass = geo.moments(prob, win, 1.0)
+            moved = win[:, :3].clone()
+            win[:, 0], win[:, 1] = _keep(cx, win[:, 0]), _keep(cy, win[:, 1])
+            win[:, 2] = _keep(roll, win[:, 2])
+            if _settled(moved, win):  # a fixed point: more passes give the same window
+                break
         eye, drop = geo.eye_band(images, prob, win)
         eye = _keep(eye, win[:, 2])
         eye = torch.where((eye - win[:, 2]).abs() <= EYE_AGREES, eye, win[:, 2])
@@ -275,6 +279,12 @@ def _adopt(box: Box, window: Window | None) -> Window:
 def _keep(new: torch.Tensor, old: torch.Tensor) -> torch.Tensor:
     """`new` where it is finite (the window held some face), else `old`."""
     return torch.where(torch.isfinite(new), new.to(old.dtype), old)
+
+
+def _settled(before: torch.Tensor, after: torch.Tensor) -> bool:
+    """Whether no window of the batch moved by more than SETTLED (px, rad) in a pass."""
+    step = (after[:, :3] - before).abs().amax(0).tolist()
+    return step[0] <= SETTLED[0] and step[1] <= SETTLED[0] and step[2] <= SETTLED[1]
 
 
 def _asin(x: float) -> float:

@@ -25,13 +25,7 @@ from dataclasses import dataclass
 
 import torch
 
-from snhc.tracker.moments import (
-    Shape,
-    moments_from_rows,
-    power_table,
-    row_table,
-    shape_from_moments,
-)
+from snhc.tracker.moments import power_table
 
 AXES = (0.6, 0.75)  # semi-axes (across, along the face) in face widths
 EYE_BAND = (-0.3, 0.0, 0.3)  # the eye band: v from, v to, |u| up to (face widths)
@@ -69,40 +63,61 @@ class WindowGeometry:
         w, h = size
         self.xs = torch.arange(w, dtype=torch.float32)
         self.ys = torch.arange(h, dtype=torch.float32)
-        self.xp, self.yp = power_table(w), power_table(h)
+        # powers 1, c, c² of a box's own coordinates: (W, 3) float32, (3, H) float64
+        self.xl, self.ylt = power_table(w), power_table(h, torch.float64).T.contiguous()
 
     def reach(self, win: torch.Tensor, scale: float) -> Box:
         """The pixels every window of the batch (times `scale`) can touch, in the frame."""
         w, h = self.size
-        r = AXES[1] * scale * win[:, 3]
-        x0 = max(0, min(w - 1, math.floor((win[:, 0] - r).min().item())))
-        y0 = max(0, min(h - 1, math.floor((win[:, 1] - r).min().item())))
-        x1 = max(x0 + 1, min(w, math.ceil((win[:, 0] + r).max().item()) + 1))
-        y1 = max(y0 + 1, min(h, math.ceil((win[:, 1] + r).max().item()) + 1))
+        r = AXES[1] * scale * win[:, 3:4]
+        # one read-back of the four bounds (four .item() calls cost more than the maths)
+        lo, hi = (win[:, :2] - r).amin(0), (win[:, :2] + r).amax(0)
+        (lx, ly), (hx, hy) = lo.tolist(), hi.tolist()
+        x0, y0 = max(0, min(w - 1, math.floor(lx))), max(0, min(h - 1, math.floor(ly)))
+        x1 = max(x0 + 1, min(w, math.ceil(hx) + 1))
+        y1 = max(y0 + 1, min(h, math.ceil(hy) + 1))
         return x0, y0, x1, y1
 
     def face_coords(self, win: torch.Tensor, box: Box) -> tuple[torch.Tensor, torch.Tensor]:
         """(n, h, w) u and v of the box's pixels in each window's upright frame (face widths)."""
+        return self._coords(win, box, 1.0, 1.0)
+
+    def _coords(self, win: torch.Tensor, box: Box, a: float,
+                b: float) -> tuple[torch.Tensor, torch.Tensor]:
+        """(n, h, w) u / a and v / b: the rotation is applied to the box's row and column
+        offsets ((n, h) and (n, w), small), so the whole box costs two broadcast adds."""
         x0, y0, x1, y1 = box
-        dx = self.xs[x0:x1].view(1, 1, -1) - win[:, 0].view(-1, 1, 1)
-        dy = self.ys[y0:y1].view(1, -1, 1) - win[:, 1].view(-1, 1, 1)
-        c, s = torch.cos(win[:, 2]).view(-1, 1, 1), torch.sin(win[:, 2]).view(-1, 1, 1)
-        width = win[:, 3].view(-1, 1, 1)
-        return (c * dx + s * dy) / width, (c * dy - s * dx) / width
+        dx = self.xs[x0:x1] - win[:, 0:1]  # (n, w)
+        dy = self.ys[y0:y1] - win[:, 1:2]  # (n, h)
+        k = win[:, 3:4].reciprocal()
+        c, s = torch.cos(win[:, 2:3]) * k, torch.sin(win[:, 2:3]) * k
+        u = ((c / a) * dx).unsqueeze(1) + ((s / a) * dy).unsqueeze(2)
+        v = ((c / b) * dy).unsqueeze(2) - ((s / b) * dx).unsqueeze(1)
+        return u, v
 
     def inside(self, win: torch.Tensor, scale: float, box: Box | None = None) -> torch.Tensor:
         """(n, h, w) bool: the box's pixels inside each window times `scale` (box: the frame)."""
-        u, v = self.face_coords(win, box or (0, 0, *self.size))
-        a, b = AXES[0] * scale, AXES[1] * scale
-        return (u / a) ** 2 + (v / b) ** 2 <= 1.0
+        u, v = self._coords(win, box or (0, 0, *self.size), AXES[0] * scale, AXES[1] * scale)
+        return u.square_().add_(v.square_()) <= 1.0
 
     def moments(self, prob: torch.Tensor, win: torch.Tensor,
-                scale: float) -> tuple[Shape, torch.Tensor]:
-        """Moments of the (n, H, W) probability map inside each window: (Shape, (n,) mass)."""
+                scale: float) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor, torch.Tensor]:
+        """The face probability map (n, H, W) inside each window: its centroid (cx, cy, px),
+        its roll (the clockwise tilt of its long axis from the vertical) and its mass, (n,)
+        float64 each; NaN centroid and roll where the window holds no mass."""
         x0, y0, x1, y1 = box = self.reach(win, scale)
         masked = prob[:, y0:y1, x0:x1] * self.inside(win, scale, box)
-        m = moments_from_rows(row_table(masked, self.xp[x0:x1]), self.yp[y0:y1])
-        return shape_from_moments(m), m[:, 0, 0]
+        m = self._moments(masked, box)
+        cx, cy, theta = _centroid_theta(m, box)
+        r = theta + math.pi / 2  # theta = r - π/2 for a long axis leaning right by r
+        return cx, cy, torch.where(r > math.pi / 2, r - math.pi, r), m[:, 0, 0]
+
+    def _moments(self, weights: torch.Tensor, box: Box) -> torch.Tensor:
+        """(n, h, w) weights over the box -> (n, 3, 3) raw moments M[q, p] = Σ w · x^p · y^q
+        in the box's own coordinates (x, y from its corner: small powers, exact in float32)."""
+        x0, y0, x1, y1 = box
+        rows = (weights @ self.xl[: x1 - x0]).to(torch.float64)  # (n, h, 3)
+        return self.ylt[:, : y1 - y0] @ rows
 
     def eye_band(self, images: torch.Tensor, prob: torch.Tensor,
                  win: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
@@ -121,11 +136,11 @@ class WindowGeometry:
         skin = band * face
         level = (skin * luma).sum((1, 2)) / skin.sum((1, 2)).clamp_min(1e-6)
         dark = (level.view(-1, 1, 1) - luma).clamp_(min=0) * band
-        m = moments_from_rows(row_table(dark, self.xp[x0:x1]), self.yp[y0:y1])
+        _, _, theta = _centroid_theta(self._moments(dark, box), box)
         upper = face * ((v < 0) & ((u / AXES[0]) ** 2 + (v / AXES[1]) ** 2 <= 1.0))
         eyes_v = (dark * v).sum((1, 2)) / dark.sum((1, 2))
         upper_v = (upper * v).sum((1, 2)) / upper.sum((1, 2))
-        return shape_from_moments(m).theta, (eyes_v - upper_v).to(torch.float64)
+        return theta, (eyes_v - upper_v).to(torch.float64)
 
     def on_edge(self, win: torch.Tensor) -> torch.Tensor:
         """(n,) bool: the window reaches past the frame's edge (the face is cut)."""
@@ -133,3 +148,14 @@ class WindowGeometry:
         r = AXES[1] * win[:, 3]
         return ((win[:, 0] - r < 0) | (win[:, 0] + r > w) | (win[:, 1] - r < 0)
                 | (win[:, 1] + r > h))
+
+
+def _centroid_theta(m: torch.Tensor, box: Box) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
+    """(n, 3, 3) box moments M[q, p] -> centroid (frame px) and the major axis's angle from +x
+    towards +y (Eq. 5, 6); an empty box gives NaN (0 / 0)."""
+    area = m[:, 0, 0]
+    mx, my = m[:, 0, 1] / area, m[:, 1, 0] / area
+    mu20, mu02 = m[:, 0, 2] / area - mx * mx, m[:, 2, 0] / area - my * my
+    mu11 = m[:, 1, 1] / area - mx * my
+    theta = 0.5 * torch.atan2(2 * mu11, mu20 - mu02)
+    return mx + box[0], my + box[1], theta
