@@ -151,22 +151,27 @@ class FaceTracker:
         assert self._model is not None and self._window is not None
         t0 = time.perf_counter()
         geo, prob = self.geometry, self._model.probability(colours)
-        win = window_tensor([self._window] * len(frames))
-        cx, cy, _, mass = geo.moments(prob, win, BROAD)
-        win[:, 0], win[:, 1] = _keep(cx, win[:, 0]), _keep(cy, win[:, 1])
+        # the windows as Python lists: each pass reads its moments back once and does the
+        # per-window arithmetic in floats (a torch op per scalar cost more than the pass)
+        start = self._window
+        wins = [[start.cx, start.cy, start.roll, start.width] for _ in frames]
+        for w, (cx, cy, _, _) in zip(wins, geo.window_moments(prob, wins, BROAD), strict=True):
+            w[0], w[1] = _kept(cx, w[0]), _kept(cy, w[1])
         for _ in range(ITERATIONS):
-            cx, cy, roll, mass = geo.moments(prob, win, 1.0)
-            moved = win[:, :3].clone()
-            win[:, 0], win[:, 1] = _keep(cx, win[:, 0]), _keep(cy, win[:, 1])
-            win[:, 2] = _keep(roll, win[:, 2])
-            if _settled(moved, win):  # a fixed point: more passes give the same window
-                break
+            found, moved = geo.window_moments(prob, wins, 1.0), [0.0, 0.0]
+            for w, (cx, cy, roll, _) in zip(wins, found, strict=True):
+                new = _kept(cx, w[0]), _kept(cy, w[1]), _kept(roll, w[2])
+                moved[0] = max(moved[0], abs(new[0] - w[0]), abs(new[1] - w[1]))
+                moved[1] = max(moved[1], abs(new[2] - w[2]))
+                w[:3] = new
+            if moved[0] <= SETTLED[0] and moved[1] <= SETTLED[1]:
+                break  # a fixed point: more passes give the same windows
+        mass = [f[3] for f in found]
+        win = window_tensor([Window(*w) for w in wins])
         eye, drop = geo.eye_band(images, prob, win)
-        eye = _keep(eye, win[:, 2])
-        eye = torch.where((eye - win[:, 2]).abs() <= EYE_AGREES, eye, win[:, 2])
-        rolls = (0.5 * (win[:, 2] + eye)).tolist()
+        rolls = [_eye_roll(w[2], e) for w, e in zip(wins, eye.tolist(), strict=True)]
         drops = drop.tolist()
-        density = (mass / window_area(self._window.width)).tolist()
+        density = [m / window_area(self._window.width) for m in mass]
         if self._density == 0.0:  # the first frame of a new face: its density is the norm
             self._density = max(density[0], 1e-6)
         edge = geo.on_edge(win).tolist()
@@ -276,15 +281,17 @@ def _adopt(box: Box, window: Window | None) -> Window:
     return Window(window.cx, window.cy, window.roll, box.width)
 
 
-def _keep(new: torch.Tensor, old: torch.Tensor) -> torch.Tensor:
+def _kept(new: float, old: float) -> float:
     """`new` where it is finite (the window held some face), else `old`."""
-    return torch.where(torch.isfinite(new), new.to(old.dtype), old)
+    return new if math.isfinite(new) else old
 
 
-def _settled(before: torch.Tensor, after: torch.Tensor) -> bool:
-    """Whether no window of the batch moved by more than SETTLED (px, rad) in a pass."""
-    step = (after[:, :3] - before).abs().amax(0).tolist()
-    return step[0] <= SETTLED[0] and step[1] <= SETTLED[0] and step[2] <= SETTLED[1]
+def _eye_roll(roll: float, eye: float) -> float:
+    """The roll: the mean of the outline's and the eye line's where they agree (the eye line
+    within EYE_AGREES), else the outline's."""
+    if not math.isfinite(eye) or abs(eye - roll) > EYE_AGREES:
+        return roll
+    return 0.5 * (roll + eye)
 
 
 def _asin(x: float) -> float:

@@ -68,15 +68,7 @@ class WindowGeometry:
 
     def reach(self, win: torch.Tensor, scale: float) -> Box:
         """The pixels every window of the batch (times `scale`) can touch, in the frame."""
-        w, h = self.size
-        r = AXES[1] * scale * win[:, 3:4]
-        # one read-back of the four bounds (four .item() calls cost more than the maths)
-        lo, hi = (win[:, :2] - r).amin(0), (win[:, :2] + r).amax(0)
-        (lx, ly), (hx, hy) = lo.tolist(), hi.tolist()
-        x0, y0 = max(0, min(w - 1, math.floor(lx))), max(0, min(h - 1, math.floor(ly)))
-        x1 = max(x0 + 1, min(w, math.ceil(hx) + 1))
-        y1 = max(y0 + 1, min(h, math.ceil(hy) + 1))
-        return x0, y0, x1, y1
+        return self._reach(win.tolist(), scale)
 
     def face_coords(self, win: torch.Tensor, box: Box) -> tuple[torch.Tensor, torch.Tensor]:
         """(n, h, w) u and v of the box's pixels in each window's upright frame (face widths)."""
@@ -100,17 +92,34 @@ class WindowGeometry:
         u, v = self._coords(win, box or (0, 0, *self.size), AXES[0] * scale, AXES[1] * scale)
         return u.square_().add_(v.square_()) <= 1.0
 
-    def moments(self, prob: torch.Tensor, win: torch.Tensor,
-                scale: float) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor, torch.Tensor]:
-        """The face probability map (n, H, W) inside each window: its centroid (cx, cy, px),
-        its roll (the clockwise tilt of its long axis from the vertical) and its mass, (n,)
-        float64 each; NaN centroid and roll where the window holds no mass."""
-        x0, y0, x1, y1 = box = self.reach(win, scale)
-        masked = prob[:, y0:y1, x0:x1] * self.inside(win, scale, box)
-        m = self._moments(masked, box)
-        cx, cy, theta = _centroid_theta(m, box)
-        r = theta + math.pi / 2  # theta = r - π/2 for a long axis leaning right by r
-        return cx, cy, torch.where(r > math.pi / 2, r - math.pi, r), m[:, 0, 0]
+    def window_moments(self, prob: torch.Tensor, wins: list[list[float]],
+                       scale: float) -> list[tuple[float, float, float, float]]:
+        """The face probability map (n, H, W) inside each window [cx, cy, roll, width] times
+        `scale`: its centroid (px), its roll (the clockwise tilt of its long axis from the
+        vertical) and its mass; NaN centroid and roll where the window holds no mass."""
+        x0, y0, x1, y1 = box = self._reach(wins, scale)
+        a, b = AXES[0] * scale, AXES[1] * scale
+        rot = [(cx, cy, math.cos(r) / (a * w), math.sin(r) / (a * w), math.cos(r) / (b * w),
+                math.sin(r) / (b * w)) for cx, cy, r, w in wins]
+        p = torch.tensor(rot, dtype=torch.float32)
+        dx = self.xs[x0:x1] - p[:, 0:1]  # (n, w)
+        dy = self.ys[y0:y1] - p[:, 1:2]  # (n, h)
+        u = (p[:, 2:3] * dx).unsqueeze(1) + (p[:, 3:4] * dy).unsqueeze(2)
+        v = (p[:, 4:5] * dy).unsqueeze(2) - (p[:, 5:6] * dx).unsqueeze(1)
+        masked = prob[:, y0:y1, x0:x1] * (u.square_().add_(v.square_()) <= 1.0)
+        return [_shape(m, box) for m in self._moments(masked, box).tolist()]
+
+    def _reach(self, wins: list[list[float]], scale: float) -> Box:
+        """`reach` for windows given as lists [cx, cy, roll, width]."""
+        w, h = self.size
+        r = [AXES[1] * scale * win[3] for win in wins]
+        lx = min(win[0] - q for win, q in zip(wins, r, strict=True))
+        ly = min(win[1] - q for win, q in zip(wins, r, strict=True))
+        hx = max(win[0] + q for win, q in zip(wins, r, strict=True))
+        hy = max(win[1] + q for win, q in zip(wins, r, strict=True))
+        x0, y0 = max(0, min(w - 1, math.floor(lx))), max(0, min(h - 1, math.floor(ly)))
+        x1, y1 = max(x0 + 1, min(w, math.ceil(hx) + 1)), max(y0 + 1, min(h, math.ceil(hy) + 1))
+        return x0, y0, x1, y1
 
     def _moments(self, weights: torch.Tensor, box: Box) -> torch.Tensor:
         """(n, h, w) weights over the box -> (n, 3, 3) raw moments M[q, p] = Σ w · x^p · y^q
@@ -159,3 +168,15 @@ def _centroid_theta(m: torch.Tensor, box: Box) -> tuple[torch.Tensor, torch.Tens
     mu11 = m[:, 1, 1] / area - mx * my
     theta = 0.5 * torch.atan2(2 * mu11, mu20 - mu02)
     return mx + box[0], my + box[1], theta
+
+
+def _shape(m: list[list[float]], box: Box) -> tuple[float, float, float, float]:
+    """One window's box moments M[q][p] -> centroid (frame px), roll, mass (Eq. 5, 6)."""
+    area = m[0][0]
+    if not area > 0:
+        return math.nan, math.nan, math.nan, 0.0
+    mx, my = m[0][1] / area, m[1][0] / area
+    mu20, mu02 = m[0][2] / area - mx * mx, m[2][0] / area - my * my
+    mu11 = m[1][1] / area - mx * my
+    r = 0.5 * math.atan2(2 * mu11, mu20 - mu02) + math.pi / 2  # θ = r − π/2, leaning right by r
+    return mx + box[0], my + box[1], r - math.pi if r > math.pi / 2 else r, area
