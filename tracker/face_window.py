@@ -10,8 +10,9 @@ roll. Its coordinates in the head's upright frame, in face widths, are
 for dx, dy from the centre. Each measure reads only the batch's reach of the windows (the
 box every window of the batch can touch), so its cost follows the face's size, not the frame's.
 
-- `moments`: the raw moments of the face probability map inside each window (tracker.moments:
-  two matrix products), giving the centroid and the orientation of the face (Eq. 5, 6).
+- `window_moments`: the raw moments of the face probability map inside each window (two
+  matrix products, in the box's own coordinates), giving the centroid and the orientation of
+  the face (Eq. 5, 6); read back once per pass, the per-window arithmetic is in floats.
 - `eye_band`: the dark pixels (eyes, brows) in the band of the face just above its centroid:
   their orientation (the skin's outline leans with a turned or nodding head, the neck, a
   shaded cheek; the eyes lie on the line the reference's roll is measured on) and their
