@@ -29,11 +29,11 @@ class MeasurementTable:
         self._csv.writerow(COLUMNS)
 
     def write(self, obs: Observation) -> None:
-        if not obs.found:
+        raw, val = obs.raw, obs.values  # a found observation carries both
+        if not obs.found or raw is None or val is None:
             self._csv.writerow([obs.frame, f"{obs.t:.4f}", 0, obs.area] + [""] * 18)
         else:
             turn = _deg(obs.turn) if obs.calibrated else ""
-            raw, val = obs.raw, obs.values
             nodded = bool(obs.mask[49])  # the face method sets BAP 50
             self._csv.writerow([
                 obs.frame, f"{obs.t:.4f}", 1, obs.area, f"{obs.cx:.2f}", f"{obs.cy:.2f}",

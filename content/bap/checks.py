@@ -38,7 +38,7 @@ def file_warnings(header: BapHeader, masks: np.ndarray, numbers: np.ndarray,
     if unit == "standard" and header.version == "3.2" and _looks_vreng(masks, values, comments):
         found.append("this looks like a VREng-authored 3.2 file: VREng reads 3.2 values in its "
                      "own unit (1e5 = 180 degrees); if so, read it with unit='vreng'")
-    used = masks.any(axis=0)
+    used = np.asarray(masks.any(axis=0))
     sweep = _old_vreng_sweep(header.name, np.flatnonzero(values.any(axis=0)) + 1)
     if layout == "standard" and sweep:
         found.append(sweep)

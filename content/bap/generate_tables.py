@@ -86,10 +86,10 @@ def main() -> int:
     with open(SPEC / "bap_legacy_layouts.csv", newline="") as f:
         legacy = list(csv.DictReader(f))
     with open(HERE / "legacy_layouts.csv", "w", newline="") as f:
-        w = csv.writer(f, lineterminator="\n")
-        w.writerow(["layout", "index", "name", "standard_number", "source"])
+        out = csv.writer(f, lineterminator="\n")
+        out.writerow(["layout", "index", "name", "standard_number", "source"])
         for r in legacy:
-            w.writerow([layout_key(r["layout"]), r["index"], r["name"], r["standard_number"],
+            out.writerow([layout_key(r["layout"]), r["index"], r["name"], r["standard_number"],
                         r["layout"]])
     print(f"wrote {len(rows)} BAPs and {len(legacy)} legacy entries into {HERE}")
     return 0

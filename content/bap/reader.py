@@ -174,8 +174,10 @@ class BapFrameReader(Iterator[BapFrame]):
             bits = np.array([t == "1" for t in mask_tokens], dtype=bool)
         count = len(bits)
         if count not in MASK_LENGTHS:
-            fap = (f"; with version {self.header.version} this is a .fap (face animation) "
-                   "file, not a BAP file" if count == FAP_MASK_LENGTH and self._is_fap() else "")
+            header = self.header
+            fap = (f"; with version {header.version} this is a .fap (face animation) file, "
+                   "not a BAP file" if count == FAP_MASK_LENGTH and header is not None
+                   and self._is_fap() else "")
             raise ParseError(f"{where}: the mask line has {count} tokens; expected 186 or "
                              f"296{fap}", self.file, m_no, 1)
         if self.nbaps is not None and count != self.nbaps:
