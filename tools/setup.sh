@@ -69,6 +69,7 @@ case "$job" in
       npm install -q --prefix .node --no-audit --no-fund --save-exact "$gltf_validator" >/dev/null
     fi
     .venv/bin/ruff check .
+    bash tools/typecheck.sh  # mypy on the whole package
     exec .venv/bin/python -m pytest -q "$@" ;;
   *)
     echo "usage: bash tools/setup.sh run|test" >&2; exit 2 ;;
