@@ -12,12 +12,12 @@ from __future__ import annotations
 
 import argparse
 import os
-import time
 import warnings
 from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
+from timing import best
 
 import snhc
 from snhc.engine.bvh.reader import parse_bvh
@@ -25,15 +25,6 @@ from snhc.engine.bvh.retarget import retarget
 
 DATA = Path(os.environ.get("SNHC_SHARED_DATA", Path(__file__).resolve().parents[2] / "shared"
                            / "data"))
-
-
-def best(fn, runs: int) -> float:
-    times = []
-    for _ in range(runs):
-        start = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - start)
-    return min(times)
 
 
 def main() -> None:

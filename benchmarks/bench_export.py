@@ -12,12 +12,12 @@ from __future__ import annotations
 import argparse
 import os
 import tempfile
-import time
 import warnings
 from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
+from timing import best
 
 import snhc
 from snhc.content.bap import BapClip
@@ -30,15 +30,6 @@ def tiled(clip: BapClip, repeat: int) -> BapClip:
     return replace(clip, values=np.tile(clip.values, (repeat, 1)),
                    masks=np.tile(clip.masks, (repeat, 1)),
                    frame_numbers=np.arange(clip.num_frames * repeat))
-
-
-def best(fn, runs: int) -> float:
-    times = []
-    for _ in range(runs):
-        start = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - start)
-    return min(times)
 
 
 def main() -> None:

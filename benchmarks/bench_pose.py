@@ -12,13 +12,12 @@ from __future__ import annotations
 import argparse
 import csv
 import os
-import time
-from collections.abc import Callable
 from pathlib import Path
 
 os.environ.setdefault("OMP_NUM_THREADS", "1")
 
 import numpy as np  # noqa: E402
+from timing import best  # noqa: E402
 
 from snhc.content.bap import read_bap  # noqa: E402
 from snhc.content.model import Body, Joint  # noqa: E402
@@ -48,17 +47,6 @@ def body(kind: str) -> Body:
     return Body(kind, joints, [], [])
 
 
-def best_of(fn: Callable[[], object], repeat: int) -> float:
-    """Best wall time of `repeat` calls, seconds (the least disturbed run on a shared machine)."""
-    fn()  # warm up
-    times = []
-    for _ in range(repeat):
-        start = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - start)
-    return min(times)
-
-
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeat", type=int, default=30)
@@ -66,10 +54,13 @@ def main() -> None:
     clip = read_bap(DATA / "bap" / "epfl_1998" / "applause.bap")
     print(f"numpy {np.__version__}, OMP_NUM_THREADS={os.environ['OMP_NUM_THREADS']}, "
           f"clip {clip.name} ({clip.num_frames} frames @ {clip.fps:g} fps), best of {args.repeat}")
+    def timed(fn) -> float:  # best of --repeat calls after one warm-up call
+        return best(fn, args.repeat, warm_up=True)
+
     for kind in ("hanim", "nancy"):
         graph = JointGraph.from_body(body(kind))
         joints = len(graph.names)
-        t_bind = best_of(lambda g=graph: ClipBinding(clip, g), args.repeat)
+        t_bind = timed(lambda g=graph: ClipBinding(clip, g))
         binding = ClipBinding(clip, graph)
         print(f"\n{kind}: {joints} joints, {len(graph.levels)} depth levels, "
               f"{graph.slots.shape[1]} BAP slots per joint; bind clip {t_bind * 1e3:.2f} ms")
@@ -77,11 +68,11 @@ def main() -> None:
             times = np.linspace(0.0, binding.duration, count, endpoint=False)
             pose = binding.sample(times, loop=True)
             si = np.tile(clip.si_values()[20], (count, 1))
-            t_fk = best_of(lambda p=pose, g=graph: forward_kinematics(g, p), args.repeat)
+            t_fk = timed(lambda p=pose, g=graph: forward_kinematics(g, p))
             world = forward_kinematics(graph, pose)
-            t_skin = best_of(lambda w=world, g=graph: skinning_matrices(g, w), args.repeat)
-            t_sample = best_of(lambda b=binding, t=times: b.sample(t, loop=True), args.repeat)
-            t_values = best_of(lambda g=graph, v=si: pose_from_values(g, v), args.repeat)
+            t_skin = timed(lambda w=world, g=graph: skinning_matrices(g, w))
+            t_sample = timed(lambda b=binding, t=times: b.sample(t, loop=True))
+            t_values = timed(lambda g=graph, v=si: pose_from_values(g, v))
             total = t_sample + t_fk + t_skin
             print(f"  {count:5d} characters: FK {t_fk * 1e3:8.3f} ms = {t_fk / count * 1e6:7.2f} "
                   f"us/char-frame | sample {t_sample * 1e3:7.3f} ms = "

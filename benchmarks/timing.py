@@ -1,0 +1,19 @@
+"""The one timing rule the benchmarks share: the best of several runs (on a shared machine the
+least disturbed run is the closest to the code's own cost)."""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+
+
+def best(fn: Callable[[], object], runs: int, warm_up: bool = False) -> float:
+    """Best wall time of `runs` calls of `fn`, in seconds (one untimed call first if asked)."""
+    if warm_up:
+        fn()
+    times = []
+    for _ in range(runs):
+        start = time.perf_counter()
+        fn()
+        times.append(time.perf_counter() - start)
+    return min(times)
