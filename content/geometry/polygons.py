@@ -64,6 +64,18 @@ def _project_2d(pts: np.ndarray) -> np.ndarray:
     return np.stack([pts @ u, pts @ v], axis=1)
 
 
+
+def _plane_axes(normal: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """In-plane axes (u, v) of polygons with these (K, 3) Newell normals, and which are flat
+    (no normal: their points are taken as they are), as `_project_2d` makes them for one."""
+    length = np.linalg.norm(normal, axis=1)
+    flat = length < 1e-30
+    n = normal / np.where(flat, 1.0, length)[:, None]
+    helper = np.where((np.abs(n[:, 0]) < 0.9)[:, None], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0])
+    u = np.cross(helper, n)
+    u /= np.where(flat, 1.0, np.linalg.norm(u, axis=1))[:, None]
+    return u, np.cross(n, u), flat
+
 def _cross2(o: np.ndarray, a: np.ndarray, b: np.ndarray):
     """The turn o → a → b (> 0: counter-clockwise), for points (2,) or rows of points (Q, 2)."""
     return (a[..., 0] - o[..., 0]) * (b[..., 1] - o[..., 1]) - (a[..., 1] - o[..., 1]) * (
@@ -97,13 +109,7 @@ def triangulate_quads(points: np.ndarray) -> np.ndarray:
     nx, ny, nz = nxt[..., 0], nxt[..., 1], nxt[..., 2]
     terms = [(y - ny) * (z + nz), (z - nz) * (x + nx), (x - nx) * (y + ny)]
     normal = np.stack([((a[:, 0] + a[:, 1]) + a[:, 2]) + a[:, 3] for a in terms], axis=1)
-    length = np.linalg.norm(normal, axis=1)
-    flat = length < 1e-30
-    n = normal / np.where(flat, 1.0, length)[:, None]
-    helper = np.where((np.abs(n[:, 0]) < 0.9)[:, None], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0])
-    u = np.cross(helper, n)
-    u /= np.where(flat, 1.0, np.linalg.norm(u, axis=1))[:, None]
-    v = np.cross(n, u)
+    u, v, flat = _plane_axes(normal)
     p2 = np.stack([(pts @ u[:, :, None])[..., 0], (pts @ v[:, :, None])[..., 0]], axis=2)
     p2[flat] = pts[flat][..., :2]
     scale = np.maximum(np.ptp(p2, axis=1).max(axis=1), 1e-30)
@@ -196,13 +202,7 @@ def _project_all(pts: np.ndarray, nxt: np.ndarray, starts: np.ndarray, lengths: 
     nx, ny, nz = pts[nxt].T
     terms = np.stack([(y - ny) * (z + nz), (z - nz) * (x + nx), (x - nx) * (y + ny)], axis=1)
     normal = np.add.reduceat(terms, starts, axis=0)
-    length = np.linalg.norm(normal, axis=1)
-    flat = length < 1e-30
-    n = normal / np.where(flat, 1.0, length)[:, None]
-    helper = np.where((np.abs(n[:, 0]) < 0.9)[:, None], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0])
-    u = np.cross(helper, n)
-    u /= np.where(flat, 1.0, np.linalg.norm(u, axis=1))[:, None]
-    v = np.cross(n, u)
+    u, v, flat = _plane_axes(normal)
     u, v = np.repeat(u, lengths, axis=0), np.repeat(v, lengths, axis=0)
     return np.stack([np.sum(pts * u, axis=1), np.sum(pts * v, axis=1)], axis=1), flat
 
