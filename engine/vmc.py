@@ -25,8 +25,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from snhc.engine.bvh.rotations import to_quaternion
 from snhc.content.errors import ConfigError, OutputError
+from snhc.engine.bvh.rotations import to_quaternion
 from snhc.engine.ecs import World
 from snhc.engine.pose import JointGraph
 from snhc.engine.scene import Skeleton
