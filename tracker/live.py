@@ -11,6 +11,7 @@ so the engine can discover and list the plugin for free.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import threading
 import time
@@ -41,7 +42,7 @@ class TrackerSource(LiveSource):
     def __init__(self, spec: str | int = "0", *, config: TrackerConfig | None = None,
                  out: str | Path | None = None, debug_video: str | Path | None = None,
                  csv: str | Path | None = None, start_frame: int = 0,
-                 realtime: bool = True, method: str = "auto") -> None:
+                 realtime: bool = True, method: str = "auto", own_size: bool = False) -> None:
         from snhc.tracker.capture import DEFAULT_SIZE, VideoSource
 
         self.spec = parse_spec(spec)
@@ -52,6 +53,7 @@ class TrackerSource(LiveSource):
         super().__init__(fps=self._source.fps, name=f"tracker: {self._source.name}")
         self.out, self.debug_video, self.csv = out, debug_video, csv
         self.method = method  # auto, background or face
+        self.own_size = own_size  # analyse at the chosen method's own size (no size asked)
         self.realtime = realtime  # play a file at its own speed (False: as fast as it tracks)
         self.report: TrackReport | None = None
         self.choice: Choice | None = None
@@ -113,7 +115,7 @@ class TrackerSource(LiveSource):
     def _run(self) -> None:
         import torch
 
-        from snhc.tracker.method import choose_method, make_tracker
+        from snhc.tracker.method import choose_method, make_tracker, method_size
         from snhc.tracker.pipeline import TrackerConfig
         from snhc.tracker.session import run_tracking
 
@@ -125,6 +127,10 @@ class TrackerSource(LiveSource):
             if self._stop.is_set():
                 return
             self.choice = choose_method(self._source, config, self.method)
+            if self.own_size:  # frames still to come are resized as they are delivered
+                config = self.config = dataclasses.replace(
+                    config, size=method_size(self.choice.method))
+                self._source.size = config.size
             self.tracker = make_tracker(self.choice, config)
             self._learning, self._asked = None, set()
             self.report = run_tracking(self._source, self.tracker, out=self.out,

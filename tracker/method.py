@@ -38,6 +38,19 @@ class Choice:
         return f"method: {self.method} ({self.reason})"
 
 
+def method_size(method: str) -> tuple[int, int]:
+    """The analysis size a method is made and evaluated for (when none is asked for)."""
+    from snhc.tracker.capture import DEFAULT_SIZE
+
+    if method == "face":
+        try:
+            from snhc.tracker.face import SIZE
+        except ImportError:  # not installed: make_tracker says so in one line
+            return DEFAULT_SIZE
+        return SIZE
+    return DEFAULT_SIZE
+
+
 def face_tracker_class() -> type | None:
     """The face method's tracker, or None where it is not installed."""
     try:

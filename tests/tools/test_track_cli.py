@@ -304,7 +304,8 @@ def test_play_shows_the_face_method_live_in_a_window(data_file, tmp_path):
     done = subprocess.run(
         ["xvfb-run", "-a", "-s", "-screen 0 800x600x24", sys.executable, "-m", "snhc.tools.cli",
          "track", str(data_file("video/headtrackr/capture4.mp4")), "--play",
-         "--reference-frames", "30", "--out", str(bap), "--quit-after", "10", "-v"],
+         "--reference-frames", "30", "--out", str(bap), "--quit-after", "10", "-v",
+         "--debug-video", str(tmp_path / "live.mp4")],
         env={**os.environ, "OMP_NUM_THREADS": "1"}, capture_output=True, text=True, timeout=120)
     assert done.returncode == 0, done.stdout + done.stderr
     assert "method: face (the reference frames 0-29 are not an empty scene" in done.stdout
@@ -313,6 +314,7 @@ def test_play_shows_the_face_method_live_in_a_window(data_file, tmp_path):
     assert steps[0] == "learning the empty scene: step out of view - 2 s", steps
     assert "face found" in steps
     assert len(read_bap(bap, lenient=True).frame_numbers) > 10
+    assert _frame_width(tmp_path / "live.mp4") == 640  # the face method's own 320x240, drawn x2
 
 
 def _frame_width(path) -> int:

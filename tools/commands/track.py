@@ -91,19 +91,6 @@ def _config(args: argparse.Namespace):
         raise ConfigError(f"--{name.replace('_', '-')} {getattr(exc, 'reason', exc)}") from None
 
 
-def _method_size(method: str) -> tuple[int, int]:
-    """The analysis size a method is made and evaluated for (no --size given)."""
-    from snhc.tracker.capture import DEFAULT_SIZE
-
-    if method == "face":
-        try:
-            from snhc.tracker.face import SIZE
-        except ImportError:  # not installed: make_tracker says so in one line
-            return DEFAULT_SIZE
-        return SIZE
-    return DEFAULT_SIZE
-
-
 def _spec(args: argparse.Namespace) -> str | int:
     if args.camera is not None:
         raise ConfigError("--camera N is now --device N (the input device; render's --camera "
@@ -143,7 +130,7 @@ def run(args: argparse.Namespace) -> int:
     import torch
 
     from snhc.tracker.capture import VideoSource
-    from snhc.tracker.method import choose_method, make_tracker
+    from snhc.tracker.method import choose_method, make_tracker, method_size
     from snhc.tracker.session import run_tracking
 
     torch.set_num_threads(1)
@@ -158,7 +145,7 @@ def run(args: argparse.Namespace) -> int:
         source.close()
         raise
     if args.size is None:  # the held reference frames are resized as they are delivered
-        config = dataclasses.replace(config, size=_method_size(choice.method))
+        config = dataclasses.replace(config, size=method_size(choice.method))
         source.size = config.size
     if not args.quiet:
         print(choice.line(), flush=True)
@@ -199,13 +186,15 @@ def _play(args, spec, config, out: Path | None) -> int:
     from snhc.engine.vmc import vmc_systems
     from snhc.engine.windowed import NO_DISPLAY, has_display, play_window
     from snhc.tracker.live import TrackerSource
+    from snhc.tracker.method import method_size
 
     if not has_display():
         raise SnhcError(NO_DISPLAY + "; or track to a file: snhc track VIDEO --out head.bap")
-    if args.size is None and args.method != "auto":  # auto decides later, at 160x120
-        config = dataclasses.replace(config, size=_method_size(args.method))
+    if args.size is None and args.method != "auto":  # auto: the source sizes after its choice
+        config = dataclasses.replace(config, size=method_size(args.method))
     source = TrackerSource(spec, config=config, out=out, debug_video=args.debug_video,
-                           csv=args.csv, start_frame=args.start, method=args.method)
+                           csv=args.csv, start_frame=args.start, method=args.method,
+                           own_size=args.size is None)
     body, warnings = load_body(args.body)
     for w in warnings:
         print(f"warning: {w}")
