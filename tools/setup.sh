@@ -14,6 +14,7 @@ if ! "$python" -c 'import sys; sys.exit(sys.version_info < (3, 11))' 2>/dev/null
   exit 1
 fi
 
+sudo_cmd=""; [ "$(id -u)" -eq 0 ] || sudo_cmd="sudo"
 need_apt=()
 "$python" -c 'import ensurepip, venv' 2>/dev/null || need_apt+=(python3-venv)
 # libopenal1: pyglet's audio output for `play --audio` (without it the soundtrack plays silent)
@@ -25,7 +26,6 @@ done
 want_osmesa=0
 dpkg -s libosmesa6 >/dev/null 2>&1 || want_osmesa=1
 if [ ${#need_apt[@]} -gt 0 ] || [ "$want_osmesa" -eq 1 ]; then
-  sudo_cmd=""; [ "$(id -u)" -eq 0 ] || sudo_cmd="sudo"
   $sudo_cmd apt-get update -qq
   if [ "$want_osmesa" -eq 1 ] && apt-cache show libosmesa6 >/dev/null 2>&1; then
     need_apt+=(libosmesa6)
@@ -61,7 +61,6 @@ case "$job" in
     gltf_validator="gltf-validator@2.0.0-dev.3.10"
     if [ ! -f .node/node_modules/gltf-validator/package.json ]; then
       if ! command -v npm >/dev/null 2>&1; then
-        sudo_cmd=""; [ "$(id -u)" -eq 0 ] || sudo_cmd="sudo"
         $sudo_cmd apt-get update -qq
         DEBIAN_FRONTEND=noninteractive $sudo_cmd apt-get install -y -qq nodejs npm >/dev/null
       fi
