@@ -110,12 +110,11 @@ def c(name: str) -> np.ndarray:
 
 
 def torso_pieces() -> list[Piece]:
-    keys = [(y, x, z, a, b) for y, x, z, a, b in TORSO]
     out = []
     for seg, joint, lo, hi in TORSO_PIECES:
         overlap = 0.0 if seg == "pelvis" else 0.02
         caps = (0.6 if seg == "pelvis" else 0.3, 0.3)
-        mesh = loft(Y, X, keys, lo, hi, m=26, step=0.025, power=2.3, overlap=overlap,
+        mesh = loft(Y, X, TORSO, lo, hi, m=26, step=0.025, power=2.3, overlap=overlap,
                     caps=caps)
         out.append(Piece(seg, joint, [("trousers" if seg == "pelvis" else "shirt", mesh)]))
     return out
@@ -216,9 +215,7 @@ def left_leg() -> list[Piece]:
               Piece("l_calf", "l_knee", [("trousers", calf)])]
     for seg, joint, lo, hi in SHOE_PIECES:
         ends = (0.9 if seg == "hindfoot" else 0.3, 0.9 if seg == "forefoot" else 0.3)
-        keys = [(z, x, y, a, b) for z, x, y, a, b in SHOE]
-        overlap = 0.012
-        mesh = loft(Z, X, keys, lo, hi, m=14, step=0.02, power=2.6, overlap=overlap, caps=ends)
+        mesh = loft(Z, X, SHOE, lo, hi, m=14, step=0.02, power=2.6, overlap=0.012, caps=ends)
         pieces.append(Piece(f"l_{seg}", f"l_{joint}", [("shoes", mesh)]))
     return pieces
 
