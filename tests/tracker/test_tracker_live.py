@@ -8,6 +8,14 @@ from snhc.content.bap import read_bap
 from snhc.tracker.live import TrackerSource, parse_spec
 
 
+def _run(source: TrackerSource) -> None:
+    """Track the whole video in the source's thread; the run must end without an error."""
+    source.start()
+    assert source.wait(timeout=120)
+    source.close()
+    assert source.error is None, source.error
+
+
 def test_importing_the_plugin_does_not_import_torch():
     code = ("import sys, snhc.tracker.live, snhc.engine.sources as s; "
             "assert s.source_class('tracker') is snhc.tracker.live.TrackerSource; "
@@ -25,10 +33,7 @@ def test_tracker_thread_pushes_head_baps(wallflower_clip, tmp_path):
                            realtime=False)
     assert source.duration is None and source.fps == 15
     assert source.newest() is None
-    source.start()
-    assert source.wait(timeout=120)
-    source.close()
-    assert source.error is None, source.error
+    _run(source)
     newest = source.newest()
     assert newest is not None and newest.mask[47] and newest.mask[48]
     clip = read_bap(tmp_path / "live.bap")
@@ -54,10 +59,7 @@ def test_the_status_says_what_the_tracker_needs_then_what_it_sees(wallflower_cli
     source = TrackerSource(str(wallflower_clip(622, 700)), realtime=False,
                            config=TrackerConfig(reference_frames=15))
     assert source.status == "starting"
-    source.start()
-    assert source.wait(timeout=120)
-    source.close()
-    assert source.error is None, source.error
+    _run(source)
     assert source.choice.method == "background"
     steps = source.statuses
     assert steps[0] == "learning the empty scene: step out of view - 1 s"
@@ -84,10 +86,7 @@ def test_b_learns_the_empty_scene_again_and_n_takes_a_neutral(wallflower_clip):
         push(obs)
 
     push, source._push = source._push, press
-    source.start()
-    assert source.wait(timeout=120)
-    source.close()
-    assert source.error is None, source.error
+    _run(source)
     assert source.report.reference_frames == 100  # the first phase and the new one
     assert neutral == [None]  # the Default Ratio is being measured again
     assert source.tracker.default_ratio is not None
@@ -131,10 +130,7 @@ def test_a_webcam_user_gets_the_face_method_live(data_file):
 
         pytest.skip("the face method is not installed")
     source = TrackerSource(str(data_file("video/headtrackr/capture4.mp4")), realtime=False)
-    source.start()
-    assert source.wait(timeout=120)
-    source.close()
-    assert source.error is None, source.error
+    _run(source)
     assert source.choice.method == "face"
     steps = source.statuses
     assert steps[0].startswith("learning the empty scene")  # auto looks before it chooses
