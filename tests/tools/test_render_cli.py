@@ -8,16 +8,6 @@ import pytest
 from snhc.tools.cli import main
 
 
-@pytest.fixture
-def applause(data_file):
-    return str(data_file("bap/epfl_1998/applause.bap"))
-
-
-@pytest.fixture
-def nancy(data_file):
-    return str(data_file("vrml/nancy_3name3d_v1.2b.wrl"))
-
-
 def not_empty(rgb: np.ndarray) -> bool:
     """More than a flat background: the body is drawn."""
     return rgb.reshape(-1, 3).std(axis=0).max() > 10

@@ -12,16 +12,6 @@ import pytest
 from snhc.tools.cli import main
 
 
-@pytest.fixture
-def applause(data_file):
-    return str(data_file("bap/epfl_1998/applause.bap"))
-
-
-@pytest.fixture
-def nancy(data_file):
-    return str(data_file("vrml/nancy_3name3d_v1.2b.wrl"))
-
-
 # -- nothing lost, nothing half-written, every mistake one line -------------------------------
 def bap_with_fps(path, fps: str):
     """Three frames of one shoulder BAP at the header's frame rate `fps`."""
