@@ -26,9 +26,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from snhc.content.errors import ConfigError, OutputError
-from snhc.engine.bvh.rotations import to_quaternion
 from snhc.engine.ecs import World
 from snhc.engine.pose import JointGraph
+from snhc.engine.pose.quat import from_matrix
 from snhc.engine.scene import Skeleton
 
 DEFAULT_PORT = 39539  # the VMC protocol's usual receiver port
@@ -102,7 +102,7 @@ def parse_target(text: str) -> tuple[str, int]:
 def to_unity(rotation: np.ndarray, position: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """H-Anim (..., 3, 3) rotation and (..., 3) position -> Unity quaternion (..., 4) as
     (x, y, z, w) and position: X mirrored (module docstring)."""
-    w, x, y, z = np.moveaxis(to_quaternion(rotation), -1, 0)
+    w, x, y, z = np.moveaxis(from_matrix(rotation), -1, 0)
     return np.stack([x, -y, -z, w], axis=-1), position @ MIRROR
 
 

@@ -119,7 +119,7 @@ def _motion(bvh: Bvh, fps: float | None) -> tuple[np.ndarray, np.ndarray, float]
     i0 = np.minimum(np.floor(position).astype(np.intp), max(bvh.num_frames - 2, 0))
     i1 = np.minimum(i0 + 1, bvh.num_frames - 1)
     alpha = (position - i0)[:, None]
-    q = rot.to_quaternion(local)
+    q = quat.from_matrix(local)
     local = quat.to_matrix(quat.slerp(q[i0], q[i1], alpha))
     trans = (1 - alpha[..., None]) * trans[i0] + alpha[..., None] * trans[i1]
     return local, trans, float(fps)

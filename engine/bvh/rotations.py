@@ -103,27 +103,3 @@ def twist_angle(m: np.ndarray, axis: np.ndarray) -> np.ndarray:
     twisted = np.swapaxes(swing, -1, -2) @ m @ p
     return signed_angle(np.broadcast_to(p, twisted.shape), twisted, axis)
 
-
-def to_quaternion(m: np.ndarray) -> np.ndarray:
-    """(..., 3, 3) rotations -> (..., 4) unit quaternions (w, x, y, z), from the largest of the
-    four diagonal combinations (stable for every angle)."""
-    t = np.stack([1 + m[..., 0, 0] + m[..., 1, 1] + m[..., 2, 2],
-                  1 + m[..., 0, 0] - m[..., 1, 1] - m[..., 2, 2],
-                  1 - m[..., 0, 0] + m[..., 1, 1] - m[..., 2, 2],
-                  1 - m[..., 0, 0] - m[..., 1, 1] + m[..., 2, 2]], -1)
-    pick = np.argmax(t, axis=-1)
-    rows = (
-        (t[..., 0], m[..., 2, 1] - m[..., 1, 2], m[..., 0, 2] - m[..., 2, 0],
-         m[..., 1, 0] - m[..., 0, 1]),
-        (m[..., 2, 1] - m[..., 1, 2], t[..., 1], m[..., 0, 1] + m[..., 1, 0],
-         m[..., 0, 2] + m[..., 2, 0]),
-        (m[..., 0, 2] - m[..., 2, 0], m[..., 0, 1] + m[..., 1, 0], t[..., 2],
-         m[..., 1, 2] + m[..., 2, 1]),
-        (m[..., 1, 0] - m[..., 0, 1], m[..., 0, 2] + m[..., 2, 0], m[..., 1, 2] + m[..., 2, 1],
-         t[..., 3]),
-    )
-    out = np.zeros((*m.shape[:-2], 4))
-    for k, comps in enumerate(rows):
-        out = np.where((pick == k)[..., None], np.stack(comps, -1), out)
-    out /= np.linalg.norm(out, axis=-1, keepdims=True)
-    return out * np.where(out[..., :1] < 0, -1.0, 1.0)  # w >= 0: one of q, -q
