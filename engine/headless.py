@@ -70,26 +70,34 @@ def build_engine(file: str | Path | AnimationSource, body_spec: str | None,
     on the chosen body, and one more per (file, start) in `also`, side by side; `unit` and
     `layout` are the reading options of the .bap files named by path."""
     from snhc.content.load import load_body
-    from snhc.engine.engine import Engine
-    from snhc.engine.render.renderer import Renderer
 
     main = open_animation(file, unit, layout) if isinstance(file, str | Path) else file
     entries = [(main, 0.0),
                *((open_animation(f, unit, layout), start) for f, start in also)]
     body, warnings = load_body(body_spec)
+    engine = scene_engine(body, entries, size, camera, ctx, framebuffer)
+    if not quiet:
+        for w in warnings:
+            print(f"warning: {w}", file=sys.stderr)
+    return engine, entries[0][0]
+
+
+def scene_engine(body: Body, entries: list[tuple[AnimationSource, float]],
+                 size: tuple[int, int], camera: str, ctx=None, framebuffer=None) -> Engine:
+    """An engine drawing into `ctx` (a new headless context if None) with the characters of
+    `entries` ((source, start seconds), side by side) on `body`, framed by the `camera` preset."""
+    from snhc.engine.engine import Engine
+    from snhc.engine.render.renderer import Renderer
+
     check_body(body)
     if ctx is None:
         from snhc.engine.render.context import headless_context
 
         ctx = headless_context(size)
-    renderer = Renderer(ctx, size, framebuffer=framebuffer)
-    engine = Engine(renderer)
+    engine = Engine(Renderer(ctx, size, framebuffer=framebuffer))
     engine.add_lineup(body, entries)
     engine.frame_camera(camera, aspect=size[0] / size[1])
-    if not quiet:
-        for w in warnings:
-            print(f"warning: {w}", file=sys.stderr)
-    return engine, entries[0][0]
+    return engine
 
 
 def render_clip(clip: BapClip, body: Body, out: str | Path, *,
@@ -98,9 +106,6 @@ def render_clip(clip: BapClip, body: Body, out: str | Path, *,
     """Render `clip` on `body` to `out` (.mp4, .gif or a folder/ of PNG frames); returns the
     written path. `frames`: a range of the clip's frame numbers (the file's), or a slice of its
     frames by position; None: all."""
-    from snhc.engine.engine import Engine
-    from snhc.engine.render.context import headless_context
-    from snhc.engine.render.renderer import Renderer
     from snhc.engine.sources.bapfile import BapFileSource
 
     kind = output_kind(out)  # before Path(), which drops a folder's trailing /
@@ -117,9 +122,7 @@ def render_clip(clip: BapClip, body: Body, out: str | Path, *,
     if not chosen or chosen.start < 0 or chosen.stop > clip.num_frames:
         raise SnhcError(f"frames {first + chosen.start}:{first + chosen.stop} are outside the "
                         f"clip's {first}:{first + clip.num_frames}")
-    engine = Engine(Renderer(headless_context(size), size))
-    engine.add_lineup(body, [(BapFileSource(clip=clip), 0.0)])
-    engine.frame_camera(camera, aspect=size[0] / size[1])
+    engine = scene_engine(body, [(BapFileSource(clip=clip), 0.0)], size, camera)
     engine.start()
     try:
         return render_frames(engine, chosen, out, kind, quiet=not progress, first=first)
