@@ -18,6 +18,7 @@ from snhc.content.centres import fit_centres as fit
 from snhc.content.checks import clamp_materials, escape_text, far_points
 from snhc.content.errors import SnhcError
 from snhc.content.hanim import Extraction, extract, find_humanoids
+from snhc.content.load import X3D_SUFFIXES
 from snhc.content.vrml import parse_file
 from snhc.content.vrml.scene import Scene
 
@@ -143,8 +144,7 @@ def provenance(path: Path, scene: Scene) -> dict[str, str]:
     out["author"] = items.get("authorName") or meta.get("creator", "")
     rights = [items.get("copyright", ""), meta.get("rights", "")]
     rights += world_rights
-    if not path.name.lower().endswith((".x3d", ".x3d.gz", ".x3dz")):  # XML comments are
-        # not rights statements in X3D files
+    if not path.name.lower().endswith(X3D_SUFFIXES):  # XML comments are not rights statements
         rights += _header_comments(path)
     out["copyright"] = " | ".join(_distinct(rights))
     out["usage"] = items.get("usageRestrictions", "")

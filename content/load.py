@@ -10,7 +10,8 @@ from snhc.content.errors import SnhcError
 if TYPE_CHECKING:
     from snhc.content.model import Body
 
-VRML_SUFFIXES = (".wrl", ".wrl.gz", ".wrz", ".x3d", ".x3d.gz", ".x3dz")  # what convert reads
+X3D_SUFFIXES = (".x3d", ".x3d.gz", ".x3dz")
+VRML_SUFFIXES = (".wrl", ".wrl.gz", ".wrz", *X3D_SUFFIXES)  # what convert reads
 
 
 def load_body(spec: str | Path | None) -> tuple[Body, list[str]]:
