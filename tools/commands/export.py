@@ -22,8 +22,8 @@ import sys
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from snhc.content.bap.reader import LAYOUT_NAMES, UNITS
 from snhc.content.errors import ConfigError, OutputError, SnhcError
+from snhc.tools.commands.options import add_reading_arguments
 
 if TYPE_CHECKING:
     from snhc.content.model import Body
@@ -38,13 +38,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="OUT.glb, OUT.gltf or OUT.bvh (from a .bap); OUT.bap (from a .bvh)")
     parser.add_argument("--body", default=None,
                         help="content pack, .wrl or .x3d (default: the built-in avatar)")
-    parser.add_argument("--unit", choices=UNITS, default="standard",
-                        help="unit of the .bap values: standard (1e-5 rad, mm) or vreng")
-    parser.add_argument("--layout", choices=LAYOUT_NAMES, default="standard",
-                        help="BAP numbering of the .bap file (n2068, vreng-old: see bap-info)")
     parser.add_argument("--fps", type=float, default=None,
                         help=".bvh -> .bap only: resample to N frames per second (default: the "
                              "BVH's own rate)")
+    add_reading_arguments(parser)
 
 
 def suffix(path: Path) -> str:
