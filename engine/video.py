@@ -90,6 +90,12 @@ def check_fps(kind: str, fps: float) -> None:
                           f"asks for {1 / fps:g} s; render to .mp4 or PNG frames instead")
 
 
+def check_size(kind: str, size: tuple[int, int]) -> None:
+    """Raise OutputError if a `kind` output cannot store frames of `size` (width, height)."""
+    if kind == "mp4" and (size[0] % 2 or size[1] % 2):  # yuv420p: colour at half resolution
+        raise OutputError(f"an .mp4 needs an even width and height, not {size[0]}x{size[1]}")
+
+
 def open_writer(path: str | Path, fps: float, size: tuple[int, int],
                 kind: str | None = None, first: int = 0) -> FrameWriter:
     """A checked writer for `path` (.mp4, .gif, or a folder ending with / for PNG frames) of
@@ -99,8 +105,7 @@ def open_writer(path: str | Path, fps: float, size: tuple[int, int],
     path = Path(path)
     check_output(path, kind)
     check_fps(kind, fps)
-    if kind == "mp4" and (size[0] % 2 or size[1] % 2):  # yuv420p: colour at half resolution
-        raise OutputError(f"an .mp4 needs an even width and height, not {size[0]}x{size[1]}")
+    check_size(kind, size)
     writer = {"mp4": Mp4Writer, "gif": GifWriter, "png": PngWriter}[kind]
     try:
         return writer(path, fps, size, first)

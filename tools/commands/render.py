@@ -28,7 +28,7 @@ from snhc.engine.headless import (  # noqa: F401  (build_engine and the sheet: u
     sheet_frames,
     write_contact_sheet,
 )
-from snhc.engine.video import check_fps, check_output, output_kind
+from snhc.engine.video import check_fps, check_output, check_size, output_kind
 from snhc.tools.commands.options import (  # noqa: F401  (parse_*: the commands' shared types)
     add_scene_arguments,
     parse_also,
@@ -81,9 +81,7 @@ def run(args: argparse.Namespace) -> int:
     sheet = sheet_path(out, kind, args.contact_sheet)
     if sheet is not None:
         check_sheet(sheet)
-    if kind == "mp4" and (args.size[0] % 2 or args.size[1] % 2):
-        w, h = args.size
-        raise SnhcError(f"an .mp4 needs an even width and height, not {w}x{h}")
+    check_size(kind, args.size)
     engine, source = build_engine(args.file, args.body, args.size, args.camera, also=args.also,
                                   unit=args.unit, layout=args.layout)
     first = first_frame_number(engine)
