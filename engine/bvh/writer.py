@@ -24,12 +24,12 @@ import numpy as np
 from snhc.content.bap import BAPS, UNIT_SI, BapClip
 from snhc.content.errors import OutputError, SnhcError
 from snhc.content.model import Body
+from snhc.engine.bvh import rotations as rot
 from snhc.engine.pose import JointGraph, pose_from_values
 from snhc.engine.pose.graph import IDENTITY_SLOT
 from snhc.engine.pose.quat import to_matrix
 
 CHUNK = 1024  # frames per block: bounds memory on long clips and paces the progress bar
-_AXIS = {"x": 0, "y": 1, "z": 2}
 
 
 def write_bvh(clip: BapClip, body: Body, out: str | Path,
@@ -187,13 +187,7 @@ def direct_angles(clip: BapClip, graph: JointGraph) -> dict[int, tuple[np.ndarra
 def euler(rotations: np.ndarray, order: str) -> np.ndarray:
     """(..., 4) w-first quaternions -> (..., 3) radians (a, b, c) with R = Ra(a)·Rb(b)·Rc(c) for
     the axes of `order`; b is in [-90°, 90°]."""
-    m = to_matrix(rotations)
-    i, j, k = (_AXIS[c] for c in order)
-    e = 1.0 if (j - i) % 3 == 1 else -1.0  # +1 for xyz, yzx, zxy; -1 for the others
-    b = np.arcsin(np.clip(e * m[..., i, k], -1.0, 1.0))
-    a = np.arctan2(-e * m[..., j, k], m[..., k, k])
-    c = np.arctan2(-e * m[..., i, j], m[..., i, i])
-    return np.stack([a, b, c], axis=-1)
+    return rot.euler(to_matrix(rotations), order)
 
 
 def _write_rows(stream: IO[str], rows: np.ndarray) -> None:
