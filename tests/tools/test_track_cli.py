@@ -22,6 +22,35 @@ def _snhc(capsys, *args: str) -> subprocess.CompletedProcess:
     return subprocess.CompletedProcess(args, code, captured.out, captured.err)
 
 
+def _cut(video, start: int, count: int, path):
+    """Frames start..start+count-1 of VIDEO as a lossless 15 fps clip at PATH, at their size."""
+    import cv2
+
+    cap = cv2.VideoCapture(str(video))
+    for _ in range(start):
+        cap.grab()
+    frames = [cap.read()[1] for _ in range(count)]
+    cap.release()
+    height, width = frames[0].shape[:2]
+    out = cv2.VideoWriter(str(path), cv2.VideoWriter_fourcc(*"FFV1"), 15, (width, height))
+    for frame in frames:
+        out.write(frame)
+    out.release()
+    return path
+
+
+def _track_under_xvfb(*args: str) -> subprocess.CompletedProcess:
+    """`snhc track ARGS` in its own process under Xvfb (a window after EGL can kill one)."""
+    import shutil
+
+    if shutil.which("xvfb-run") is None:
+        pytest.skip("xvfb-run not found (apt-get install -y xvfb xauth)")
+    return subprocess.run(
+        ["xvfb-run", "-a", "-s", "-screen 0 800x600x24", sys.executable, "-m", "snhc.tools.cli",
+         "track", *args],
+        env={**os.environ, "OMP_NUM_THREADS": "1"}, capture_output=True, text=True, timeout=120)
+
+
 def test_track_writes_a_bap_and_a_debug_video(data_file, tmp_path, capsys):
     out, dbg, table = tmp_path / "head.bap", tmp_path / "dbg.mp4", tmp_path / "t.csv"
     done = _snhc(capsys, str(data_file(WALLFLOWER)), "--start", "487", "--out", str(out),
@@ -212,27 +241,11 @@ def test_help_describes_the_command(capsys):
 @pytest.mark.window
 def test_play_drives_the_avatar_live_in_a_window(data_file, tmp_path):
     """Under Xvfb: the tracker thread feeds the player while the window renders."""
-    import shutil
-
-    import cv2
-
-    if shutil.which("xvfb-run") is None:
-        pytest.skip("xvfb-run not found (apt-get install -y xvfb xauth)")
-    cap = cv2.VideoCapture(str(data_file(WALLFLOWER)))
-    for _ in range(622):
-        cap.grab()
-    clip = tmp_path / "clip.avi"
-    out = cv2.VideoWriter(str(clip), cv2.VideoWriter_fourcc(*"FFV1"), 15, (160, 120))
-    for _ in range(622, 720):  # 15 empty frames, then John from 637
-        out.write(cap.read()[1])
-    out.release()
+    # 15 empty frames, then John from 637
+    clip = _cut(data_file(WALLFLOWER), 622, 720 - 622, tmp_path / "clip.avi")
     bap, shot = tmp_path / "live.bap", tmp_path / "shot.png"
-    env = {**os.environ, "OMP_NUM_THREADS": "1"}
-    done = subprocess.run(
-        ["xvfb-run", "-a", "-s", "-screen 0 800x600x24", sys.executable, "-m", "snhc.tools.cli",
-         "track", str(clip), "--play", "--reference-frames", "15", "--out", str(bap),
-         "--screenshot", str(shot), "--quit-after", "10", "-v"],
-        env=env, capture_output=True, text=True, timeout=120)
+    done = _track_under_xvfb(str(clip), "--play", "--reference-frames", "15", "--out", str(bap),
+                             "--screenshot", str(shot), "--quit-after", "10", "-v")
     assert done.returncode == 0, done.stdout + done.stderr
     assert "quit: time limit" in done.stdout
     assert "method: background (the reference frames 0-14 show an empty" in done.stdout
@@ -266,16 +279,8 @@ def test_auto_tracks_a_webcam_user_with_the_face_method(data_file, tmp_path, cap
 def test_the_largest_size_tracks_within_a_bounded_memory(data_file, tmp_path):
     """1920x1080 analysis (the largest allowed), default batch: lowered to fit its pixel
     budget; the whole process (Python, torch, the model, the batch) stays under 1.5 GB."""
-    import cv2
-
-    cap = cv2.VideoCapture(str(data_file(WALLFLOWER)))
-    for _ in range(600):
-        cap.grab()
-    clip = tmp_path / "clip.avi"
-    out = cv2.VideoWriter(str(clip), cv2.VideoWriter_fourcc(*"FFV1"), 15, (160, 120))
-    for _ in range(50):  # 20 empty frames, then John from 637
-        out.write(cap.read()[1])
-    out.release()
+    # 20 empty frames, then John from 637
+    clip = _cut(data_file(WALLFLOWER), 600, 50, tmp_path / "clip.avi")
     code = ("import resource, sys; from snhc.tools.cli import main; "
             "rc = main(sys.argv[1:]); "
             "print('peak', resource.getrusage(resource.RUSAGE_SELF).ru_maxrss); sys.exit(rc)")
@@ -292,21 +297,14 @@ def test_the_largest_size_tracks_within_a_bounded_memory(data_file, tmp_path):
 def test_play_shows_the_face_method_live_in_a_window(data_file, tmp_path):
     """Under Xvfb, a webcam clip standing in for the camera: auto counts down, picks the face
     method (the person is in view), and the status line says the face was found."""
-    import shutil
-
     from snhc.tracker.method import face_tracker_class
 
-    if shutil.which("xvfb-run") is None:
-        pytest.skip("xvfb-run not found (apt-get install -y xvfb xauth)")
     if face_tracker_class() is None:
         pytest.skip("the face method is not installed")
     bap = tmp_path / "live.bap"
-    done = subprocess.run(
-        ["xvfb-run", "-a", "-s", "-screen 0 800x600x24", sys.executable, "-m", "snhc.tools.cli",
-         "track", str(data_file("video/headtrackr/capture4.mp4")), "--play",
-         "--reference-frames", "30", "--out", str(bap), "--quit-after", "10", "-v",
-         "--debug-video", str(tmp_path / "live.mp4")],
-        env={**os.environ, "OMP_NUM_THREADS": "1"}, capture_output=True, text=True, timeout=120)
+    done = _track_under_xvfb(str(data_file("video/headtrackr/capture4.mp4")), "--play",
+                             "--reference-frames", "30", "--out", str(bap), "--quit-after", "10",
+                             "-v", "--debug-video", str(tmp_path / "live.mp4"))
     assert done.returncode == 0, done.stdout + done.stderr
     assert "method: face (the reference frames 0-29 are not an empty scene" in done.stdout
     statuses = next(line for line in done.stdout.splitlines() if line.startswith("status: "))
@@ -330,22 +328,12 @@ def _frame_width(path) -> int:
 def test_the_analysis_size_is_the_chosen_methods_own(data_file, tmp_path, capsys):
     """No --size: auto picks the face method on a webcam clip and analyses at its 320x240 (the
     debug video is drawn at twice that); an explicit --size still wins."""
-    import cv2
-
     from snhc.tracker.method import face_tracker_class
 
     if face_tracker_class() is None:
         pytest.skip("the face method is not installed")
-    cap = cv2.VideoCapture(str(data_file("video/headtrackr/capture4.mp4")))
-    clip = tmp_path / "cut.avi"
-    first = cap.read()[1]
-    out = cv2.VideoWriter(str(clip), cv2.VideoWriter_fourcc(*"FFV1"), 15,
-                          (first.shape[1], first.shape[0]))
-    out.write(first)
-    for _ in range(39):  # the person is in view from frame 0
-        out.write(cap.read()[1])
-    out.release()
-    cap.release()
+    # the person is in view from frame 0
+    clip = _cut(data_file("video/headtrackr/capture4.mp4"), 0, 40, tmp_path / "cut.avi")
     for extra, width in (([], 640), (["--size", "160x120"], 320)):
         dbg = tmp_path / f"dbg{width}.mp4"
         done = _snhc(capsys, str(clip), "--reference-frames", "20", "--out",
