@@ -26,13 +26,13 @@ from dataclasses import dataclass
 import numpy as np
 
 from snhc.content.errors import ConfigError, OutputError
+from snhc.engine.cache import IdentityCache
 from snhc.engine.ecs import World
 from snhc.engine.pose import JointGraph
 from snhc.engine.pose.quat import from_matrix
 from snhc.engine.scene import Skeleton
 
 DEFAULT_PORT = 39539  # the VMC protocol's usual receiver port
-
 
 
 def _bones() -> list[tuple[str, str, tuple[str, ...]]]:
@@ -162,14 +162,11 @@ class VmcSender:
             self.client = SimpleUDPClient(host, port)
         except OSError as exc:
             raise OutputError(f"VMC {self.target}: {exc.strerror or exc}") from None
-        self._maps: dict[int, BoneMap] = {}
+        self._maps: IdentityCache[JointGraph, BoneMap] = IdentityCache()
         self.sent = 0
 
     def bones(self, graph: JointGraph) -> BoneMap:
-        key = id(graph)
-        if key not in self._maps:
-            self._maps[key] = BoneMap.for_graph(graph)
-        return self._maps[key]
+        return self._maps.get(graph, BoneMap.for_graph)
 
     def bundle(self, graph: JointGraph, world: np.ndarray, t: float):
         """One frame's OSC bundle from one character's (J, 4, 4) world transforms."""
