@@ -47,13 +47,14 @@ CLIPS = {
 def track(path: Path, start: int = 0, stop: int | None = None, face: bool = False,
           **config) -> list:
     from snhc.tracker.capture import VideoSource
-    from snhc.tracker.face import FaceTracker
-    from snhc.tracker.pipeline import Tracker, TrackerConfig
+    from snhc.tracker.method import Choice, make_tracker, method_size
+    from snhc.tracker.pipeline import TrackerConfig
 
-    src = VideoSource(path, config.pop("size", (320, 240) if face else (160, 120)))
+    method = "face" if face else "background"
+    src = VideoSource(path, config.pop("size", method_size(method)))
     src.skip(start)
     cfg = TrackerConfig(size=src.size, **config)
-    tracker = FaceTracker(cfg) if face else Tracker(cfg, keep_masks=True)
+    tracker = make_tracker(Choice(method, "evaluated"), cfg, keep_masks=not face)
     out = []
     while stop is None or src.index < stop:
         frames = src.read_batch(32 if stop is None else min(32, stop - src.index))
@@ -140,14 +141,19 @@ def composite(folder: Path) -> list[str]:
     ]
 
 
+def _reference(data: Path, name: str) -> dict[int, dict[str, str]]:
+    """The clip's reference angles (reference/NAME.ref.csv), by frame."""
+    with open(data / "video" / "reference" / f"{name}.ref.csv") as fh:
+        return {int(r["frame"]): r for r in csv.DictReader(fh)}
+
+
 def face_webcam(data: Path) -> list[str]:
     """The face method on the whole of each webcam clip, against the reference CSVs."""
     lines = ["| face method, 320x240 | frames | tracked | roll MAE (offset removed) | offset | "
              "turn r vs mp_yaw | nod r vs mp_pitch | held |", "|---|---|---|---|---|---|---|---|"]
     for name, rel in CLIPS.items():
         obs = track(data / rel, face=True)
-        with open(data / "video" / "reference" / f"{name}.ref.csv") as fh:
-            ref = {int(r["frame"]): r for r in csv.DictReader(fh)}
+        ref = _reference(data, name)
         hit = [o for o in obs if o.found and o.calibrated and o.frame in ref]
         mp = {k: np.array([float(ref[o.frame][k]) for o in hit])
               for k in ("mp_roll", "mp_yaw", "mp_pitch")}
@@ -168,8 +174,7 @@ def webcam(data: Path) -> list[str]:
              " roll r | turn r vs mp_yaw |", "|---|---|---|---|---|---|"]
     for name, rel in CLIPS.items():
         obs = track(data / rel, stop=600)
-        with open(data / "video" / "reference" / f"{name}.ref.csv") as fh:
-            ref = {int(r["frame"]): r for r in csv.DictReader(fh)}
+        ref = _reference(data, name)
         hit = [o for o in obs if o.found and o.frame in ref]
         if len(hit) < 10:
             lines.append(f"| {name} | {len(obs)} | {len(hit)} | n/a | n/a | n/a |")
