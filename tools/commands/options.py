@@ -8,7 +8,6 @@ import math
 
 CAMERAS = ("front", "side", "three-quarter")
 MAX_START = 86400.0  # seconds: a --with START beyond a day is a typo, not a plan
-READING_DEFAULTS = {"unit": "standard", "layout": "standard"}
 
 
 def add_reading_arguments(parser: argparse.ArgumentParser) -> None:
