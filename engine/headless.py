@@ -61,6 +61,19 @@ def check_body(body: Body) -> None:
         raise SnhcError(f"{body.name or 'the body'}: has no triangles to draw")
 
 
+def drawable_body(spec: str | None, quiet: bool = False) -> Body:
+    """The body `spec` names (a pack, .wrl or .x3d; None: the built-in avatar), checked to have
+    something to draw; its loading warnings go to stderr unless `quiet`."""
+    from snhc.content.load import load_body
+
+    body, warnings = load_body(spec)
+    check_body(body)
+    if not quiet:
+        for w in warnings:
+            print(f"warning: {w}", file=sys.stderr)
+    return body
+
+
 def build_engine(file: str | Path | AnimationSource, body_spec: str | None,
                  size: tuple[int, int], camera: str,
                  ctx=None, framebuffer=None, quiet: bool = False,
@@ -69,16 +82,11 @@ def build_engine(file: str | Path | AnimationSource, body_spec: str | None,
     """Engine + renderer with a character playing `file` (a path or spec, or an open source)
     on the chosen body, and one more per (file, start) in `also`, side by side; `unit` and
     `layout` are the reading options of the .bap files named by path."""
-    from snhc.content.load import load_body
-
     main = open_animation(file, unit, layout) if isinstance(file, str | Path) else file
     entries = [(main, 0.0),
                *((open_animation(f, unit, layout), start) for f, start in also)]
-    body, warnings = load_body(body_spec)
-    engine = scene_engine(body, entries, size, camera, ctx, framebuffer)
-    if not quiet:
-        for w in warnings:
-            print(f"warning: {w}", file=sys.stderr)
+    engine = scene_engine(drawable_body(body_spec, quiet), entries, size, camera, ctx,
+                          framebuffer)
     return engine, entries[0][0]
 
 

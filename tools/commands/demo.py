@@ -40,12 +40,10 @@ def run(args: argparse.Namespace) -> int:
 
 
 def play_demo(args: argparse.Namespace) -> int:
-    from snhc.content.load import load_body
-    from snhc.engine.headless import check_body, open_animation
+    from snhc.engine.headless import drawable_body, open_animation
     from snhc.engine.windowed import play_window
 
-    body, _ = load_body(args.body)
-    check_body(body)
+    body = drawable_body(args.body, quiet=True)
     also = [(open_animation(file, **reading(args)), start) for file, start in args.also]
     player = play_window(open_animation(DEMO_BAP), body, size=args.size, camera=args.camera,
                          loop=True, also=also, report=args.verbose)

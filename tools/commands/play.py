@@ -41,12 +41,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    import sys
-
     from snhc.content.errors import SnhcError
-    from snhc.content.load import load_body
     from snhc.engine.clock import SPEED_MAX, SPEED_MIN
-    from snhc.engine.headless import check_body, open_animation
+    from snhc.engine.headless import drawable_body, open_animation
     from snhc.engine.vmc import vmc_systems
     from snhc.engine.windowed import NO_DISPLAY, has_display, play_window
 
@@ -56,10 +53,7 @@ def run(args: argparse.Namespace) -> int:
         raise SnhcError(f"--speed {args.speed:g} is outside {SPEED_MIN:g}..{SPEED_MAX:g}")
     source = open_animation(args.file, **reading(args))
     also = [(open_animation(file, **reading(args)), start) for file, start in args.also]
-    body, warnings = load_body(args.body)
-    check_body(body)
-    for w in warnings:
-        print(f"warning: {w}", file=sys.stderr)
+    body = drawable_body(args.body)
     if not args.quiet:
         print(KEYS_HELP, flush=True)
     player = play_window(source, body, size=args.size, camera=args.camera, speed=args.speed,
