@@ -11,7 +11,6 @@ so the engine can discover and list the plugin for free.
 
 from __future__ import annotations
 
-import dataclasses
 import math
 import threading
 import time
@@ -115,7 +114,7 @@ class TrackerSource(LiveSource):
     def _run(self) -> None:
         import torch
 
-        from snhc.tracker.method import choose_method, make_tracker, method_size
+        from snhc.tracker.method import choose_method, make_tracker, sized_for
         from snhc.tracker.pipeline import TrackerConfig
         from snhc.tracker.session import run_tracking
 
@@ -127,10 +126,8 @@ class TrackerSource(LiveSource):
             if self._stop.is_set():
                 return
             self.choice = choose_method(self._source, config, self.method)
-            if self.own_size:  # frames still to come are resized as they are delivered
-                config = self.config = dataclasses.replace(
-                    config, size=method_size(self.choice.method))
-                self._source.size = config.size
+            if self.own_size:
+                config = self.config = sized_for(self.choice, config, self._source)
             self.tracker = make_tracker(self.choice, config)
             self._learning, self._asked = None, set()
             self.report = run_tracking(self._source, self.tracker, out=self.out,

@@ -51,6 +51,14 @@ def method_size(method: str) -> tuple[int, int]:
     return DEFAULT_SIZE
 
 
+def sized_for(choice: Choice, config: TrackerConfig, source: VideoSource) -> TrackerConfig:
+    """`config` at the chosen method's own size (when none was asked for); `source` delivers
+    the frames it holds and those still to come at that size."""
+    config = dataclasses.replace(config, size=method_size(choice.method))
+    source.size = config.size
+    return config
+
+
 def face_tracker_class() -> type | None:
     """The face method's tracker, or None where it is not installed."""
     try:

@@ -130,7 +130,7 @@ def run(args: argparse.Namespace) -> int:
     import torch
 
     from snhc.tracker.capture import VideoSource
-    from snhc.tracker.method import choose_method, make_tracker, method_size
+    from snhc.tracker.method import choose_method, make_tracker, sized_for
     from snhc.tracker.session import run_tracking
 
     torch.set_num_threads(1)
@@ -144,9 +144,8 @@ def run(args: argparse.Namespace) -> int:
     except BaseException:
         source.close()
         raise
-    if args.size is None:  # the held reference frames are resized as they are delivered
-        config = dataclasses.replace(config, size=method_size(choice.method))
-        source.size = config.size
+    if args.size is None:
+        config = sized_for(choice, config, source)
     if not args.quiet:
         print(choice.line(), flush=True)
     tracker = make_tracker(choice, config)
