@@ -33,7 +33,7 @@ DEMO_BAP = REPO / "content" / "default" / "demo.bap"
 FIRST_FRAME = """
 import time, sys
 t0 = time.perf_counter()
-from snhc.tools.commands.render import build_engine
+from snhc.engine.headless import build_engine
 engine, _ = build_engine({bap!r}, {body!r}, (640, 480), "front", quiet=True)
 rgb = engine.render_frame(0)
 t1 = time.perf_counter()

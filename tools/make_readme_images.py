@@ -49,7 +49,7 @@ def scene(ctx, bap: Path, body, size, camera: str, starts=(0.0,)):
 
 
 def contact_sheet(engine, path: Path) -> Path:
-    from snhc.tools.commands.render import sheet_frames, write_contact_sheet
+    from snhc.engine.headless import sheet_frames, write_contact_sheet
 
     frames = sheet_frames(range(engine.frames))
     return write_contact_sheet([(k, engine.render_frame(k)) for k in frames], path)
@@ -122,7 +122,7 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     from snhc.content.errors import SnhcError
     from snhc.engine.render.context import headless_context
-    from snhc.tools.commands.render import parse_size
+    from snhc.tools.commands.options import parse_size
 
     try:
         size = parse_size(args.size)

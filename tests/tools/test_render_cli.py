@@ -119,7 +119,7 @@ def test_with_adds_characters_side_by_side_each_from_its_start(tmp_path, applaus
                                                                capsys, ctx):
     from PIL import Image
 
-    from snhc.tools.commands.render import parse_also
+    from snhc.tools.commands.options import parse_also
 
     assert parse_also("a.bap@1.5") == ("a.bap", 1.5)
     assert parse_also("odd@name.bap") == ("odd@name.bap", 0.0)

@@ -20,20 +20,14 @@ import argparse
 from pathlib import Path
 
 from snhc.content.errors import SnhcError
-from snhc.engine.headless import (  # noqa: F401  (build_engine and the sheet: used elsewhere)
+from snhc.engine.headless import (
     build_engine,
     check_sheet,
     first_frame_number,
     render_frames,
-    sheet_frames,
-    write_contact_sheet,
 )
 from snhc.engine.video import check_fps, check_output, check_size, output_kind
-from snhc.tools.commands.options import (  # noqa: F401  (parse_*: the commands' shared types)
-    add_scene_arguments,
-    parse_also,
-    parse_size,
-)
+from snhc.tools.commands.options import add_scene_arguments
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
