@@ -10,8 +10,9 @@ it (CAMShift-style mean shift), and take **image moments** in the window (tracke
 - turn and nod: where the detector, run on an upright crop around the window, puts the face
   (its eyes, nose and mouth) against the map's centroid, in face widths in the head's upright
   frame, minus the same at the neutral: the features turn and nod with the nose, the skin's
-  outline much less (`TURN_FULL`, `NOD_FULL`); the nod adds the eyes' drop in the upper half
-  of the map (`EYE_DROP`), which a talking jaw does not move.
+  outline much less (`TURN_FULL`, `NOD_FULL`); a talking jaw moves the centroid too, so the
+  nod adds two measures it does not move: the eyes' drop in the upper half of the map
+  (`EYE_DROP`) and the mouth's rise towards the box's centre (`MOUTH_RISE`).
 
 Per pixel everything is batched torch: the colour lookup and every window pass run on a
 chunk of frames at once, all starting from the last frame's window, with a first, broad
@@ -54,8 +55,11 @@ REDETECT_EVERY = 50  # frames between whole-frame detections while the face is t
 TRACK_CHUNK = 8  # frames whose windows are followed at once (more: temporaries leave the cache)
 CELL_SHIFTS = ((0.0, 0.0), (4.0, 4.0))  # crop offsets (crop pixels) of the detector's runs
 TURN_FULL = 0.5  # feature shift (face widths) of a 90° turn: slope 0.8-1.1 against mp_yaw
-EYE_DROP = 2.0  # the eyes' drop's weight in the nod cue (nod r 0.74/0.72/0.40 -> 0.76/0.68/0.57)
-NOD_FULL = 0.7  # nod cue (face widths) of a 90° nod: slope 0.8-1.1 against mp_pitch
+# the nod cue's weights: nod r (capture4 / cap12 / franck) 0.74 / 0.72 / 0.40 from the box alone,
+# 0.76 / 0.68 / 0.57 with twice the eyes' drop, 0.79 / 0.77 / 0.68 with these
+EYE_DROP = 1.5  # the eyes' drop (face widths)
+MOUTH_RISE = 1.0  # the mouth's place under the box's centre (face widths; it rises nodding down)
+NOD_FULL = 0.8  # nod cue (face widths) of a 90° nod: slope 0.9-1.2 against mp_pitch
 
 
 class FaceTracker:
@@ -244,7 +248,8 @@ class FaceTracker:
 
     def _cues(self, frame: Frame, win: Window) -> tuple[float, float] | None:
         """Where the detector puts the face against the window's centroid, in face widths in
-        the head's upright frame (u to the face's image-right, v down); None if not found.
+        the head's upright frame (u to the face's image-right, v down), v less the mouth's
+        place under the box; None if not found.
 
         The detector's boxes sit on its 8-pixel HOG cells: alone, the box moves in steps of
         a tenth of the face (about 11° of turn). So successive frames search crops half a
@@ -255,11 +260,11 @@ class FaceTracker:
         shift = CELL_SHIFTS[frame.index % len(CELL_SHIFTS)]
         found = locate_face(grey, win.cx, win.cy, win.roll, win.width, shift)
         last, self._last_cue = self._last_cue, None
-        if found is None:
+        if found is None or not math.isfinite(found.mouth):
             return None
-        dx, dy = (found[0] - win.cx) / win.width, (found[1] - win.cy) / win.width
+        dx, dy = (found.x - win.cx) / win.width, (found.y - win.cy) / win.width
         c, s = math.cos(win.roll), math.sin(win.roll)
-        cue = (c * dx + s * dy, c * dy - s * dx)
+        cue = (c * dx + s * dy, c * dy - s * dx - MOUTH_RISE * found.mouth)
         self._last_cue = (frame.index, cue)
         if last is None or last[0] != frame.index - 1:
             return cue

@@ -5,8 +5,10 @@ The face method runs it on the whole first frame and again whenever it has lost 
 between those the face is followed by its colour (tracker.face), and the detector only looks
 in a small upright crop around the tracked face (`locate_face`): where it puts the box tells
 where the eyes, nose and mouth are, which the turn and nod measures compare with the colour
-moments. dlib's detector looks for faces of at least 80x80 pixels, so small frames are
-enlarged to `DETECT_WIDTH` first, and crops are scaled so the face is `CROP_FACE` pixels wide.
+moments, and in the same crop the image moments of the mouth's dark pixels say where the mouth
+sits below the box's centre. dlib's detector looks for faces of at least 80x80 pixels, so small
+frames are enlarged to `DETECT_WIDTH` first, and crops are scaled so the face is `CROP_FACE`
+pixels wide.
 """
 
 from __future__ import annotations
@@ -14,6 +16,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 from functools import cache
+from typing import NamedTuple
 
 import cv2
 import numpy as np
@@ -23,6 +26,9 @@ MIN_SCORE = 0.0  # dlib's detection threshold (its default)
 CROP_FACE = 84  # face width in the crop, pixels (dlib's window is 80)
 CROP_SIDE = 1.45  # crop side in face widths
 CROP_SCORE = -0.5  # a lower threshold inside the crop: a face is known to be there
+# the mouth band below the box's centre: v from, v to, |u| up to (face widths); lower, it takes
+# in the chin, which a talking jaw moves (franck's nod r 0.67 -> 0.59 reaching to 0.7)
+MOUTH_BAND = (0.2, 0.6, 0.3)
 
 
 @dataclass(frozen=True)
@@ -75,12 +81,20 @@ def detect_face(image: np.ndarray) -> Box | None:
                float(scores[best]))
 
 
+class Located(NamedTuple):
+    """Where the detector puts a tracked face (`locate_face`)."""
+
+    x: float  # the box's centre, in the frame's pixels
+    y: float
+    width: float  # the box's width, in the frame's pixels
+    mouth: float  # the mouth's dark pixels' centroid under the box's centre (face widths; or NaN)
+
+
 def locate_face(grey: np.ndarray, cx: float, cy: float, roll: float, width: float,
-                shift: tuple[float, float] = (0.0, 0.0)) -> tuple[float, float, float] | None:
-    """The detector's face box centre (x, y, in the frame's pixels) and width near a tracked
-    face: centre (cx, cy), clockwise roll (rad) and width (px). The detector runs on a crop
-    around it turned upright (a frontal detector misses tilted faces); None when it finds no
-    face there."""
+                shift: tuple[float, float] = (0.0, 0.0)) -> Located | None:
+    """The detector's face box near a tracked face: centre (cx, cy), clockwise roll (rad) and
+    width (px). The detector runs on a crop around it turned upright (a frontal detector misses
+    tilted faces); None when it finds no face there."""
     zoom = CROP_FACE / width
     side = round(CROP_SIDE * CROP_FACE)
     m = cv2.getRotationMatrix2D((cx, cy), math.degrees(roll), zoom)
@@ -98,4 +112,21 @@ def locate_face(grey: np.ndarray, cx: float, cy: float, roll: float, width: floa
         return None
     back = cv2.invertAffineTransform(m)
     x, y = back @ np.array([best[0], best[1], 1.0])
-    return float(x), float(y), best[2] / zoom
+    return Located(float(x), float(y), best[2] / zoom, _mouth(crop, best[0], best[1]))
+
+
+def _mouth(crop: np.ndarray, bx: float, by: float) -> float:
+    """How far below the box's centre (bx, by) in the upright crop the mouth lies, in face
+    widths: the centroid of the `MOUTH_BAND`'s dark pixels, each weighted by how much darker
+    than the band's mean it is (the lips' line, an open mouth, the nostrils' shadow). When
+    the head nods down, the mouth rises towards the nose in the image; NaN if nothing is dark."""
+    v0, v1, half = MOUTH_BAND
+    side = crop.shape[0]
+    r0, r1 = max(0, round(by + v0 * CROP_FACE)), min(side, round(by + v1 * CROP_FACE))
+    c0, c1 = max(0, round(bx - half * CROP_FACE)), min(side, round(bx + half * CROP_FACE) + 1)
+    band = crop[r0:r1, c0:c1].astype(np.float32)
+    rows = np.clip(band.mean() - band, 0.0, None).sum(axis=1)
+    total = float(rows.sum())
+    if not total > 0.0:
+        return math.nan
+    return (float(rows @ np.arange(r0, r1)) / total - by) / CROP_FACE
