@@ -45,8 +45,8 @@ from snhc.tracker.smoothing import OneEuroFilter
 STAGES = ("colour", "window", "detect", "bap")
 SIZE = (320, 240)  # the analysis size the method is evaluated at (160x120: a 36 px face)
 BROAD = 1.6  # the first pass's window, times the normal one (a head that moved)
-ITERATIONS = 4  # mean-shift passes after the broad one
-SETTLED = (0.05, 0.001)  # px, rad: a pass that moves every window less ends the passes
+ITERATIONS = 3  # mean-shift passes after the broad one
+SETTLED = (0.2, 0.003)  # px, rad: a pass that moves every window less ends the passes
 LOST_DENSITY = 0.35  # face probability per window pixel, times the learnt one: below, lost
 CROWDED = 1.6  # above this times the learnt density a hand or a neck is in the window
 ROLL_JUMP = math.radians(20.0)  # a roll change between frames no head makes: not trusted
@@ -69,6 +69,8 @@ class FaceTracker:
         self.config = config or TrackerConfig()
         self.keep_masks = keep_masks  # attach the probability map and window to Observations
         self.geometry = WindowGeometry(self.config.size)
+        w, h = self.config.size
+        self.half_geometry = WindowGeometry((-(-w // 2), -(-h // 2)))  # every second pixel
         self.timings: dict[str, float] = defaultdict(float)
         self.frames_timed = 0
         self._filter = OneEuroFilter(self.config.min_cutoff, self.config.beta)
@@ -159,8 +161,11 @@ class FaceTracker:
         # per-window arithmetic in floats (a torch op per scalar cost more than the pass)
         start = self._window
         wins = [[start.cx, start.cy, start.roll, start.width] for _ in frames]
-        for w, (cx, cy, _, _) in zip(wins, geo.window_moments(prob, wins, BROAD), strict=True):
-            w[0], w[1] = _kept(cx, w[0]), _kept(cy, w[1])
+        # the broad pass only places the windows: every second pixel of the map is enough
+        half = [[cx / 2, cy / 2, r, w / 2] for cx, cy, r, w in wins]
+        found = self.half_geometry.window_moments(prob[:, ::2, ::2], half, BROAD)
+        for w, (cx, cy, _, _) in zip(wins, found, strict=True):
+            w[0], w[1] = _kept(2 * cx, w[0]), _kept(2 * cy, w[1])
         for _ in range(ITERATIONS):
             found, moved = geo.window_moments(prob, wins, 1.0), [0.0, 0.0]
             for w, (cx, cy, roll, _) in zip(wins, found, strict=True):

@@ -14,8 +14,10 @@ pixels wide.
 from __future__ import annotations
 
 import math
+import tempfile
 from dataclasses import dataclass
 from functools import cache
+from pathlib import Path
 from typing import NamedTuple
 
 import cv2
@@ -23,8 +25,8 @@ import numpy as np
 
 DETECT_WIDTH = 320  # frames narrower than this are enlarged before detection
 MIN_SCORE = 0.0  # dlib's detection threshold (its default)
-CROP_FACE = 84  # face width in the crop, pixels (dlib's window is 80)
-CROP_SIDE = 1.45  # crop side in face widths
+CROP_FACE = 76  # face width in the crop, pixels: about the detector's boxes (73 px)
+CROP_SIDE = 1.6  # crop side in face widths
 CROP_SCORE = -0.5  # a lower threshold inside the crop: a face is known to be there
 # the mouth band below the box's centre: v from, v to, |u| up to (face widths); lower, it takes
 # in the chin, which a talking jaw moves (franck's nod r 0.67 -> 0.59 reaching to 0.7)
@@ -66,6 +68,35 @@ def _detector():
     return dlib.get_frontal_face_detector()
 
 
+# The start of the built-in detector's saved form (dlib 19-20): object_detector version 2,
+# scan_fhog_pyramid version 1, no features, cell 8, padding 0, window 80x80, then the scanner's
+# max_pyramid_levels, 1000 (dlib's integers: a byte count, then the bytes, little-endian).
+_SAVED_HEAD = bytes.fromhex("0102" "0101" "0100" "0100" "0108" "0100" "0150" "0150")
+_ALL_LEVELS, _ONE_LEVEL = bytes.fromhex("02e803"), bytes.fromhex("0101")
+
+
+@cache
+def _crop_detector():
+    """The same detector scanning the image's own scale only. Around a tracked face its size is
+    known (the crop is scaled to it), so the smaller levels of dlib's image pyramid (5/6 each,
+    for bigger faces) cost two thirds of the run for boxes that are not wanted. dlib's Python
+    API cannot set the scanner's pyramid depth, its saved form can: the built-in detector is
+    saved, that one number changed, and the copy loaded. A dlib whose saved form starts
+    otherwise keeps the whole pyramid (the same boxes at this scale, only slower)."""
+    import dlib
+
+    full = _detector()
+    with tempfile.TemporaryDirectory() as tmp:
+        path = Path(tmp) / "frontal.svm"
+        full.save(str(path))
+        saved = path.read_bytes()
+        head = _SAVED_HEAD + _ALL_LEVELS
+        if not saved.startswith(head):
+            return full
+        path.write_bytes(_SAVED_HEAD + _ONE_LEVEL + saved[len(head):])
+        return dlib.fhog_object_detector(str(path))
+
+
 def detect_face(image: np.ndarray) -> Box | None:
     """The most confident frontal face in a (H, W, 3) uint8 BGR image, or None."""
     grey = cv2.cvtColor(image, cv2.COLOR_BGR2GRAY)
@@ -101,7 +132,7 @@ def locate_face(grey: np.ndarray, cx: float, cy: float, roll: float, width: floa
     m[:, 2] += np.array([side / 2 - cx + shift[0], side / 2 - cy + shift[1]])
     crop = cv2.warpAffine(grey, m, (side, side), flags=cv2.INTER_LINEAR,
                           borderMode=cv2.BORDER_REPLICATE)
-    boxes, scores, _ = _detector().run(crop, 0, CROP_SCORE)
+    boxes, scores, _ = _crop_detector().run(crop, 0, CROP_SCORE)
     best, best_d = None, 0.5 * CROP_FACE  # the box nearest the crop's centre, if near
     for r, _score in zip(boxes, scores, strict=True):
         bx, by = (r.left() + r.right() + 1) / 2, (r.top() + r.bottom() + 1) / 2
