@@ -1,7 +1,7 @@
 """The face method's speed beside MediaPipe FaceMesh, on the same real frames, in one run.
 
   OMP_NUM_THREADS=1 .venv/bin/python benchmarks/bench_face.py [--frames 128] [--repeat 3]
-      [--video ../shared/data/video/headtrackr/capture4.mp4] [--size 320x240]
+      [--rounds 1] [--video ../shared/data/video/headtrackr/capture4.mp4] [--size 320x240]
       [--mediapipe-python .venv-mediapipe/bin/python]
 
 Prints milliseconds per frame, one thread each: the face method (tracker.face.FaceTracker) fed
@@ -16,7 +16,9 @@ own environment, made once by
 and is given here with --mediapipe-python: this script writes the frames to a temporary .npy,
 runs itself there as the worker (pinned to one CPU), and reads its timing back. Without it,
 MediaPipe is tried in this interpreter and skipped with the reason when it cannot be imported.
-Each figure is the best of --repeat runs over the same frames (the machine is shared).
+Each figure is the best of --repeat runs over the same frames (the machine is shared); with
+--rounds both peers are measured again in turn, each round's ratio against its own MediaPipe
+figure. Both run pinned to the same CPU.
 """
 
 from __future__ import annotations
@@ -73,8 +75,7 @@ def mediapipe_ms(images: np.ndarray, repeat: int) -> float:
     import cv2
     import mediapipe as mp
 
-    if hasattr(os, "sched_setaffinity"):
-        os.sched_setaffinity(0, {min(os.sched_getaffinity(0))})
+    _one_cpu()
     rgb = [cv2.cvtColor(im, cv2.COLOR_BGR2RGB) for im in images]
     best = float("inf")
     for _ in range(repeat):
@@ -85,6 +86,24 @@ def mediapipe_ms(images: np.ndarray, repeat: int) -> float:
     if found < len(rgb):
         print(f"mediapipe found a face in {found} of {len(rgb)} frames", file=sys.stderr)
     return best
+
+
+def _one_cpu() -> None:
+    """Pin this process to one CPU (the same one for both peers: a fairer pair on a shared
+    machine than two that the scheduler moves about)."""
+    if hasattr(os, "sched_setaffinity"):
+        os.sched_setaffinity(0, {min(os.sched_getaffinity(0))})
+
+
+def time_mediapipe(python: str | None, images: np.ndarray, repeat: int) -> tuple[float | None, str]:
+    """MediaPipe's best ms/frame on the images (None when it cannot run) and a note."""
+    if python:
+        return mediapipe_elsewhere(python, images, repeat)
+    try:
+        import mediapipe
+    except ImportError as exc:
+        return None, f"not installed here ({exc}); see --mediapipe-python"
+    return mediapipe_ms(images, repeat), f"mediapipe {mediapipe.__version__}"
 
 
 def mediapipe_elsewhere(python: str, images: np.ndarray, repeat: int) -> tuple[float | None, str]:
@@ -105,6 +124,8 @@ def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--frames", type=int, default=128)
     ap.add_argument("--repeat", type=int, default=3)
+    ap.add_argument("--rounds", type=int, default=1,
+                    help="measure both peers this many times in turn (the machine's load moves)")
     ap.add_argument("--video", type=Path, default=VIDEO)
     ap.add_argument("--size", default="320x240")
     ap.add_argument("--mediapipe-python", help="an interpreter with mediapipe 0.10.21")
@@ -121,28 +142,25 @@ def main(argv: list[str] | None = None) -> int:
     from snhc.tracker.capture import parse_size
 
     torch.set_num_threads(1)
+    _one_cpu()
     frames = read_frames(args.video, args.frames, parse_size(args.size))
-    print(f"{args.frames} frames of {args.video.name} at {args.size}, one thread, "
-          f"best of {args.repeat}")
-    print("| method | ms/frame | fps | stages (ms/frame) |\n|---|---|---|---|")
-    for label, batch in (("face method, 1 frame at a time", 1), ("face method, batch 32", 32)):
-        ms, stages = time_face(frames, batch, args.repeat)
-        parts = ", ".join(f"{k} {v:.2f}" for k, v in stages.items())
-        print(f"| {label} | {ms:.2f} | {1e3 / ms:.0f} | {parts} |")
     images = np.stack([f.image for f in frames])
-    if args.mediapipe_python:
-        ms_mp, note = mediapipe_elsewhere(args.mediapipe_python, images, args.repeat)
-    else:
-        try:
-            import mediapipe
-        except ImportError as exc:
-            ms_mp, note = None, f"not installed here ({exc}); see --mediapipe-python"
+    print(f"{args.frames} frames of {args.video.name} at {args.size}, one thread on one CPU, "
+          f"best of {args.repeat}, {args.rounds} round(s) in turn")
+    print("| round | method | ms/frame | fps | / MediaPipe | stages (ms/frame) |\n"
+          "|---|---|---|---|---|---|")
+    for r in range(1, args.rounds + 1):
+        rows = [(label, *time_face(frames, batch, args.repeat)) for label, batch in
+                (("face method, 1 frame at a time", 1), ("face method, batch 32", 32))]
+        ms_mp, note = time_mediapipe(args.mediapipe_python, images, args.repeat)
+        for label, ms, stages in rows:
+            parts = ", ".join(f"{k} {v:.2f}" for k, v in stages.items())
+            ratio = f"{ms / ms_mp:.2f}" if ms_mp else ""
+            print(f"| {r} | {label} | {ms:.2f} | {1e3 / ms:.0f} | {ratio} | {parts} |")
+        if ms_mp is None:
+            print(f"| {r} | MediaPipe FaceMesh | skipped: {note} | | | |")
         else:
-            ms_mp, note = mediapipe_ms(images, args.repeat), f"mediapipe {mediapipe.__version__}"
-    if ms_mp is None:
-        print(f"| MediaPipe FaceMesh | skipped: {note} | | |")
-    else:
-        print(f"| MediaPipe FaceMesh ({note}) | {ms_mp:.2f} | {1e3 / ms_mp:.0f} | |")
+            print(f"| {r} | MediaPipe FaceMesh ({note}) | {ms_mp:.2f} | {1e3 / ms_mp:.0f} | 1 | |")
     return 0
 
 
