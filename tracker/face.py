@@ -56,7 +56,8 @@ TRACK_CHUNK = 8  # frames whose windows are followed at once (more: temporaries 
 CELL_SHIFTS = ((0.0, 0.0), (4.0, 4.0))  # crop offsets (crop pixels) of the detector's runs
 TURN_FULL = 0.5  # feature shift (face widths) of a 90° turn: slope 0.8-1.1 against mp_yaw
 # the nod cue's weights: nod r (capture4 / cap12 / franck) 0.74 / 0.72 / 0.40 from the box alone,
-# 0.76 / 0.68 / 0.57 with twice the eyes' drop, 0.79 / 0.77 / 0.68 with these
+# 0.76 / 0.68 / 0.57 with twice the eyes' drop, 0.79 / 0.77 / 0.68 with these (0.78 / 0.74 /
+# 0.72 with the one-level crop detector, tracker.face_detect)
 EYE_DROP = 1.5  # the eyes' drop (face widths)
 MOUTH_RISE = 1.0  # the mouth's place under the box's centre (face widths; it rises nodding down)
 NOD_FULL = 0.8  # nod cue (face widths) of a 90° nod: slope 0.9-1.2 against mp_pitch

@@ -13,8 +13,9 @@ common in the background (a beige wall) get a low weight by themselves. Both his
 smoothed by a small Gaussian in chroma (chroma noise moves a pixel by a bin), the ratio is scaled so
 its top is 1/GAIN and clipped at 1: the whole face, shaded side included, comes out near 1.
 Per frame the map is one table lookup: the model is expanded once into a table over 15-bit
-colours (5 bits of B, G and R: the bin of each cell's centre), so a pixel costs three
-shifts, two adds and a gather, batched in torch; no colour conversion per frame.
+colours (5 bits of B, G and R: the bin of each cell's centre), so a pixel costs a shift of
+its bytes, a three-term dot product and a gather, batched in torch; no colour conversion per
+frame.
 """
 
 from __future__ import annotations

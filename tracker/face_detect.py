@@ -156,7 +156,7 @@ def _mouth(crop: np.ndarray, bx: float, by: float) -> float:
     r0, r1 = max(0, round(by + v0 * CROP_FACE)), min(side, round(by + v1 * CROP_FACE))
     c0, c1 = max(0, round(bx - half * CROP_FACE)), min(side, round(bx + half * CROP_FACE) + 1)
     band = crop[r0:r1, c0:c1].astype(np.float32)
-    rows = np.clip(band.mean() - band, 0.0, None).sum(axis=1)
+    rows = np.maximum(band.mean() - band, 0.0).sum(axis=1)
     total = float(rows.sum())
     if not total > 0.0:
         return math.nan
