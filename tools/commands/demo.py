@@ -19,7 +19,7 @@ DEMO_BAP = Path(__file__).resolve().parents[2] / "content" / "default" / "demo.b
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     add_scene_arguments(parser)
-    parser.add_argument("--out", default="out", help="folder for demo.mp4 and the contact "
+    parser.add_argument("-o", "--out", default="out", help="folder for demo.mp4 and the contact "
                         "sheet when there is no window (default: out)")
     parser.add_argument("--no-window", action="store_true",
                         help="render to files even where there is a display")

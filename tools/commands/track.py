@@ -37,7 +37,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--method", choices=("auto", "background", "face"), default="auto",
                         help="background (needs an empty scene first), face (a person in view "
                              "from the start) or auto (decide from the first frames; default)")
-    parser.add_argument("--out", type=Path, default=None,
+    parser.add_argument("-o", "--out", type=Path, default=None,
                         help="the .bap to write (default: out/VIDEO_head.bap; none with --play)")
     parser.add_argument("--play", action="store_true",
                         help="drive the avatar in the player window live")
