@@ -107,12 +107,12 @@ def test_real_bvh_to_bap(tmp_path, data_file, capsys):
     assert clip.fps == 120 and clip.num_frames > 100
 
 
-def test_bvh_import_missing_is_one_line(tmp_path, monkeypatch, capsys):
-    monkeypatch.delattr(snhc.engine.bvh, "import_bvh", raising=False)
+def test_a_truncated_bvh_is_one_line(tmp_path, capsys):
     motion = tmp_path / "walk.bvh"
     motion.write_text("HIERARCHY\n")
-    assert main(["export", str(motion), "-o", str(tmp_path / "walk.bap")]) == 1
-    assert "import_bvh is missing" in one_error_line(capsys)
+    out = tmp_path / "walk.bap"
+    assert main(["export", str(motion), "-o", str(out)]) == 1
+    assert "walk.bvh" in one_error_line(capsys) and not out.exists()
 
 
 @pytest.mark.parametrize("out, message", [

@@ -16,7 +16,6 @@ docs/interchange.md.
 from __future__ import annotations
 
 import argparse
-import importlib
 import logging
 import sys
 from pathlib import Path
@@ -100,17 +99,13 @@ def _from_bap(args: argparse.Namespace, target: str) -> int:
 
 def _from_bvh(args: argparse.Namespace) -> int:
     from snhc.content.bap import write_bap
+    from snhc.engine.bvh import import_bvh
 
-    # the BVH reader and retargeting are their own part: look the entry point up when used
-    import_bvh = getattr(importlib.import_module("snhc.engine.bvh"), "import_bvh", None)
-    if import_bvh is None:
-        raise SnhcError("BVH import is not available in this installation "
-                        "(snhc.engine.bvh.import_bvh is missing)")
     if args.fps is not None and not args.fps > 0:
         raise ConfigError(f"--fps {args.fps:g}: the frame rate must be positive")
     body = _body(args.body)
     clip = import_bvh(args.motion, body, fps=args.fps)
-    for warning in getattr(clip, "warnings", []):
+    for warning in clip.warnings:
         print(f"note: {warning}")
     try:
         args.out.parent.mkdir(parents=True, exist_ok=True)
