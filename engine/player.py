@@ -18,13 +18,19 @@ if TYPE_CHECKING:
     from snhc.engine.soundtrack import Soundtrack
 
 
-def status_line(name: str, clock: Clock, display_fps: float) -> str:
-    """The on-screen line: file, frame, time, speed, fps and the clock's state."""
-    frames = f"/{clock.frames}" if clock.frames is not None else ""
+def status_line(name: str, clock: Clock, display_fps: float, first: int = 0) -> str:
+    """The on-screen line: file, frame, time, speed, fps and the clock's state. Frames carry
+    the file's own numbers (`first`: its first frame's), as `snhc render --frames` and the
+    PNG names do: "frame 12/59" for a file counting from 0, "frame 651 of 639-697" else."""
+    if first == 0:
+        frames = f"frame {clock.frame}" + (f"/{clock.frames}" if clock.frames is not None else "")
+    else:
+        last = f" of {first}-{first + clock.frames - 1}" if clock.frames is not None else ""
+        frames = f"frame {first + clock.frame}{last}"
     state = " paused" if clock.paused else ""
     state += " loop" if clock.loop else ""
     state += f" dropped {clock.dropped}" if clock.dropped else ""
-    return (f"{name}  frame {clock.frame}{frames}  {clock.time:.2f}s  "
+    return (f"{name}  {frames}  {clock.time:.2f}s  "
             f"{clock.speed:g}x  {display_fps:.0f} fps{state}")
 
 
@@ -44,13 +50,15 @@ class Player:
     """The real-time loop: one clock tick, one scene update and one status line per display frame.
 
     `running` turns False on Esc (`quit_reason` "escape"). A `soundtrack` follows the clock
-    (state, speed, position) once per frame.
+    (state, speed, position) once per frame. `first` is the file's number of frame 0 (the
+    status line shows the file's own numbers).
     """
 
     def __init__(self, engine: Engine, clock: Clock, name: str,
                  now: Callable[[], float] = time.perf_counter,
-                 soundtrack: Soundtrack | None = None) -> None:
+                 soundtrack: Soundtrack | None = None, first: int = 0) -> None:
         self.engine = engine
+        self.first = first
         self.clock = clock
         self.name = name
         self.soundtrack = soundtrack
@@ -82,6 +90,6 @@ class Player:
             inst = 1.0 / (wall - self._last)
             self._fps = inst if self._fps == 0 else 0.9 * self._fps + 0.1 * inst
         self._last = wall
-        line = status_line(self.name, self.clock, self._fps)
+        line = status_line(self.name, self.clock, self._fps, self.first)
         extra = self.engine.status()  # what a live source needs and sees
         return f"{line}  {extra}" if extra else line

@@ -18,6 +18,7 @@ from snhc.content.errors import NoContextError, NoDisplayError
 from snhc.engine.ecs import System
 from snhc.engine.engine import Engine
 from snhc.engine.framing import box
+from snhc.engine.headless import first_frame_number
 from snhc.engine.player import Player
 from snhc.engine.sources.base import AnimationSource
 
@@ -88,7 +89,8 @@ def play_window(
         engine.set_camera(win.frame(box(points), camera, points=points))
         refresh = refresh_rate()
         clock = engine.make_clock(speed=speed, loop=loop, display_fps=refresh)
-        player = Player(engine, clock, source.name, soundtrack=soundtrack)
+        player = Player(engine, clock, source.name, soundtrack=soundtrack,
+                        first=first_frame_number(engine))
 
         def on_key(key: int, action: int, mods: int) -> None:
             name = key_name(key, action)

@@ -75,3 +75,6 @@ def test_status_line_shows_file_frame_time_speed_fps():
     clock.pause()
     line = status_line("applause.bap", clock, 59.9)
     assert line == "applause.bap  frame 12/59  0.40s  1x  60 fps paused"
+    # a file whose frames start at 639 (Wallflower's tracked part): its own numbers
+    assert status_line("moved.bap", clock, 59.9, first=639).startswith(
+        "moved.bap  frame 651 of 639-697  0.40s")
