@@ -60,7 +60,7 @@ TURN_FULL = 0.5  # feature shift (face widths) of a 90° turn: slope 0.8-1.1 aga
 # 0.72 with the one-level crop detector, tracker.face_detect)
 EYE_DROP = 1.5  # the eyes' drop (face widths)
 MOUTH_RISE = 1.0  # the mouth's place under the box's centre (face widths; it rises nodding down)
-NOD_FULL = 0.8  # nod cue (face widths) of a 90° nod: slope 0.9-1.2 against mp_pitch
+NOD_FULL = 0.7  # nod cue (face widths) of a 90° nod: slope 0.8-1.2 against mp_pitch
 
 
 class FaceTracker:

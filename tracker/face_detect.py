@@ -29,7 +29,7 @@ CROP_FACE = 76  # face width in the crop, pixels: about the detector's boxes (73
 CROP_SIDE = 1.6  # crop side in face widths
 CROP_SCORE = -0.5  # a lower threshold inside the crop: a face is known to be there
 # the mouth band below the box's centre: v from, v to, |u| up to (face widths); lower, it takes
-# in the chin, which a talking jaw moves (franck's nod r 0.67 -> 0.59 reaching to 0.7)
+# in the chin, which a talking jaw moves (franck's nod r 0.67 -> 0.60 reaching to 0.7)
 MOUTH_BAND = (0.2, 0.6, 0.3)
 
 
@@ -69,8 +69,9 @@ def _detector():
 
 
 # The start of the built-in detector's saved form (dlib 19-20): object_detector version 2,
-# scan_fhog_pyramid version 1, no features, cell 8, padding 0, window 80x80, then the scanner's
-# max_pyramid_levels, 1000 (dlib's integers: a byte count, then the bytes, little-endian).
+# scan_fhog_pyramid version 1, its empty feature array (max size 0, size 0), cell 8, padding 0,
+# window 80x80, then the scanner's max_pyramid_levels, 1000 (dlib's integers: a byte count,
+# then the bytes, little-endian).
 _SAVED_HEAD = bytes.fromhex("0102" "0101" "0100" "0100" "0108" "0100" "0150" "0150")
 _ALL_LEVELS, _ONE_LEVEL = bytes.fromhex("02e803"), bytes.fromhex("0101")
 
@@ -79,22 +80,26 @@ _ALL_LEVELS, _ONE_LEVEL = bytes.fromhex("02e803"), bytes.fromhex("0101")
 def _crop_detector():
     """The same detector scanning the image's own scale only. Around a tracked face its size is
     known (the crop is scaled to it), so the smaller levels of dlib's image pyramid (5/6 each,
-    for bigger faces) cost two thirds of the run for boxes that are not wanted. dlib's Python
-    API cannot set the scanner's pyramid depth, its saved form can: the built-in detector is
-    saved, that one number changed, and the copy loaded. A dlib whose saved form starts
-    otherwise keeps the whole pyramid (the same boxes at this scale, only slower)."""
+    for bigger faces) are most of the run (on a 122 px crop: 1.7 ms, one level 0.45) for boxes
+    that are not wanted. dlib's Python API cannot set the scanner's pyramid depth, its saved
+    form can: the built-in detector is saved, that one number changed, and the copy loaded. A
+    dlib whose saved form starts otherwise, or no writable temporary folder, keeps the whole
+    pyramid (the same boxes at this scale, only slower)."""
     import dlib
 
     full = _detector()
-    with tempfile.TemporaryDirectory() as tmp:
-        path = Path(tmp) / "frontal.svm"
-        full.save(str(path))
-        saved = path.read_bytes()
-        head = _SAVED_HEAD + _ALL_LEVELS
-        if not saved.startswith(head):
-            return full
-        path.write_bytes(_SAVED_HEAD + _ONE_LEVEL + saved[len(head):])
-        return dlib.fhog_object_detector(str(path))
+    try:
+        with tempfile.TemporaryDirectory() as tmp:
+            path = Path(tmp) / "frontal.svm"
+            full.save(str(path))
+            saved = path.read_bytes()
+            head = _SAVED_HEAD + _ALL_LEVELS
+            if not saved.startswith(head):
+                return full
+            path.write_bytes(_SAVED_HEAD + _ONE_LEVEL + saved[len(head):])
+            return dlib.fhog_object_detector(str(path))
+    except (OSError, RuntimeError):  # dlib reports a file it cannot write as RuntimeError
+        return full
 
 
 def detect_face(image: np.ndarray) -> Box | None:
@@ -117,7 +122,6 @@ class Located(NamedTuple):
 
     x: float  # the box's centre, in the frame's pixels
     y: float
-    width: float  # the box's width, in the frame's pixels
     mouth: float  # the mouth's dark pixels' centroid under the box's centre (face widths; or NaN)
 
 
@@ -138,23 +142,26 @@ def locate_face(grey: np.ndarray, cx: float, cy: float, roll: float, width: floa
         bx, by = (r.left() + r.right() + 1) / 2, (r.top() + r.bottom() + 1) / 2
         d = math.hypot(bx - side / 2, by - side / 2)
         if d < best_d:
-            best, best_d = (bx, by, r.width()), d
+            best, best_d = (bx, by), d
     if best is None:
         return None
     back = cv2.invertAffineTransform(m)
     x, y = back @ np.array([best[0], best[1], 1.0])
-    return Located(float(x), float(y), best[2] / zoom, _mouth(crop, best[0], best[1]))
+    return Located(float(x), float(y), _mouth(crop, best[0], best[1]))
 
 
 def _mouth(crop: np.ndarray, bx: float, by: float) -> float:
     """How far below the box's centre (bx, by) in the upright crop the mouth lies, in face
     widths: the centroid of the `MOUTH_BAND`'s dark pixels, each weighted by how much darker
     than the band's mean it is (the lips' line, an open mouth, the nostrils' shadow). When
-    the head nods down, the mouth rises towards the nose in the image; NaN if nothing is dark."""
+    the head nods down, the mouth rises towards the nose in the image; NaN if nothing is dark
+    or the band does not fit in the crop (a cut band would pull the centroid up)."""
     v0, v1, half = MOUTH_BAND
     side = crop.shape[0]
-    r0, r1 = max(0, round(by + v0 * CROP_FACE)), min(side, round(by + v1 * CROP_FACE))
-    c0, c1 = max(0, round(bx - half * CROP_FACE)), min(side, round(bx + half * CROP_FACE) + 1)
+    r0, r1 = round(by + v0 * CROP_FACE), round(by + v1 * CROP_FACE)
+    c0, c1 = max(0, round(bx - half * CROP_FACE)), min(side, round(bx + half * CROP_FACE))
+    if r0 < 0 or r1 > side:
+        return math.nan
     band = crop[r0:r1, c0:c1].astype(np.float32)
     rows = np.maximum(band.mean() - band, 0.0).sum(axis=1)
     total = float(rows.sum())

@@ -31,7 +31,8 @@ def crops(shared_data) -> list[np.ndarray]:
     side = round(face_detect.CROP_SIDE * face_detect.CROP_FACE)
     m = cv2.getRotationMatrix2D((cx, cy), 0.0, zoom)
     m[:, 2] += np.array([side / 2 - cx, side / 2 - cy])
-    return [cv2.warpAffine(cv2.cvtColor(f.image, cv2.COLOR_BGR2GRAY), m, (side, side))
+    return [cv2.warpAffine(cv2.cvtColor(f.image, cv2.COLOR_BGR2GRAY), m, (side, side),
+                           flags=cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE)
             for f in frames]
 
 
@@ -69,3 +70,20 @@ def test_the_mouth_lies_under_the_boxs_centre(crops):
         assert 0.3 < mouth < 0.5  # the band is 0.2-0.6 face widths under the centre
     flat = np.full_like(crops[0], 128)
     assert math.isnan(face_detect._mouth(flat, 60.0, 50.0))  # nothing darker than the band
+
+
+@pytest.mark.parametrize("depth", [0.3, 0.4, 0.5])
+def test_the_mouth_measure_finds_a_dark_line_where_it_is(depth):
+    side, face = round(face_detect.CROP_SIDE * face_detect.CROP_FACE), face_detect.CROP_FACE
+    crop = np.full((side, side), 150, np.uint8)
+    bx, by = side / 2, 40.0
+    row = round(by + depth * face)
+    crop[row - 1 : row + 2, 30:90] = 60  # the lips' line, three rows
+    assert face_detect._mouth(crop, bx, by) == pytest.approx((row - by) / face, abs=1e-6)
+
+
+def test_a_mouth_band_cut_by_the_crop_is_not_measured():
+    side = round(face_detect.CROP_SIDE * face_detect.CROP_FACE)
+    crop = np.full((side, side), 150, np.uint8)
+    crop[-3:, :] = 60
+    assert math.isnan(face_detect._mouth(crop, side / 2, side - 30.0))  # the band reaches out

@@ -33,7 +33,8 @@ from snhc.tools.commands.options import add_scene_arguments
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("file", help="the .bap animation file (or NAME:ARG for a source plugin)")
     add_scene_arguments(parser)
-    parser.add_argument("-o", "--out", required=True, help="OUT.mp4, OUT.gif or DIR/ for PNG frames")
+    parser.add_argument("-o", "--out", required=True,
+                        help="OUT.mp4, OUT.gif or DIR/ for PNG frames")
     parser.add_argument("--frames", default=None, metavar="A:B",
                         help="frames numbered A (inclusive) to B (exclusive), as the file "
                              "numbers them; A:, :B and a single K work")
