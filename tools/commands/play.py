@@ -65,7 +65,8 @@ def run(args: argparse.Namespace) -> int:
         return 0
     clock = player.clock
     paused = " (paused)" if clock.paused else ""
-    print(f"quit: {player.quit_reason} at frame {clock.frame}{paused}, speed {clock.speed:g}x, "
+    print(f"quit: {player.quit_reason} at frame {player.first + clock.frame}{paused}, "
+          f"speed {clock.speed:g}x, "
           f"loop {'on' if clock.loop else 'off'}; {clock.ticks} frames drawn, "
           f"{clock.dropped} BAP frames dropped, {clock.late} late")
     view = player.engine.camera
