@@ -208,6 +208,9 @@ def _play(args, spec, config, out: Path | None) -> int:
             print("status: " + " | ".join(source.statuses))
     if source.report is not None:
         _print_report(source.report, args)
+    elif not args.quiet and not source.error:
+        print("stopped while reading the reference frames, before tracking began: nothing "
+              "tracked, nothing written")
     if source.error:
         raise SnhcError(source.error)
     return 0
