@@ -27,6 +27,7 @@ import numpy as np
 
 from snhc.content.errors import ParseError, SnhcError
 from snhc.content.model import Body, Joint, Material, Segment
+from snhc.content.outputs import check_file, staged_files
 
 MAGIC = "BDP"
 VERSION = "1.0"
@@ -57,9 +58,11 @@ _MATERIAL_FIELDS = 12  # name + diffuse 3 + specular 3 + emissive 3 + ambient, s
 
 
 def write_bdp(body: Body, path: str | Path) -> Path:
-    """Write `body` to `path` as a BDP file; returns the path."""
-    path = Path(path)
-    path.write_text(dumps(body), encoding="utf-8", newline="\n")
+    """Write `body` to `path` as a BDP file (staged: an existing file is replaced only by a
+    whole one, `snhc.content.outputs`); returns the path."""
+    path = check_file(path, suffixes=(".bdp",), what="a BDP file")
+    with staged_files(path) as (tmp,):
+        tmp.write_text(dumps(body), encoding="utf-8", newline="\n")
     return path
 
 

@@ -8,12 +8,14 @@ without parsing its geometry, and so a loader can tell a stale or mismatched BDP
 from __future__ import annotations
 
 import json
+from collections.abc import Sequence
 from importlib.resources import files
 from pathlib import Path
 
-from snhc.content.bdp import read_bdp, write_bdp
-from snhc.content.errors import SnhcError
+from snhc.content.bdp import dumps, read_bdp
+from snhc.content.errors import OutputError, SnhcError
 from snhc.content.model import Body
+from snhc.content.outputs import check_folder, staged_files
 
 FORMAT = "snhc-pack"
 VERSION = 1
@@ -46,11 +48,12 @@ def is_pack(folder: Path) -> bool:
     return True
 
 
-def check_output(folder: Path, *, force: bool = False) -> None:
-    """Refuse to write a pack over a file or (unless `force`) into a non-empty folder that is
-    not a content pack."""
+def check_output(folder: Path, *, force: bool = False, inputs: Sequence[Path] = ()) -> None:
+    """Refuse to write a pack over a file, where no folder can be made or written, or (unless
+    `force`) into a non-empty folder that is not a content pack."""
     if folder.exists() and not folder.is_dir():
-        raise SnhcError(f"{folder}: a content pack is a folder, and this is a file")
+        raise OutputError(f"{folder}: a content pack is a folder, and this is a file")
+    check_folder(folder, inputs=inputs)  # the project's output checks (snhc.content.outputs)
     if not force and folder.is_dir() and any(folder.iterdir()) and not is_pack(folder):
         raise SnhcError(f"{folder}: a folder with other files, not a content pack: not "
                         "overwritten (choose an empty or new folder, or --force)")
@@ -60,7 +63,9 @@ def save_pack(body: Body, path: str | Path, *, force: bool = False) -> Path:
     """Write `body` as a pack folder at `path` (created if needed); returns the folder.
 
     An existing pack is replaced; a non-empty folder that is not a pack is refused (its
-    files may be anything, such as another program's manifest.json) unless `force`.
+    files may be anything, such as another program's manifest.json) unless `force`. The pack's
+    two files are staged (`snhc.content.outputs`): a failure or Ctrl-C leaves the earlier pack as
+    it was.
     """
     folder = Path(path)
     check_output(folder, force=force)
@@ -74,12 +79,15 @@ def save_pack(body: Body, path: str | Path, *, force: bool = False) -> Path:
         "provenance": dict(body.provenance),
     }
     text = json.dumps(manifest, indent=2, ensure_ascii=False) + "\n"
-    try:
-        folder.mkdir(parents=True, exist_ok=True)
-        write_bdp(body, folder / BODY_FILE)
-        (folder / MANIFEST).write_text(text, encoding="utf-8")
-    except OSError as exc:  # a read-only place, a file where a folder should be, a full disk
-        raise SnhcError(f"{folder}: cannot write the pack ({exc.strerror or exc})") from exc
+    new = not folder.exists()
+    try:  # both staged, the BDP file put in place first: a failure leaves the old pack whole
+        with staged_files(folder / BODY_FILE, folder / MANIFEST) as (bdp, manifest_file):
+            bdp.write_text(dumps(body), encoding="utf-8", newline="\n")
+            manifest_file.write_text(text, encoding="utf-8")
+    except BaseException:
+        if new and folder.is_dir() and not any(folder.iterdir()):
+            folder.rmdir()  # a pack that was never written leaves no empty folder
+        raise
     return folder
 
 

@@ -1,6 +1,7 @@
-"""Headless rendering of a scene to files: the engine built for it, its frames through one
-`engine.video` writer, the contact sheet. `snhc render`, `snhc demo` and `snhc.render()` all go
-through here.
+"""Building a scene to render headless: the sources and the body it plays (`open_animation`,
+`drawable_body`), the engine for it (`build_engine`, framed by `engine.loop.headless.scene_engine`)
+and its frame numbering. Rendering it to files is the engine loop's file backend
+(`snhc.engine.loop.headless`: `render_frames`, `render_clip`).
 
 Frame numbers: the scene's frame k (shown at k / fps) carries the number `first + k`, where
 `first` is the number the main clip's file gives its first frame (`first_frame_number`): a
@@ -10,18 +11,13 @@ its first two. PNG names and contact-sheet labels carry that number.
 
 from __future__ import annotations
 
-import os
 import sys
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-import numpy as np
-
-from snhc.content.errors import OutputError, SnhcError
-from snhc.engine.video import Progress, check_output, open_writer, output_kind, staging_file
+from snhc.content.errors import SnhcError
 
 if TYPE_CHECKING:
-    from snhc.content.bap import BapClip
     from snhc.content.model import Body
     from snhc.engine.engine import Engine
     from snhc.engine.sources.base import AnimationSource
@@ -85,127 +81,8 @@ def build_engine(file: str | Path | AnimationSource, body_spec: str | None,
     main = open_animation(file, unit, layout) if isinstance(file, str | Path) else file
     entries = [(main, 0.0),
                *((open_animation(f, unit, layout), start) for f, start in also)]
+    from snhc.engine.loop.headless import scene_engine
+
     engine = scene_engine(drawable_body(body_spec, quiet), entries, size, camera, ctx,
                           framebuffer)
     return engine, entries[0][0]
-
-
-def scene_engine(body: Body, entries: list[tuple[AnimationSource, float]],
-                 size: tuple[int, int], camera: str, ctx=None, framebuffer=None) -> Engine:
-    """An engine drawing into `ctx` (a new headless context if None) with the characters of
-    `entries` ((source, start seconds), side by side) on `body`, framed by the `camera` preset."""
-    from snhc.engine.engine import Engine
-    from snhc.engine.render.renderer import Renderer
-
-    check_body(body)
-    if ctx is None:
-        from snhc.engine.render.context import headless_context
-
-        ctx = headless_context(size)
-    engine = Engine(Renderer(ctx, size, framebuffer=framebuffer))
-    engine.add_lineup(body, entries)
-    engine.frame_camera(camera, aspect=size[0] / size[1])
-    return engine
-
-
-def render_clip(clip: BapClip, body: Body, out: str | Path, *,
-                size: tuple[int, int] = (640, 480), camera: str = "front",
-                frames: range | slice | None = None, progress: bool = False) -> Path:
-    """Render `clip` on `body` to `out` (.mp4, .gif or a folder/ of PNG frames); returns the
-    written path. `frames`: a range of the clip's frame numbers (the file's), or a slice of its
-    frames by position; None: all."""
-    from snhc.engine.sources.bapfile import BapFileSource
-
-    kind = output_kind(out)  # before Path(), which drops a folder's trailing /
-    out = Path(out)
-    check_output(out, kind)
-    check_body(body)
-    first = int(clip.frame_numbers[0]) if clip.num_frames else 0
-    if isinstance(frames, slice):
-        chosen = range(clip.num_frames)[frames]
-    elif frames is None:
-        chosen = range(clip.num_frames)
-    else:
-        chosen = range(frames.start - first, frames.stop - first, frames.step)
-    if not chosen or chosen.start < 0 or chosen.stop > clip.num_frames:
-        raise SnhcError(f"frames {first + chosen.start}:{first + chosen.stop} are outside the "
-                        f"clip's {first}:{first + clip.num_frames}")
-    engine = scene_engine(body, [(BapFileSource(clip=clip), 0.0)], size, camera)
-    engine.start()
-    try:
-        return render_frames(engine, chosen, out, kind, quiet=not progress, first=first)
-    finally:
-        engine.close()
-
-
-def render_frames(engine: Engine, frames: range, out: Path, kind: str,
-                  sheet: Path | None = None, quiet: bool = False, first: int = 0) -> Path:
-    """Render the scene's `frames` (positions) into `out` (kind mp4, gif or png) and the
-    contact sheet, if asked, with progress on stderr. Outputs appear only when complete."""
-    renderer = engine.renderer
-    assert renderer is not None, "render_frames needs an engine with a renderer"
-    picks = set(sheet_frames(frames)) if sheet is not None else set()
-    thumbs: list[tuple[int, np.ndarray]] = []
-    staged: Path | None = None
-    writer = open_writer(out, engine.fps, renderer.size, kind, first=first)
-    try:  # from here on, Ctrl-C or a failure leaves nothing half-written behind
-        bar = Progress(len(frames), label=out.name or str(out), quiet=quiet)
-        try:
-            for k in frames:
-                rgb = engine.render_frame(k)
-                writer.write(rgb, frame=first + k)
-                if k in picks:
-                    thumbs.append((first + k, rgb))
-                bar.update()
-        finally:
-            bar.close()
-        if sheet is not None:
-            staged = staging_file(sheet)
-            write_contact_sheet(thumbs, staged)
-        path = writer.close()
-        if sheet is not None and staged is not None:
-            os.replace(staged, sheet)
-    except BaseException:
-        writer.abort()
-        if staged is not None:
-            staged.unlink(missing_ok=True)
-        raise
-    return path
-
-
-def sheet_frames(frames: range, count: int = SHEET_FRAMES) -> list[int]:
-    """Up to `count` evenly spaced frames, first and last included."""
-    n = min(count, len(frames))
-    return sorted({frames[int(round(i))] for i in np.linspace(0, len(frames) - 1, n)})
-
-
-def check_sheet(path: Path) -> None:
-    """Raise OutputError unless the contact sheet can be written as the PNG file `path`."""
-    if path.suffix.lower() != ".png":
-        raise OutputError(f"--contact-sheet {path}: the contact sheet is a .png file")
-    check_output(path, "sheet")
-
-
-def write_contact_sheet(thumbs: list[tuple[int, np.ndarray]], path: Path,
-                        columns: int = SHEET_COLUMNS) -> Path:
-    """A grid of half-size frames, each labelled with its frame number."""
-    from PIL import Image, ImageDraw
-
-    if not thumbs:
-        raise SnhcError("no frames for the contact sheet")
-    h, w = thumbs[0][1].shape[:2]
-    tw, th = max(w // 2, 1), max(h // 2, 1)
-    columns = min(columns, len(thumbs))
-    rows = -(-len(thumbs) // columns)
-    sheet = Image.new("RGB", (columns * tw, rows * th), (255, 255, 255))
-    draw = ImageDraw.Draw(sheet)
-    for i, (k, rgb) in enumerate(thumbs):
-        x, y = (i % columns) * tw, (i // columns) * th
-        sheet.paste(Image.fromarray(rgb).resize((tw, th), Image.Resampling.BILINEAR), (x, y))
-        draw.text((x + 4, y + 4), f"frame {k}", fill=(0, 0, 0))
-    path.parent.mkdir(parents=True, exist_ok=True)
-    try:
-        sheet.save(path, format="PNG")
-    except OSError as exc:
-        raise OutputError(f"{path}: cannot write: {exc.strerror or exc}") from None
-    return path

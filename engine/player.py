@@ -1,8 +1,9 @@
 """The real-time player: the engine driven by a clock, keys that control it, a status line.
 
-The window (`snhc.engine.windowed.play_window`) calls `Player.on_key(name)` for each key press,
-named as in `KEYS` (the glfw codes are mapped in `snhc.engine.render.keys`), and
-`Player.frame()` once per displayed frame.
+The window backend (`snhc.engine.loop.window`) calls `Player.on_key(name)` for each key press,
+named as in `KEYS` (the glfw codes are mapped in `snhc.engine.loop.window.keys`); the engine
+loop's `DisplayTimer` calls `Player.tick()` once per displayed frame, and the window draws
+`Player.status()` over it. `Player.frame()` is the three at once (tick, update, status).
 """
 
 from __future__ import annotations
@@ -79,17 +80,26 @@ class Player:
         elif key in KEYS:
             KEYS[key](self.clock)
 
-    def frame(self) -> str:
-        """Advance and draw one display frame; returns the status line to draw over it."""
+    def tick(self) -> float:
+        """One display frame: tick the clock (the soundtrack follows it), measure the display
+        rate; returns the scene time to show."""
         tick = self.clock.tick()
         if self.soundtrack is not None:
             self.soundtrack.follow(self.clock)
-        self.engine.update(tick.time)
         wall = self._now()
         if self._last is not None and wall > self._last:
             inst = 1.0 / (wall - self._last)
             self._fps = inst if self._fps == 0 else 0.9 * self._fps + 0.1 * inst
         self._last = wall
+        return tick.time
+
+    def status(self) -> str:
+        """The status line to draw over the frame: the clock's, then the sources' own."""
         line = status_line(self.name, self.clock, self._fps, self.first)
         extra = self.engine.status()  # what a live source needs and sees
         return f"{line}  {extra}" if extra else line
+
+    def frame(self) -> str:
+        """Advance and draw one display frame; returns the status line to draw over it."""
+        self.engine.update(self.tick())
+        return self.status()

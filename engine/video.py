@@ -10,29 +10,32 @@ tracker's debug video all write through `open_writer`:
 
 `open_writer` checks the path first (a folder where a file is meant, a path under a regular file,
 a device such as /dev/full, a folder it cannot write in, a frame rate the format cannot store) and
-raises `OutputError` with one clear line. Frames go to a hidden temporary file (or folder) beside
-the output, renamed onto it by `close()`: an interrupted or failed run never leaves a finished-
-looking partial video, and an existing output stays as it was until the new one is complete.
-`abort()` (or leaving a `with open_writer(...)` block by an exception) removes the temporary.
-Frames are streamed to disk as they come; none is held in memory.
+raises `OutputError` with one clear line (the project's one set of output checks,
+`snhc.content.outputs`). Frames go to a hidden temporary file (or folder) beside the output,
+`.NAME.RANDOM.partial.mp4`, renamed onto it by `close()` (the one staging scheme): an
+interrupted or failed run never leaves a finished-looking partial video, and an existing output
+stays as it was until the new one is complete. `abort()` (or leaving a `with open_writer(...)`
+block by an exception) removes the temporary. Frames are streamed to disk as they come; none is
+held in memory.
 """
 
 from __future__ import annotations
 
 import io
-import os
 import shutil
 import subprocess
 import sys
 import tempfile
 import time
+from collections.abc import Sequence
 from fractions import Fraction
 from pathlib import Path
-from typing import IO, Any
+from typing import IO
 
 import numpy as np
 
 from snhc.content.errors import OutputError
+from snhc.content.outputs import StagedWriter, cannot_write, check_file, check_folder
 
 KINDS = ("mp4", "gif", "png")
 MP4_FPS = (0.001, 480.0)  # what ffmpeg's rate and the mp4 time base store faithfully
@@ -54,23 +57,13 @@ def output_kind(path: str | Path) -> str:
     raise OutputError(f"{text}: give a .mp4, a .gif or a folder (ending with /) as the output")
 
 
-def check_output(path: Path, kind: str) -> None:
-    """Raise OutputError if `path` cannot take an output of `kind` (nothing is written)."""
-    if os.path.lexists(path):
-        if kind == "png" and not path.is_dir():
-            raise OutputError(f"{path}: exists and is not a folder")
-        if kind != "png" and path.is_dir():
-            raise OutputError(f"{path}: is a folder; give a file name for the {kind}")
-        if kind != "png" and not path.is_file():
-            raise OutputError(f"{path}: is not a regular file (a device?); give a file name")
-        if kind != "png" and not os.access(path, os.W_OK):
-            raise OutputError(f"{path}: is read-only")
-    existing = next(p for p in [path, *path.parents] if os.path.lexists(p))
-    if existing != path or kind == "png":
-        if not existing.is_dir():
-            raise OutputError(f"{path}: {existing} is a file, not a folder")
-        if not os.access(existing, os.W_OK | os.X_OK):
-            raise OutputError(f"{path}: cannot write in {existing} (permission denied)")
+def check_output(path: Path, kind: str, inputs: Sequence[Path] = ()) -> None:
+    """Raise OutputError if `path` cannot take an output of `kind` (nothing is written): the
+    project's one set of output checks (`snhc.content.outputs`)."""
+    if kind == "png":
+        check_folder(path, inputs=inputs)
+    else:
+        check_file(path, inputs=inputs)
 
 
 def check_fps(kind: str, fps: float) -> None:
@@ -110,43 +103,26 @@ def open_writer(path: str | Path, fps: float, size: tuple[int, int],
     try:
         return writer(path, fps, size, first)
     except OSError as exc:
-        raise OutputError(f"{path}: cannot write: {exc.strerror or exc}") from None
+        raise cannot_write(path, exc) from None
 
 
-def staging_file(path: Path) -> Path:
-    """A new, empty hidden file beside `path` (same folder, so the final rename is atomic)."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, name = tempfile.mkstemp(dir=path.parent, prefix=f".{path.stem}.",
-                                suffix=f".partial{path.suffix}")
-    os.close(fd)
-    os.chmod(name, 0o666 & ~current_umask())  # as an ordinary new file, not mkstemp's 0600
-    return Path(name)
-
-
-def current_umask() -> int:
-    mask = os.umask(0o022)
-    os.umask(mask)
-    return mask
-
-
-class FrameWriter:
-    """Base of the writers: frames to a temporary, renamed onto `path` by `close()`."""
+class FrameWriter(StagedWriter):
+    """Base of the writers: frames to a staged temporary (`snhc.content.outputs`), renamed
+    onto `path` by `close()`; `abort()` drops it, `finish()` only closes it."""
 
     kind = ""
+    folder = False
 
     def __init__(self, path: Path, fps: float, size: tuple[int, int], first: int = 0) -> None:
-        self.path, self.fps, self.size = path, float(fps), size
+        self.fps, self.size = float(fps), size
         self.frames = 0  # written so far
         self.next_number = first
-        self.temporary = self._staging()
+        super().__init__(path, folder=self.folder)
         try:
             self._open()
         except BaseException:  # Ctrl-C or a failure while starting: no temporary stays
-            remove(self.temporary)
+            self.staged.discard()
             raise
-
-    def _staging(self) -> Path:
-        return staging_file(self.path)
 
     def _open(self) -> None:
         """Start writing the temporary (after it was made)."""
@@ -161,46 +137,12 @@ class FrameWriter:
             self._write(np.ascontiguousarray(rgb, dtype=np.uint8), number)
         except OSError as exc:
             self.abort()
-            raise OutputError(f"{self.path}: cannot write: {exc.strerror or exc}") from None
+            raise cannot_write(self.path, exc) from None
         self.frames += 1
         self.next_number = number + 1
 
-    def close(self) -> Path:
-        """Finish the file and rename it onto `path`; returns `path`."""
-        try:
-            self._finish()
-            os.replace(self.temporary, self.path)
-        except OSError as exc:
-            self.abort()
-            raise OutputError(f"{self.path}: cannot write: {exc.strerror or exc}") from None
-        return self.path
-
-    def abort(self) -> None:
-        """Drop what was written: the temporary goes, `path` is left as it was."""
-        try:
-            self._finish()
-        except Exception:  # noqa: BLE001 - already failing; the temporary goes regardless
-            pass
-        remove(self.temporary)
-
-    def __enter__(self) -> FrameWriter:
-        return self
-
-    def __exit__(self, kind: type[BaseException] | None, *rest: Any) -> None:
-        self.abort() if kind is not None else self.close()
-
     def _write(self, rgb: np.ndarray, number: int) -> None:
         raise NotImplementedError
-
-    def _finish(self) -> None:
-        """Flush and close the temporary (called once by close or abort)."""
-
-
-def remove(path: Path) -> None:
-    if path.is_dir() and not path.is_symlink():
-        shutil.rmtree(path, ignore_errors=True)
-    else:
-        path.unlink(missing_ok=True)
 
 
 class Mp4Writer(FrameWriter):
@@ -334,30 +276,12 @@ class PngWriter(FrameWriter):
 
     kind = "png"
 
-    def _staging(self) -> Path:
-        home = self.path if self.path.is_dir() else self.path.parent
-        home.mkdir(parents=True, exist_ok=True)
-        folder = Path(tempfile.mkdtemp(dir=home, prefix=".frames.partial-"))
-        os.chmod(folder, 0o777 & ~current_umask())
-        return folder
+    folder = True
 
     def _write(self, rgb: np.ndarray, number: int) -> None:
         from PIL import Image
 
         Image.fromarray(rgb).save(self.temporary / frame_name(number))
-
-    def close(self) -> Path:
-        try:
-            if not self.path.is_dir():
-                os.replace(self.temporary, self.path)
-                return self.path
-            for frame in sorted(self.temporary.iterdir()):
-                os.replace(frame, self.path / frame.name)
-            self.temporary.rmdir()
-        except OSError as exc:
-            self.abort()
-            raise OutputError(f"{self.path}: cannot write: {exc.strerror or exc}") from None
-        return self.path
 
 
 def frame_name(number: int) -> str:

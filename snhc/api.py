@@ -73,7 +73,7 @@ def render(clip: str | Path | BapClip, body: str | Path | Body | None = None,
     numbers (a file numbered 639.. renders range(639, 641) as its first two) or a slice of the
     clip's frames by position. The output appears only when complete; a path that cannot take
     it raises OutputError before anything is drawn. Returns the written path."""
-    from snhc.engine.headless import render_clip
+    from snhc.engine.loop.headless import render_clip
 
     return render_clip(_clip(clip), load_body(body), str(out), size=size, camera=camera,
                        frames=frames, progress=progress)
@@ -83,8 +83,8 @@ def play(clip: str | Path | BapClip, body: str | Path | Body | None = None, *,
          size: tuple[int, int] = (960, 720), camera: str = "front", speed: float = 1.0,
          loop: bool = False) -> Player:
     """Play the clip in a window in real time until Esc or close (needs a display)."""
+    from snhc.engine.loop.window import play_window
     from snhc.engine.sources.bapfile import BapFileSource
-    from snhc.engine.windowed import play_window
 
     source = BapFileSource(clip=_clip(clip))
     return play_window(source, load_body(body), size=size, camera=camera, speed=speed, loop=loop,

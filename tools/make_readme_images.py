@@ -49,7 +49,7 @@ def scene(ctx, bap: Path, body, size, camera: str, starts=(0.0,)):
 
 
 def contact_sheet(engine, path: Path) -> Path:
-    from snhc.engine.headless import sheet_frames, write_contact_sheet
+    from snhc.engine.loop.headless.sheet import sheet_frames, write_contact_sheet
 
     frames = sheet_frames(range(engine.frames))
     return write_contact_sheet([(k, engine.render_frame(k)) for k in frames], path)

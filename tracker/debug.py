@@ -15,6 +15,7 @@ from pathlib import Path
 import cv2
 import numpy as np
 
+from snhc.content.outputs import Staged
 from snhc.tracker.capture import Frame
 from snhc.tracker.pipeline import Observation
 
@@ -36,8 +37,19 @@ class DebugVideo:
         bgr = draw(frame, obs, self.scale, phase)
         self._writer.write(cv2.cvtColor(bgr, cv2.COLOR_BGR2RGB))
 
+    @property
+    def staged(self) -> Staged:
+        return self._writer.staged
+
+    def finish(self) -> None:
+        """Close the staged file (the owner commits or keeps it)."""
+        self._writer.finish()
+
     def close(self) -> None:
         self._writer.close()
+
+    def abort(self) -> None:
+        self._writer.abort()
 
 
 def draw(frame: Frame, obs: Observation | None, scale: int, phase: str = "") -> np.ndarray:

@@ -15,6 +15,7 @@ import csv
 import math
 from pathlib import Path
 
+from snhc.content.outputs import StagedWriter, cannot_write, check_file
 from snhc.tracker.pipeline import Observation
 
 COLUMNS = ("frame", "t", "found", "area", "cx", "cy", "theta_deg", "head_cx", "head_cy",
@@ -22,11 +23,20 @@ COLUMNS = ("frame", "t", "found", "area", "cx", "cy", "theta_deg", "head_cx", "h
            "nod_deg", "roll_held", "turn_held", "nod_held", "bap50_raw", "bap50")
 
 
-class MeasurementTable:
+class MeasurementTable(StagedWriter):
+    """The table written row by row to a staged temporary (`snhc.content.outputs`), flushed as
+    it goes; `close()` puts it in place, `finish()` only closes it."""
+
     def __init__(self, path: str | Path) -> None:
-        self._file = open(path, "w", newline="")  # closed by close()
-        self._csv = csv.writer(self._file)
-        self._csv.writerow(COLUMNS)
+        check_file(path, suffixes=(".csv",), what="the measurement table")
+        super().__init__(path)
+        try:
+            self._file = open(self.temporary, "w", newline="")  # closed by finish()
+            self._csv = csv.writer(self._file)
+            self._csv.writerow(COLUMNS)
+        except OSError as exc:
+            self.abort()
+            raise cannot_write(self.path, exc) from None
 
     def write(self, obs: Observation) -> None:
         raw, val = obs.raw, obs.values  # a found observation carries both
@@ -44,7 +54,7 @@ class MeasurementTable:
                 int(obs.nod_held), raw[49] if nodded else "", val[49] if nodded else ""])
         self._file.flush()
 
-    def close(self) -> None:
+    def _finish(self) -> None:
         self._file.close()
 
 

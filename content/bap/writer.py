@@ -1,7 +1,9 @@
 """Writing standard `.bap` files: 3.1 with 186-token masks, 3.2 with 296.
 
-Values are written as the file's integers (1e-5 rad for rotations, mm for 181-183). `BapWriter`
-streams: it flushes every frame, so an interrupted run leaves a readable file. Its header's
+Values are written as the file's integers (1e-5 rad for rotations, mm for 181-183). Both
+writers stage (`snhc.content.outputs`): the file appears under its name only when complete, and
+an existing one stays as it was until then. `BapWriter` streams: it flushes every frame to its
+temporary, so an interrupted run leaves a readable file there. Its header's
 frame count is a fixed-width field that starts at 0 and is rewritten in place by `close()`;
 readers never require that count to match (an interrupted file reads, with a warning).
 """
@@ -9,7 +11,6 @@ readers never require that count to match (an interrupted file reads, with a war
 from __future__ import annotations
 
 from pathlib import Path
-from types import TracebackType
 
 import numpy as np
 
@@ -17,6 +18,7 @@ from snhc.content.bap.clip import BapClip
 from snhc.content.bap.reader import VALUE_LIMIT
 from snhc.content.bap.table import NUM_BAPS, NUM_STANDARD
 from snhc.content.errors import SnhcError
+from snhc.content.outputs import StagedWriter, cannot_write, check_file, staged_files
 
 VERSIONS = {NUM_STANDARD: "3.1", NUM_BAPS: "3.2"}
 COUNT_WIDTH = 10  # room for the frame count that close() writes over the placeholder
@@ -89,45 +91,46 @@ def _checked(values: np.ndarray, what: str = "BAP value") -> np.ndarray:
     return np.asarray(values).astype(np.int64)
 
 
-class BapWriter:
-    """Write a `.bap` file frame by frame (`with BapWriter(path, "head", 25) as w: ...`)."""
+class BapWriter(StagedWriter):
+    """Write a `.bap` file frame by frame (`with BapWriter(path, "head", 25) as w: ...`).
+
+    Frames go to a staged temporary beside `path` (`snhc.content.outputs`), flushed as they
+    come, and `close()` renames it onto `path`: an existing file is replaced only by a finished
+    one. `abort()` drops it; `finish()` only closes it (the tracker then commits or keeps it)."""
 
     def __init__(self, path: str | Path, name: str = "snhc", fps: float = 25.0,
                  nbaps: int = NUM_BAPS, *, comments: tuple[str, ...] = ()) -> None:
-        self.path = Path(path)
         self.nbaps = _check_nbaps(nbaps)
         self.frames_written = 0
         head = _comment_lines(comments) + NOTE + "\n"
         prefix = f"{VERSIONS[nbaps]} {_check_name(name)} {_fps_text(fps)} "
-        self._file = open(self.path, "wb")  # closed by close()
-        self._file.write((head + prefix).encode("ascii"))
-        self._count_at = self._file.tell()
-        self._file.write(f"{0:<{COUNT_WIDTH}d}\n".encode("ascii"))
-        self._file.flush()
+        check_file(path, suffixes=(".bap",), what="a BAP file")
+        super().__init__(path)
+        try:
+            self._file = open(self.temporary, "wb")  # closed by finish()
+            self._file.write((head + prefix).encode("ascii"))
+            self._count_at = self._file.tell()
+            self._file.write(f"{0:<{COUNT_WIDTH}d}\n".encode("ascii"))
+            self._file.flush()
+        except OSError as exc:
+            self.abort()
+            raise cannot_write(self.path, exc) from None
 
     def write_frame(self, number: int, values, mask=None) -> None:
         """One frame: `values` (186 or 296,) in file units; `mask` selects what is written
-        (all BAPs when None). Flushed at once, so a reader can follow the file live."""
+        (all BAPs when None). Flushed at once, so a reader can follow the temporary live and a
+        killed run leaves every frame in it."""
         mask, masked = _frame_arrays(values, mask, self.nbaps)
         number = int(_checked(np.array([number]), "frame number")[0])
         self._file.write(_mask_line(mask) + _values_line(number, masked))
         self._file.flush()
         self.frames_written += 1
 
-    def close(self) -> None:
+    def _finish(self) -> None:
         """Write the real frame count into the header and close the file."""
-        if self._file.closed:
-            return
-        self._file.seek(self._count_at)
-        self._file.write(f"{self.frames_written:<{COUNT_WIDTH}d}".encode("ascii"))
-        self._file.close()
-
-    def __enter__(self) -> BapWriter:
-        return self
-
-    def __exit__(self, kind: type[BaseException] | None, exc: BaseException | None,
-                 tb: TracebackType | None) -> None:
-        self.close()
+        with self._file:
+            self._file.seek(self._count_at)
+            self._file.write(f"{self.frames_written:<{COUNT_WIDTH}d}".encode("ascii"))
 
 
 def write_bap(clip: BapClip, path: str | Path, *, nbaps: int | None = None,
@@ -140,12 +143,13 @@ def write_bap(clip: BapClip, path: str | Path, *, nbaps: int | None = None,
         raise SnhcError(f"{clip.source or 'the clip'} uses extension BAPs; write it with 296")
     _checked(clip.values[:, :nbaps][clip.masks[:, :nbaps]])
     _checked(clip.frame_numbers, "frame number")
-    path = Path(path)
+    path = check_file(path, suffixes=(".bap",), what="a BAP file")
     head = _comment_lines(comments)
     lines = [f"{head}{NOTE}\n{VERSIONS[nbaps]} {_check_name(clip.name)} {_fps_text(clip.fps)} "
              f"{clip.num_frames}\n".encode("ascii")]
     for number, values, mask in zip(clip.frame_numbers, clip.values, clip.masks, strict=True):
         lines.append(_mask_line(mask[:nbaps]))
         lines.append(_values_line(number, values[:nbaps][mask[:nbaps]]))
-    path.write_bytes(b"".join(lines))
+    with staged_files(path) as (tmp,):  # an existing file is replaced only by a whole one
+        tmp.write_bytes(b"".join(lines))
     return path

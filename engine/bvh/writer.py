@@ -22,8 +22,9 @@ from typing import IO
 import numpy as np
 
 from snhc.content.bap import BAPS, UNIT_SI, BapClip
-from snhc.content.errors import OutputError, SnhcError
+from snhc.content.errors import SnhcError
 from snhc.content.model import Body
+from snhc.content.outputs import check_file, staged_files
 from snhc.engine.bvh import rotations as rot
 from snhc.engine.pose import JointGraph, pose_from_values
 from snhc.engine.pose.graph import IDENTITY_SLOT
@@ -34,7 +35,9 @@ CHUNK = 1024  # frames per block: bounds memory on long clips and paces the prog
 
 def write_bvh(clip: BapClip, body: Body, out: str | Path,
               progress: Callable[[int], None] | None = None) -> Path:
-    """Write the clip on the body to `out` (.bvh); `progress(n)` after each block of frames."""
+    """Write the clip on the body to `out` (.bvh, checked and staged: `snhc.content.outputs`);
+    `progress(n)` after each block of frames."""
+    path = check_file(out, suffixes=(".bvh",), what="a BVH file")
     where = clip.source or clip.name or "clip"
     if clip.num_frames == 0:
         raise SnhcError(f"{where}: the animation has no frames")
@@ -45,19 +48,15 @@ def write_bvh(clip: BapClip, body: Body, out: str | Path,
         names = ", ".join(graph.names[int(r)] for r in graph.roots)
         raise SnhcError(f"body {body.name!r} has {len(graph.roots)} root joints ({names}); "
                         "a BVH file has one")
-    path = Path(out)
-    try:
-        path.parent.mkdir(parents=True, exist_ok=True)
-        with path.open("w", encoding="ascii", newline="\n") as stream:
-            stream.write(hierarchy(body, graph))
-            stream.write(f"MOTION\nFrames: {clip.num_frames}\n"
-                         f"Frame Time: {1.0 / clip.fps:.8f}\n")
-            for block in motion(clip, graph, body.metres_per_unit):
-                _write_rows(stream, block)
-                if progress is not None:
-                    progress(len(block))
-    except OSError as exc:
-        raise OutputError(f"{path}: cannot write: {exc.strerror or exc}") from None
+    # staged: an error, a full disk or Ctrl-C leaves an existing file as it was
+    with staged_files(path) as (tmp,), tmp.open("w", encoding="ascii", newline="\n") as stream:
+        stream.write(hierarchy(body, graph))
+        stream.write(f"MOTION\nFrames: {clip.num_frames}\n"
+                     f"Frame Time: {1.0 / clip.fps:.8f}\n")
+        for block in motion(clip, graph, body.metres_per_unit):
+            _write_rows(stream, block)
+            if progress is not None:
+                progress(len(block))
     return path
 
 

@@ -5,7 +5,9 @@ written as a .glb (one file) or a .gltf with its .bin beside it.
 from __future__ import annotations
 
 import json
+import os
 import struct
+from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 from urllib.parse import quote
@@ -13,6 +15,7 @@ from urllib.parse import quote
 import numpy as np
 
 from snhc.content.errors import OutputError
+from snhc.content.outputs import check_file, staged_files
 
 ARRAY_BUFFER, ELEMENT_ARRAY_BUFFER = 34962, 34963
 _COMPONENT = {  # numpy dtype -> glTF componentType
@@ -20,6 +23,7 @@ _COMPONENT = {  # numpy dtype -> glTF componentType
     np.dtype(np.uint16): 5123, np.dtype(np.uint32): 5125, np.dtype(np.float32): 5126,
 }
 _TYPE = {1: "SCALAR", 2: "VEC2", 3: "VEC3", 4: "VEC4", 16: "MAT4"}
+MAX_GLTF_JSON = 64 << 20  # an existing .gltf read for its buffer URIs: no bigger than this
 _GLB_MAGIC, _JSON_CHUNK, _BIN_CHUNK = 0x46546C67, 0x4E4F534A, 0x004E4942
 
 
@@ -72,27 +76,59 @@ def _number(value: np.generic) -> int | float:
     return int(value) if np.issubdtype(value.dtype, np.integer) else float(value)
 
 
+GLTF_SUFFIXES = (".glb", ".gltf")
+
+
+def check_gltf_output(out: Path, inputs: Sequence[str | Path] = ()) -> list[Path]:
+    """The files a glTF export to `out` writes (.glb: itself; .gltf: itself and OUT.bin
+    beside it), checked (`snhc.content.outputs`). The sidecar is refused if it exists and is not
+    the buffer of the .gltf being replaced: someone else's `scene.bin` is not overwritten."""
+    check_file(out, inputs=inputs, suffixes=GLTF_SUFFIXES, what="a glTF file")
+    if out.suffix.lower() == ".glb":
+        return [out]
+    side = sidecar(out)
+    check_file(side, inputs=inputs)
+    if os.path.lexists(side) and quote(side.name) not in _buffer_uris(out):
+        raise OutputError(f"{side}: exists and is not the buffer of {out.name}; not "
+                          "overwritten (move it away, or export to .glb)")
+    return [out, side]
+
+
+def sidecar(out: Path) -> Path:
+    """The .bin a .gltf names as its buffer: OUT.bin beside it."""
+    return out.with_suffix(".bin")
+
+
+def _buffer_uris(gltf: Path) -> list[str]:
+    """The buffer URIs of an existing .gltf (none if it is not there or not glTF JSON)."""
+    try:
+        if gltf.stat().st_size > MAX_GLTF_JSON:
+            return []
+        doc = json.loads(gltf.read_text(encoding="utf-8"))
+        return [b.get("uri", "") for b in doc.get("buffers", []) if isinstance(b, dict)]
+    except (OSError, ValueError, AttributeError, RecursionError):
+        return []
+
+
 def write_gltf(document: dict[str, Any], buffer: BufferBuilder, out: Path) -> list[Path]:
     """Write `document` (without buffers/views/accessors) and the buffer: .glb as one file,
-    .gltf as JSON plus OUT.bin. Returns the paths written."""
+    .gltf as JSON plus OUT.bin. Both are staged (`snhc.content.outputs`) and the .bin is put in
+    place first, so a failure leaves neither and the earlier files as they were. Returns the
+    paths written."""
+    paths = check_gltf_output(out)
     blob = buffer.data()
     doc = dict(document, bufferViews=buffer.views, accessors=buffer.accessors)
-    suffix = out.suffix.lower()
-    try:
-        out.parent.mkdir(parents=True, exist_ok=True)
-        if suffix == ".glb":
-            doc["buffers"] = [{"byteLength": len(blob)}]
-            out.write_bytes(_glb(doc, blob))
-            return [out]
-        if suffix == ".gltf":
-            side = out.with_suffix(".bin")
-            doc["buffers"] = [{"byteLength": len(blob), "uri": quote(side.name)}]  # a URI
-            side.write_bytes(blob)
-            out.write_text(json.dumps(doc, indent=1) + "\n", encoding="utf-8")
-            return [out, side]
-    except OSError as exc:
-        raise OutputError(f"{out}: cannot write: {exc.strerror or exc}") from None
-    raise OutputError(f"{out}: a glTF file ends with .glb or .gltf")
+    if len(paths) == 1:
+        doc["buffers"] = [{"byteLength": len(blob)}]
+        with staged_files(out) as (tmp,):
+            tmp.write_bytes(_glb(doc, blob))
+        return paths
+    side = paths[1]
+    doc["buffers"] = [{"byteLength": len(blob), "uri": quote(side.name)}]  # a URI
+    with staged_files(side, out) as (tmp_side, tmp_out):
+        tmp_side.write_bytes(blob)
+        tmp_out.write_text(json.dumps(doc, indent=1) + "\n", encoding="utf-8")
+    return paths
 
 
 def _glb(doc: dict[str, Any], blob: bytes) -> bytes:

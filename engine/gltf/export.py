@@ -16,7 +16,7 @@ from snhc.content.bap import BapClip
 from snhc.content.errors import SnhcError
 from snhc.content.model import Body
 from snhc.engine.gltf.animation import add_animation
-from snhc.engine.gltf.buffer import BufferBuilder, write_gltf
+from snhc.engine.gltf.buffer import BufferBuilder, check_gltf_output, write_gltf
 from snhc.engine.gltf.mesh import add_mesh, material_json
 from snhc.engine.pose import JointGraph
 
@@ -24,7 +24,9 @@ from snhc.engine.pose import JointGraph
 def export_gltf(clip: BapClip, body: Body, out: str | Path,
                 progress: Callable[[int], None] | None = None) -> list[Path]:
     """Write the clip on the body to OUT.glb, or OUT.gltf + OUT.bin. `progress(n)` is called as
-    frames are posed. Returns the paths written."""
+    frames are posed. The outputs are checked before any work and staged (`check_gltf_output`,
+    `snhc.content.outputs`). Returns the paths written."""
+    check_gltf_output(Path(out))
     if clip.num_frames == 0:
         raise SnhcError(f"{clip.source or clip.name or 'clip'}: the animation has no frames")
     if not clip.fps > 0:

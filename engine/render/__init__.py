@@ -7,7 +7,8 @@
     renderer.render([(mesh, palettes)], camera)    # palettes (N, J, 4, 4): N characters
     image = renderer.read_rgb()                    # (480, 640, 3) uint8, top row first
 
-The glfw window lives in `engine.render.window` (imported on demand: it needs a display).
+The glfw window is the engine loop's window backend, `engine.loop.window` (imported on
+demand: it needs a display).
 See docs/rendering.md.
 """
 

@@ -257,14 +257,25 @@ class Renderer:
         self._text.draw(text, pos, self.size, scale)
 
     def read_rgb(self) -> np.ndarray:
-        """The current image as (H, W, 3) uint8, top row first."""
+        """The current image as (H, W, 3) uint8, top row first (waits for the drawing)."""
         w, h = self.size
-        source = self._fbo
+        raw = self._readable().read(viewport=(0, 0, w, h), components=3, alignment=1)
+        return rgb_image(raw, self.size)
+
+    def read_into(self, buffer: moderngl.Buffer) -> None:
+        """Start copying the current image into `buffer` (W x H x 3 bytes, bottom row first)
+        without waiting for it: a pixel-pack buffer the GL fills while the caller goes on
+        (`engine.render.readback.Readback`); `rgb_image(buffer.read(), size)` turns it into
+        what `read_rgb` gives."""
+        w, h = self.size
+        self._readable().read_into(buffer, viewport=(0, 0, w, h), components=3, alignment=1)
+
+    def _readable(self) -> moderngl.Framebuffer:
+        """The framebuffer that holds the finished image (a multisampled one resolved first)."""
         if self._screen is None and self._resolved is not None:
             self.ctx.copy_framebuffer(self._resolved, self._fbo)
-            source = self._resolved
-        raw = source.read(viewport=(0, 0, w, h), components=3, alignment=1)
-        return np.frombuffer(raw, np.uint8).reshape(h, w, 3)[::-1].copy()
+            return self._resolved
+        return self._fbo
 
     def release(self) -> None:
         self._release_offscreen()
@@ -358,6 +369,12 @@ class Renderer:
             for obj in (self._fbo, self._color, self._depth, self._resolved):
                 if obj is not None:
                     obj.release()
+
+
+def rgb_image(raw: bytes, size: tuple[int, int]) -> np.ndarray:
+    """GL's bottom-up rows of W x H x 3 bytes as an (H, W, 3) uint8 image, top row first."""
+    w, h = size
+    return np.frombuffer(raw, np.uint8).reshape(h, w, 3)[::-1].copy()
 
 
 def _mat(m: np.ndarray) -> bytes:

@@ -70,7 +70,7 @@ def test_pack_path_that_is_a_file_is_refused(tmp_path):
         save_pack(sample_body(), tmp_path / "x")
     with pytest.raises(SnhcError, match="no such BDP"):
         load_pack(tmp_path / "missing.bdp")
-    with pytest.raises(SnhcError, match="x/pack: cannot write the pack"):
+    with pytest.raises(SnhcError, match="x/pack: .*/x is a file, not a folder"):
         save_pack(sample_body(), tmp_path / "x" / "pack")  # a folder inside a file
     with pytest.raises(SnhcError, match="no such pack folder or file"):
         load_pack(tmp_path / "nowhere")

@@ -49,7 +49,8 @@ def test_gzipped_x3d_and_skinned_models_convert(data_file, tmp_path, capsys):
         (["convert", ".", "-o", "x"], "is a folder; give a model file"),
         (["convert", "cut.wrl", "-o", "x"], "cut.wrl:2:"),  # line and column of the cut
         (["convert", "box.wrl", "-o", "x"], "no H-Anim humanoid"),
-        (["convert", "root.wrl", "-o", "file.txt/pack"], "cannot write the pack"),
+        (["convert", "root.wrl", "-o", "file.txt/pack"], "file.txt is a file, not a folder"),
+        (["convert", "root.wrl", "-o", "root.wrl"], "a content pack is a folder"),
         (["info", "nowhere"], "nowhere: no such pack folder or file"),
         (["info", "box.wrl"], "not a valid manifest"),
     ],

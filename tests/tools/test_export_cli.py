@@ -136,4 +136,4 @@ def test_bad_input_is_one_line(tmp_path, applause, capsys):
     blocker = tmp_path / "file"
     blocker.write_text("")
     assert main(["export", applause, "-o", str(blocker / "x.bvh")]) == 1
-    assert "cannot write" in one_error_line(capsys)
+    assert "file is a file, not a folder" in one_error_line(capsys)

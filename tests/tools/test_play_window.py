@@ -130,7 +130,7 @@ import sys, threading, time
 import numpy as np
 from PIL import Image
 from snhc.content.load import load_body
-from snhc.engine.windowed import play_window
+from snhc.engine.loop.window import play_window
 from snhc.engine.sources.live import LiveSource
 
 src = LiveSource(fps=25.0, name="test stream")
@@ -166,3 +166,63 @@ def test_a_live_source_plays_in_the_window(tmp_path, data_file):
     assert done.stdout.split() == ["time", "limit", "None", "True"]
     rgb = np.asarray(Image.open(shot).convert("RGB"))
     assert rgb.reshape(-1, 3).std(axis=0).max() > 10
+
+
+FRAMING = r"""
+import json, sys
+import numpy as np
+from snhc.content.load import load_body
+from snhc.engine.engine import Engine
+from snhc.engine.loop.window import WindowBackend
+from snhc.engine.sources import open_source
+
+body, _ = load_body(sys.argv[1])
+backend = WindowBackend((320, 240), "snhc framing", camera="three-quarter")
+engine = Engine(backend.renderer)
+engine.add_lineup(body, [(open_source(sys.argv[2]), 0.0), (open_source(sys.argv[3]), 0.5)])
+backend.attach(engine)
+engine.update(1.0)
+np.save(sys.argv[4], backend.window.screenshot())
+cam, floor = engine.camera, backend.renderer.floor
+print(json.dumps({"camera": [cam.yaw, cam.pitch, cam.distance, cam.aspect, *cam.target],
+                  "floor": [floor.y, *floor.center, floor.extent, floor.tile],
+                  "window_camera_is_the_scenes": backend.window.camera is cam}))
+backend.close()
+"""
+
+
+@pytest.mark.window
+def test_the_window_frames_the_scene_as_the_headless_render_does(tmp_path, data_file, ctx):
+    """One framing rule: under Xvfb the window's camera and floor for a lineup of two are the
+    headless ones exactly (the window used to put the floor under the first character only),
+    and it draws the same picture (to 1/255 a channel: GLX's framebuffer rounds a hair
+    differently from EGL's)."""
+    import json
+
+    from snhc.content.load import load_body
+    from snhc.engine.loop.headless import scene_engine
+    from snhc.engine.sources import open_source
+
+    need_tools()
+    nancy = data_file("vrml/nancy_3name3d_v1.2b.wrl")
+    applause, welcome = (data_file(f"bap/epfl_1998/{n}.bap") for n in ("applause", "welcome"))
+    shot = tmp_path / "window.npy"
+    done = subprocess.run(["xvfb-run", "-a", "-s", "-screen 0 800x600x24", sys.executable, "-c",
+                           FRAMING, str(nancy), str(applause), str(welcome), str(shot)],
+                          cwd=REPO, capture_output=True, text=True, timeout=120,
+                          env={**os.environ, "OMP_NUM_THREADS": "1"})
+    assert done.returncode == 0, done.stderr
+    window = json.loads(done.stdout.splitlines()[-1])
+    engine = scene_engine(load_body(nancy)[0], [(open_source(applause), 0.0),
+                                                 (open_source(welcome), 0.5)],
+                          (320, 240), "three-quarter", ctx=ctx)
+    cam, floor = engine.camera, engine.renderer.floor
+    assert window["camera"] == [cam.yaw, cam.pitch, cam.distance, cam.aspect, *cam.target]
+    assert window["floor"] == [floor.y, *floor.center, floor.extent, floor.tile]
+    assert window["window_camera_is_the_scenes"]
+    engine.update(1.0)
+    headless = engine.renderer.read_rgb()
+    drawn = np.load(shot)
+    assert drawn.shape == headless.shape
+    assert np.abs(drawn.astype(int) - headless).max() <= 1  # GLX's and EGL's rounding
+    engine.renderer.release()

@@ -67,6 +67,24 @@ def test_bad_outputs_and_inputs_are_refused_before_rendering(tmp_path, applause,
     assert sorted(tmp_path.rglob("*")) == before and (tmp_path / "keep.txt").read_text() == "keep"
 
 
+@pytest.mark.parametrize(("out", "message"), [
+    ("link.gif", "link.gif: is a symbolic link to"),  # never written through a link
+    ("hard.gif", "is the input"),  # the .bap itself, under another name
+    ("clip.gif", "is the input"),  # a link to the .bap
+])
+def test_an_output_that_is_a_link_or_the_input_is_refused(tmp_path, capsys, ctx, out, message):
+    clip = bap_with_fps(tmp_path / "clip.bap", "10")
+    (tmp_path / "foreign.gif").write_bytes(b"someone else's")
+    (tmp_path / "link.gif").symlink_to(tmp_path / "foreign.gif")
+    (tmp_path / "hard.gif").hardlink_to(clip)
+    (tmp_path / "clip.gif").symlink_to(clip)
+    before = {p.name: p.read_bytes() for p in tmp_path.iterdir()}
+    assert main(["render", clip, "--out", str(tmp_path / out)]) == 1
+    err = capsys.readouterr().err
+    assert message in err and len(err.splitlines()) == 1 and "Traceback" not in err
+    assert {p.name: p.read_bytes() for p in tmp_path.iterdir()} == before
+
+
 @pytest.mark.parametrize(("out", "message"), [("keep.txt", "keep.txt is a file, not a folder"),
                                               ("/dev/null/x", "/dev/null is a file, not a folder")])
 def test_demo_refuses_an_output_folder_it_cannot_use(tmp_path, capsys, monkeypatch, out,
@@ -101,15 +119,15 @@ def test_ctrl_c_leaves_the_old_output_and_no_partial_one(tmp_path, applause, cap
     else:
         target.write_bytes(b"the earlier render")
     drawn = []
-    real = Engine.render_frame
+    real = Engine.update
 
-    def interrupted(self, k):
-        drawn.append(k)
-        if len(drawn) == 3:
+    def interrupted(self, t):
+        drawn.append(t)
+        if len(drawn) == 6:  # frames already written to the temporary, three in the ring
             raise KeyboardInterrupt  # what Ctrl-C raises in the middle of the clip
-        return real(self, k)
+        return real(self, t)
 
-    monkeypatch.setattr(Engine, "render_frame", interrupted)
+    monkeypatch.setattr(Engine, "update", interrupted)
     assert main(["render", applause, "--out", str(target), "--size", "64x48",
                  "--contact-sheet"]) == 130
     assert "interrupted" in capsys.readouterr().err
@@ -170,11 +188,12 @@ def test_two_frames_of_a_300000_frame_clip_pose_only_what_they_need(tmp_path, ap
 RENDER_3000 = """
 import resource, sys
 from pathlib import Path
-from snhc.engine.headless import build_engine, render_frames
+from snhc.engine.headless import build_engine
+from snhc.engine.loop.headless import render_frames
 long, body, out = sys.argv[1:4]
 engine, _ = build_engine(long, body, (96, 72), "front", quiet=True)
-drawn = [engine.render_frame(k) for k in range(0, 59, 6)]
-engine.render_frame = lambda k: drawn[k % len(drawn)]
+engine.render_frame(20)
+engine.update = lambda t: None  # frame 20 read back 3,000 times: the loop and writer measured
 before = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
 render_frames(engine, range(3000), Path(out), "gif", quiet=True)
 print((resource.getrusage(resource.RUSAGE_SELF).ru_maxrss - before) / 1024)
@@ -182,9 +201,10 @@ print((resource.getrusage(resource.RUSAGE_SELF).ru_maxrss - before) / 1024)
 
 
 def test_a_3000_frame_gif_keeps_no_frames_in_memory(tmp_path, applause, nancy):
-    """The render loop and the GIF writer on a 3,000-frame .bap (real frames of Nancy clapping,
-    drawn once and handed out again so the test stays quick), in a fresh process that measures
-    its peak resident memory: holding the frames would add about 45 MB."""
+    """The render loop (readback ring included) and the GIF writer on a 3,000-frame .bap (a real
+    frame of Nancy clapping, drawn once and read back for every frame so the test stays quick),
+    in a fresh process that measures its peak resident memory: holding the frames would add
+    about 45 MB."""
     import subprocess
     import sys
 

@@ -342,3 +342,33 @@ def test_the_analysis_size_is_the_chosen_methods_own(data_file, tmp_path, capsys
         assert done.stdout.startswith("method: face"), done.stdout
         assert _frame_width(dbg) == width
         assert len(read_bap(tmp_path / f"h{width}.bap").frame_numbers) > 30
+
+
+def _still(path, size: tuple[int, int], level: int, fourcc: str = "FFV1"):
+    """200 frames of one grey `level` at `size`: a scene in which nobody ever appears."""
+    import cv2
+    import numpy as np
+
+    out = cv2.VideoWriter(str(path), cv2.VideoWriter_fourcc(*fourcc), 15, size)
+    for _ in range(200):
+        out.write(np.full((size[1], size[0], 3), level, np.uint8))
+    out.release()
+    return path
+
+
+@pytest.mark.parametrize("scene", ["empty room", "too dark", "1x1 video"])
+def test_a_run_that_tracks_nothing_leaves_an_existing_bap(scene, data_file, tmp_path, capsys):
+    """Issue 20: a failed run (no person, too dark, a 1x1 video) used to replace an existing
+    --out with an empty .bap. Now it writes no .bap at all and says so; the table it was asked
+    for (what it saw) is written."""
+    video = {"empty room": lambda p: _cut(data_file(WALLFLOWER), 0, 230, p),
+             "too dark": lambda p: _still(p, (160, 120), 0),
+             "1x1 video": lambda p: _still(p, (1, 1), 128, "MJPG")}[scene](tmp_path / "v.avi")
+    keep = tmp_path / "keep.bap"
+    keep.write_text("my old head")
+    done = _snhc(capsys, str(video), "--out", str(keep), "--csv", str(tmp_path / "t.csv"))
+    assert done.returncode == 1 and "Traceback" not in done.stderr
+    assert "no person was found" in done.stderr, done.stderr
+    assert f"no .bap written; {keep} is as it was" in done.stderr
+    assert keep.read_text() == "my old head"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["keep.bap", "t.csv", "v.avi"]

@@ -75,15 +75,25 @@ def test_a_batch_is_bounded_by_its_pixels():
 
 
 def test_a_person_who_never_appears(wallflower_clip, tmp_path):
-    report = _run(wallflower_clip(0, 230), tmp_path / "h.bap")  # empty room only
+    """A run that tracks nothing writes no .bap: an existing one stays, none appears (the
+    table, which shows why, is written)."""
+    keep = tmp_path / "h.bap"
+    keep.write_text("my old head")
+    report = _run(wallflower_clip(0, 230), keep, csv=tmp_path / "t.csv")  # empty room only
     assert report.tracked == 0 and report.missing == 80
     assert "no person was found" in report.problem()
-    assert len(read_bap(tmp_path / "h.bap").frame_numbers) == 0
+    assert keep.read_text() == "my old head" and report.written == [tmp_path / "t.csv"]
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["h.bap", "t.csv"]  # no temporary
+    report = _run(wallflower_clip(0, 230), tmp_path / "new.bap")
+    assert report.written == [] and not (tmp_path / "new.bap").exists()
 
 
 def test_a_video_shorter_than_the_reference_phase(wallflower_clip, tmp_path):
-    report = _run(wallflower_clip(0, 40), tmp_path / "h.bap")
+    keep = tmp_path / "h.bap"
+    keep.write_text("my old head")
+    report = _run(wallflower_clip(0, 40), keep)
     assert "during the reference phase" in report.problem()
+    assert keep.read_text() == "my old head" and report.written == []
 
 
 @pytest.mark.parametrize("batch", [1, 32])

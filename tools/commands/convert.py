@@ -86,7 +86,7 @@ def run(args: argparse.Namespace) -> int:
     from snhc.content.convert import convert
     from snhc.content.pack import check_output, save_pack
 
-    check_output(args.output, force=args.force)  # before the work, not after it
+    check_output(args.output, force=args.force, inputs=[args.model])  # before the work
     big = args.model.is_file() and args.model.stat().st_size > _PROGRESS_BYTES
     show = (args.progress or big) and not args.quiet
     conv = convert(args.model, progress=_progress if show else None,

@@ -27,7 +27,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     from snhc.content.errors import SnhcError
-    from snhc.engine.windowed import has_display
+    from snhc.engine.loop.window import has_display
 
     if not DEMO_BAP.is_file():
         raise SnhcError(f"the demo animation is missing: {DEMO_BAP}")
@@ -41,7 +41,7 @@ def run(args: argparse.Namespace) -> int:
 
 def play_demo(args: argparse.Namespace) -> int:
     from snhc.engine.headless import drawable_body, open_animation
-    from snhc.engine.windowed import play_window
+    from snhc.engine.loop.window import play_window
 
     body = drawable_body(args.body, quiet=True)
     also = [(open_animation(file, **reading(args)), start) for file, start in args.also]
@@ -53,7 +53,9 @@ def play_demo(args: argparse.Namespace) -> int:
 
 
 def render_demo(args: argparse.Namespace) -> int:
-    from snhc.engine.headless import build_engine, check_sheet, open_animation, render_frames
+    from snhc.engine.headless import build_engine, open_animation
+    from snhc.engine.loop.headless import render_frames
+    from snhc.engine.loop.headless.sheet import check_sheet
     from snhc.engine.video import check_output
     from snhc.tools.commands.render import plural
 

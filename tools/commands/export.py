@@ -21,7 +21,7 @@ import sys
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from snhc.content.errors import ConfigError, OutputError, SnhcError
+from snhc.content.errors import ConfigError, SnhcError
 from snhc.tools.commands.options import add_reading_arguments
 
 if TYPE_CHECKING:
@@ -52,12 +52,28 @@ def run(args: argparse.Namespace) -> int:
     if not args.motion.is_file():
         raise SnhcError(f"{args.motion}: no such file")
     if source == BAP and (target in GLTF or target == BVH):
+        _check_out(args, target)
         return _from_bap(args, target)
     if source == BVH and target == BAP:
+        _check_out(args, target)
         return _from_bvh(args)
     raise ConfigError(f"cannot export {source or 'a file without suffix'} to "
                       f"{target or 'a file without suffix'}: give .bap -> .glb/.gltf/.bvh or "
                       ".bvh -> .bap")
+
+
+def _check_out(args: argparse.Namespace, target: str) -> None:
+    """The output (and a .gltf's .bin) checked before any work: never the motion or the body
+    file under any name, never through a link, never someone else's .bin (docs/architecture.md,
+    "Outputs")."""
+    from snhc.content.outputs import check_file
+    from snhc.engine.gltf.buffer import check_gltf_output
+
+    inputs = [args.motion, *([Path(args.body)] if args.body else [])]
+    if target in GLTF:
+        check_gltf_output(args.out, inputs)
+    else:
+        check_file(args.out, inputs=inputs)
 
 
 def _body(spec: str | None) -> Body:
@@ -107,11 +123,7 @@ def _from_bvh(args: argparse.Namespace) -> int:
     clip = import_bvh(args.motion, body, fps=args.fps)
     for warning in clip.warnings:
         print(f"note: {warning}")
-    try:
-        args.out.parent.mkdir(parents=True, exist_ok=True)
-        write_bap(clip, args.out)
-    except OSError as exc:
-        raise OutputError(f"{args.out}: cannot write: {exc.strerror or exc}") from None
+    write_bap(clip, args.out)  # staged: an existing file is replaced only by a whole one
     print(f"wrote {args.out} ({clip.num_frames} frames at {clip.fps:g} fps, retargeted onto "
           f"{body.name or 'the body'})")
     return 0

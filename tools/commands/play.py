@@ -44,8 +44,8 @@ def run(args: argparse.Namespace) -> int:
     from snhc.content.errors import SnhcError
     from snhc.engine.clock import SPEED_MAX, SPEED_MIN
     from snhc.engine.headless import drawable_body, open_animation
+    from snhc.engine.loop.window import NO_DISPLAY, has_display, play_window
     from snhc.engine.vmc import vmc_systems
-    from snhc.engine.windowed import NO_DISPLAY, has_display, play_window
 
     if not has_display():  # say so before loading anything
         raise SnhcError(NO_DISPLAY)

@@ -20,12 +20,9 @@ import argparse
 from pathlib import Path
 
 from snhc.content.errors import SnhcError
-from snhc.engine.headless import (
-    build_engine,
-    check_sheet,
-    first_frame_number,
-    render_frames,
-)
+from snhc.engine.headless import build_engine, first_frame_number
+from snhc.engine.loop.headless import render_frames
+from snhc.engine.loop.headless.sheet import check_sheet
 from snhc.engine.video import check_fps, check_output, check_size, output_kind
 from snhc.tools.commands.options import add_scene_arguments
 
@@ -72,7 +69,8 @@ def parse_frames(text: str | None, total: int | None, first: int = 0) -> range:
 
 def run(args: argparse.Namespace) -> int:
     out, kind = Path(args.out), output_kind(args.out)
-    check_output(out, kind)  # everything that can be checked comes before the work
+    inputs = [Path(p) for p in (args.file, *(f for f, _ in args.also), args.body) if p]
+    check_output(out, kind, inputs)  # everything that can be checked comes before the work
     sheet = sheet_path(out, kind, args.contact_sheet)
     if sheet is not None:
         check_sheet(sheet)
@@ -84,11 +82,8 @@ def run(args: argparse.Namespace) -> int:
     check_fps(kind, engine.fps)
     if args.verbose:  # what the body does with the BAPs it lacks joints for
         print("\n".join(engine.report()))
-    engine.start()
-    try:
-        written = render_frames(engine, frames, out, kind, sheet, quiet=args.quiet, first=first)
-    finally:
-        engine.close()
+    # the engine loop starts the sources, draws, writes, and closes them however it ends
+    written = render_frames(engine, frames, out, kind, sheet, quiet=args.quiet, first=first)
     if not args.quiet:
         numbers = f"{first + frames.start}..{first + frames.stop - 1}"
         print(f"wrote {written} ({plural(len(frames), 'frame')} {numbers}, "

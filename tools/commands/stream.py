@@ -8,7 +8,8 @@ built-in avatar by default; --fps resamples it). Frame k goes out at k / fps sec
 start, at the clip's own rate: one OSC bundle per frame with /VMC/Ext/OK, /VMC/Ext/T,
 /VMC/Ext/Root/Pos and a /VMC/Ext/Bone/Pos per Unity humanoid bone the body has (metres,
 Unity's left-handed frame; the bone map and axis conversion are in docs/interchange.md).
-Without --loop it stops after the last frame; Ctrl-C stops it any time.
+Without --loop it stops after the last frame; Ctrl-C stops it any time. It is the engine loop
+without a window or GL (`snhc.engine.loop.nosurface`), the engine's VMC system sending.
 """
 
 from __future__ import annotations
@@ -35,31 +36,23 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     from snhc.content.load import load_body
-    from snhc.engine.pose import ClipBinding, JointGraph, forward_kinematics
-    from snhc.engine.vmc import VmcSender, parse_target
+    from snhc.engine.loop.nosurface import stream
+    from snhc.engine.sources.bapfile import BapFileSource
+    from snhc.engine.vmc import VmcSender, VmcSystem, parse_target
 
     host, port = parse_target(args.vmc)
     body, notes = load_body(args.body)
     for note in notes:
         print(f"warning: {note}", file=sys.stderr)
     clip = _clip(args, body)
-    graph = JointGraph.from_body(body)
-    binding = ClipBinding(clip, graph)
     sender = VmcSender(host, port)
     if not args.quiet:
-        print(f"streaming {args.motion} to {host}:{port}: {binding.num_frames} frames at "
-              f"{binding.fps:g} fps ({binding.duration:.1f} s){', looping' if args.loop else ''}"
-              "; Ctrl-C stops", flush=True)
+        print(f"streaming {args.motion} to {host}:{port}: {clip.num_frames} frames at "
+              f"{clip.fps:g} fps ({clip.num_frames / clip.fps:.1f} s)"
+              f"{', looping' if args.loop else ''}; Ctrl-C stops", flush=True)
     start = time.perf_counter()
-    k = 0
-    while args.loop or k < binding.num_frames:
-        frame = k % binding.num_frames
-        world = forward_kinematics(graph, binding.frame_pose(frame))[0]
-        wait = start + k / binding.fps - time.perf_counter()
-        if wait > 0:
-            time.sleep(wait)
-        sender.send(graph, world, k / binding.fps)
-        k += 1
+    # the engine loop without a surface, at the clip's rate; its VMC system sends each frame
+    stream(BapFileSource(clip=clip), body, systems=[VmcSystem(sender)], loop=args.loop)
     if not args.quiet:
         spent = time.perf_counter() - start
         print(f"sent {sender.sent} frames in {spent:.2f} s")

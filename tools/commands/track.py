@@ -11,9 +11,10 @@ the background method, anything else the face method; it says which and why. Wit
 --method background a reference phase that shows a person (or movement) stops the run.
 
 Every frame with a person gives one .bap frame numbered by its video frame index. Outputs
-are checked before anything is read, written under a temporary name (NAME.partial.bap,
-flushed as it goes) and renamed at the end: an existing file is replaced only by a finished
-run; Ctrl-C keeps the partial file under its own name (exit status 130). The first frames
+are checked before anything is read, written under a hidden temporary name beside them
+(flushed as it goes) and renamed at the end: an existing file is replaced only by a finished
+run, and a run that tracked no frame writes no .bap; Ctrl-C keeps the partial files as
+NAME.partial.EXT (exit status 130). The first frames
 with a person are the neutral head. --play drives the avatar in the player window live
 (window keys: N takes a new neutral, B learns the empty scene again). See docs/tracker.md.
 """
@@ -114,8 +115,8 @@ def _outputs(args: argparse.Namespace, spec: str | int) -> Path | None:
     if out is None and not args.play:
         stem = f"device{spec}" if isinstance(spec, int) else Path(spec).stem
         out = Path("out") / f"{stem}_head.bap"
-    outputs = [p for p in (out, args.debug_video, args.csv) if p is not None]
-    check_outputs(outputs, inputs=[] if isinstance(spec, int) else [Path(spec)])
+    check_outputs(out=out, debug_video=args.debug_video, csv=args.csv,
+                  inputs=[] if isinstance(spec, int) else [Path(spec)])
     return out
 
 
@@ -166,7 +167,8 @@ def run(args: argparse.Namespace) -> int:
     problem = report.problem()
     if problem:
         bap = next((p for p in report.written if p.suffix == ".bap"), None)
-        raise SnhcError(f"{problem} ({bap or 'no file'} holds what was written)")
+        raise SnhcError(f"{problem} ({bap} holds what was written)" if bap else
+                        f"{problem} (no .bap written{f'; {out} is as it was' if out else ''})")
     return 0
 
 
@@ -182,8 +184,8 @@ def _progress(source, args: argparse.Namespace):
 
 def _play(args, spec, config, out: Path | None) -> int:
     from snhc.content.load import load_body
+    from snhc.engine.loop.window import NO_DISPLAY, has_display, play_window
     from snhc.engine.vmc import vmc_systems
-    from snhc.engine.windowed import NO_DISPLAY, has_display, play_window
     from snhc.tracker.live import TrackerSource
     from snhc.tracker.method import method_size
 

@@ -47,17 +47,31 @@ def test_296_baps_write_as_version_3_2(tmp_path):
 
 def test_writer_flushes_each_frame_and_an_interrupted_file_reads(tmp_path):
     path = tmp_path / "live.bap"
+    path.write_text("the earlier file")
     w = BapWriter(path, "head", 25.0, 186)
     for n in range(3):
         v = np.zeros(296)
         v[48] = 1000.4 * n  # floats are rounded to the file's integers
         w.write_frame(n, v, np.arange(296) == 48)
-        clip = read_bap(path)  # as a reader following the file sees it
+        clip = read_bap(w.temporary)  # as a reader following the staged file sees it
         assert clip.num_frames == n + 1 and clip.values[n, 48] == round(1000.4 * n)
+        assert path.read_text() == "the earlier file"  # replaced only by a finished file
     assert clip.warnings == ["the header declares 0 frames; the file holds 3"]
+    assert w.temporary.parent == tmp_path and w.temporary.name.startswith(".live.")
     w.close()
     final = read_bap(path)
     assert final.declared_frames == 3 and final.warnings == []
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["live.bap"]
+
+
+def test_an_aborted_writer_leaves_the_earlier_file(tmp_path):
+    path = tmp_path / "keep.bap"
+    path.write_text("the earlier file")
+    with pytest.raises(KeyboardInterrupt), BapWriter(path, "head", 25.0, 186) as w:
+        w.write_frame(0, np.zeros(186, dtype=int))
+        raise KeyboardInterrupt
+    assert path.read_text() == "the earlier file"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["keep.bap"]
 
 
 def test_fractional_fps_round_trips(tmp_path):

@@ -16,10 +16,10 @@ import glfw
 import numpy as np
 from boxbodies import box_humanoid, rest_palettes, rotation_about
 
+from snhc.engine.loop.window.glfw_window import Window
 from snhc.engine.render.camera import Camera
 from snhc.engine.render.context import headless_context, release_context
 from snhc.engine.render.renderer import Renderer
-from snhc.engine.render.window import Window
 
 SIZE = (320, 240)
 

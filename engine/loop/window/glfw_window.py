@@ -2,7 +2,8 @@
 
 The window owns the mouse: left-drag orbits, right-drag (or middle-drag) pans, the wheel
 zooms. The app owns the keyboard: it sets `on_key(key, action, mods)` (glfw key codes; with
-no handler, Escape closes the window) and drives the loop:
+no handler, Escape closes the window) and drives the loop (the engine's window backend,
+`backend.py`, does it through the engine loop; alone it reads):
 
     win = Window((960, 720), "snhc")
     mesh = win.renderer.add_body(body)
