@@ -2,10 +2,13 @@
 skinning (the same mesh drawn skinned and unskinned in the same run), shadows, and crowds.
 
     OMP_NUM_THREADS=1 .venv/bin/python benchmarks/bench_render.py [--seconds 1.5] [--crowd 100]
+        [--file-frames 60] [--rounds 5] [--only-file]
 
 Palettes come from EPFL's applause.bap through engine.pose (computed before timing), so the
 vertices move as they do in the player. Each frame is render + read_rgb (which waits for the
-GPU), as in `snhc render`. llvmpipe's thread count is LP_NUM_THREADS (default: all cores).
+GPU). llvmpipe's thread count is LP_NUM_THREADS (default: all cores). Last, `snhc render`'s
+whole loop to .gif, PNG frames and .mp4 with the synchronous readback it used to have against
+the readback ring it has now (`engine.render.readback`), interleaved in the same run.
 """
 
 from __future__ import annotations
@@ -146,10 +149,61 @@ def bench_crowd(ctx, name: str, body: Body, count: int, seconds: float) -> None:
     renderer.release()
 
 
+def sync_render(engine, frames: range, out: Path, kind: str) -> None:
+    """The render-to-file path before the readback ring: each frame drawn, then read back
+    synchronously (`read_rgb` waits for the GPU), then encoded, one after the other."""
+    from snhc.engine.video import open_writer
+
+    with open_writer(out, engine.fps, engine.renderer.size, kind) as writer:
+        for k in frames:
+            writer.write(engine.render_frame(k), frame=k)
+
+
+def bench_render_to_file(ctx, body: Body, frames: int, rounds: int) -> None:
+    """`snhc render`'s whole loop (scene update, draw, read back, encode) at 640x480 to each
+    output kind, the synchronous readback against the ring (engine.loop.headless, depth 3),
+    interleaved in the same run; best of `rounds`."""
+    import tempfile
+
+    from snhc.engine.loop.headless import render_frames, scene_engine
+    from snhc.engine.sources.bapfile import BapFileSource
+
+    demo = REPO / "content" / "default" / "demo.bap"
+    engine = scene_engine(body, [(BapFileSource(demo), 0.0)], SIZE, "front", ctx=ctx)
+    span = range(min(frames, engine.frames or frames))
+    print(f"\n## render to file: {len(span)} frames of demo.bap, {SIZE[0]}x{SIZE[1]}, "
+          f"best of {rounds} (wall ms a frame, process CPU ms a frame)")
+    with tempfile.TemporaryDirectory() as tmp:
+        for kind, name in (("gif", "clip.gif"), ("png", "frames/"), ("mp4", "clip.mp4")):
+            best: dict[str, tuple[float, float]] = {}
+            for _ in range(rounds):
+                for label in ("synchronous read_rgb", "ring of 3 + encoder thread"):
+                    out = Path(tmp) / f"{label[:4]}-{name}"
+                    start, cpu = time.perf_counter(), time.process_time()
+                    if label.startswith("sync"):
+                        sync_render(engine, span, out, kind)
+                    else:
+                        render_frames(engine, span, out, kind, quiet=True)
+                    took = ((time.perf_counter() - start) / len(span) * 1e3,
+                            (time.process_time() - cpu) / len(span) * 1e3)
+                    best[label] = min(best.get(label, took), took)
+            (w0, c0), (w1, c1) = best["synchronous read_rgb"], best["ring of 3 + encoder thread"]
+            for label, (w, c) in best.items():
+                print(f"{kind:<4} {label:<28} {w:8.2f} ms {1000 / w:6.1f} fps | CPU {c:7.2f} ms")
+            print(f"{kind:<4} ring / synchronous: wall {w1 / w0:.2f}, CPU {c1 / c0:.2f}")
+    engine.renderer.release()
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--seconds", type=float, default=1.5, help="timing per figure")
     parser.add_argument("--crowd", type=int, default=100, help="characters in the crowd")
+    parser.add_argument("--file-frames", type=int, default=60,
+                        help="frames rendered to each file kind (0: skip that figure)")
+    parser.add_argument("--rounds", type=int, default=5,
+                        help="render-to-file: best of this many interleaved runs")
+    parser.add_argument("--only-file", action="store_true",
+                        help="only the render-to-file figure")
     args = parser.parse_args()
     ctx = headless_context()
     print(f"# {ctx.info['GL_RENDERER']} | GL {ctx.version_code} | {SIZE[0]}x{SIZE[1]} | "
@@ -157,11 +211,14 @@ def main() -> None:
           f"OMP_NUM_THREADS={os.environ.get('OMP_NUM_THREADS', 'unset')} | "
           f"{os.cpu_count()} CPUs")
     bodies = load_bodies()
-    for name, body in bodies.items():
-        bench_body(ctx, name, body, args.seconds)
-    if bodies:
-        name = "default avatar" if "default avatar" in bodies else next(iter(bodies))
-        bench_crowd(ctx, name, bodies[name], args.crowd, args.seconds)
+    if not args.only_file:
+        for name, body in bodies.items():
+            bench_body(ctx, name, body, args.seconds)
+        if bodies:
+            name = "default avatar" if "default avatar" in bodies else next(iter(bodies))
+            bench_crowd(ctx, name, bodies[name], args.crowd, args.seconds)
+    if args.file_frames and "default avatar" in bodies:
+        bench_render_to_file(ctx, bodies["default avatar"], args.file_frames, args.rounds)
 
 
 if __name__ == "__main__":

@@ -6,8 +6,9 @@ render`, `snhc demo` and `snhc.render()` all go through here.
     render_frames(engine, range(engine.frames), Path("out/clip.mp4"), "mp4")
 
 Frames are read back asynchronously (`engine.render.readback.Readback`, a ring of three pixel
-buffers): the writer encodes frame k - 3 while frame k is drawn, and the images are the bytes a
-synchronous read gives. Outputs appear only when complete (`snhc.content.outputs`).
+buffers) and encoded on a thread of their own (`encoder.Encoder`): frame k - 3 is encoded while
+frame k is drawn, and the images are the bytes a synchronous read gives. Outputs appear only
+when complete (`snhc.content.outputs`).
 
 Frame numbers: the scene's frame k (shown at k / fps) carries the number `first + k`, where
 `first` is the number the main clip's file gives its first frame: PNG names and contact-sheet
@@ -25,6 +26,7 @@ import numpy as np
 from snhc.content.errors import SnhcError
 from snhc.content.outputs import Staged
 from snhc.engine.loop.base import Backend, Frame, run
+from snhc.engine.loop.headless.encoder import Encoder
 from snhc.engine.loop.headless.sheet import sheet_frames, write_contact_sheet
 from snhc.engine.loop.timers import FrameTimer
 from snhc.engine.render.readback import DEPTH, Readback
@@ -40,9 +42,10 @@ if TYPE_CHECKING:
 
 class FileBackend(Backend):
     """Each frame read back from `renderer`'s offscreen image into a ring of `depth` buffers
-    and written to `out` (kind mp4, gif or png) as it leaves the ring; the frames in `picks`
-    are kept for the contact sheet `sheet`. Progress on stderr unless `quiet`. `finish` writes
-    the last frames and the sheet and puts both in place; `close` without `finish` drops them."""
+    and, as it leaves the ring, encoded into `out` (kind mp4, gif or png) on the encoder's
+    thread (`encoder.py`); the frames in `picks` are kept for the contact sheet `sheet`.
+    Progress on stderr unless `quiet`. `finish` writes the last frames and the sheet and puts
+    both in place; `close` without `finish` drops them."""
 
     def __init__(self, renderer: Renderer, out: Path, kind: str, fps: float, *, total: int,
                  first: int = 0, sheet: Path | None = None, picks: Collection[int] = (),
@@ -55,24 +58,29 @@ class FileBackend(Backend):
         try:
             self.readback = Readback(renderer, depth)
             self.bar: Progress | None = Progress(total, label=out.name or str(out), quiet=quiet)
+            self.encoder = Encoder(self._encode, depth)
         except BaseException:
             self.writer.abort()
             raise
 
     def present(self, frame: Frame) -> None:
         for k, rgb in self.readback.push(frame.index):
-            self._write(k, rgb)
+            self._hand_over(k, rgb)
 
-    def _write(self, k: int, rgb: np.ndarray) -> None:
-        self.writer.write(rgb, frame=self.first + k)
+    def _hand_over(self, k: int, rgb: np.ndarray) -> None:
         if k in self.picks:
             self.thumbs.append((self.first + k, rgb))
+        self.encoder.put(k, rgb)
         if self.bar is not None:
             self.bar.update()
 
+    def _encode(self, k: int, rgb: np.ndarray) -> None:  # on the encoder's thread
+        self.writer.write(rgb, frame=self.first + k)
+
     def finish(self) -> None:
         for k, rgb in self.readback.drain():
-            self._write(k, rgb)
+            self._hand_over(k, rgb)
+        self.encoder.join()
         self._close_bar()
         staged = Staged(self.sheet) if self.sheet is not None else None
         try:
@@ -88,6 +96,7 @@ class FileBackend(Backend):
 
     def close(self) -> None:
         if self.written is None:  # failed or interrupted: nothing half-written stays
+            self.encoder.stop()
             self._close_bar()
             self.writer.abort()
         self.readback.release()
