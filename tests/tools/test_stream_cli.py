@@ -5,12 +5,9 @@ from __future__ import annotations
 import signal
 import subprocess
 import sys
-import threading
 import time
 
 import pytest
-from pythonosc.dispatcher import Dispatcher
-from pythonosc.osc_server import BlockingOSCUDPServer
 
 from snhc.tools.cli import main
 
@@ -38,18 +35,6 @@ MOTION
 Frames: 5
 Frame Time: 0.02
 """ + "".join(f"0 85 {k} 0 0 0 {10 * k} 0 0 0 {-5 * k} 0\n" for k in range(5))
-
-
-@pytest.fixture
-def receiver():
-    got: list[tuple[str, tuple]] = []
-    dispatcher = Dispatcher()
-    dispatcher.set_default_handler(lambda address, *args: got.append((address, args)))
-    server = BlockingOSCUDPServer(("127.0.0.1", 0), dispatcher)
-    threading.Thread(target=server.serve_forever, daemon=True).start()
-    yield server.server_address[1], got
-    server.shutdown()
-    server.server_close()
 
 
 def frames(got) -> int:

@@ -66,3 +66,28 @@ def test_a_failure_midway_leaves_no_partial_output(scene, tmp_path):
     assert (tmp_path / "clip.gif").read_bytes() == b"the earlier render"
     assert [p.name for p in tmp_path.iterdir()] == ["clip.gif"]
     engine.renderer.release()
+
+
+def test_a_full_disk_in_the_encoder_thread_is_one_error_and_leaves_nothing(scene, tmp_path,
+                                                                           monkeypatch):
+    from snhc.content.errors import OutputError
+    from snhc.engine.video import GifWriter
+
+    real = GifWriter._write
+    written = []
+
+    def full(self, rgb, number):  # the disk fills up at the fifth frame, on the encoder thread
+        if len(written) == 4:
+            raise OSError(28, "No space left on device")
+        written.append(number)
+        real(self, rgb, number)
+
+    monkeypatch.setattr(GifWriter, "_write", full)
+    engine = scene()
+    (tmp_path / "clip.gif").write_bytes(b"the earlier render")
+    with pytest.raises(OutputError, match="clip.gif: cannot write: No space left on device"):
+        render_frames(engine, range(30), tmp_path / "clip.gif", "gif", quiet=True)
+    assert written == [0, 1, 2, 3]
+    assert (tmp_path / "clip.gif").read_bytes() == b"the earlier render"
+    assert [p.name for p in tmp_path.iterdir()] == ["clip.gif"]
+    engine.renderer.release()

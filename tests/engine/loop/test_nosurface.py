@@ -8,26 +8,11 @@ import threading
 import time
 
 import numpy as np
-import pytest
-from pythonosc.dispatcher import Dispatcher
-from pythonosc.osc_server import BlockingOSCUDPServer
 
 from snhc.content.pack import DEFAULT_PACK, load_pack
 from snhc.engine.loop.nosurface import stream
 from snhc.engine.sources.live import LiveSource
 from snhc.engine.vmc import VmcSender, VmcSystem
-
-
-@pytest.fixture
-def receiver():
-    got: list[tuple[str, tuple]] = []
-    dispatcher = Dispatcher()
-    dispatcher.set_default_handler(lambda address, *args: got.append((address, args)))
-    server = BlockingOSCUDPServer(("127.0.0.1", 0), dispatcher)
-    threading.Thread(target=server.serve_forever, daemon=True).start()
-    yield server.server_address[1], got
-    server.shutdown()
-    server.server_close()
 
 
 def head_angles(got) -> list[float]:
