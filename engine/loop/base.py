@@ -88,8 +88,8 @@ def run(engine: Engine, backend: Backend, timer: Timer) -> str:
     run; returns why ('end', 'escape', 'window closed', 'time limit'). The engine's sources are
     started first and closed last, the backend closed last of all, on any exit (Ctrl-C too);
     `backend.finish()` runs only when the loop ended without an exception."""
-    backend.attach(engine)
     try:
+        backend.attach(engine)
         engine.start()
         timer.start()
         while True:
