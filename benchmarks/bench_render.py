@@ -12,17 +12,15 @@ from __future__ import annotations
 
 import argparse
 import os
-import sys
 import time
 from pathlib import Path
 
 import numpy as np
 
-REPO = Path(__file__).resolve().parent.parent
-sys.path.insert(0, str(REPO))
+from snhc.content.model import Body
+from snhc.engine.render import Camera, Renderer, headless_context
 
-from snhc.content.model import Body  # noqa: E402
-from snhc.engine.render import Camera, Renderer, headless_context  # noqa: E402
+REPO = Path(__file__).resolve().parent.parent
 
 SHARED = Path(os.environ.get("SNHC_SHARED_DATA", REPO.parent / "shared" / "data"))
 NANCY = SHARED / "vrml" / "nancy_3name3d_v1.2b.wrl"

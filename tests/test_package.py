@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+import shutil
 import subprocess
 import sys
 import venv
@@ -58,13 +59,23 @@ def test_the_front_door_on_the_built_in_avatar(tmp_path):
     assert abs(half[0] - (xyz[0] + xyz[1]) / 2).max() < 0.01  # halfway between frames 0 and 1
 
 
+def _clean_copy(dest: Path) -> Path:
+    """The checkout as a clone holds it: pip builds a wheel inside the folder it installs from
+    (build/, *.egg-info), and that folder must not be the checkout."""
+    shutil.copytree(REPO, dest, symlinks=True, ignore=shutil.ignore_patterns(
+        ".git", ".venv", ".node", "build", "out", "*.egg-info", "__pycache__", ".*_cache"))
+    return dest
+
+
+@pytest.mark.slow
 @pytest.mark.skipif(os.environ.get("SNHC_SKIP_VENV") == "1", reason="SNHC_SKIP_VENV=1")
 def test_a_player_only_install_has_no_torch_and_plays_the_demo(tmp_path):
     env_dir = tmp_path / "venv"
     venv.create(env_dir, with_pip=True)
     py = env_dir / "bin" / "python"
     pip = subprocess.run([py, "-m", "pip", "install", "-q", "-c", REPO / "constraints.txt",
-                          str(REPO)], capture_output=True, text=True, timeout=600)
+                          _clean_copy(tmp_path / "snhc")], capture_output=True, text=True,
+                         timeout=600)
     assert pip.returncode == 0, pip.stderr[-2000:]
     probe = subprocess.run([py, "-c", "import importlib.util as u; print(u.find_spec('torch'))"],
                            capture_output=True, text=True, cwd=tmp_path)

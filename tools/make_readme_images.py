@@ -48,6 +48,11 @@ def scene(ctx, bap: Path, body, size, camera: str, starts=(0.0,)):
     return engine, source
 
 
+def release(engine) -> None:
+    if engine.renderer is not None:
+        engine.renderer.release()
+
+
 def contact_sheet(engine, path: Path) -> Path:
     from snhc.engine.headless import sheet_frames, write_contact_sheet
 
@@ -90,15 +95,15 @@ def render_all(ctx, size: tuple[int, int], out: Path, third_party: Path) -> Iter
     avatar, _ = load_body(None)
     engine, _ = scene(ctx, DEMO, avatar, size, "front")
     yield str(contact_sheet(engine, out / "demo-sheet.png"))
-    engine.renderer.release()
+    release(engine)
 
     engine, source = scene(ctx, DEMO, avatar, size, "three-quarter")
     yield str(save(player_frame(engine, source.name, PLAYER_SECONDS), out / "player.png"))
-    engine.renderer.release()
+    release(engine)
 
     engine, _ = scene(ctx, DEMO, avatar, size, "front", starts=(0.0, 0.8, 1.6))
     yield str(save(engine.render_frame(int(round(3.0 * engine.fps))), out / "lineup.png"))
-    engine.renderer.release()
+    release(engine)
 
     if not (NANCY.is_file() and APPLAUSE.is_file()):
         print(f"skipped Nancy: {NANCY} or {APPLAUSE} is missing", file=sys.stderr)
@@ -107,11 +112,11 @@ def render_all(ctx, size: tuple[int, int], out: Path, third_party: Path) -> Iter
     note = " (third-party data: not for git)"
     yield f"{contact_sheet(engine, third_party / 'applause-nancy-sheet.png')}{note}"
     yield f"{save(engine.render_frame(20), third_party / 'applause-nancy.png')}{note}"
-    engine.renderer.release()
+    release(engine)
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser = argparse.ArgumentParser(description=str(__doc__).splitlines()[0])
     parser.add_argument("--out", type=Path, default=REPO / "docs" / "images",
                         help="folder for the project's own pictures (default docs/images)")
     parser.add_argument("--third-party", type=Path, default=REPO / "out" / "readme",

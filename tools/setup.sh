@@ -40,10 +40,20 @@ if [ ! -x .venv/bin/python ]; then
   echo "setup: creating .venv"
   "$python" -m venv .venv
 fi
+# Left in the checkout by earlier layouts: typecheck.sh's link tree, in-tree wheel builds and
+# the egg-info at the top (which `python` run from here would take for snhc's metadata).
+rm -rf build/typecheck build/mypy-cache build/lib build/bdist.* snhc.egg-info
+rmdir build 2>/dev/null || true
 # `run` needs only the player; `test` adds the tracker (torch) and the test tools.
 extras=""; [ "$job" = test ] && extras="[tracker,dev]"
 stamp=".venv/.snhc-installed-${job}"
-if [ ! -f "$stamp" ] || [ pyproject.toml -nt "$stamp" ] || [ constraints.txt -nt "$stamp" ]; then
+# The editable install is the path entry src/ (pyproject.toml): snhc must import from there,
+# from any folder; an install of another layout or another checkout is redone.
+here="$PWD"
+imported=$(cd / && "$here/.venv/bin/python" -c 'import snhc; print(snhc.__file__)' 2>/dev/null \
+           || true)
+if [ ! -f "$stamp" ] || [ pyproject.toml -nt "$stamp" ] || [ constraints.txt -nt "$stamp" ] \
+   || [ "$imported" != "$here/src/snhc/__init__.py" ]; then
   echo "setup: installing snhc${extras} with the versions in constraints.txt into .venv"
   .venv/bin/python -m pip install -q --upgrade pip
   .venv/bin/python -m pip install -q -c constraints.txt -e ".${extras}"
@@ -57,18 +67,24 @@ case "$job" in
     exec .venv/bin/snhc demo "$@" ;;
   test)
     shift || true
-    # The Khronos glTF-Validator checks `snhc export` output (tests/engine/test_gltf*.py).
-    gltf_validator="gltf-validator@2.0.0-dev.3.10"
-    if [ ! -f .node/node_modules/gltf-validator/package.json ]; then
+    # npm tools, exact versions, into .node/ (both run offline once there): the Khronos
+    # glTF-Validator checks `snhc export` output (tests/engine/test_gltf*.py); pyright
+    # type-checks the package (tools/typecheck.sh).
+    missing=()
+    for tool in gltf-validator@2.0.0-dev.3.10 pyright@1.1.414; do
+      grep -qs "\"version\": \"${tool##*@}\"" ".node/node_modules/${tool%@*}/package.json" \
+        || missing+=("$tool")
+    done
+    if [ ${#missing[@]} -gt 0 ]; then
       if ! command -v npm >/dev/null 2>&1; then
         $sudo_cmd apt-get update -qq
         DEBIAN_FRONTEND=noninteractive $sudo_cmd apt-get install -y -qq nodejs npm >/dev/null
       fi
-      echo "setup: installing $gltf_validator into .node"
-      npm install -q --prefix .node --no-audit --no-fund --save-exact "$gltf_validator" >/dev/null
+      echo "setup: installing ${missing[*]} into .node"
+      npm install -q --prefix .node --no-audit --no-fund --save-exact "${missing[@]}" >/dev/null
     fi
     .venv/bin/ruff check .
-    bash tools/typecheck.sh  # mypy on the whole package
+    bash tools/typecheck.sh  # mypy, then pyright, on the whole package
     exec .venv/bin/python -m pytest -q "$@" ;;
   *)
     echo "usage: bash tools/setup.sh run|test" >&2; exit 2 ;;

@@ -63,9 +63,9 @@ def available() -> bool:
 
 @cache
 def _detector():
-    import dlib
+    import dlib  # its names live in a compiled module pyright cannot read: hence the ignores
 
-    return dlib.get_frontal_face_detector()
+    return dlib.get_frontal_face_detector()  # pyright: ignore[reportAttributeAccessIssue]
 
 
 # The start of the built-in detector's saved form (dlib 19-20): object_detector version 2,
@@ -97,7 +97,7 @@ def _crop_detector():
             if not saved.startswith(head):
                 return full
             path.write_bytes(_SAVED_HEAD + _ONE_LEVEL + saved[len(head):])
-            return dlib.fhog_object_detector(str(path))
+            return dlib.fhog_object_detector(str(path))  # pyright: ignore[reportAttributeAccessIssue]
     except (OSError, RuntimeError):  # dlib reports a file it cannot write as RuntimeError
         return full
 

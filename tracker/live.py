@@ -80,8 +80,9 @@ class TrackerSource(LiveSource):
                     f"{math.ceil(learning / self.fps)} s")
         if tracker is None:
             return "starting"
-        if hasattr(tracker, "status"):  # the face method says what it sees
-            return str(tracker.status)
+        status = getattr(tracker, "status", None)  # the face method says what it sees
+        if status is not None:
+            return str(status)
         found = self._found
         return "looking for a person" if found is None else (
             "person found" if found else "person lost")  # None until the first find

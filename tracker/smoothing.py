@@ -36,7 +36,7 @@ class OneEuroFilter:
 
     def __call__(self, t: float, x) -> np.ndarray:
         x = np.asarray(x, dtype=np.float64)
-        if self._t is None or self._x is None or t <= self._t:
+        if self._t is None or self._x is None or self._dx is None or t <= self._t:
             if self._x is None:  # first sample (or time stood still): pass through
                 self._t, self._x, self._dx = t, x.copy(), np.zeros_like(x)
             return self._x.copy()

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import numpy as np
 
@@ -19,8 +20,9 @@ PRIMITIVES = {"Box", "Sphere", "Cylinder", "Cone"}
 _LARGEST = float(np.finfo(np.float32).max)  # a Body holds float32 positions
 
 
-def get(node: Node, name: str, default):
-    """A field value; EXTERNPROTO interfaces carry no defaults, so None means the default."""
+def get(node: Node, name: str, default: Any) -> Any:
+    """A field value; EXTERNPROTO interfaces carry no defaults, so None means the default.
+    Any: a field's Python type follows its VRML type (SFNode a Node, MFFloat a list, ...)."""
     value = node.fields.get(name)
     return default if value is None else value
 

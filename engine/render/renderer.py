@@ -115,7 +115,7 @@ class Renderer:
         self._text: TextOverlay | None = None
         self.lights: list[tuple[np.ndarray, np.ndarray]] = []
         self.set_lights(DEFAULT_LIGHTS)
-        self.size = (0, 0)
+        self.size: tuple[int, int] = (0, 0)
         self.resize(size)
 
     # -- setup -------------------------------------------------------------------------------

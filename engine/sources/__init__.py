@@ -9,6 +9,7 @@ from __future__ import annotations
 from collections.abc import Callable
 from importlib.metadata import EntryPoint, entry_points
 from pathlib import Path
+from typing import cast
 
 from snhc.content.errors import SourceError
 from snhc.engine.sources.base import AnimationSource, Sampler
@@ -46,7 +47,7 @@ def open_source(spec: str | Path) -> AnimationSource:
     name, sep, arg = text.partition(":")
     plugins = available_sources()
     if sep and name in plugins and name != "bap":
-        make: Callable[..., AnimationSource] = source_class(name)  # NAME:ARG -> cls(ARG)
+        make = cast(Callable[..., AnimationSource], source_class(name))  # NAME:ARG -> cls(ARG)
         return make(arg) if arg else make()
     path = Path(arg if sep and name == "bap" else text)
     if not path.is_file():
@@ -55,5 +56,5 @@ def open_source(spec: str | Path) -> AnimationSource:
             hint = (f" (nor a source plugin {name!r}; registered: "
                     f"{', '.join(sorted(plugins)) or 'none'})")
         raise SourceError(f"{path}: no such animation file{hint}")
-    bap: Callable[[Path], AnimationSource] = source_class("bap")
+    bap = cast(Callable[[Path], AnimationSource], source_class("bap"))
     return bap(path)
