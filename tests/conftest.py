@@ -71,10 +71,29 @@ def _gl_session():
     ctx.release()
 
 
+def _reset_gl_state(ctx) -> None:
+    """GL's defaults for what a test may change, as moderngl's own test fixture resets them."""
+    import moderngl
+
+    ctx.enable_only(moderngl.NOTHING)  # no depth test, culling, blending, ...
+    ctx.blend_func = moderngl.DEFAULT_BLENDING
+    ctx.blend_equation = moderngl.FUNC_ADD
+    ctx.depth_func = "<"
+    ctx.front_face = "ccw"
+    ctx.cull_face = "back"
+    ctx.wireframe = False
+    ctx.polygon_offset = 0.0, 0.0
+    ctx.point_size = 1.0
+    ctx.line_width = 1.0
+    ctx.scissor = None
+
+
 @pytest.fixture
 def ctx(_gl_session) -> Iterator:
-    """A headless EGL moderngl context; asserts no GL error before and after each test."""
+    """A headless EGL moderngl context, shared by the session: each test gets it with GL's
+    default state, and no GL error before or after."""
     assert _gl_session.error == "GL_NO_ERROR"
+    _reset_gl_state(_gl_session)
     yield _gl_session
     assert _gl_session.error == "GL_NO_ERROR"
 

@@ -160,6 +160,7 @@ def test_python_blocks_compile_and_import(doc):
         exec(compile(ast.Module(imports, []), str(doc), "exec"), {})
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("doc", sorted(RUN_FOR_REAL))
 def test_worked_examples_run_outside_the_checkout(doc, shared_data, tmp_path):
     path = REPO / doc if doc == "README.md" else REPO / "docs" / doc

@@ -6,6 +6,7 @@ from __future__ import annotations
 import random
 import warnings
 
+import pytest
 from test_bdp import sample_body
 
 from snhc.content.bdp import dumps, loads
@@ -33,6 +34,7 @@ def mutate(rng: random.Random, text: str) -> str:
     return text
 
 
+@pytest.mark.slow
 def test_mutated_bdp_files_load_or_fail_on_a_line():
     rng = random.Random(20261217)
     source = dumps(sample_body())

@@ -1,8 +1,9 @@
 """Hostile models (issue 9): cycles and exponential expansions end in one located line.
 
 Each file is generated here; `snhc convert` runs on it in a subprocess under a 1.5 GB address
-space limit and a 20 s timeout, and must print one error line naming file:line:column and the
-limit, write nothing, and exit 1. A large ordinary model (convex hexagons) must convert.
+space limit and a 120 s timeout (against a hang, not a time budget), and must print one error
+line naming file:line:column and the limit, write nothing, and exit 1. A large ordinary model
+(convex hexagons) must convert.
 """
 
 from __future__ import annotations
@@ -35,7 +36,7 @@ def _limit_memory() -> None:
     resource.setrlimit(resource.RLIMIT_AS, (MEMORY, MEMORY))
 
 
-def convert(path: Path, out: Path, timeout: float = 20) -> subprocess.CompletedProcess:
+def convert(path: Path, out: Path, timeout: float = 120) -> subprocess.CompletedProcess:
     """`snhc convert path -o out` under the memory limit and the timeout."""
     return subprocess.run(
         [sys.executable, "-m", "snhc.tools.cli", "convert", str(path), "-o", str(out)],
@@ -100,6 +101,7 @@ def _grid_shape(n: int) -> str:
             f"coordIndex [ {quads} ] }} }}")
 
 
+@pytest.mark.slow
 def test_def_use_doubling_stops_before_copying(tmp_path):
     # 13 levels of DEF Gi Group { children [USE Gi-1 USE Gi-1] } over a 2,500-vertex shape:
     # 8,192 copies, 20 million vertices (it used to exhaust 8 GB).
@@ -132,6 +134,7 @@ def _spiral(corners: int) -> list[tuple[float, float]]:
     return out + back[::-1]
 
 
+@pytest.mark.slow
 def test_many_large_concave_faces_are_refused_before_triangulating(tmp_path):
     # 5,000 copies of a 256-corner spiral face (25 KB gzipped): it used to take 313 s.
     points = ", ".join(f"{x:.4f} {y:.4f} 0" for x, y in _spiral(256))
@@ -146,6 +149,7 @@ def test_many_large_concave_faces_are_refused_before_triangulating(tmp_path):
     assert "(MAX_EAR_CLIP_WORK)" in line
 
 
+@pytest.mark.slow
 def test_large_faces_spread_over_many_shapes_share_the_files_budget(tmp_path):
     # The same spiral in 60 separate IndexedFaceSets: the 27th passes the file's budget.
     points = ", ".join(f"{x:.4f} {y:.4f} 0" for x, y in _spiral(256))
@@ -171,13 +175,14 @@ def _hexagons(rows: int, per_row: int) -> str:
             f"coordIndex [ {faces} ] }} }}")
 
 
+@pytest.mark.slow
 def test_many_convex_hexagons_convert_without_ear_clipping(tmp_path):
     # 50,000 hexagons (3 MB): ear-clipped one by one they needed 26,900,000 units (44 s), past
     # the budget; convex polygons are fanned in bulk and charged nothing (the whole conversion
     # takes about 4 s: the timeout only guards against a hang).
     path = tmp_path / "hexagons.wrl"
     path.write_text(HEAD + ROOT % _hexagons(200, 250))
-    proc = convert(path, tmp_path / "pack", timeout=60)
+    proc = convert(path, tmp_path / "pack")
     assert proc.returncode == 0, proc.stderr[-2000:]
     manifest = json.loads((tmp_path / "pack" / "manifest.json").read_text())
     assert manifest["triangles"] == 200_000
@@ -197,6 +202,7 @@ def test_proto_doubling_stops_at_the_first_instance(tmp_path):
     assert "(max_nodes)" in line
 
 
+@pytest.mark.slow
 def test_proto_defaults_doubling_stops_at_the_copy_limit(tmp_path):
     # P_i's interface default holds two P_(i-1): each level copies twice the last one's
     # nodes, under the file's node limit for 20 levels (it ran 56 s and 690 MB).
@@ -223,6 +229,7 @@ def test_x3d_proto_doubling_stops_at_the_first_instance(tmp_path):
     assert f"{path}:42:74: an instance of PROTO P39 makes 2,199,023,255,549 nodes" in line
 
 
+@pytest.mark.slow
 def test_a_long_chain_of_protos_is_located_at_its_instance():
     protos = ["PROTO P0 [] { Group {} }"] + [
         f"PROTO P{i} [] {{ Group {{ children P{i - 1} {{}} }} }}" for i in range(1, 3000)]

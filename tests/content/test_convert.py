@@ -24,6 +24,7 @@ MODELS = sorted(
 FW = "vrml/freewrl_hanim/"
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("rel", MODELS or ["vrml/nancy_3name3d_v1.2b.wrl"])
 def test_every_model_converts(converted, rel):
     conv = converted(rel)

@@ -9,6 +9,7 @@ import re
 import warnings
 
 import numpy as np
+import pytest
 
 from snhc.content.errors import ParseError, SnhcError
 from snhc.content.hanim import extract
@@ -30,6 +31,7 @@ def mutate_numbers(rng: random.Random, text: str) -> str:
     return text
 
 
+@pytest.mark.slow
 def test_mutated_numbers_in_real_models_convert_or_fail_cleanly(shared_data):
     rng = random.Random(1213)
     texts = [(s, (shared_data / s).read_text("utf-8")) for s in SOURCES]

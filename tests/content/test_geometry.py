@@ -259,6 +259,7 @@ def test_smooth_mesh_keeps_shared_vertices_and_averages_face_normals():
     assert np.array_equal(g.unit(np.array([0.0, 3.0, 4.0])), [0.0, 0.6, 0.8])
 
 
+@pytest.mark.slow
 def test_quads_in_bulk_match_the_ear_clipper_one_by_one():
     # Warped, planar, concave and grid-snapped quads (points on each other's edges: ties).
     rng = np.random.default_rng(7)
@@ -304,6 +305,7 @@ def _convex_polygons(count: int, seed: int) -> list[np.ndarray]:
     return out
 
 
+@pytest.mark.slow
 def test_convex_polygons_in_bulk_match_the_ear_clipper_one_by_one():
     polygons = _convex_polygons(1500, seed=3)
     lengths = np.array([len(p) for p in polygons])

@@ -77,7 +77,7 @@ def test_pack_path_that_is_a_file_is_refused(tmp_path):
 
 
 def test_default_pack_ships_inside_the_content_package():
-    assert DEFAULT_PACK.is_relative_to(Path(snhc.content.pack.__file__).resolve().parent)
+    assert DEFAULT_PACK.resolve().is_relative_to(Path(snhc.content.pack.__file__).resolve().parent)
     body = load_pack(DEFAULT_PACK)
     manifest = read_manifest(DEFAULT_PACK)
     assert manifest["name"] == body.name == "snhc default avatar"

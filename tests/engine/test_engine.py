@@ -143,6 +143,7 @@ def test_report_names_folded_and_dropped_baps(skeleton, applause):
     assert "l_shoulder" in report
 
 
+@pytest.mark.slow
 def test_the_player_path_never_imports_torch(data_file):
     # a fresh process: load the commands, convert Nancy, render frame 0 headless
     code = (
@@ -246,6 +247,7 @@ def test_the_scenes_light_entities_light_the_picture(ctx, nancy, applause):
     renderer.release()
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("preset", ["front", "side", "three-quarter"])
 @pytest.mark.parametrize("who", ["nancy", "default"])
 def test_the_camera_frames_the_whole_animation_and_the_figure_fills_the_height(

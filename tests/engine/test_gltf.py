@@ -72,6 +72,7 @@ def exported(bodies, shared_data, tmp_path_factory):
     return files
 
 
+@pytest.mark.slow
 def test_every_export_passes_the_khronos_validator(exported):
     paths = [entry[0] for entry in exported.values()]
     reports = validate(paths)
@@ -135,6 +136,7 @@ def world_positions(gltf, blob: bytes, time: float) -> dict[str, np.ndarray]:
     return out
 
 
+@pytest.mark.slow
 def test_joints_read_back_where_the_fk_puts_them(exported):
     for path, clip, body in exported.values():
         gltf, blob = load(path)
@@ -214,6 +216,7 @@ def test_a_wrong_suffix_is_one_clear_error(bodies, shared_data, tmp_path):
         export_gltf(clip, bodies["nancy"], tmp_path / "bof.obj")
 
 
+@pytest.mark.slow
 def test_root_translation_moves_the_whole_body(bodies, shared_data, tmp_path):
     """The EPFL files never translate the root: add a walk forward (BAP 183, mm) and a bob."""
     from dataclasses import replace
@@ -236,6 +239,7 @@ def test_root_translation_moves_the_whole_body(bodies, shared_data, tmp_path):
     assert read["HumanoidRoot"][2] - root[2] == pytest.approx(0.03 * last, abs=1e-5)
 
 
+@pytest.mark.slow
 def test_the_front_door_takes_paths(shared_data, tmp_path):
     clip = shared_data / "bap" / "epfl_1998" / "bof.bap"
     paths = snhc.export_gltf(str(clip), None, tmp_path / "bof.glb")

@@ -189,6 +189,7 @@ def heard(path: Path, window: float = 0.02) -> list[list[tuple[float, float]]]:
     return [r for r in runs if len(r) >= 3]  # a window across a cut reads a wrong pitch
 
 
+@pytest.mark.slow
 def test_through_openal_the_speaker_follows_pause_resume_and_seek(tmp_path):
     if find_library("openal") is None:
         if os.environ.get("CI") == "true":
@@ -224,6 +225,7 @@ def openal_wave_env(tmp_path: Path) -> tuple[dict[str, str], Path]:
     return {**os.environ, "ALSOFT_CONF": str(conf), "OMP_NUM_THREADS": "1"}, out
 
 
+@pytest.mark.slow
 @pytest.mark.window
 @pytest.mark.parametrize("device", [True, False])
 def test_snhc_play_audio_in_a_window(tmp_path, device):

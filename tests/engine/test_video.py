@@ -84,6 +84,7 @@ print((resource.getrusage(resource.RUSAGE_SELF).ru_maxrss - before) / 1024)
 """
 
 
+@pytest.mark.slow
 def test_gif_frames_are_streamed_not_held(tmp_path):
     """Peak resident memory while writing 1,000 frames of 160x120 (pillow's own allocations
     are invisible to tracemalloc, so a fresh process measures it): pillow's multi-frame save,

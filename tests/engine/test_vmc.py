@@ -91,6 +91,7 @@ def receiver():
     server.server_close()
 
 
+@pytest.mark.slow
 def test_stream_sends_the_fk_rotations_at_the_clips_rate(data_file, receiver, capsys):
     port, got = receiver
     path = data_file("bap/epfl_1998/applause.bap")
@@ -126,6 +127,7 @@ def test_stream_sends_the_fk_rotations_at_the_clips_rate(data_file, receiver, ca
     assert np.ptp(moving, axis=0).max() > 0.5  # the clap: the forearm really turns
 
 
+@pytest.mark.slow
 @pytest.mark.window
 def test_play_sends_each_drawn_frame(data_file, receiver, tmp_path):
     """`snhc play --vmc` of imported mocap in a real window under Xvfb (its own process: never
@@ -151,6 +153,7 @@ def test_play_sends_each_drawn_frame(data_file, receiver, tmp_path):
     assert hips[-1][2] - hips[0][2] > 0.5  # and the walker goes forward (Unity +Z)
 
 
+@pytest.mark.slow
 @pytest.mark.window
 def test_the_tracked_head_drives_the_receiver(data_file, receiver, tmp_path):
     """`snhc track VIDEO --play --vmc`: the live tracker's head BAPs reach the receiver as the

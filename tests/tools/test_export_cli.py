@@ -58,6 +58,7 @@ def test_bap_to_bvh_on_the_avatar(tmp_path, applause, capsys):
     assert "Frames: 59\nFrame Time: 0.03333333\n" in text
 
 
+@pytest.mark.slow
 def test_a_long_clip_shows_progress(tmp_path, applause, capsys):
     from dataclasses import replace
 

@@ -121,6 +121,7 @@ def test_figure_proportions(pieces):
     assert sum(len(m.triangles) for p in pieces for _, m in p.shapes) < 20000
 
 
+@pytest.mark.slow
 def test_committed_files_are_up_to_date(pieces):
     """content/default holds exactly what the tool generates, converted by the pipeline."""
     from snhc.content.convert import convert
@@ -147,6 +148,7 @@ def test_pipeline_keeps_the_authored_geometry(pieces):
         assert np.einsum("ij,ij->i", got.normals, seg.normals).min() > 0.99, seg.name
 
 
+@pytest.mark.slow
 def test_build_writes_a_pack(tmp_path, pieces):
     body = ma.build(tmp_path / "a.wrl", tmp_path / "pack")
     assert (tmp_path / "pack" / "manifest.json").is_file()

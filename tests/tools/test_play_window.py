@@ -58,6 +58,7 @@ def play_under_xvfb(tmp_path: Path, keys: str, *args: str,
     return done, shot
 
 
+@pytest.mark.slow
 @pytest.mark.window
 def test_play_opens_a_window_draws_and_quits_on_escape(tmp_path, data_file):
     from PIL import Image
@@ -82,6 +83,7 @@ def test_play_opens_a_window_draws_and_quits_on_escape(tmp_path, data_file):
     assert np.abs(top - np.median(top, axis=(0, 1))).max() > 80
 
 
+@pytest.mark.slow
 @pytest.mark.window
 def test_mouse_drag_orbits_and_the_wheel_zooms_in_the_real_window(tmp_path, data_file):
     """Real X pointer events: a left-drag of 100 px right and 50 px down, two wheel notches."""
@@ -152,6 +154,7 @@ print(player.quit_reason, player.clock.frames, src.newest().serial > 0)
 """
 
 
+@pytest.mark.slow
 @pytest.mark.window
 def test_a_live_source_plays_in_the_window(tmp_path, data_file):
     from PIL import Image

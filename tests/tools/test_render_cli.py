@@ -34,6 +34,7 @@ def test_mp4_with_contact_sheet(tmp_path, applause, nancy, capsys, ctx):
     assert sheet.size == (4 * 80, 3 * 60)  # 12 half-size frames, 4 across
 
 
+@pytest.mark.slow
 def test_gif_and_png_frames_match_the_deterministic_mode(tmp_path, applause, nancy, ctx):
     from PIL import Image
 
@@ -60,6 +61,7 @@ def test_gif_and_png_frames_match_the_deterministic_mode(tmp_path, applause, nan
     np.testing.assert_array_equal(np.asarray(Image.open(again / "frame_00041.png")), pngs[1])
 
 
+@pytest.mark.slow
 def test_a_whole_clip_as_gif_lasts_as_long_as_the_clip(tmp_path, applause, ctx):
     from PIL import Image
 
@@ -74,6 +76,7 @@ def test_a_whole_clip_as_gif_lasts_as_long_as_the_clip(tmp_path, applause, ctx):
     assert abs(sum(delays) / 1000 - 59 / 30) < 1 / 30  # 1.97 s, to one frame (was 1.77)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize(
     ("extra", "message"),
     [
@@ -101,6 +104,7 @@ def test_missing_bap_file(tmp_path, capsys):
     assert "no such animation file" in capsys.readouterr().err
 
 
+@pytest.mark.slow
 def test_demo_without_a_window_writes_a_video_and_a_contact_sheet(tmp_path, capsys, ctx,
                                                                   monkeypatch):
     import imageio.v2 as imageio
@@ -115,6 +119,7 @@ def test_demo_without_a_window_writes_a_video_and_a_contact_sheet(tmp_path, caps
     assert len(frames) > 1 and not_empty(frames[len(frames) // 2])
 
 
+@pytest.mark.slow
 def test_with_adds_characters_side_by_side_each_from_its_start(tmp_path, applause, data_file,
                                                                capsys, ctx):
     from PIL import Image
@@ -146,6 +151,7 @@ def _frames_error(applause, welcome, capsys) -> str:
     return capsys.readouterr().err
 
 
+@pytest.mark.slow
 def test_readme_images_keep_third_party_renders_apart(tmp_path, ctx, nancy, applause):
     """tools/make_readme_images.py: the project's own pictures in one folder, Nancy elsewhere."""
     from PIL import Image
@@ -221,6 +227,7 @@ def test_a_usage_error_shows_the_subcommands_usage(capsys):
 
 
 # -- one frame-number convention: the file's -------------------------------------------------
+@pytest.mark.slow
 def test_frames_and_png_names_are_the_files_frame_numbers(tmp_path, applause, nancy, capsys, ctx):
     from snhc.content.bap import read_bap, write_bap
 

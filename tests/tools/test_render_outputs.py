@@ -30,6 +30,7 @@ def empty_body(tmp_path):
     return str(save_pack(Body("no-mesh", avatar.joints, [], avatar.materials), tmp_path / "p"))
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize(
     ("case", "message"),
     [
@@ -120,6 +121,7 @@ def test_ctrl_c_leaves_the_old_output_and_no_partial_one(tmp_path, applause, cap
         assert target.read_bytes() == b"the earlier render"
 
 
+@pytest.mark.slow
 def test_a_real_sigint_exits_130_and_leaves_nothing(tmp_path, applause):
     import signal
     import subprocess
@@ -142,6 +144,7 @@ def test_a_real_sigint_exits_130_and_leaves_nothing(tmp_path, applause):
 
 
 # -- bounded memory on long clips ------------------------------------------------------------
+@pytest.mark.slow
 def test_two_frames_of_a_300000_frame_clip_pose_only_what_they_need(tmp_path, applause, nancy,
                                                                     ctx):
     """Posing every frame would take 300,000 x 17 joints x 4 x 8 bytes = 163 MB for Nancy
@@ -181,6 +184,7 @@ print((resource.getrusage(resource.RUSAGE_SELF).ru_maxrss - before) / 1024)
 """
 
 
+@pytest.mark.slow
 def test_a_3000_frame_gif_keeps_no_frames_in_memory(tmp_path, applause, nancy):
     """The render loop and the GIF writer on a 3,000-frame .bap (real frames of Nancy clapping,
     drawn once and handed out again so the test stays quick), in a fresh process that measures

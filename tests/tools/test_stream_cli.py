@@ -69,6 +69,7 @@ def test_a_bvh_is_retargeted_and_sent(tmp_path, receiver, capsys):
     assert len(thighs) == 5 and thighs[0][4:] != thighs[-1][4:]
 
 
+@pytest.mark.slow
 def test_loop_goes_on_until_interrupted(tmp_path, receiver):
     port, got = receiver
     (tmp_path / "tiny.bvh").write_text(TINY)

@@ -51,6 +51,7 @@ def _track_under_xvfb(*args: str) -> subprocess.CompletedProcess:
         env={**os.environ, "OMP_NUM_THREADS": "1"}, capture_output=True, text=True, timeout=120)
 
 
+@pytest.mark.slow
 def test_track_writes_a_bap_and_a_debug_video(data_file, tmp_path, capsys):
     out, dbg, table = tmp_path / "head.bap", tmp_path / "dbg.mp4", tmp_path / "t.csv"
     done = _snhc(capsys, str(data_file(WALLFLOWER)), "--start", "487", "--out", str(out),
@@ -83,6 +84,7 @@ def test_track_writes_a_bap_and_a_debug_video(data_file, tmp_path, capsys):
     assert any(r["bap48_raw"] != r["bap48"] for r in found)
 
 
+@pytest.mark.slow
 def test_a_broken_video_ends_with_a_message_and_a_valid_file(data_file, tmp_path, capsys):
     cut = tmp_path / "cut.avi"
     data = data_file(WALLFLOWER).read_bytes()
@@ -145,6 +147,7 @@ def test_a_bad_video_leaves_an_existing_bap_untouched(video, extra, tmp_path, ca
     assert sorted(p.name for p in tmp_path.iterdir()) == ["empty.mp4", "keep.bap", "noise.mp4"]
 
 
+@pytest.mark.slow
 def test_unwritable_side_outputs_leave_the_bap_untouched(data_file, tmp_path, capsys):
     keep = tmp_path / "keep.bap"
     keep.write_text("my old head")
@@ -159,12 +162,14 @@ def test_unwritable_side_outputs_leave_the_bap_untouched(data_file, tmp_path, ca
     assert sorted(p.name for p in tmp_path.iterdir()) == ["file", "keep.bap"]
 
 
+@pytest.mark.slow
 def test_a_start_past_the_end_is_one_line(data_file, capsys):
     assert main(["track", str(data_file(WALLFLOWER)), "--start", "5000"]) == 1
     err = capsys.readouterr().err
     assert "--start 5000 is past the end of MovedObject_b00000-b00900_ffv1.avi (901 frames)" in err
 
 
+@pytest.mark.slow
 def test_background_on_a_webcam_clip_stops_with_one_line(data_file, tmp_path, capsys):
     keep = tmp_path / "keep.bap"
     keep.write_text("my old head")
@@ -177,6 +182,7 @@ def test_background_on_a_webcam_clip_stops_with_one_line(data_file, tmp_path, ca
     assert keep.read_text() == "my old head"  # no misleading .bap
 
 
+@pytest.mark.slow
 def test_ctrl_c_exits_130_and_keeps_the_partial_file(data_file, tmp_path, capsys,
                                                      monkeypatch):
     from snhc.tracker import table
@@ -204,6 +210,7 @@ def test_ctrl_c_exits_130_and_keeps_the_partial_file(data_file, tmp_path, capsys
     assert len(clip.frame_numbers) == int(said[1]) > 30 and clip.frame_numbers[-1] == calls[-1]
 
 
+@pytest.mark.slow
 def test_quiet_prints_nothing(data_file, tmp_path, capsys):
     out = tmp_path / "head.bap"
     assert main(["track", str(data_file(WALLFLOWER)), "--start", "487", "--out", str(out),
@@ -238,6 +245,7 @@ def test_help_describes_the_command(capsys):
     assert "--camera" not in text  # the old name is only explained when used
 
 
+@pytest.mark.slow
 @pytest.mark.window
 def test_play_drives_the_avatar_live_in_a_window(data_file, tmp_path):
     """Under Xvfb: the tracker thread feeds the player while the window renders."""
@@ -260,6 +268,7 @@ def test_play_drives_the_avatar_live_in_a_window(data_file, tmp_path):
     assert shot.is_file()
 
 
+@pytest.mark.slow
 def test_auto_tracks_a_webcam_user_with_the_face_method(data_file, tmp_path, capsys):
     from snhc.tracker.method import face_tracker_class
 
@@ -276,6 +285,7 @@ def test_auto_tracks_a_webcam_user_with_the_face_method(data_file, tmp_path, cap
     assert clip.frame_numbers[0] < 10 and len(clip.frame_numbers) > 0.9 * 391
 
 
+@pytest.mark.slow
 def test_the_largest_size_tracks_within_a_bounded_memory(data_file, tmp_path):
     """1920x1080 analysis (the largest allowed), default batch: lowered to fit its pixel
     budget; the whole process (Python, torch, the model, the batch) stays under 1.5 GB."""
@@ -293,6 +303,7 @@ def test_the_largest_size_tracks_within_a_bounded_memory(data_file, tmp_path):
     assert peak_kb < 1.5 * 2**20, f"{peak_kb / 2**20:.2f} GB"
 
 
+@pytest.mark.slow
 @pytest.mark.window
 def test_play_shows_the_face_method_live_in_a_window(data_file, tmp_path):
     """Under Xvfb, a webcam clip standing in for the camera: auto counts down, picks the face
@@ -325,6 +336,7 @@ def _frame_width(path) -> int:
         video.release()
 
 
+@pytest.mark.slow
 def test_the_analysis_size_is_the_chosen_methods_own(data_file, tmp_path, capsys):
     """No --size: auto picks the face method on a webcam clip and analyses at its 320x240 (the
     debug video is drawn at twice that); an explicit --size still wins."""

@@ -66,6 +66,7 @@ def _track(frames, adapt):
     return [obs for i in range(0, len(frames), 32) for obs in tracker.process(frames[i:i + 32])]
 
 
+@pytest.mark.slow
 def test_a_slow_change_of_light_does_not_flood_the_mask(wallflower):
     """The empty room brightening by 0.05 levels a frame after the reference phase: a fixed
     background floods (the whole frame becomes the 'person'); the adapting one stays clean."""
@@ -77,6 +78,7 @@ def test_a_slow_change_of_light_does_not_flood_the_mask(wallflower):
     assert not any(o.found for o in adapted)
 
 
+@pytest.mark.slow
 def test_the_person_stays_found_and_the_same_under_the_ramp(wallflower):
     """John (from 637) under the same ramp: found in the same frames as without it, with the
     same amount of foreground: the person is not absorbed, the light is."""

@@ -26,6 +26,7 @@ def test_a_truncated_video_ends_as_broken(wallflower, tmp_path):
     assert src.broken and "ended early" in src.ended and "of 901" in src.ended
 
 
+@pytest.mark.slow
 def test_a_full_read_is_not_broken(wallflower_clip):
     src = VideoSource(wallflower_clip(0, 230))
     src.skip(5)

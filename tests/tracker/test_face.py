@@ -45,6 +45,7 @@ def capture4(shared_data) -> list[Frame]:
     return read(shared_data / CAPTURE4, 150)
 
 
+@pytest.mark.slow
 def test_webcam_clip_follows_the_reference(capture4, shared_data):
     tracker = FaceTracker(TrackerConfig(size=SIZE))
     obs = run(tracker, capture4)
@@ -63,6 +64,7 @@ def test_webcam_clip_follows_the_reference(capture4, shared_data):
     assert last.values is not None and last.raw is not None
 
 
+@pytest.mark.slow
 def test_nod_follows_the_reference_on_a_talking_face(shared_data):
     # cap12: he talks and looks around; the mouth's rise and the eyes' drop keep the talking
     # jaw out of the nod (r 0.76 with the detector's box and the eyes alone)
@@ -106,6 +108,7 @@ def test_a_roll_jump_is_held_then_trusted_again(capture4):
     assert math.degrees(obs[-1].roll) == pytest.approx(30.0, abs=1.5)
 
 
+@pytest.mark.slow
 def test_face_found_again_after_the_person_leaves(capture4, shared_data):
     empty = read(shared_data / WALLFLOWER, 20, start=300)  # the empty conference room
     frames = capture4[:40] + empty + capture4[40:80]
@@ -118,6 +121,7 @@ def test_face_found_again_after_the_person_leaves(capture4, shared_data):
     assert tracker.status == "face found"
 
 
+@pytest.mark.slow
 def test_nothing_found_on_an_empty_scene(shared_data):
     tracker = FaceTracker(TrackerConfig(size=SIZE))
     obs = run(tracker, read(shared_data / WALLFLOWER, 10, start=300))

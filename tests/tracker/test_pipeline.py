@@ -13,6 +13,7 @@ def _process(tracker: Tracker, frames: list) -> list:
     return [o for k in range(0, len(frames), 32) for o in tracker.process(frames[k:k + 32])]
 
 
+@pytest.mark.slow
 def test_recalibration_takes_the_next_still_frames_as_neutral(wallflower_clip):
     # reference 487-636, John seated from about 700; the same frames go to a second tracker
     frames = list(VideoSource(wallflower_clip(487, 765)))

@@ -23,6 +23,7 @@ def _track(path, start: int, stop: int, **config):
     return out
 
 
+@pytest.mark.slow
 def test_wallflower_person_appears_at_637_and_the_head_is_tracked(wallflower):
     # reference 400-549 (empty room), so frames 550-636 test for false alarms on real noise
     obs = _track(wallflower, 400, 800)
@@ -56,6 +57,7 @@ def composite_run(composite):
     return obs, gt, masks
 
 
+@pytest.mark.slow
 def test_composite_mask_and_roll_against_exact_truth(composite_run):
     obs, gt, masks = composite_run
     assert all(gt[o.frame]["person"] == "1" for o in obs)  # tracking starts after the reference
@@ -72,6 +74,7 @@ def test_composite_mask_and_roll_against_exact_truth(composite_run):
         assert m[round(o.head_cy), round(o.head_cx)]
 
 
+@pytest.mark.slow
 def test_composite_turn_follows_the_reference_yaw(composite_run):
     obs, gt, _ = composite_run
     pairs = [(math.degrees(o.turn), float(gt[o.frame]["gt_yaw_ref_deg"]))

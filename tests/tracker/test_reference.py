@@ -21,12 +21,14 @@ def _check(path, start=0, n=150):
     return check_reference(source.peeked(n), TrackerConfig().min_area)
 
 
+@pytest.mark.slow
 def test_the_empty_room_is_an_empty_still_scene(wallflower):
     report = _check(wallflower, start=487)
     assert report.empty and report.still and report.frames == list(range(487, 637))
     assert report.problem() is None
 
 
+@pytest.mark.slow
 def test_john_walking_in_is_seen_in_the_frames_he_is_in(wallflower):
     report = _check(wallflower, start=560)  # he enters at 637
     assert not report.still and report.region > 0.1
@@ -36,6 +38,7 @@ def test_john_walking_in_is_seen_in_the_frames_he_is_in(wallflower):
     assert "--start FRAME" in problem and "--method face" in problem
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("clip", WEBCAM)
 def test_a_person_in_view_from_the_first_frame_is_seen(data_file, clip):
     report = _check(data_file(clip))
@@ -43,6 +46,7 @@ def test_a_person_in_view_from_the_first_frame_is_seen(data_file, clip):
     assert "frames 0-149" in report.problem()
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("clip", WEBCAM)
 def test_auto_picks_the_face_method_for_a_webcam_user(data_file, clip):
     source = VideoSource(data_file(clip))
@@ -51,12 +55,14 @@ def test_auto_picks_the_face_method_for_a_webcam_user(data_file, clip):
     assert source.read().index == 0  # the frames looked at are tracked again
 
 
+@pytest.mark.slow
 def test_background_refuses_a_person_in_the_reference(data_file):
     source = VideoSource(data_file(WEBCAM[0]))
     with pytest.raises(SourceError, match="frames 0-149 are not an empty, still scene"):
         choose_method(source, TrackerConfig(), "background")
 
 
+@pytest.mark.slow
 def test_auto_picks_the_background_method_on_wallflower_and_the_composite(wallflower,
                                                                            composite):
     for path, start in ((wallflower, 487), (composite / "composite.avi", 0)):
@@ -67,6 +73,7 @@ def test_auto_picks_the_background_method_on_wallflower_and_the_composite(wallfl
         assert f"frames {start}-{start + 149} show an empty, still scene" in choice.line()
 
 
+@pytest.mark.slow
 def test_a_clip_shorter_than_the_reference_phase(wallflower_clip):
     short = wallflower_clip(0, 40)
     with pytest.raises(SourceError, match="ended during the reference phase"):
@@ -83,6 +90,7 @@ def test_a_face_in_a_still_reference_is_seen():
     assert ReferenceReport(list(range(150)), faces=[5, 10], faces_of=30).empty
 
 
+@pytest.mark.slow
 def test_a_person_sitting_perfectly_still_is_found_by_the_face_detector(data_file, tmp_path):
     """One real webcam frame held for the whole phase: nothing moves, but there is a face."""
     import cv2

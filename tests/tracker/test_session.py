@@ -14,6 +14,7 @@ def _run(path, out, **kw):
     return run_tracking(VideoSource(path), Tracker(TrackerConfig()), out=out, **kw)
 
 
+@pytest.mark.slow
 def test_a_truncated_video_keeps_every_tracked_frame(wallflower_clip, tmp_path):
     clip = wallflower_clip(487, 690)  # 150 reference frames, the person from 637
     cut = tmp_path / "cut.avi"
@@ -28,6 +29,7 @@ def test_a_truncated_video_keeps_every_tracked_frame(wallflower_clip, tmp_path):
     assert bap.frame_numbers[0] >= 150
 
 
+@pytest.mark.slow
 def test_an_interrupted_run_keeps_its_partial_file_and_the_old_one(wallflower_clip, tmp_path):
     clip = wallflower_clip(487, 690)
     keep = tmp_path / "h.bap"
@@ -48,6 +50,7 @@ def test_an_interrupted_run_keeps_its_partial_file_and_the_old_one(wallflower_cl
     assert bap.frame_numbers.tolist() == [f for f in seen if f in set(bap.frame_numbers)]
 
 
+@pytest.mark.slow
 def test_a_finished_run_replaces_the_file_at_the_end(wallflower_clip, tmp_path):
     keep = tmp_path / "h.bap"
     keep.write_text("old")
@@ -74,6 +77,7 @@ def test_a_batch_is_bounded_by_its_pixels():
     assert batch_size(32, (1280, 960)) == 8
 
 
+@pytest.mark.slow
 def test_a_person_who_never_appears(wallflower_clip, tmp_path):
     report = _run(wallflower_clip(0, 230), tmp_path / "h.bap")  # empty room only
     assert report.tracked == 0 and report.missing == 80
@@ -86,6 +90,7 @@ def test_a_video_shorter_than_the_reference_phase(wallflower_clip, tmp_path):
     assert "during the reference phase" in report.problem()
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("batch", [1, 32])
 def test_batch_size_does_not_change_the_result(wallflower_clip, tmp_path, batch):
     clip = wallflower_clip(487, 690)
@@ -99,6 +104,7 @@ def test_batch_size_does_not_change_the_result(wallflower_clip, tmp_path, batch)
     assert (bap.values == ref.values).all()
 
 
+@pytest.mark.slow
 def test_a_camera_that_vanishes_ends_with_what_was_tracked_saved(wallflower_clip, tmp_path):
     source = VideoSource(wallflower_clip(487, 690))
     source.is_camera, source.name = True, "camera 0"  # a camera unplugged after 203 frames
@@ -109,6 +115,7 @@ def test_a_camera_that_vanishes_ends_with_what_was_tracked_saved(wallflower_clip
     assert len(read_bap(out).frame_numbers) == report.tracked > 40
 
 
+@pytest.mark.slow
 def test_a_full_disk_keeps_the_old_file_and_the_partial_one(wallflower_clip, tmp_path,
                                                             monkeypatch):
     from snhc.content.bap import BapWriter

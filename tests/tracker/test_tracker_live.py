@@ -4,6 +4,8 @@ until it starts."""
 import subprocess
 import sys
 
+import pytest
+
 from snhc.content.bap import read_bap
 from snhc.tracker.live import TrackerSource, parse_spec
 
@@ -16,6 +18,7 @@ def _run(source: TrackerSource) -> None:
     assert source.error is None, source.error
 
 
+@pytest.mark.slow
 def test_importing_the_plugin_does_not_import_torch():
     code = ("import sys, snhc.tracker.live, snhc.engine.sources as s; "
             "assert s.source_class('tracker') is snhc.tracker.live.TrackerSource; "
@@ -28,6 +31,7 @@ def test_spec_names_a_camera_or_a_file():
     assert parse_spec("clip.mp4") == "clip.mp4"
 
 
+@pytest.mark.slow
 def test_tracker_thread_pushes_head_baps(wallflower_clip, tmp_path):
     source = TrackerSource(str(wallflower_clip(487, 690)), out=tmp_path / "live.bap",
                            realtime=False)
@@ -47,11 +51,12 @@ def test_closing_stops_the_thread_early(wallflower_clip):
     source = TrackerSource(str(wallflower_clip(487, 690)), realtime=True)  # 13 s at 15 fps
     source.start()
     source.close()
-    assert source.wait(timeout=10)
+    assert source.wait(timeout=60)  # a limit against a hang, not a budget
     assert source.report is None or source.report.stopped  # stopped while learning the scene
     assert source.error is None
 
 
+@pytest.mark.slow
 def test_the_status_says_what_the_tracker_needs_then_what_it_sees(wallflower_clip):
     """A video stands in for the camera: 15 empty frames, then John from frame 15."""
     from snhc.tracker.pipeline import TrackerConfig
@@ -67,6 +72,7 @@ def test_the_status_says_what_the_tracker_needs_then_what_it_sees(wallflower_cli
     assert steps[-1] == "person found"
 
 
+@pytest.mark.slow
 def test_b_learns_the_empty_scene_again_and_n_takes_a_neutral(wallflower_clip):
     """B in the middle of a run: the tracker counts down a new reference phase (in the
     tracking thread, between frames), then finds the person; N starts a new neutral."""
@@ -122,6 +128,7 @@ def test_the_player_passes_b_and_the_status_to_its_sources():
     assert player.frame().endswith("  person found")
 
 
+@pytest.mark.slow
 def test_a_webcam_user_gets_the_face_method_live(data_file):
     from snhc.tracker.method import face_tracker_class
 

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import re
 
+import pytest
+
 from snhc.tools.cli import main
 
 
@@ -63,6 +65,7 @@ def test_a_value_out_of_range_is_named(tmp_path, capsys):
             "digits") in captured.err
 
 
+@pytest.mark.slow
 def test_every_real_file_gets_a_summary_or_one_error_line(shared_data, capsys):
     """All 291 files of the three folders (.bap, .fap, .bap.31, ...): never a traceback."""
     files = sorted(p for folder in ("epfl_1998", "vreng_2020", "vreng_head")

@@ -4,6 +4,7 @@ any spacing, comments and blank lines."""
 from __future__ import annotations
 
 import numpy as np
+import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -40,6 +41,7 @@ def test_write_then_read_is_the_identity(tmp_path_factory, clip):
     assert np.array_equal(back.frame_numbers, clip.frame_numbers)
 
 
+@pytest.mark.slow
 @settings(max_examples=40, deadline=None)
 @given(clips(), st.integers(0, 2**32 - 1))
 def test_any_spacing_and_comments_read_the_same(tmp_path_factory, clip, seed):

@@ -135,6 +135,7 @@ def test_the_vreng_unit_on_a_3_1_file_is_flagged(data_file):
     assert any("unit='vreng' is VREng's unit for 3.2 files" in w for w in clip.warnings)
 
 
+@pytest.mark.slow
 def test_vreng_sweeps_are_flagged_as_its_old_numbering(shared_data):
     """VREng's 2020 single-BAP sweeps, named 'N.bap' in their header, move only position N;
     from 48 on that is VREng's pre-2024 numbering, as the named sweeps show: read with

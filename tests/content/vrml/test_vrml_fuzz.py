@@ -17,6 +17,7 @@ from snhc.content.errors import ParseError
 from snhc.content.vrml import Scene, parse_file, parse_string
 
 HEAD = "#VRML V2.0 utf8\n"
+HANG = 60.0  # seconds a parse may take before it counts as a hang (a limit, not a budget)
 SOURCES = ["vrml/nancy_3name3d_v1.2b.wrl", "vrml/freewrl_hanim/decompressed/dork-extern.wrl",
            "vrml/NancyPrototypes_xj3d.wrl", "vrml/freewrl_hanim/decompressed/SphereMan_1.1.wrl"]
 X3D_SOURCES = ["x3d/NancyNativeTags.x3d", "x3d/BoxMan.x3d"]
@@ -49,7 +50,7 @@ def deadline(seconds: float):
 def check(text: str, filename: str) -> str:
     """Parse; return 'ok' or 'error', failing on anything other than a located ParseError."""
     try:
-        with deadline(5.0), warnings.catch_warnings():
+        with deadline(HANG), warnings.catch_warnings():
             warnings.simplefilter("error", RuntimeWarning)  # no numpy overflow chatter either
             scene = parse_string(text, filename)
     except ParseError as exc:
@@ -166,6 +167,7 @@ def x3d_case(rng: random.Random, lines: list[str]) -> str:
     return text if rng.random() < 0.33 else mutate(rng, text)
 
 
+@pytest.mark.slow
 def test_seeded_mutations_of_real_models(shared_data):
     rng = random.Random(20261213)
     sources = [(shared_data / s).read_text("utf-8", "replace") for s in SOURCES]
@@ -182,6 +184,7 @@ def test_seeded_mutations_of_real_models(shared_data):
     assert outcomes["ok"] > 300 and outcomes["error"] > 300, outcomes
 
 
+@pytest.mark.slow
 @settings(max_examples=300, deadline=None, derandomize=True,
           suppress_health_check=[HealthCheck.too_slow])
 @given(st.lists(st.sampled_from(TOKENS + ["Group", "Shape", "point", "1", "2.5", '"s"', " "]),
@@ -191,6 +194,7 @@ def test_random_token_soup(tokens):
     check("<X3D><Scene>" + "".join(tokens) + "</Scene></X3D>", "soup.x3d")
 
 
+@pytest.mark.slow
 @settings(max_examples=200, deadline=None, derandomize=True)
 @given(st.text(max_size=300))
 def test_random_text(text):
@@ -204,6 +208,7 @@ def test_every_truncation_of_a_proto_header(data_file, cut):
     check(text, "cut.wrl")
 
 
+@pytest.mark.slow
 def test_mutated_gzip_files(shared_data, tmp_path):
     """Flipped, cut and inserted bytes in a real gzipped model: ParseError or a Scene."""
     packed = (shared_data / "vrml/freewrl_hanim/surprise.wrl").read_bytes()
@@ -223,7 +228,7 @@ def test_mutated_gzip_files(shared_data, tmp_path):
                 data[i:i] = bytes(rng.randrange(256) for _ in range(rng.randint(1, 8)))
         path.write_bytes(bytes(data))
         try:
-            with deadline(5.0):
+            with deadline(HANG):
                 parse_file(path)
             outcomes["ok"] += 1
         except ParseError as exc:

@@ -31,6 +31,7 @@ def joints(scene):
     return [n for n in scene.walk() if n.type in ("Joint", "HAnimJoint")]
 
 
+@pytest.mark.slow
 def test_every_model_file_parses(shared_data):
     files = sorted(p for d in ("vrml", "x3d") for p in (shared_data / d).rglob("*")
                    if p.suffix in (".wrl", ".x3d"))

@@ -58,6 +58,7 @@ def _angles(result, graph, posed, fk, names, a: str, b: str) -> np.ndarray:
     return np.degrees(np.arccos(np.clip(cos, -1.0, 1.0)))
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("body", BODIES)
 @pytest.mark.parametrize("file", FILES)
 def test_limb_bones_point_where_the_files_bones_point(imported, file, body):

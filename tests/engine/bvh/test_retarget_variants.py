@@ -74,6 +74,7 @@ TRANSLATIONS = [180, 181, 182]  # BAPs 181-183, 0-based
 ROTATIONS = [b.number - 1 for b in BAPS[:186] if b.kind == "rotation"]
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize(("file", "names", "family", "scale", "turn"), [
     ("karate", KARATE_AS_MIXAMO, "Mixamo", 0.0254, np.eye(3)),  # inches -> metres
     ("cmu_walk", WALK_AS_BIOVISION, "Biovision", 10.0, HALF_TURN),  # cm -> mm, turned round
@@ -92,6 +93,7 @@ def test_another_spelling_of_the_motion_imports_to_the_same_baps(shared_data, fi
     assert diff[:, TRANSLATIONS].max() <= 1  # mm
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("model", [None, "vrml/nancy_3name3d_v1.2b.wrl"])
 @pytest.mark.parametrize("name", ["applause", "sad", "bof"])
 def test_bap_to_bvh_to_bap_gives_the_baps_back(data_file, tmp_path, model, name):

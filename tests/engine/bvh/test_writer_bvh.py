@@ -36,6 +36,7 @@ def motion_rows(path) -> np.ndarray:
     return np.array([[float(v) for v in line.split()] for line in lines[start:]])
 
 
+@pytest.mark.slow
 def test_bvhio_reads_joints_back_where_the_fk_puts_them(clips, bodies, tmp_path):
     for clip_name, clip in clips.items():
         for name, body in bodies.items():
@@ -118,6 +119,7 @@ def test_a_body_with_two_roots_is_one_clear_error(clips, tmp_path):
         write_bvh(clips["bof"], body, tmp_path / "two.bvh")
 
 
+@pytest.mark.slow
 def test_bap_to_bvh_to_bap_gives_the_same_values(clips, bodies, tmp_path):
     """Through the BVH reader and retargeting (`import_bvh`): on the avatar, which has every
     joint, each rotation BAP comes back to 0.01°; on Nancy, whose folded joints carry several

@@ -34,6 +34,7 @@ print("ok")
 """
 
 
+@pytest.mark.slow
 def test_egl_context_renders_releases_and_can_be_made_again():
     proc = subprocess.run([sys.executable, "-c", CHILD], cwd=HERE, capture_output=True,
                           text=True, timeout=60)

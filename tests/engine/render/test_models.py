@@ -62,6 +62,7 @@ def descendants(body: Body, root: int) -> list[int]:
     return below
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("preset", ["front", "three-quarter"])
 def test_rest_silhouette_is_where_the_camera_projects_the_vertices(renderer, body, preset):
     handle = renderer.add_body(body)

@@ -41,6 +41,7 @@ def window_run(tmp_path_factory):
     return json.loads((out / "report.json").read_text()), out
 
 
+@pytest.mark.slow
 @pytest.mark.window
 def test_window_opens_a_gl33_context_after_an_egl_one_and_shows_no_error(window_run):
     report, _ = window_run

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import threading
-import time
 
 import numpy as np
 import pytest
@@ -64,12 +63,13 @@ def test_wrong_shape_is_refused():
 def test_reader_does_not_wait_for_a_busy_producer():
     src = LiveSource()
     src.push(0, *frame(b1=1))
-    with src._lock:  # a producer stuck inside push
-        t0 = time.perf_counter()
-        got = src.newest()
-        waited = time.perf_counter() - t0
-    assert got.frame_number == 0
-    assert waited < 0.05
+    got = []
+    reader = threading.Thread(target=lambda: got.append(src.newest()))
+    with src._lock:  # a producer stuck inside push: a reader that waited would wait for good
+        reader.start()
+        reader.join(timeout=60)  # a limit against a hang, not a time budget
+        assert not reader.is_alive()
+    assert got[0].frame_number == 0
 
 
 def test_concurrent_producer_and_reader_see_consistent_frames():
