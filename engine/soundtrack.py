@@ -43,7 +43,7 @@ class AudioPlayer(Protocol):
 class Soundtrack:
     """A sound of `duration` seconds on an audio player, kept in step with a clock.
 
-    pyglet's `Player.time` is a wall timer that ignores the pitch, so the sound's position is
+    `pyglet.media.Player.time` is a wall timer that ignores the pitch, so the sound's position is
     tracked here: from where it was last put, at the rate it plays (`now` is the clock's wall
     clock; tests inject a fake one)."""
 
@@ -116,7 +116,7 @@ def open_soundtrack(path: str | Path,
 
 def _pyglet_media() -> Any:
     """pyglet.media, imported on first use with no display connection and no GL context: the
-    player's window is glfw's, and pyglet must not open a second one (platform-notes.md)."""
+    player's window is glfw's, and pyglet must not open a second one (docs/platform.md)."""
     _quiet_audio_libraries()
     import pyglet
 

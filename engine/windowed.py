@@ -1,7 +1,7 @@
 """Playing a scene in a glfw window: build it, frame it, run the display loop until Esc.
 
 Only the window's GLX context is created here, never EGL in the same process (see
-platform-notes.md). Keys reach the `Player` by name (`snhc.engine.render.keys`).
+docs/platform.md). Keys reach the `Player` by name (`snhc.engine.render.keys`).
 """
 
 from __future__ import annotations

@@ -1,4 +1,5 @@
-"""Head angles (camera view) -> head BAPs (the humanoid's frame), per bap-table.md.
+"""Head angles (camera view) -> head BAPs (the humanoid's frame), per the BAP table
+(content/bap/bap_table.csv, docs/bap-files.md).
 
 Camera-view angles: `roll_cw` is the head's clockwise tilt on screen, `turn_left` a turn of
 the nose towards image-left (radians). The BAPs are in the

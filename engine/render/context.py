@@ -1,6 +1,6 @@
 """Creating and releasing GL contexts: headless EGL first, OSMesa only as a fallback.
 
-Mixing EGL and GLX in one process can kill it (platform-notes.md): after an EGL context is
+Mixing EGL and GLX in one process can kill it (docs/platform.md): after an EGL context is
 released, `release_context` calls `eglReleaseThread()` so that a glfw/GLX window made current
 later in the same process still works.
 """

@@ -1,6 +1,6 @@
 """`snhc play` in a real glfw window under Xvfb, driven by real X key events (xdotool).
 
-Each window runs in its own process (never EGL and GLX in one process: platform-notes.md).
+Each window runs in its own process (never EGL and GLX in one process: docs/platform.md).
 """
 
 from __future__ import annotations

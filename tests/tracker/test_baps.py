@@ -16,7 +16,7 @@ def test_signs_in_a_plain_camera_view():
     # a clockwise tilt on screen moves the top of the head to the user's left (image-right):
     # skullbase_roll is positive towards the right shoulder, so it is negative here
     v = head_values(math.radians(10.0), 0.0)
-    assert v[47] == -17453  # bap-table.md: 10 deg = 0.17453 rad = 17453
+    assert v[47] == -17453  # docs/bap-files.md: 10 deg = 0.17453 rad = 17453 (1e-5 rad)
     # nose to image-left = towards the user's right = negative torsion (+ turns to +X, the left)
     assert head_values(0.0, math.radians(10.0))[48] == -17453
 

@@ -3,7 +3,7 @@
     xvfb-run -a -s "-screen 0 800x600x24" python window_check.py OUT_DIR [--egl-first]
 
 With --egl-first it renders with a headless EGL context and releases it before opening the
-window, the sequence that kills a process without eglReleaseThread (platform-notes.md).
+window, the sequence that kills a process without eglReleaseThread (docs/platform.md).
 """
 
 from __future__ import annotations
