@@ -32,6 +32,19 @@ def test_only_snhc_lands_at_the_top(tmp_path):
     assert out.splitlines() == ["[]", "['content', 'engine', 'tools', 'tracker']"]
 
 
+def test_a_part_folder_imported_by_its_own_name_is_refused():
+    """From the checkout `import content.bap.clip` would find the folder and load a second copy
+    of every module (two BapClip classes): each part refuses, and names the package to import."""
+    env = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}
+    for part, module in (("content", "content.bap.clip"), ("engine", "engine.pose"),
+                         ("tracker", "tracker.baps"), ("tools", "tools.cli")):
+        done = subprocess.run([sys.executable, "-c", f"import {module}"], cwd=REPO, env=env,
+                              text=True, capture_output=True, timeout=120)
+        assert done.returncode == 1
+        assert done.stderr.splitlines()[-1] == (
+            f"ImportError: {part}: this folder is the subpackage snhc.{part}; import that")
+
+
 def test_import_snhc_is_light_and_lists_its_front_door(tmp_path):
     out = _outside(tmp_path, (
         "import sys, snhc\n"
