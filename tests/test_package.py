@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+import shutil
 import subprocess
 import sys
 import venv
@@ -29,6 +30,19 @@ def test_only_snhc_lands_at_the_top(tmp_path):
         "print(sorted(n for n in ('content', 'engine', 'tracker', 'tools')"
         " if u.find_spec('snhc.' + n)))\n"))
     assert out.splitlines() == ["[]", "['content', 'engine', 'tools', 'tracker']"]
+
+
+def test_a_part_folder_imported_by_its_own_name_is_refused():
+    """From the checkout `import content.bap.clip` would find the folder and load a second copy
+    of every module (two BapClip classes): each part refuses, and names the package to import."""
+    env = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}
+    for part, module in (("content", "content.bap.clip"), ("engine", "engine.pose"),
+                         ("tracker", "tracker.baps"), ("tools", "tools.cli")):
+        done = subprocess.run([sys.executable, "-c", f"import {module}"], cwd=REPO, env=env,
+                              text=True, capture_output=True, timeout=120)
+        assert done.returncode == 1
+        assert done.stderr.splitlines()[-1] == (
+            f"ImportError: {part}: this folder is the subpackage snhc.{part}; import that")
 
 
 def test_import_snhc_is_light_and_lists_its_front_door(tmp_path):
@@ -58,13 +72,23 @@ def test_the_front_door_on_the_built_in_avatar(tmp_path):
     assert abs(half[0] - (xyz[0] + xyz[1]) / 2).max() < 0.01  # halfway between frames 0 and 1
 
 
+def _clean_copy(dest: Path) -> Path:
+    """The checkout as a clone holds it: pip builds a wheel inside the folder it installs from
+    (build/, *.egg-info), and that folder must not be the checkout."""
+    shutil.copytree(REPO, dest, symlinks=True, ignore=shutil.ignore_patterns(
+        ".git", ".venv", ".node", "build", "out", "*.egg-info", "__pycache__", ".*_cache"))
+    return dest
+
+
+@pytest.mark.slow
 @pytest.mark.skipif(os.environ.get("SNHC_SKIP_VENV") == "1", reason="SNHC_SKIP_VENV=1")
 def test_a_player_only_install_has_no_torch_and_plays_the_demo(tmp_path):
     env_dir = tmp_path / "venv"
     venv.create(env_dir, with_pip=True)
     py = env_dir / "bin" / "python"
     pip = subprocess.run([py, "-m", "pip", "install", "-q", "-c", REPO / "constraints.txt",
-                          str(REPO)], capture_output=True, text=True, timeout=600)
+                          _clean_copy(tmp_path / "snhc")], capture_output=True, text=True,
+                         timeout=600)
     assert pip.returncode == 0, pip.stderr[-2000:]
     probe = subprocess.run([py, "-c", "import importlib.util as u; print(u.find_spec('torch'))"],
                            capture_output=True, text=True, cwd=tmp_path)

@@ -103,7 +103,7 @@ class TrackOutputs:
         left = []
         for writer in self.writers:
             staged: Staged = writer.staged
-            if writer is self.bap and self.bap.frames_written == 0:
+            if self.bap is not None and writer is self.bap and self.bap.frames_written == 0:
                 staged.discard()  # nothing tracked: an existing --out stays, no empty one
             elif keep_partial:
                 left.append(staged.keep())

@@ -82,7 +82,7 @@ GLTF_SUFFIXES = (".glb", ".gltf")
 def check_gltf_output(out: Path, inputs: Sequence[str | Path] = ()) -> list[Path]:
     """The files a glTF export to `out` writes (.glb: itself; .gltf: itself and OUT.bin
     beside it), checked (`snhc.content.outputs`). The sidecar is refused if it exists and is not
-    the buffer of the .gltf being replaced: someone else's `scene.bin` is not overwritten."""
+    the buffer of the .gltf being replaced: another program's .bin is not overwritten."""
     check_file(out, inputs=inputs, suffixes=GLTF_SUFFIXES, what="a glTF file")
     if out.suffix.lower() == ".glb":
         return [out]

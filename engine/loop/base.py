@@ -87,7 +87,7 @@ def run(engine: Engine, backend: Backend, timer: Timer) -> str:
     """Drive `engine` through `backend` at the times `timer` gives until one of them ends the
     run; returns why ('end', 'escape', 'window closed', 'time limit'). The engine's sources are
     started first and closed last, the backend closed last of all, on any exit (Ctrl-C too);
-    `backend.finish()` runs only when the loop ended without an exception."""
+    the backend's `finish` runs only when the loop ended without an exception."""
     try:
         backend.attach(engine)
         engine.start()

@@ -44,6 +44,7 @@ def _small_files() -> None:  # in the child: writing past 16 KiB fails with EFBI
     resource.setrlimit(resource.RLIMIT_FSIZE, (16 << 10, 16 << 10))
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("out", ["keep.bvh", "keep.glb", "keep.gltf", "keep.bap"])
 def test_a_real_write_fault_midway_leaves_the_earlier_file(tmp_path, applause, walk, out):
     """The kernel refuses the 16 KiB-and-first byte (RLIMIT_FSIZE): every export is larger, so

@@ -2,7 +2,7 @@
 screen, keys to the `Player`, the mouse to the camera; `play_window` plays a scene in it.
 
 Only the window's GLX context is created here, never EGL in the same process (Mesa's EGL and
-GLX share per-thread dispatch state: see docs/engine.md). Keys reach the `Player` by name
+GLX share per-thread dispatch state: see docs/platform.md). Keys reach the `Player` by name
 (`keys.py`).
 """
 
