@@ -14,7 +14,8 @@ import numpy as np
 
 if TYPE_CHECKING:
     from snhc.content.model import Body
-    from snhc.engine.pose import JointGraph, Pose
+    from snhc.engine.pose import JointGraph
+    from snhc.engine.pose.batch import PoseBatch
     from snhc.engine.render.camera import Camera
     from snhc.engine.render.renderer import MeshHandle
     from snhc.engine.sources.base import AnimationSource, Sampler
@@ -41,11 +42,22 @@ class Animation:
 
 @dataclass
 class Skeleton:
+    """The joint graph and, once the systems ran, this character's row `index` of the batch
+    that posed every character of its graph this frame."""
+
     graph: JointGraph
-    pose: Pose | None = None  # this frame's sampled batch; this character is row `index`
+    batch: PoseBatch | None = None
     index: int = 0
-    world: np.ndarray | None = None  # (J, 4, 4) joint world matrices, body frame
-    palette: np.ndarray | None = None  # (J, 4, 4) float32 skinning matrices, scene frame
+
+    @property
+    def palette(self) -> np.ndarray | None:
+        """(J, 4, 4) float32 skinning matrices, scene frame (a view into the batch)."""
+        return None if self.batch is None else self.batch.palettes[self.index]
+
+    @property
+    def world(self) -> np.ndarray | None:
+        """(J, 4, 4) float64 joint transforms, body frame (worked out when asked)."""
+        return None if self.batch is None else self.batch.body_world(self.index)
 
 
 @dataclass

@@ -1,80 +1,141 @@
 """The systems that run over a scene each frame, in order: animation, skeleton, render.
 
-Both animation and skeleton work is batched: characters that share a sampler (one clip bound
-to one body) are sampled in one call with an array of times, and characters that share a
-joint graph go through forward kinematics in one call. A thousand dancers cost a few numpy
-calls, not a thousand.
+Animation and skeleton work is batched per joint graph: every character of one body is a row
+of one `PoseBatch` (engine/pose/batch.py), so a thousand dancers cost a few dozen numpy calls
+per depth level of the skeleton, not a thousand of anything. The characters that play one clip
+binding are consecutive rows, and all the clips of a graph are slerped in one go.
+
+The grouping (which rows, which sampler, looping or not) is worked out when the scene changes
+(`World.version`: a component added, replaced or removed) and kept while it does not; start
+times and placements are read every frame, so changing `Animation.start` or a
+`Placement.matrix` in place takes effect at once.
 """
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 import numpy as np
 
 from snhc.engine.cache import IdentityCache
 from snhc.engine.ecs import World
-from snhc.engine.pose import Pose, forward_kinematics, skinning_matrices
+from snhc.engine.pose import ClipBinding
+from snhc.engine.pose.batch import PoseBatch
 from snhc.engine.scene import Animation, CameraView, Character, Light, Placement, Skeleton
 from snhc.engine.sources.base import Sampler
 
 if TYPE_CHECKING:
     from snhc.content.model import Body
+    from snhc.engine.pose import JointGraph
     from snhc.engine.render.renderer import MeshHandle, Renderer
 
-# Grouping below keys by id() only within one update, while the scene holds every object.
+# Grouping below keys by id() only while the scene holds every object (one world version).
+
+
+@dataclass
+class _Group:
+    """The characters (consecutive rows from `start`) that play one sampler the same way."""
+
+    sampler: Sampler
+    loop: bool
+    start: int
+    animations: list[Animation]
+
+    def times(self, t: float) -> np.ndarray:
+        """Each character's clip time at scene time t (held at 0 before its start)."""
+        starts = np.fromiter((a.start for a in self.animations), float, len(self.animations))
+        return np.maximum(t - starts, 0.0)
+
+
+class _Crowd:
+    """Every animated character of one joint graph: one batch, clip groups first."""
+
+    def __init__(self, graph: JointGraph, members: list[tuple[Animation, Skeleton]]) -> None:
+        by_sampler: dict[tuple[int, bool], list[tuple[Animation, Skeleton]]] = {}
+        for anim, skel in members:
+            by_sampler.setdefault((id(anim.sampler), anim.loop), []).append((anim, skel))
+        lists = sorted(by_sampler.values(),
+                       key=lambda m: not isinstance(m[0][0].sampler, ClipBinding))
+        turning = np.zeros(len(graph.names), dtype=bool)
+        for group in lists:
+            turning |= _turning(group[0][0].sampler, graph)
+        self.batch = PoseBatch(graph, len(members), turning)
+        self.clips: list[tuple[ClipBinding, _Group]] = []
+        self.others: list[_Group] = []
+        row = 0
+        for group in lists:
+            anim = group[0][0]
+            entry = _Group(anim.sampler, anim.loop, row, [a for a, _ in group])
+            if isinstance(anim.sampler, ClipBinding):
+                self.clips.append((anim.sampler, entry))
+            else:
+                self.others.append(entry)
+            for _, skel in group:
+                skel.batch, skel.index = self.batch, row
+                row += 1
+
+    def sample(self, t: float) -> None:
+        self.batch.sample([(binding, g.times(t), g.loop) for binding, g in self.clips])
+        for g in self.others:  # a live sampler has one pose for everyone: it broadcasts
+            pose = g.sampler.sample(g.times(t), loop=g.loop)
+            self.batch.set_pose(slice(g.start, g.start + len(g.animations)), pose)
+
+
+def _turning(sampler: Sampler, graph: JointGraph) -> np.ndarray:
+    """The joints a sampler may turn: its own `turning` if it says, else all of them."""
+    turning = getattr(sampler, "turning", None)
+    return np.ones(len(graph.names), dtype=bool) if turning is None else turning
 
 
 class AnimationSystem:
-    """Samples every character's source at its own clip time (interpolating between frames)."""
+    """Samples every character's source at its own clip time into its graph's batch."""
+
+    def __init__(self) -> None:
+        self._version = -1
+        self._crowds: list[_Crowd] = []
 
     def update(self, world: World, t: float) -> None:
-        groups: dict[tuple[int, bool], tuple[Sampler, list[Skeleton], list[float]]] = {}
-        for _, anim, skel in world.query(Animation, Skeleton):
-            key = (id(anim.sampler), anim.loop)
-            group = groups.setdefault(key, (anim.sampler, [], []))
-            group[1].append(skel)
-            group[2].append(anim.local_time(t))
-        for (_, loop), (sampler, skels, times) in groups.items():
-            pose = sampler.sample(np.asarray(times), loop=loop)
-            single = pose.count != len(skels)  # a live sampler has one pose for everyone
-            for i, skel in enumerate(skels):
-                skel.pose, skel.index = pose, 0 if single else i
+        if world.version != self._version:
+            by_graph: dict[int, tuple[JointGraph, list[tuple[Animation, Skeleton]]]] = {}
+            for _, anim, skel in world.query(Animation, Skeleton):
+                by_graph.setdefault(id(skel.graph), (skel.graph, []))[1].append((anim, skel))
+            self._crowds = [_Crowd(graph, members) for graph, members in by_graph.values()]
+            self._version = world.version
+        for crowd in self._crowds:
+            crowd.sample(t)
 
 
 class SkeletonSystem:
-    """Forward kinematics and skinning palettes per joint graph, then each placement."""
+    """Forward kinematics and skinning palettes for every batch, placements at the roots."""
+
+    def __init__(self) -> None:
+        self._version = -1
+        self._batches: list[tuple[PoseBatch, list[Placement | None]]] = []
 
     def update(self, world: World, t: float) -> None:
-        groups: dict[int, list[tuple[Skeleton, Pose, Placement]]] = {}
-        for _, skel, place in world.query(Skeleton, Placement):
-            if skel.pose is not None:
-                groups.setdefault(id(skel.graph), []).append((skel, skel.pose, place))
-        for members in groups.values():
-            skels = [s for s, _, _ in members]
-            graph = skels[0].graph
-            pose = _whole_batch(skels, [p for _, p, _ in members])
-            if pose is None:
-                rows = [(p, s.index) for s, p, _ in members]
-                pose = Pose(np.stack([p.rotations[i] for p, i in rows]),
-                            np.stack([p.translation[i] for p, i in rows]))
-            world_m = forward_kinematics(graph, pose)
-            palettes = skinning_matrices(graph, world_m)
-            if not all(place.is_identity for _, _, place in members):
-                placements = np.stack([place.as_matrix() for _, _, place in members])
-                palettes = (placements[:, None] @ palettes).astype(np.float32)
-            for i, skel in enumerate(skels):
-                skel.world, skel.palette = world_m[i], palettes[i]
+        if world.version != self._version:
+            places: dict[int, tuple[PoseBatch, list[Placement | None]]] = {}
+            for entity, skel in world.query(Skeleton):
+                if skel.batch is not None:
+                    rows = places.setdefault(id(skel.batch),
+                                             (skel.batch, [None] * skel.batch.count))[1]
+                    if world.has(entity, Placement):
+                        rows[skel.index] = world.get(entity, Placement)
+            self._batches = list(places.values())
+            self._version = world.version
+        for batch, rows in self._batches:
+            batch.placement = _placements(rows)
+            batch.solve()
 
 
-def _whole_batch(skels: list[Skeleton], poses: list[Pose]) -> Pose | None:
-    """The one sampled batch that is exactly these skeletons in order, if there is one."""
-    pose = poses[0]
-    if pose.count != len(skels):
+def _placements(rows: list[Placement | None]) -> np.ndarray | None:
+    """(N, 4, 4) body → scene matrices, or None when every one is the identity."""
+    matrices = [None if p is None else p.matrix for p in rows]
+    if all(m is None for m in matrices):
         return None
-    if all(p is pose and s.index == i for i, (s, p) in enumerate(zip(skels, poses, strict=True))):
-        return pose
-    return None
+    eye = np.eye(4)
+    return np.stack([eye if m is None else np.asarray(m, dtype=np.float64) for m in matrices])
 
 
 class RenderSystem:

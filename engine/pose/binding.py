@@ -67,6 +67,9 @@ def pose_from_values(graph: JointGraph, si_values: np.ndarray) -> Pose:
     table = np.concatenate([per_bap, identity], axis=1)  # index IDENTITY_SLOT = identity
     slots = _active_slots(graph.slots, np.any(si != 0.0, axis=0))
     rotations = quat.ordered_product(table[:, slots])  # (N, J, S, 4) -> (N, J, 4)
+    factors = graph.rest_factors
+    if factors is not None:  # D_parent⁻¹ · R · D_j (graph.py: rest offsets)
+        rotations = quat.multiply(quat.multiply(factors[0], rotations), factors[1])
     translation = si[:, graph.translation_index] @ graph.translation_axes
     return Pose(rotations, translation)
 
@@ -95,6 +98,7 @@ class ClipBinding:
         self.num_frames = clip.num_frames
         self.duration = self.num_frames / self.fps
         self._chunks: OrderedDict[int, Pose] = OrderedDict()
+        self._turning: np.ndarray | None = None
 
     def _pose_chunk(self, c: int) -> Pose:
         """Frames c*CHUNK .. (c+1)*CHUNK - 1 posed (cached, least recently used dropped)."""
@@ -109,8 +113,8 @@ class ClipBinding:
             self._chunks.move_to_end(c)
         return pose
 
-    def _frames(self, index: np.ndarray) -> Pose:
-        """Poses of frames `index` (any shape (N,) of frame positions)."""
+    def frames(self, index: np.ndarray) -> Pose:
+        """Poses of frames `index` (N,) (frame positions, exactly: no interpolation)."""
         rotations = np.empty((len(index), len(self.graph.names), 4))
         translation = np.empty((len(index), 3))
         chunk = index // self.CHUNK
@@ -123,7 +127,7 @@ class ClipBinding:
     @property
     def rotations(self) -> np.ndarray:
         """(F, J, 4) every frame's local rotations (the whole clip posed now)."""
-        return self._frames(np.arange(self.num_frames)).rotations
+        return self.frames(np.arange(self.num_frames)).rotations
 
     @property
     def translation(self) -> np.ndarray:
@@ -133,10 +137,10 @@ class ClipBinding:
 
     def frame_pose(self, k: int) -> Pose:
         """The pose of frame k exactly (no interpolation)."""
-        return self._frames(np.array([k], dtype=np.intp))
+        return self.frames(np.array([k], dtype=np.intp))
 
-    def _frames_at(self, t: np.ndarray, loop: bool) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Frame pair (i0, i1) and blend weight for each time."""
+    def frames_at(self, t: np.ndarray, loop: bool) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Frame pair (i0, i1) and blend weight alpha in [0, 1] for each time (N,)."""
         last = self.num_frames - 1
         position = t * self.fps
         if loop:
@@ -152,12 +156,21 @@ class ClipBinding:
     def sample(self, t: float | np.ndarray, loop: bool = False) -> Pose:
         """Pose at time t seconds; an array of N times gives N characters (one per time)."""
         times = np.atleast_1d(np.asarray(t, dtype=np.float64))
-        i0, i1, alpha = self._frames_at(times, loop)
-        p0, p1 = self._frames(i0), self._frames(i1)
+        i0, i1, alpha = self.frames_at(times, loop)
+        p0, p1 = self.frames(i0), self.frames(i1)
         rotations = quat.slerp(p0.rotations, p1.rotations, alpha[:, None])
         a = alpha[:, None]
         translation = (1.0 - a) * p0.translation + a * p1.translation
         return Pose(rotations, translation)
+
+    @property
+    def turning(self) -> np.ndarray:
+        """(J,) bool: the joints whose local rotation leaves the identity at some frame of the
+        clip (those its BAPs turn, and any with a rest offset); the others stay exactly at the
+        identity, which is what lets a `PosePlan` skip them."""
+        if self._turning is None:
+            self._turning = self.graph.turning(np.any(self.clip.values, axis=0))
+        return self._turning
 
     def moved_joints(self) -> list[str]:
         """Joints whose local rotation leaves the identity at some frame, or the translated root."""

@@ -3,6 +3,10 @@
 Each joint's local rotation is an ordered product of BAP rotations about the joint centre. The
 drive table is a padded (J, S) array of BAP indices (`slots`), so turning BAP values into local
 rotations is a gather and a pairwise product, with no Python loop over joints (see `binding`).
+
+A body whose rest pose is not H-Anim's default (a T-pose avatar) gives each joint a constant
+`rest` rotation D_j, taking its bone from the body's own rest onto the default pose; the local
+rotation is then D_parent⁻¹ · R_bap · D_j (docs/pose.md, "Rest offsets").
 """
 
 from __future__ import annotations
@@ -14,6 +18,8 @@ import numpy as np
 from snhc.content.bap import BAPS, NUM_BAPS
 from snhc.content.errors import SnhcError
 from snhc.content.model import Body
+from snhc.engine.pose import quat
+from snhc.engine.pose.plan import PosePlan
 from snhc.engine.pose.skeleton import CHAIN_OF, ROOT, fold_target, standard_depth
 
 ORDERS = ("xyz", "xzy", "yxz", "yzx", "zxy", "zyx")
@@ -80,7 +86,11 @@ class JointGraph:
     drives {bap number: joint name}: every rotation BAP that moves a joint, folded ones included.
     folded {bap number: joint name}: BAPs whose own joint the body lacks, moved onto another.
     dropped [bap number]: standard rotation BAPs with no joint to act on.
+    rest (J, 4) or None: each joint's rest offset D_j (a unit quaternion), None for a body at
+        H-Anim's default pose; `rest_factors` gives (D_parent⁻¹, D_j) per joint.
     """
+
+    PLANS = 8  # pose plans kept per graph (one per set of turning joints in use)
 
     def __init__(
         self,
@@ -91,6 +101,7 @@ class JointGraph:
         order: str = DEFAULT_ORDER,
         metres_per_unit: float = 1.0,
         name: str = "",
+        rest: np.ndarray | None = None,
     ) -> None:
         if order not in ORDERS:
             raise SnhcError(f"rotation order {order!r} is not one of {', '.join(ORDERS)}")
@@ -109,9 +120,12 @@ class JointGraph:
         self.roots = self.levels[0]
         self._index = {n: i for i, n in reversed(list(enumerate(self.names)))}
         self._bind_baps()
+        self.rest = self._check_rest(rest)
+        self._plans: dict[bytes, PosePlan] = {}
 
     @classmethod
-    def from_body(cls, body: Body, order: str = DEFAULT_ORDER) -> JointGraph:
+    def from_body(cls, body: Body, order: str = DEFAULT_ORDER,
+                  rest: np.ndarray | None = None) -> JointGraph:
         return cls(
             [j.name for j in body.joints],
             body.parents,
@@ -119,11 +133,63 @@ class JointGraph:
             order=order,
             metres_per_unit=body.metres_per_unit,
             name=body.name,
+            rest=rest,
         )
 
     def index(self, joint: str) -> int:
         """Index of a joint by name (KeyError if the body has none)."""
         return self._index[joint]
+
+    # -- rest offsets and pose plans ------------------------------------------------------------
+    def _check_rest(self, rest: np.ndarray | None) -> np.ndarray | None:
+        if rest is None:
+            return None
+        rest = np.asarray(rest, dtype=np.float64)
+        if rest.shape != (len(self.names), 4):
+            raise SnhcError(f"body {self.name!r}: rest offsets have shape {rest.shape}, "
+                            f"expected ({len(self.names)}, 4) quaternions")
+        norm = np.linalg.norm(rest, axis=1, keepdims=True)
+        if not np.all(np.abs(norm - 1.0) < 1e-6):
+            raise SnhcError(f"body {self.name!r}: rest offsets must be unit quaternions")
+        return rest / norm
+
+    @property
+    def rest_factors(self) -> tuple[np.ndarray, np.ndarray] | None:
+        """(pre, post) (J, 4): local rotation = pre · R_bap · post, pre = D_parent⁻¹, post = D_j;
+        None without rest offsets."""
+        if self.rest is None:
+            return None
+        parent = np.where(self.parents >= 0, self.parents, 0)
+        pre = np.where((self.parents >= 0)[:, None], quat.conjugate(self.rest[parent]),
+                       quat.IDENTITY)
+        return pre, self.rest
+
+    @property
+    def turnable(self) -> np.ndarray:
+        """(J,) bool: joints some BAP can turn, or with a rest offset (the rest never turn)."""
+        return self.turning(np.ones(NUM_BAPS, dtype=bool))
+
+    def turning(self, active: np.ndarray) -> np.ndarray:
+        """(J,) bool: joints whose local rotation can leave the identity when only the BAPs in
+        `active` (296,) bool are non-zero."""
+        live: np.ndarray = np.append(np.asarray(active, dtype=bool), False)[self.slots]
+        turning = np.any(live, axis=1)
+        factors = self.rest_factors
+        if factors is not None:
+            still = np.all(factors[0] == quat.IDENTITY, axis=1) & np.all(
+                factors[1] == quat.IDENTITY, axis=1)
+            turning |= ~still
+        return np.asarray(turning)
+
+    def plan(self, turning: np.ndarray) -> PosePlan:
+        """The pose plan for these turning joints (J,) bool, built once and kept (a few)."""
+        key = np.asarray(turning, dtype=bool).tobytes()
+        plan = self._plans.get(key)
+        if plan is None:
+            if len(self._plans) >= self.PLANS:
+                self._plans.pop(next(iter(self._plans)))
+            plan = self._plans[key] = PosePlan(self, turning)
+        return plan
 
     # -- the BAP -> joint table ---------------------------------------------------------------
     def _target(self, joint: str, present: frozenset[str]) -> str | None:

@@ -14,10 +14,16 @@ def from_axis_angle(axis: np.ndarray, angle: np.ndarray) -> np.ndarray:
     return np.concatenate([np.cos(half)[..., None], np.sin(half)[..., None] * axis], axis=-1)
 
 
-def multiply(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Hamilton product a·b: the rotation b first, then a (like matrices A·B)."""
-    aw, ax, ay, az = np.moveaxis(a, -1, 0)
-    bw, bx, by, bz = np.moveaxis(b, -1, 0)
+def conjugate(q: np.ndarray) -> np.ndarray:
+    """The inverse rotation of unit quaternions: (w, -x, -y, -z)."""
+    return np.asarray(q, dtype=np.float64) * np.array([1.0, -1.0, -1.0, -1.0])
+
+
+def multiply(a: np.ndarray, b: np.ndarray, axis: int = -1) -> np.ndarray:
+    """Hamilton product a·b: the rotation b first, then a (like matrices A·B). The components
+    lie along `axis` (the batched pose path keeps them first: axis=0)."""
+    aw, ax, ay, az = np.moveaxis(a, axis, 0)
+    bw, bx, by, bz = np.moveaxis(b, axis, 0)
     return np.stack(
         [
             aw * bw - ax * bx - ay * by - az * bz,
@@ -25,7 +31,7 @@ def multiply(a: np.ndarray, b: np.ndarray) -> np.ndarray:
             aw * by - ax * bz + ay * bw + az * bx,
             aw * bz + ax * by - ay * bx + az * bw,
         ],
-        axis=-1,
+        axis=axis,
     )
 
 

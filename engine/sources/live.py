@@ -108,6 +108,11 @@ class LiveSampler:
             self._serial = serial
         return self._pose
 
+    @property
+    def turning(self) -> np.ndarray:
+        """(J,) bool: every joint a BAP can turn (a stream may send any)."""
+        return self.graph.turnable
+
     def report(self) -> str:
         """A stream may send any BAP: the whole table's fate on this body."""
         return self.graph.report()

@@ -71,3 +71,25 @@ def test_systems_run_in_order_with_the_scene_time():
     world.systems += [Move(), Check()]
     world.update(1.5)
     assert calls == ["move", ("check", 3.0)]
+
+
+def test_a_query_is_kept_until_the_world_changes():
+    world = World()
+    a = world.create(Position(0.0), Velocity(1.0))
+    first = world.query(Position, Velocity)
+    assert world.query(Position, Velocity) is first  # not looked up and sorted again
+    version = world.version
+    b = world.create(Position(1.0), Velocity(2.0))
+    assert world.version > version
+    assert [e for e, _, _ in world.query(Position, Velocity)] == [a, b]
+    replaced = Position(7.0)
+    world.add(a, replaced)  # replacing a component is a change too
+    assert world.query(Position, Velocity)[0][1] is replaced
+    world.remove(b, Velocity)
+    assert [e for e, _, _ in world.query(Position, Velocity)] == [a]
+    version = world.version
+    world.remove(b, Velocity)  # nothing to remove: no change
+    assert world.version == version
+    world.destroy(a)
+    assert world.query(Position, Velocity) == ()
+    assert first == ((a, first[0][1], first[0][2]),)  # an old answer is a snapshot, left alone

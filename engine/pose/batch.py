@@ -1,0 +1,286 @@
+"""Many characters of one joint graph posed at once: local rotations in, skinning palettes out.
+
+The same numbers as `ClipBinding.sample` / `pose_from_values` → `forward_kinematics` →
+`skinning_matrices` (tested to 1e-9 on the real clips and bodies), laid out for numpy to stream
+through them: components first, characters last. `rotations` (4, M, N) holds the local
+quaternions of the M joints the `PosePlan` computes; `world` (12, M, N) the 3×4 affine rows of
+their scene-frame transforms; every arithmetic step is one ufunc over (k, N) contiguous blocks,
+with no Python loop over characters or joints, only over the plan's depth levels.
+
+    batch = PoseBatch(graph, 1000, binding.turning)
+    batch.sample([(binding, times, True)])          # or set_values(si) / set_pose(rows, pose)
+    palettes = batch.solve()                        # (1000, J, 4, 4) float32, scene frame
+
+Sampling slerps each character between its two frames as q = cos(αθ)·q0 + sin(αθ)·q⊥, where
+q⊥ (the unit quaternion orthogonal to q0 in the plane of q0 and q1) and θ (their angle, in
+[0, π/2] after taking the shorter arc) are worked out once per frame pair a sample call uses,
+not per character: that is `quat.slerp`'s formula, rearranged. sin(αθ) is a Taylor polynomial
+(αθ in [0, π/2]: error below 7e-12), cos(αθ) = √(1 − sin²).
+
+A placement (body → scene) enters at the roots, W_root = P · T(t) · L_root, so it costs one
+product per character, not one per joint; `body_world(i)` takes it off again for the one
+character that asks (VMC, tests).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from math import factorial
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from snhc.content.bap import BAPS, NUM_BAPS
+from snhc.engine.pose.binding import _active_slots
+from snhc.engine.pose.graph import IDENTITY_SLOT, JointGraph
+
+if TYPE_CHECKING:
+    from snhc.engine.pose.binding import ClipBinding, Pose
+
+# sin x = x · (1 − x²/3! + x⁴/5! − ...) to x¹⁵: on [0, π/2] the error is below (π/2)¹⁷/17!
+_SIN = tuple((-1) ** k / factorial(2 * k + 1) for k in range(8))
+# BAP k's rotation axis as (component 1..3 of the quaternion, sign); sign 0 pads (IDENTITY_SLOT)
+_AXIS = np.ones(NUM_BAPS + 1, dtype=np.intp)
+_SIGN = np.zeros(NUM_BAPS + 1)
+for _b in BAPS:
+    if _b.kind == "rotation":
+        _AXIS[_b.number - 1] = 1 + int(np.argmax(np.abs(_b.axis)))
+        _SIGN[_b.number - 1] = float(np.sum(_b.axis))
+
+ClipGroup = tuple["ClipBinding", np.ndarray, bool]  # binding, clip times (n,), loop
+
+
+class PoseBatch:
+    """N characters of one graph: their local rotations and root translations, then `solve()`.
+
+    rotations (4, M, N) and translation (3, N) are the inputs (filled by `sample`,
+    `set_values` or `set_pose`, or written directly); placement (N, 4, 4) body → scene, or None
+    for the identity. `solve()` fills `world` (12, M, N) and `palettes` (N, J, 4, 4) float32.
+    """
+
+    def __init__(self, graph: JointGraph, count: int, turning: np.ndarray | None = None) -> None:
+        if count < 1:
+            raise ValueError(f"a pose batch needs at least one character, got {count}")
+        self.graph = graph
+        self.count = count
+        self.plan = graph.plan(graph.turnable if turning is None else turning)
+        m, n, joints = self.plan.size, count, len(graph.names)
+        self.rotations = np.zeros((4, m, n))
+        self.rotations[0] = 1.0
+        self.translation = np.zeros((3, n))
+        self.placement: np.ndarray | None = None
+        self.world = np.empty((12, m, n))
+        self.palettes = np.zeros((n, joints, 4, 4), dtype=np.float32)
+        self.palettes[:, :, 3, 3] = 1.0
+        widest = max([level.stop - level.start for level in self.plan.levels] + [self.plan.roots])
+        self._local = np.empty((12, m, n))
+        self._tmp = np.empty((12, widest, n))
+        self._scratch = np.empty((4, m, n))
+        self._single = np.empty((12, m, n), dtype=np.float32)
+        self._spread = np.empty((12, joints, n), dtype=np.float32)
+
+    # -- inputs ---------------------------------------------------------------------------
+    def set_pose(self, rows: slice, pose: Pose) -> None:
+        """Rows `rows` from a `Pose` of as many rows, or of one row that holds for all."""
+        rot = pose.rotations[:, self.plan.joints]  # (k, M, 4)
+        self.rotations[:, :, rows] = rot.transpose(2, 1, 0)
+        self.translation[:, rows] = pose.translation.T
+
+    def set_values(self, si_values: np.ndarray, rows: slice = slice(None)) -> None:
+        """Rows `rows` from (n, 296) BAP values in SI units, as `pose_from_values` reads them:
+        each joint's rotation is the product of its BAPs' rotations, outermost first."""
+        si = np.asarray(si_values, dtype=np.float64).reshape(-1, NUM_BAPS)
+        graph, joints, n = self.graph, self.plan.joints, len(si)
+        slots = _active_slots(graph.slots[joints], np.any(si != 0.0, axis=0))  # (M, S)
+        used, where = np.unique(slots, return_inverse=True)
+        where = where.reshape(slots.shape)
+        half = np.zeros((len(used), n))  # the identity slot, if used, sorts last: angle 0
+        real = used != IDENTITY_SLOT
+        half[real] = 0.5 * si[:, used[real]].T
+        factors = np.zeros((4, *slots.shape, n))  # (4, M, S, n): cos, then ±sin on the axis
+        factors[0] = np.cos(half)[where]
+        m, k = np.indices(slots.shape)
+        factors[_AXIS[slots], m, k] = _SIGN[slots][..., None] * np.sin(half)[where]
+        q, spare = self.rotations[:, :, rows], np.empty((4, len(joints), n))
+        q[...] = factors[:, :, 0]
+        for s in range(1, slots.shape[1]):
+            _qmul(q, factors[:, :, s], spare, self._scratch[0, :, rows])
+            q[...] = spare
+        pre_post = graph.rest_factors
+        if pre_post is not None:  # D_parent⁻¹ · R · D_j, as pose_from_values
+            pre, post = (f[joints].T[:, :, None] for f in pre_post)
+            _qmul(pre, q, spare, self._scratch[0, :, rows])
+            _qmul(spare, post, q, self._scratch[0, :, rows])
+        self.translation[:, rows] = (si[:, graph.translation_index] @ graph.translation_axes).T
+
+    def sample(self, clips: Sequence[ClipGroup], start: int = 0) -> None:
+        """Rows start, start+1, ...: each clip's characters in turn, at their clip times (the
+        rules of `ClipBinding.sample`). One slerp for all of them, whatever clip they play."""
+        tables, moves, index, alpha = [], [], [], []
+        pairs = 0
+        for binding, times, loop in clips:
+            i0, i1, a = binding.frames_at(np.asarray(times, dtype=np.float64), loop)
+            table, move, inverse = _pair_table(binding, self.plan.joints, i0, i1)
+            tables.append(table)
+            moves.append(move)
+            index.append(inverse + pairs)
+            alpha.append(a)
+            pairs += table.shape[2]
+        if not tables:
+            return
+        table = tables[0] if len(tables) == 1 else np.concatenate(tables, axis=2)
+        move = moves[0] if len(moves) == 1 else np.concatenate(moves, axis=1)
+        at = index[0] if len(index) == 1 else np.concatenate(index)
+        a = alpha[0] if len(alpha) == 1 else np.concatenate(alpha)
+        rows = slice(start, start + len(at))
+        g = np.take(table, at, axis=2)  # (9, M, n): q0, q⊥, θ of each character's pair
+        x = np.multiply(g[8], a, out=self._scratch[0, :, rows])
+        sin = _sin(x, self._scratch[1, :, rows], self._scratch[2, :, rows])
+        cos = np.multiply(sin, sin, out=self._scratch[3, :, rows])
+        np.subtract(1.0, cos, out=cos)
+        np.maximum(cos, 0.0, out=cos)  # the polynomial overshoots 1 by 6e-12 at π/2
+        np.sqrt(cos, out=cos)
+        out = self.rotations[:, :, rows]
+        np.multiply(g[0:4], cos, out=out)
+        out += g[4:8] * sin
+        t = np.take(move, at, axis=1)  # (6, n): the pair's two root translations
+        np.multiply(t[3:], a, out=self.translation[:, rows])
+        self.translation[:, rows] += t[:3] * (1.0 - a)
+
+    # -- the work -------------------------------------------------------------------------
+    def solve(self) -> np.ndarray:
+        """Local transforms, forward kinematics level by level, palettes: (N, J, 4, 4)."""
+        plan, local, world, n = self.plan, self._local, self.world, self.count
+        _local_affines(self.rotations, plan.centers, local, self._scratch)
+        roots = plan.roots
+        local[3::4, :roots] += self.translation[:, None, :]  # W_root = T(t) · L_root
+        if self.placement is None:
+            world[:, :roots] = local[:, :roots]
+        else:
+            place = np.asarray(self.placement, dtype=np.float64)[:, :3, :]  # (N, 3, 4)
+            _compose(place.transpose(1, 2, 0)[:, :, None, :], _rows(local, 0, roots),
+                     _rows(world, 0, roots), _rows(self._tmp, 0, roots))
+        for level in plan.levels:
+            parents = world[:, level.parents]  # a view for a chain, a copy where it branches
+            k = level.stop - level.start
+            _compose(parents.reshape(3, 4, k, n), _rows(local, level.start, level.stop),
+                     _rows(world, level.start, level.stop), _rows(self._tmp, 0, k))
+        np.copyto(self._single, world)  # float32 before spreading: half the bytes to move
+        np.take(self._single, plan.rows, axis=1, out=self._spread)
+        self.palettes[:, :, :3, :] = self._spread.reshape(3, 4, -1, n).transpose(3, 2, 0, 1)
+        return self.palettes
+
+    def body_world(self, i: int) -> np.ndarray:
+        """(J, 4, 4) float64 joint transforms of character i in its body frame (as
+        `forward_kinematics` gives them), after `solve()`."""
+        joints = len(self.plan.rows)
+        out = np.zeros((joints, 4, 4))
+        out[:, 3, 3] = 1.0
+        out[:, :3, :] = self.world[:, self.plan.rows, i].reshape(3, 4, joints).transpose(2, 0, 1)
+        if self.placement is not None:
+            out = np.linalg.inv(np.asarray(self.placement[i], dtype=np.float64)) @ out
+        return out
+
+
+def _qmul(a: np.ndarray, b: np.ndarray, out: np.ndarray, tmp: np.ndarray) -> None:
+    """out = a·b (Hamilton product) for quaternions stored components first; `out` must be
+    neither a nor b. Without temporaries: `quat.multiply`'s formula, term by term."""
+    terms = (((0, 0, 1), (1, 1, -1), (2, 2, -1), (3, 3, -1)),  # w = aw bw − ax bx − ay by − az bz
+             ((0, 1, 1), (1, 0, 1), (2, 3, 1), (3, 2, -1)),  # x = aw bx + ax bw + ay bz − az by
+             ((0, 2, 1), (1, 3, -1), (2, 0, 1), (3, 1, 1)),  # y = aw by − ax bz + ay bw + az bx
+             ((0, 3, 1), (1, 2, 1), (2, 1, -1), (3, 0, 1)))  # z = aw bz + ax by − ay bx + az bw
+    for c, row in enumerate(terms):
+        (i, j, _), *rest = row
+        np.multiply(a[i], b[j], out=out[c])
+        for i, j, sign in rest:
+            np.multiply(a[i], b[j], out=tmp)
+            if sign > 0:
+                out[c] += tmp
+            else:
+                out[c] -= tmp
+
+
+def _rows(a: np.ndarray, start: int, stop: int) -> np.ndarray:
+    """Rows start..stop of a (12, M, N) affine array as (3, 4, k, N): a view."""
+    return a[:, start:stop].reshape(3, 4, stop - start, a.shape[2])
+
+
+def _compose(a: np.ndarray, b: np.ndarray, out: np.ndarray, tmp: np.ndarray) -> None:
+    """out = a · b for 3×4 affines stored (3, 4, k, N) (row, column, joint, character); `a` may
+    broadcast over k. Per row r: out[r] = a[r,0]·b[0] + a[r,1]·b[1] + a[r,2]·b[2] + a[r,3]·e₃."""
+    np.multiply(a[:, 0:1], b[0], out=out)
+    np.multiply(a[:, 1:2], b[1], out=tmp)
+    out += tmp
+    np.multiply(a[:, 2:3], b[2], out=tmp)
+    out += tmp
+    out[:, 3] += a[:, 3]
+
+
+def _local_affines(q: np.ndarray, centers: np.ndarray, out: np.ndarray,
+                   scratch: np.ndarray) -> None:
+    """(4, M, N) unit quaternions -> (12, M, N) rows of [R | c − R·c] (rotation about c)."""
+    w, x, y, z = q
+    a, b = scratch[0], scratch[1]
+    # the diagonal: 1 − 2(y² + z²), ...
+    xx, yy, zz = np.square(x), np.square(y, out=scratch[2]), np.square(z, out=scratch[3])
+    for entry, u, v in ((0, yy, zz), (5, xx, zz), (10, xx, yy)):
+        np.add(u, v, out=out[entry])
+        out[entry] *= -2.0
+        out[entry] += 1.0
+    # the off-diagonal pairs: 2(uv ∓ ws)
+    for lower, upper, u, v, s in ((1, 4, x, y, z), (2, 8, x, z, y), (6, 9, y, z, x)):
+        np.multiply(u, v, out=a)
+        np.multiply(w, s, out=b)
+        first, second = (out[lower], out[upper])
+        if lower == 2:  # R[0,2] = 2(xz + wy), R[2,0] = 2(xz − wy)
+            np.add(a, b, out=first)
+            np.subtract(a, b, out=second)
+        else:  # R[0,1] = 2(xy − wz), R[1,0] = 2(xy + wz); R[1,2] = 2(yz − wx), R[2,1] = ...
+            np.subtract(a, b, out=first)
+            np.add(a, b, out=second)
+        first *= 2.0
+        second *= 2.0
+    cx, cy, cz = centers
+    for r in range(3):  # offset c_r − (R·c)_r
+        col = out[4 * r + 3]
+        np.multiply(out[4 * r], cx, out=col)
+        np.multiply(out[4 * r + 1], cy, out=a)
+        col += a
+        np.multiply(out[4 * r + 2], cz, out=a)
+        col += a
+        np.subtract(centers[r], col, out=col)
+
+
+def _sin(x: np.ndarray, out: np.ndarray, square: np.ndarray) -> np.ndarray:
+    """sin x for x in [0, π/2] by its Taylor polynomial (Horner in x²), into `out`."""
+    np.multiply(x, x, out=square)
+    np.multiply(square, _SIN[-1], out=out)
+    for c in _SIN[-2:0:-1]:
+        out += c
+        out *= square
+    out += _SIN[0]
+    out *= x
+    return out
+
+
+def _pair_table(binding: ClipBinding, joints: np.ndarray, i0: np.ndarray,
+                i1: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """For the distinct frame pairs (i0, i1) of one clip: (9, M, U) q0, q⊥, θ per joint and
+    (6, U) both root translations; and each character's pair."""
+    frames = binding.num_frames
+    pairs, inverse = np.unique(i0 * frames + i1, return_inverse=True)
+    p0, p1 = pairs // frames, pairs % frames
+    needed = np.unique(np.concatenate([p0, p1]))
+    pose = binding.frames(needed)
+    rot = pose.rotations[:, joints]  # (K, M, 4)
+    k0, k1 = np.searchsorted(needed, p0), np.searchsorted(needed, p1)
+    q0, q1 = rot[k0], rot[k1]
+    q1 = np.where(np.sum(q0 * q1, axis=-1, keepdims=True) < 0.0, -q1, q1)  # the shorter arc
+    theta = 2.0 * np.arctan2(np.linalg.norm(q1 - q0, axis=-1), np.linalg.norm(q1 + q0, axis=-1))
+    sin_theta = np.sin(theta)[..., None]
+    apart = sin_theta > 0.0  # the same rotation at both frames: q⊥ unused (sin 0 = 0)
+    perp = np.where(apart, (q1 - q0 * np.cos(theta)[..., None]) / np.where(apart, sin_theta, 1.0),
+                    0.0)
+    table = np.concatenate([q0, perp, theta[..., None]], axis=-1)  # (U, M, 9)
+    move = np.concatenate([pose.translation[k0], pose.translation[k1]], axis=-1)  # (U, 6)
+    return np.ascontiguousarray(table.transpose(2, 1, 0)), np.ascontiguousarray(move.T), inverse
