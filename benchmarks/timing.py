@@ -7,13 +7,15 @@ import time
 from collections.abc import Callable
 
 
-def best(fn: Callable[[], object], runs: int, warm_up: bool = False) -> float:
-    """Best wall time of `runs` calls of `fn`, in seconds (one untimed call first if asked)."""
+def best(fn: Callable[[], object], runs: int, warm_up: bool = False,
+         clock: Callable[[], float] = time.perf_counter) -> float:
+    """Best time of `runs` calls of `fn`, in seconds (one untimed call first if asked); wall
+    time unless `clock` says otherwise (time.process_time: this process's CPU time)."""
     if warm_up:
         fn()
     times = []
     for _ in range(runs):
-        start = time.perf_counter()
+        start = clock()
         fn()
-        times.append(time.perf_counter() - start)
+        times.append(clock() - start)
     return min(times)

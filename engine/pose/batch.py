@@ -13,7 +13,7 @@ with no Python loop over characters or joints, only over the plan's depth levels
 
 Sampling slerps each character between its two frames as q = cos(αθ)·q0 + sin(αθ)·q⊥, where
 q⊥ (the unit quaternion orthogonal to q0 in the plane of q0 and q1) and θ (their angle, in
-[0, π/2] after taking the shorter arc) are worked out once per frame pair a sample call uses,
+[0, π/2] after taking the shorter arc) are worked out once per frame pair of the clip and kept,
 not per character: that is `quat.slerp`'s formula, rearranged. sin(αθ) is a Taylor polynomial
 (αθ in [0, π/2]: error below 7e-12), cos(αθ) = √(1 − sin²).
 
@@ -31,6 +31,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from snhc.content.bap import BAPS, NUM_BAPS
+from snhc.engine.cache import IdentityCache
 from snhc.engine.pose.binding import _active_slots
 from snhc.engine.pose.graph import IDENTITY_SLOT, JointGraph
 
@@ -58,6 +59,9 @@ class PoseBatch:
     for the identity. `solve()` fills `world` (12, M, N) and `palettes` (N, J, 4, 4) float32.
     """
 
+    PAIR_TABLE = 1 << 21  # numbers (16 MB) of a clip's pair table kept per batch: 2,600 frames
+    # of 89 joints, 6,600 of applause's 35
+
     def __init__(self, graph: JointGraph, count: int, turning: np.ndarray | None = None) -> None:
         if count < 1:
             raise ValueError(f"a pose batch needs at least one character, got {count}")
@@ -78,6 +82,11 @@ class PoseBatch:
         self._scratch = np.empty((4, m, n))
         self._single = np.empty((12, m, n), dtype=np.float32)
         self._spread = np.empty((12, joints, n), dtype=np.float32)
+        self._pair = np.empty((9, m, n))  # each character's q0, q⊥, θ
+        self._move = np.empty((6, n))  # and its two frames' root translations
+        self._alpha = np.empty(n)
+        self._pairs: IdentityCache[ClipBinding, tuple[np.ndarray, np.ndarray] | None] = (
+            IdentityCache())
 
     # -- inputs ---------------------------------------------------------------------------
     def set_pose(self, rows: slice, pose: Pose) -> None:
@@ -116,25 +125,24 @@ class PoseBatch:
     def sample(self, clips: Sequence[ClipGroup], start: int = 0) -> None:
         """Rows start, start+1, ...: each clip's characters in turn, at their clip times (the
         rules of `ClipBinding.sample`). One slerp for all of them, whatever clip they play."""
-        tables, moves, index, alpha = [], [], [], []
-        pairs = 0
+        row = start
         for binding, times, loop in clips:
             i0, i1, a = binding.frames_at(np.asarray(times, dtype=np.float64), loop)
-            table, move, inverse = _pair_table(binding, self.plan.joints, i0, i1)
-            tables.append(table)
-            moves.append(move)
-            index.append(inverse + pairs)
-            alpha.append(a)
-            pairs += table.shape[2]
-        if not tables:
+            rows = slice(row, row + len(a))
+            cached = self._pairs.get(binding, self._every_pair)
+            if cached is not None:  # pair k is frames (k, k+1 mod F): the character's i0
+                table, move, at = *cached, i0
+            else:
+                table, move, at = _pair_table(binding, self.plan.joints, i0, i1)
+            np.take(table, at, axis=2, out=self._pair[:, :, rows])
+            np.take(move, at, axis=1, out=self._move[:, rows])
+            self._alpha[rows] = a
+            row = rows.stop
+        if row == start:
             return
-        table = tables[0] if len(tables) == 1 else np.concatenate(tables, axis=2)
-        move = moves[0] if len(moves) == 1 else np.concatenate(moves, axis=1)
-        at = index[0] if len(index) == 1 else np.concatenate(index)
-        a = alpha[0] if len(alpha) == 1 else np.concatenate(alpha)
-        rows = slice(start, start + len(at))
-        g = np.take(table, at, axis=2)  # (9, M, n): q0, q⊥, θ of each character's pair
-        x = np.multiply(g[8], a, out=self._scratch[0, :, rows])
+        rows = slice(start, row)
+        g, a, t = self._pair[:, :, rows], self._alpha[rows], self._move[:, rows]
+        x = np.multiply(g[8], a, out=self._scratch[0, :, rows])  # αθ
         sin = _sin(x, self._scratch[1, :, rows], self._scratch[2, :, rows])
         cos = np.multiply(sin, sin, out=self._scratch[3, :, rows])
         np.subtract(1.0, cos, out=cos)
@@ -142,10 +150,22 @@ class PoseBatch:
         np.sqrt(cos, out=cos)
         out = self.rotations[:, :, rows]
         np.multiply(g[0:4], cos, out=out)
-        out += g[4:8] * sin
-        t = np.take(move, at, axis=1)  # (6, n): the pair's two root translations
+        np.multiply(g[4:8], sin, out=g[4:8])  # q⊥ is not needed after this
+        out += g[4:8]
         np.multiply(t[3:], a, out=self.translation[:, rows])
-        self.translation[:, rows] += t[:3] * (1.0 - a)
+        np.multiply(t[:3], 1.0 - a, out=t[:3])
+        self.translation[:, rows] += t[:3]
+
+    def _every_pair(self, binding: ClipBinding) -> tuple[np.ndarray, np.ndarray] | None:
+        """The pair table of every frame k and k+1 (mod F), for a clip short enough to keep it
+        (`PAIR_TABLE` numbers at most); None for a longer clip (its pairs are worked out per
+        sample then, from the binding's cached chunks)."""
+        frames = binding.num_frames
+        if 9 * self.plan.size * frames > self.PAIR_TABLE:
+            return None
+        k = np.arange(frames)
+        table, move, _ = _pair_table(binding, self.plan.joints, k, (k + 1) % frames)
+        return table, move
 
     # -- the work -------------------------------------------------------------------------
     def solve(self) -> np.ndarray:

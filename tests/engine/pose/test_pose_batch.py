@@ -73,9 +73,11 @@ def _assert_matches(batch: PoseBatch, world: np.ndarray, palettes: np.ndarray) -
 @pytest.mark.parametrize("loop", [False, True])
 def test_sampling_a_crowd_matches_the_reference(graph, data_file, name, loop):
     binding = ClipBinding(_clip(data_file, name), graph)
-    for count in (1, 23):
+    for count, kept in ((1, True), (23, True), (23, False)):
         times = _times(binding, count)
         batch = PoseBatch(graph, count, binding.turning)
+        if not kept:  # as for a clip too long to keep its pair table: pairs per sample
+            batch.PAIR_TABLE = 0
         batch.sample([(binding, times, loop)])
         batch.solve()
         _assert_matches(batch, *_reference(graph, binding.sample(times, loop=loop)))
