@@ -44,8 +44,7 @@ class _Group:
 
     def times(self, t: float) -> np.ndarray:
         """Each character's clip time at scene time t (held at 0 before its start)."""
-        starts = np.fromiter((a.start for a in self.animations), float, len(self.animations))
-        return np.maximum(t - starts, 0.0)
+        return np.maximum(t - np.array([a.start for a in self.animations], dtype=float), 0.0)
 
 
 class _Crowd:
@@ -111,31 +110,35 @@ class SkeletonSystem:
 
     def __init__(self) -> None:
         self._version = -1
-        self._batches: list[tuple[PoseBatch, list[Placement | None]]] = []
+        self._batches: list[tuple[PoseBatch, list[Placement | None], np.ndarray]] = []
 
     def update(self, world: World, t: float) -> None:
         if world.version != self._version:
-            places: dict[int, tuple[PoseBatch, list[Placement | None]]] = {}
+            places: dict[int, tuple[PoseBatch, list[Placement | None], np.ndarray]] = {}
             for entity, skel in world.query(Skeleton):
                 if skel.batch is not None:
-                    rows = places.setdefault(id(skel.batch),
-                                             (skel.batch, [None] * skel.batch.count))[1]
+                    batch = skel.batch
+                    rows = places.setdefault(id(batch), (batch, [None] * batch.count,
+                                                         np.empty((batch.count, 4, 4))))[1]
                     if world.has(entity, Placement):
                         rows[skel.index] = world.get(entity, Placement)
             self._batches = list(places.values())
             self._version = world.version
-        for batch, rows in self._batches:
-            batch.placement = _placements(rows)
+        for batch, rows, matrices in self._batches:
+            batch.placement = _placements(rows, matrices)
             batch.solve()
 
 
-def _placements(rows: list[Placement | None]) -> np.ndarray | None:
-    """(N, 4, 4) body → scene matrices, or None when every one is the identity."""
+_EYE = np.eye(4)
+
+
+def _placements(rows: list[Placement | None], out: np.ndarray) -> np.ndarray | None:
+    """The rows' body → scene matrices in `out` (N, 4, 4), or None when all are the identity."""
     matrices = [None if p is None else p.matrix for p in rows]
     if all(m is None for m in matrices):
         return None
-    eye = np.eye(4)
-    return np.stack([eye if m is None else np.asarray(m, dtype=np.float64) for m in matrices])
+    np.concatenate([_EYE if m is None else m for m in matrices], out=out.reshape(-1, 4))
+    return out
 
 
 class RenderSystem:

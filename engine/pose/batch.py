@@ -75,13 +75,12 @@ class PoseBatch:
         self.placement: np.ndarray | None = None
         self.world = np.empty((12, m, n))
         self.palettes = np.zeros((n, joints, 4, 4), dtype=np.float32)
-        self.palettes[:, :, 3, 3] = 1.0
         widest = max([level.stop - level.start for level in self.plan.levels] + [self.plan.roots])
         self._local = np.empty((12, m, n))
         self._tmp = np.empty((12, widest, n))
         self._scratch = np.empty((4, m, n))
-        self._single = np.empty((12, m, n), dtype=np.float32)
-        self._spread = np.empty((12, joints, n), dtype=np.float32)
+        self._by_character = np.zeros((n, m, 16), dtype=np.float32)
+        self._by_character[:, :, 15] = 1.0  # the bottom row 0 0 0 1
         self._pair = np.empty((9, m, n))  # each character's q0, q⊥, θ
         self._move = np.empty((6, n))  # and its two frames' root translations
         self._alpha = np.empty(n)
@@ -185,9 +184,12 @@ class PoseBatch:
             k = level.stop - level.start
             _compose(parents.reshape(3, 4, k, n), _rows(local, level.start, level.stop),
                      _rows(world, level.start, level.stop), _rows(self._tmp, 0, k))
-        np.copyto(self._single, world)  # float32 before spreading: half the bytes to move
-        np.take(self._single, plan.rows, axis=1, out=self._spread)
-        self.palettes[:, :, :3, :] = self._spread.reshape(3, 4, -1, n).transpose(3, 2, 0, 1)
+        # characters first, in float32, for the computed joints only (16 rows at a time: each
+        # row's 12 planes are pages apart), then every joint copies its row's 4x4 (64 bytes)
+        for start in range(0, plan.size, 16):
+            rows = slice(start, start + 16)
+            self._by_character[:, rows, :12] = world[:, rows].transpose(2, 1, 0)
+        np.take(self._by_character, plan.rows, axis=1, out=self.palettes.reshape(n, -1, 16))
         return self.palettes
 
     def body_world(self, i: int) -> np.ndarray:
@@ -238,36 +240,30 @@ def _compose(a: np.ndarray, b: np.ndarray, out: np.ndarray, tmp: np.ndarray) -> 
 
 def _local_affines(q: np.ndarray, centers: np.ndarray, out: np.ndarray,
                    scratch: np.ndarray) -> None:
-    """(4, M, N) unit quaternions -> (12, M, N) rows of [R | c − R·c] (rotation about c)."""
+    """(4, M, N) unit quaternions -> (12, M, N) rows of [R | c − R·c] (rotation about c), with
+    `quat.to_matrix`'s formula: R[0,0] = 1 − 2(y² + z²), R[0,1] = 2(xy − wz), ..."""
     w, x, y, z = q
-    a, b = scratch[0], scratch[1]
-    # the diagonal: 1 − 2(y² + z²), ...
-    xx, yy, zz = np.square(x), np.square(y, out=scratch[2]), np.square(z, out=scratch[3])
-    for entry, u, v in ((0, yy, zz), (5, xx, zz), (10, xx, yy)):
+    x2, y2, z2 = (np.add(v, v, out=scratch[k]) for k, v in enumerate((x, y, z)))
+    t = scratch[3]
+    xx, yy, zz = (np.multiply(v, v2, out=out[k]) for k, v, v2 in ((3, x, x2), (7, y, y2),
+                                                                  (11, z, z2)))
+    for entry, u, v in ((0, yy, zz), (5, xx, zz), (10, xx, yy)):  # the diagonal
         np.add(u, v, out=out[entry])
-        out[entry] *= -2.0
-        out[entry] += 1.0
-    # the off-diagonal pairs: 2(uv ∓ ws)
-    for lower, upper, u, v, s in ((1, 4, x, y, z), (2, 8, x, z, y), (6, 9, y, z, x)):
-        np.multiply(u, v, out=a)
-        np.multiply(w, s, out=b)
-        first, second = (out[lower], out[upper])
-        if lower == 2:  # R[0,2] = 2(xz + wy), R[2,0] = 2(xz − wy)
-            np.add(a, b, out=first)
-            np.subtract(a, b, out=second)
-        else:  # R[0,1] = 2(xy − wz), R[1,0] = 2(xy + wz); R[1,2] = 2(yz − wx), R[2,1] = ...
-            np.subtract(a, b, out=first)
-            np.add(a, b, out=second)
-        first *= 2.0
-        second *= 2.0
+        np.subtract(1.0, out[entry], out=out[entry])
+    for plus, minus, u, v2, s2 in ((4, 1, x, y2, z2), (2, 8, x, z2, y2), (9, 6, y, z2, x2)):
+        # R[1,0] = 2xy + 2wz, R[0,1] = 2xy − 2wz; R[0,2] = 2xz + 2wy, R[2,0] = 2xz − 2wy; ...
+        np.multiply(u, v2, out=out[minus])
+        np.multiply(w, s2, out=t)
+        np.add(out[minus], t, out=out[plus])
+        out[minus] -= t
     cx, cy, cz = centers
     for r in range(3):  # offset c_r − (R·c)_r
         col = out[4 * r + 3]
         np.multiply(out[4 * r], cx, out=col)
-        np.multiply(out[4 * r + 1], cy, out=a)
-        col += a
-        np.multiply(out[4 * r + 2], cz, out=a)
-        col += a
+        np.multiply(out[4 * r + 1], cy, out=t)
+        col += t
+        np.multiply(out[4 * r + 2], cz, out=t)
+        col += t
         np.subtract(centers[r], col, out=col)
 
 
