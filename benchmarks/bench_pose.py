@@ -109,7 +109,8 @@ print(min(spent) * 1e3)
 
 
 def old_tree(rev: str, into: Path) -> Path:
-    """Commit `rev`'s package laid out as `import snhc` finds it (setup.py's folder mapping)."""
+    """Commit `rev`'s package laid out as `import snhc` finds it: snhc/ with its part folders
+    inside (older commits map them in setup.py, newer ones link them from snhc/)."""
     archive = subprocess.run(["git", "archive", rev, "snhc", "content", "engine"], cwd=REPO,
                              capture_output=True, check=True).stdout
     with tarfile.open(fileobj=BytesIO(archive)) as tar:
@@ -119,6 +120,8 @@ def old_tree(rev: str, into: Path) -> Path:
     for f in (into / "src" / "snhc").iterdir():
         f.rename(package / f.name)
     for part in ("content", "engine"):
+        if (package / part).is_symlink():
+            (package / part).unlink()
         (into / "src" / part).rename(package / part)
     return into / "tree"
 
