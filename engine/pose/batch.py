@@ -32,7 +32,7 @@ import numpy as np
 
 from snhc.content.bap import BAPS, NUM_BAPS
 from snhc.engine.cache import IdentityCache
-from snhc.engine.pose.binding import _active_slots
+from snhc.engine.pose.binding import _active_slots, pose_from_values
 from snhc.engine.pose.graph import IDENTITY_SLOT, JointGraph
 
 if TYPE_CHECKING:
@@ -59,6 +59,7 @@ class PoseBatch:
     for the identity. `solve()` fills `world` (12, M, N) and `palettes` (N, J, 4, 4) float32.
     """
 
+    FEW = 8  # set_values for at most this many rows goes through pose_from_values
     PAIR_TABLE = 1 << 21  # numbers (16 MB) of a clip's pair table kept per batch: 2,600 frames
     # of 89 joints, 6,600 of applause's 35
 
@@ -99,6 +100,9 @@ class PoseBatch:
         each joint's rotation is the product of its BAPs' rotations, outermost first."""
         si = np.asarray(si_values, dtype=np.float64).reshape(-1, NUM_BAPS)
         graph, joints, n = self.graph, self.plan.joints, len(si)
+        if n <= self.FEW:  # a live character or two: fewer numpy calls the reference way
+            self.set_pose(rows, pose_from_values(graph, si))
+            return
         slots = _active_slots(graph.slots[joints], np.any(si != 0.0, axis=0))  # (M, S)
         used, where = np.unique(slots, return_inverse=True)
         where = where.reshape(slots.shape)

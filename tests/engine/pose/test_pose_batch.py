@@ -112,6 +112,10 @@ def test_values_to_pose_matches_pose_from_values(graph, data_file, name):
         batch.set_values(si)
         batch.solve()
         _assert_matches(batch, *_reference(graph, pose_from_values(graph, si)))
+    few = PoseBatch(graph, 3, graph.turnable)  # FEW rows or fewer: the reference way
+    few.set_values(si[:3])
+    few.solve()
+    _assert_matches(few, *_reference(graph, pose_from_values(graph, si[:3])))
 
 
 def test_a_placement_moves_the_palettes_not_the_body_frame(data_file, graph):
