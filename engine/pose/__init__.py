@@ -5,9 +5,13 @@
     world = forward_kinematics(graph, pose)            # (N, J, 4, 4)
     palette = skinning_matrices(graph, world)          # (N, J, 4, 4) float32
 
+    batch = PoseBatch(graph, 1000, binding.turning)    # a crowd: the same numbers, batched
+    batch.sample([(binding, times, True)]); palettes = batch.solve()
+
 Quaternions are (w, x, y, z). See docs/pose.md.
 """
 
+from snhc.engine.pose.batch import PoseBatch
 from snhc.engine.pose.binding import ClipBinding, Pose, pose_from_values, rest_pose
 from snhc.engine.pose.fk import (
     forward_kinematics,
@@ -17,9 +21,10 @@ from snhc.engine.pose.fk import (
     transform_points,
 )
 from snhc.engine.pose.graph import DEFAULT_ORDER, ORDERS, JointGraph
+from snhc.engine.pose.plan import PosePlan
 
 __all__ = [
-    "DEFAULT_ORDER", "ORDERS", "ClipBinding", "JointGraph", "Pose", "forward_kinematics",
-    "joint_positions", "local_matrices", "pose_from_values", "rest_pose", "skinning_matrices",
-    "transform_points",
+    "DEFAULT_ORDER", "ORDERS", "ClipBinding", "JointGraph", "Pose", "PoseBatch", "PosePlan",
+    "forward_kinematics", "joint_positions", "local_matrices", "pose_from_values", "rest_pose",
+    "skinning_matrices", "transform_points",
 ]
