@@ -166,7 +166,11 @@ def main() -> None:
             values = PoseBatch(graph, count, graph.turning(np.any(si != 0, axis=0)))
             new_v = ms(lambda b=values, v=si: (b.set_values(v), b.solve()))
             target = TARGET_MS.get((kind, count))
-            goal = f"target <= {target:g} ms" if target else "target: not slower than today"
+            if target:
+                goal = f"target <= {target:g} ms: {'met' if new <= target else 'NOT met'}"
+            else:
+                met = new <= today and new_v <= today_v
+                goal = f"target not slower than today: {'met' if met else 'NOT met'}"
             print(f"  {count:5d} characters: sample+FK+skin {today:7.3f} ms today -> {new:7.3f} "
                   f"ms batched ({today / new:5.1f}x) | values->pose+FK+skin {today_v:7.3f} -> "
                   f"{new_v:7.3f} ms ({today_v / new_v:5.1f}x) | {goal}")
