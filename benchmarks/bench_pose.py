@@ -10,7 +10,8 @@
    1,000 × Nancy ≤ 1 ms, one character no slower than today. Also the batched path with every
    joint computed (no joint left out because the clip never turns it): the worst case.
 2. The floor: one numpy 4×4 matmul over all 89,000 joints, one components-first 3×4 product
-   over them (the FK's arithmetic), and writing the (1000, 89, 4, 4) float32 palettes.
+   over them (the FK's arithmetic, as its einsum does it per level), and writing the
+   (1000, 89, 4, 4) float32 palettes.
 3. The engine's animation + skeleton systems for 1 and 1,000 characters placed on a grid: this
    tree against the tree of commit REV (default: the last commit before the batched path),
    each in a fresh process, REV's extracted by `git archive` into a temporary folder.
@@ -186,13 +187,10 @@ def main() -> None:
     print("\nfloor, 1,000 x 89 joints:")
     a, b, c = (np.random.rand(89_000, 4, 4) for _ in range(3))
     print(f"  one np.matmul of (89000, 4, 4) stacks: {ms(lambda: np.matmul(a, b, out=c)):.3f} ms")
-    sa, sb, so, tmp = (np.random.rand(3, 4, 89_000) for _ in range(4))
+    sa, sb, so = (np.random.rand(3, 4, 89_000) for _ in range(3))
 
-    def affine() -> None:  # the FK step over every joint at once, components first
-        np.multiply(sa[:, 0:1], sb[0], out=so)
-        for k in (1, 2):
-            np.multiply(sa[:, k:k + 1], sb[k], out=tmp)
-            so.__iadd__(tmp)
+    def affine() -> None:  # the FK step over every joint at once, components first, as FK
+        np.einsum("rkn,kcn->rcn", sa[:, :3], sb, out=so)  # does it level by level
         so[:, 3] += sa[:, 3]
     palettes = np.random.rand(1000, 89, 4, 4).astype(np.float32)
     copy = np.empty_like(palettes)
