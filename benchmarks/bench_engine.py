@@ -34,7 +34,7 @@ FIRST_FRAME = """
 import time, sys
 t0 = time.perf_counter()
 from snhc.engine.headless import build_engine
-engine, _ = build_engine({bap!r}, {body!r}, (640, 480), "front", quiet=True)
+engine, _ = build_engine({bap!r}, {body!r}, (640, 480), "front")
 rgb = engine.render_frame(0)
 t1 = time.perf_counter()
 assert rgb.std() > 0, "frame 0 is empty"
@@ -89,7 +89,7 @@ def bench(body_spec: str | None, bap: str, frames: int) -> bool:
     from snhc.content.load import load_body
     from snhc.engine.sources.bapfile import BapFileSource
 
-    body, _ = load_body(body_spec)
+    body = load_body(body_spec)
     clip = read_bap(bap)
     shared = BapFileSource(bap)
     print(f"\n## body {body.name}: {len(body.joints)} joints; clip {Path(bap).name}: "

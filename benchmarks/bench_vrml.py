@@ -55,7 +55,7 @@ def ours(path: Path, repeat: int) -> dict:
         return {"ok": False, "error": str(exc)}
     cpu, wall = best_of(lambda: parse_file(path), repeat)
     return {"ok": True, "cpu": cpu, "wall": wall, "nodes": sum(1 for _ in scene.walk()),
-            "warnings": len(scene.warnings)}
+            "warnings": len(scene.diagnostics)}
 
 
 def converted(path: Path, repeat: int) -> dict:

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from snhc.content.diagnostics import Diagnostic
 from snhc.content.model import Body
 
 FAR_FROM_PARENT = 0.25  # of the body height: longer than any bone but the leg's
@@ -64,11 +65,13 @@ def misplaced(body: Body) -> list[tuple[int, str]]:
     return out
 
 
-def centre_warnings(found: list[tuple[int, str]], body: Body, fitted: bool) -> list[str]:
-    """One warning line per misplaced joint."""
+def centre_warnings(found: list[tuple[int, str]], body: Body,
+                    fitted: bool) -> list[Diagnostic]:
+    """One warning per misplaced joint."""
     then = "moved next to its geometry (--fit-centres)" if fitted else \
         "it will swing its limb about that point (--fit-centres moves it)"
-    return [f"joint {body.joints[i].name!r}: centre {why}: {then}" for i, why in found]
+    return [Diagnostic("content.joint-centre", f"joint {body.joints[i].name!r}: centre {why}: "
+                                               f"{then}") for i, why in found]
 
 
 def fit_centres(body: Body, joints: list[int]) -> None:

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from snhc.content.diagnostics import Diagnostic
 from snhc.content.model import Body, Material
 from snhc.content.printable import printable
 from snhc.content.vrml.scene import Scene
@@ -20,7 +21,7 @@ _COLOURS = ("diffuse", "specular", "emissive")
 _SCALARS = ("ambient_intensity", "shininess", "transparency")
 
 
-def far_points(scene: Scene) -> list[str]:
+def far_points(scene: Scene) -> list[Diagnostic]:
     """One warning per Coordinate node holding points no float32 can hold."""
     out = []
     for node in scene.walk():
@@ -30,13 +31,13 @@ def far_points(scene: Scene) -> list[str]:
         with np.errstate(invalid="ignore"):
             bad = int((~(np.abs(points) <= _LARGEST)).any(axis=-1).sum())
         if bad:
-            file, line, column = node.loc
-            out.append(f"{file}:{line}:{column}: Coordinate: {bad} point(s) beyond the float32 "
-                       "range (e.g. 1e300): dropped with the faces that use them")
+            out.append(Diagnostic("content.far-points", f"Coordinate: {bad} point(s) beyond the "
+                                  "float32 range (e.g. 1e300): dropped with the faces that use "
+                                  "them", *node.loc))
     return out
 
 
-def clamp_materials(materials: list[Material]) -> list[str]:
+def clamp_materials(materials: list[Material]) -> list[Diagnostic]:
     """Clamp every material value into [0, 1] (in place); one warning per material changed."""
     out = []
     for m in materials:
@@ -54,8 +55,8 @@ def clamp_materials(materials: list[Material]) -> list[str]:
                 setattr(m, name, clamped)
                 changed.append(f"{name} {scalar:g}")
         if changed:
-            out.append(f"material {printable(m.name)!r}: " + ", ".join(changed)
-                       + " outside [0, 1]: clamped")
+            out.append(Diagnostic("content.material-range", f"material {printable(m.name)!r}: "
+                                  + ", ".join(changed) + " outside [0, 1]: clamped"))
     return out
 
 
@@ -63,7 +64,7 @@ def _show(values: tuple[float, ...]) -> str:
     return " ".join(f"{v:g}" for v in values)
 
 
-def escape_text(body: Body) -> list[str]:
+def escape_text(body: Body) -> list[Diagnostic]:
     """Escape non-printable characters in every name and provenance text (in place)."""
     texts = [body.name, *body.provenance.values(), *body.provenance.keys()]
     texts += [j.name for j in body.joints] + [j.source_name for j in body.joints]
@@ -78,5 +79,5 @@ def escape_text(body: Body) -> list[str]:
         s.name = printable(s.name)
     for m in body.materials:
         m.name = printable(m.name)
-    return ["non-printable characters (such as terminal escapes) in names or rights text: "
-            "escaped"]
+    return [Diagnostic("content.escaped-text", "non-printable characters (such as terminal "
+                       "escapes) in names or rights text: escaped")]

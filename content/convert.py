@@ -66,8 +66,8 @@ def convert(path: str | Path, progress: Callable[[str], None] | None = None, *,
         extract_s=round(time.perf_counter() - parsed, 4),
     )
     # our findings first: the parser may add one line per missing Inline or EXTERNPROTO
-    warnings = result.warnings + found + list(scene.warnings)
-    return Conversion(body, result.mapped, warnings, stats, result.sites, source=path)
+    diagnostics = result.diagnostics + found + list(scene.diagnostics)
+    return Conversion(body, result.mapped, diagnostics, stats, result.sites, source=path)
 
 
 # --- provenance --------------------------------------------------------------------------------

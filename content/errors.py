@@ -2,25 +2,42 @@
 
 from __future__ import annotations
 
+from snhc.content.diagnostics import Diagnostic
+
 
 class SnhcError(Exception):
     """Base of every error caused by user input (a bad file, a missing camera, ...)."""
 
 
 class ParseError(SnhcError):
-    """A malformed input file, located by file, line and column (1-based)."""
+    """A malformed input file, located by file, line and column (1-based): its `diagnostic`
+    (code "parse.error" unless the reader says more) is what `str()` prints."""
 
-    def __init__(self, message: str, file: str, line: int, column: int = 0) -> None:
-        self.message = message
-        self.file = str(file)
-        self.line = line
-        self.column = column
-        where = f"{self.file}:{line}" + (f":{column}" if column else "")
-        super().__init__(f"{where}: {message}")
+    def __init__(self, message: str, file: str, line: int, column: int = 0, *,
+                 code: str = "parse.error") -> None:
+        self.diagnostic = Diagnostic(code, message, str(file), line, column)
+        super().__init__(str(self.diagnostic))
+
+    @property
+    def message(self) -> str:
+        return self.diagnostic.message
+
+    @property
+    def file(self) -> str:
+        return self.diagnostic.file
+
+    @property
+    def line(self) -> int:
+        return self.diagnostic.line
+
+    @property
+    def column(self) -> int:
+        return self.diagnostic.column
 
 
-class ConfigError(SnhcError):
-    """An option or setting out of range (a NaN smoothing factor, a size of 0x0, ...)."""
+class ConfigError(SnhcError, ValueError):
+    """An option or setting out of range (a NaN smoothing factor, a size of 0x0, ...); a
+    ValueError too, so code that catches ValueError for a bad argument keeps working."""
 
 
 class SourceError(SnhcError):

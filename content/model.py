@@ -49,7 +49,7 @@ class Segment:
     skin_weights: np.ndarray | None = None  # (V, 4) float32 summing to 1, or None if rigid
 
 
-@dataclass
+@dataclass(repr=False)
 class Body:
     name: str
     joints: list[Joint]
@@ -58,11 +58,28 @@ class Body:
     metres_per_unit: float = 1.0
     provenance: dict[str, str] = field(default_factory=dict)
 
+    def __repr__(self) -> str:
+        """One line (the mesh is thousands): name, joints, triangles, height in metres."""
+        triangles = sum(len(s.triangles) for s in self.segments)
+        lo, hi = self.bounds()
+        height = float(hi[1] - lo[1]) * self.metres_per_unit
+        return (f"<{type(self).__name__} {self.name!r}: {len(self.joints)} joints, "
+                f"{triangles:,} triangles, {height:.2f} m tall>")
+
     def joint_index(self, name: str) -> int:
-        for i, j in enumerate(self.joints):
-            if j.name == name:
-                return i
-        raise KeyError(name)
+        """The index of the joint named `name` (its H-Anim name, an alias such as an X3D-era
+        `hanim_l_wrist`, or the name the source file gave it), so `body.joints[i]` is it.
+        A KeyError says which joints the body has."""
+        from snhc.content.names import standard_joint_name
+
+        for wanted in (name, standard_joint_name(name)):
+            for i, j in enumerate(self.joints):
+                if wanted and wanted in (j.name, j.source_name):
+                    return i
+        names = ", ".join(j.name for j in self.joints[:8])
+        more = ", ..." if len(self.joints) > 8 else ""
+        raise KeyError(f"{self.name or 'the body'} has no joint {name!r} "
+                       f"({len(self.joints)} joints: {names}{more})")
 
     @property
     def parents(self) -> np.ndarray:

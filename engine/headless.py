@@ -11,13 +11,13 @@ its first two. PNG names and contact-sheet labels carry that number.
 from __future__ import annotations
 
 import os
-import sys
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from snhc.content.errors import OutputError, SnhcError
+from snhc.content.errors import ConfigError, OutputError, SnhcError
+from snhc.content.load import LoadedBody, load_body
 from snhc.engine.video import Progress, check_output, open_writer, output_kind, staging_file
 
 if TYPE_CHECKING:
@@ -28,22 +28,6 @@ if TYPE_CHECKING:
 
 SHEET_FRAMES = 12
 SHEET_COLUMNS = 4
-
-
-def open_animation(spec: str | Path, unit: str = "standard",
-                   layout: str = "standard") -> AnimationSource:
-    """A source for `spec`: a .bap file read with the reader's `unit` and `layout` options
-    (see docs/bap-files.md), or NAME:ARG for a source plugin."""
-    from snhc.engine.sources import open_source
-
-    text = str(spec)
-    path = Path(text[4:] if text.startswith("bap:") else text)
-    if not path.is_file():
-        return open_source(spec)  # a plugin, or the one clear line for a missing file
-    from snhc.content.bap import read_bap
-    from snhc.engine.sources.bapfile import BapFileSource
-
-    return BapFileSource(path, clip=read_bap(path, unit=unit, layout=layout))
 
 
 def first_frame_number(engine: Engine) -> int:
@@ -61,33 +45,30 @@ def check_body(body: Body) -> None:
         raise SnhcError(f"{body.name or 'the body'}: has no triangles to draw")
 
 
-def drawable_body(spec: str | None, quiet: bool = False) -> Body:
-    """The body `spec` names (a pack, .wrl or .x3d; None: the built-in avatar), checked to have
-    something to draw; its loading warnings go to stderr unless `quiet`."""
-    from snhc.content.load import load_body
-
-    body, warnings = load_body(spec)
+def drawable_body(spec: str | Path | Body | None) -> LoadedBody:
+    """`load_body(spec)` checked to have something to draw (its diagnostics are the
+    caller's to show: the `snhc` commands print them)."""
+    body = load_body(spec)
     check_body(body)
-    if not quiet:
-        for w in warnings:
-            print(f"warning: {w}", file=sys.stderr)
     return body
 
 
-def build_engine(file: str | Path | AnimationSource, body_spec: str | None,
-                 size: tuple[int, int], camera: str,
-                 ctx=None, framebuffer=None, quiet: bool = False,
-                 also: list[tuple[str, float]] | tuple = (), unit: str = "standard",
-                 layout: str = "standard") -> tuple[Engine, AnimationSource]:
-    """Engine + renderer with a character playing `file` (a path or spec, or an open source)
-    on the chosen body, and one more per (file, start) in `also`, side by side; `unit` and
-    `layout` are the reading options of the .bap files named by path."""
-    main = open_animation(file, unit, layout) if isinstance(file, str | Path) else file
+def build_engine(file: str | Path | AnimationSource, body: str | Path | Body | None,
+                 size: tuple[int, int], camera: str, ctx=None, framebuffer=None,
+                 also: list[tuple[str, float]] | tuple = (),
+                 **reading: Any) -> tuple[Engine, AnimationSource]:
+    """Engine + renderer with a character playing `file` (a spec for
+    `engine.sources.open_source`, or an open source) on `body` (loaded by `drawable_body`),
+    and one more per (spec, start) in `also`, side by side; `reading` are open_source's
+    reading options for the files named."""
+    from snhc.engine.sources import open_source
+
+    loaded = drawable_body(body)
+    main = open_source(file, body=loaded, **reading) if isinstance(file, str | Path) else file
     entries = [(main, 0.0),
-               *((open_animation(f, unit, layout), start) for f, start in also)]
-    engine = scene_engine(drawable_body(body_spec, quiet), entries, size, camera, ctx,
-                          framebuffer)
-    return engine, entries[0][0]
+               *((open_source(f, body=loaded, **reading), start) for f, start in also)]
+    engine = scene_engine(loaded, entries, size, camera, ctx, framebuffer)
+    return engine, main
 
 
 def scene_engine(body: Body, entries: list[tuple[AnimationSource, float]],
@@ -125,11 +106,14 @@ def render_clip(clip: BapClip, body: Body, out: str | Path, *,
         chosen = range(clip.num_frames)[frames]
     elif frames is None:
         chosen = range(clip.num_frames)
-    else:
+    elif isinstance(frames, range):
         chosen = range(frames.start - first, frames.stop - first, frames.step)
+    else:
+        raise TypeError(f"frames must be a range of the file's frame numbers or a slice, not "
+                        f"{type(frames).__name__}")
     if not chosen or chosen.start < 0 or chosen.stop > clip.num_frames:
-        raise SnhcError(f"frames {first + chosen.start}:{first + chosen.stop} are outside the "
-                        f"clip's {first}:{first + clip.num_frames}")
+        raise ConfigError(f"frames {first + chosen.start}:{first + chosen.stop} are outside the "
+                          f"clip's {first}:{first + clip.num_frames}")
     engine = scene_engine(body, [(BapFileSource(clip=clip), 0.0)], size, camera)
     engine.start()
     try:

@@ -2,9 +2,12 @@
 
     import snhc
     body = snhc.load_body("nancy.wrl")              # a pack, a .wrl/.x3d, or None: the avatar
-    clip = snhc.read_bap("applause.bap")
+    clip = snhc.read_bap("applause.bap")            # or snhc.open_motion("walk.bvh", body=body)
     xyz = snhc.joint_positions(clip, body)          # (frames, joints, 3), model units
     snhc.render(clip, body, "applause.mp4")         # .mp4, .gif or a folder of PNG frames
+
+What loading found is returned, never printed: `body.diagnostics`, `clip.diagnostics`
+(`snhc.Diagnostic`: code, file, line, column, message).
 
 Importing snhc is cheap: each name below loads its module on first use, so `import snhc` pulls
 neither OpenGL nor torch. The parts live in `snhc.content` (models, packs, .bap files),
@@ -15,14 +18,19 @@ neither OpenGL nor torch. The parts live in `snhc.content` (models, packs, .bap 
 from __future__ import annotations
 
 from importlib import import_module
+from importlib.metadata import PackageNotFoundError, version
 from typing import TYPE_CHECKING, Any
 
-__version__ = "0.2.0"
+try:
+    __version__ = version("snhc")  # pyproject.toml's, the one place the version is written
+except PackageNotFoundError:  # run from a checkout that was never installed
+    __version__ = "0+unknown"
 
 # public name -> module that defines it
 _EXPORTS: dict[str, str] = {
-    "load_body": "snhc.api",
-    "read_bap": "snhc.api",
+    "load_body": "snhc.content.load",
+    "open_motion": "snhc.engine.motion",
+    "read_bap": "snhc.content.bap",
     "write_bap": "snhc.content.bap",
     "joint_positions": "snhc.api",
     "export_gltf": "snhc.api",
@@ -31,7 +39,9 @@ _EXPORTS: dict[str, str] = {
     "render": "snhc.api",
     "play": "snhc.api",
     "Body": "snhc.content.model",
+    "LoadedBody": "snhc.content.load",
     "BapClip": "snhc.content.bap",
+    "Diagnostic": "snhc.content.diagnostics",
     "SnhcError": "snhc.content.errors",
     "ParseError": "snhc.content.errors",
     "ConfigError": "snhc.content.errors",
@@ -42,9 +52,9 @@ _EXPORTS: dict[str, str] = {
 }
 
 __all__ = [
-    "BapClip", "Body", "ConfigError", "NoContextError", "NoDisplayError", "OutputError",
-    "ParseError", "SnhcError", "SourceError", "__version__", "export_bvh", "export_gltf",
-    "import_bvh", "joint_positions", "load_body",
+    "BapClip", "Body", "ConfigError", "Diagnostic", "LoadedBody", "NoContextError",
+    "NoDisplayError", "OutputError", "ParseError", "SnhcError", "SourceError", "__version__",
+    "export_bvh", "export_gltf", "import_bvh", "joint_positions", "load_body", "open_motion",
     "play", "read_bap", "render", "write_bap",
 ]
 
@@ -54,12 +64,11 @@ if TYPE_CHECKING:
         export_gltf,
         import_bvh,
         joint_positions,
-        load_body,
         play,
-        read_bap,
         render,
     )
-    from snhc.content.bap import BapClip, write_bap
+    from snhc.content.bap import BapClip, read_bap, write_bap
+    from snhc.content.diagnostics import Diagnostic
     from snhc.content.errors import (
         ConfigError,
         NoContextError,
@@ -69,7 +78,9 @@ if TYPE_CHECKING:
         SnhcError,
         SourceError,
     )
+    from snhc.content.load import LoadedBody, load_body
     from snhc.content.model import Body
+    from snhc.engine.motion import open_motion
 
 
 def __getattr__(name: str) -> Any:

@@ -1,5 +1,12 @@
 """The functions `import snhc` offers: thin, typed wrappers over the content and engine layers.
 
+Every function that takes a body takes what `snhc.load_body` returns (a `LoadedBody`, which
+is a `Body`), a `Body`, a spec `load_body` reads (a pack, a .wrl, a .x3d) or None (the built-in
+avatar). Every function that takes a clip takes a `BapClip` or a motion file's path, opened by
+`snhc.open_motion` (a .bvh is retargeted onto the body). Options are checked before any work:
+a wrong type is a TypeError naming the argument, a value out of range a ConfigError (a
+ValueError), a path that cannot take the output an OutputError; each says it in one line.
+
 The `snhc` command is built on the same functions (see docs/api.md for a worked example).
 """
 
@@ -11,57 +18,65 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from snhc.content.arguments import path_argument
+from snhc.content.errors import ConfigError, SourceError
+from snhc.content.load import load_body
+
 if TYPE_CHECKING:
     from snhc.content.bap import BapClip
     from snhc.content.model import Body
     from snhc.engine.player import Player
 
+MAX_POSITIONS_BYTES = 256 << 20  # what one joint_positions call returns at most
+CHUNK = 4096  # times posed at once: bounds the (N, J, 4, 4) matrices behind the positions
 
 
-def load_body(spec: str | Path | Body | None = None) -> Body:
-    """A body from a content pack folder, a .wrl/.wrl.gz/.x3d model (converted on the fly, its
-    warnings sent to the `warnings` module), or None: the built-in avatar. A Body passes through."""
-    import warnings
-
-    from snhc.content.load import load_body as _load
-    from snhc.content.model import Body
-
-    if isinstance(spec, Body):
-        return spec
-    body, notes = _load(spec)
-    for note in notes:
-        warnings.warn(note, stacklevel=2)
-    return body
-
-
-def read_bap(path: str | Path, **options) -> BapClip:
-    """A whole `.bap` file as a clip; `options` are the reader's (`unit=`, `layout=`,
-    `strict=`; see snhc.content.bap.read_bap)."""
-    from snhc.content.bap import read_bap as _read
-
-    return _read(path, **options)
-
-
-def _clip(clip: str | Path | BapClip) -> BapClip:
+def _clip(clip: str | Path | BapClip, body: Body) -> BapClip:
     from snhc.content.bap import BapClip
+    from snhc.engine.motion import open_motion
 
-    return clip if isinstance(clip, BapClip) else read_bap(clip)
+    if isinstance(clip, BapClip):
+        return clip
+    return open_motion(path_argument(clip, "clip"), body=body)
 
 
 def joint_positions(clip: str | Path | BapClip, body: str | Path | Body | None = None,
                     times: Sequence[float] | np.ndarray | None = None) -> np.ndarray:
     """(F, J, 3) world positions of the body's joint centres (model units, body frame), at each
-    of the clip's frames, or at `times` in seconds (slerp between frames). Joint j is
-    `body.joints[j]`."""
+    of the clip's frames, or at `times` in seconds (slerp between frames; a 1-D sequence of
+    finite numbers). Joint j is `body.joints[j]`. At most MAX_POSITIONS_BYTES are returned at
+    once: ask for a long take's times in parts."""
     from snhc.engine.pose import ClipBinding, JointGraph, forward_kinematics
     from snhc.engine.pose import joint_positions as _positions
 
-    body = load_body(body)
-    binding = ClipBinding(_clip(clip), JointGraph.from_body(body))
-    if times is None:
-        times = np.arange(binding.num_frames) / binding.fps
-    pose = binding.sample(np.asarray(times, dtype=np.float64))
-    return _positions(binding.graph, forward_kinematics(binding.graph, pose))
+    loaded = load_body(body)
+    binding = ClipBinding(_clip(clip, loaded), JointGraph.from_body(loaded))
+    joints = len(binding.graph.names)
+    t = np.arange(binding.num_frames) / binding.fps if times is None else _times(times, joints)
+    out = np.empty((len(t), joints, 3))
+    for start in range(0, len(t), CHUNK):
+        part = slice(start, start + CHUNK)
+        pose = binding.sample(t[part])
+        out[part] = _positions(binding.graph, forward_kinematics(binding.graph, pose))
+    return out
+
+
+def _times(times: Sequence[float] | np.ndarray, joints: int) -> np.ndarray:
+    try:
+        t = np.asarray(times, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise TypeError("times must be a sequence of numbers (seconds)") from None
+    if t.ndim != 1:
+        raise ConfigError(f"times must be one sequence of seconds (1-D), not shape {t.shape}")
+    if not np.isfinite(t).all():
+        k = int(np.flatnonzero(~np.isfinite(t))[0])
+        raise ConfigError(f"times[{k}] is {t[k]}: every time must be a finite number of seconds")
+    size = len(t) * joints * 3 * 8
+    if size > MAX_POSITIONS_BYTES:
+        raise ConfigError(f"times: {len(t):,} times x {joints} joints would be "
+                          f"{size / 1e6:,.0f} MB of positions (at most "
+                          f"{MAX_POSITIONS_BYTES / 1e6:.0f} MB at once): ask in parts")
+    return t
 
 
 def render(clip: str | Path | BapClip, body: str | Path | Body | None = None,
@@ -74,48 +89,71 @@ def render(clip: str | Path | BapClip, body: str | Path | Body | None = None,
     clip's frames by position. The output appears only when complete; a path that cannot take
     it raises OutputError before anything is drawn. Returns the written path."""
     from snhc.engine.headless import render_clip
+    from snhc.engine.render.camera import check_camera
+    from snhc.engine.render.size import check_size
 
-    return render_clip(_clip(clip), load_body(body), str(out), size=size, camera=camera,
-                       frames=frames, progress=progress)
+    size, camera = check_size(size), check_camera(camera)
+    out = path_argument(out, "out") if not isinstance(out, str) else out  # keeps a trailing /
+    loaded = load_body(body)
+    return render_clip(_clip(clip, loaded), loaded, str(out), size=size, camera=camera,
+                       frames=frames, progress=bool(progress))
 
 
 def play(clip: str | Path | BapClip, body: str | Path | Body | None = None, *,
          size: tuple[int, int] = (960, 720), camera: str = "front", speed: float = 1.0,
          loop: bool = False) -> Player:
-    """Play the clip in a window in real time until Esc or close (needs a display)."""
+    """Play the clip in a window in real time until Esc or close (needs a display); `speed`
+    is 1/8 to 8."""
+    from snhc.content.arguments import positive_number
+    from snhc.engine.clock import SPEED_MAX, SPEED_MIN
+    from snhc.engine.render.camera import check_camera
+    from snhc.engine.render.size import check_size
     from snhc.engine.sources.bapfile import BapFileSource
     from snhc.engine.windowed import play_window
 
-    source = BapFileSource(clip=_clip(clip))
-    return play_window(source, load_body(body), size=size, camera=camera, speed=speed, loop=loop,
-                       report=False)
+    size, camera = check_size(size), check_camera(camera)
+    if not SPEED_MIN <= positive_number(speed, "speed") <= SPEED_MAX:
+        raise ConfigError(f"speed {speed:g} is outside {SPEED_MIN:g}..{SPEED_MAX:g}")
+    loaded = load_body(body)
+    source = BapFileSource(clip=_clip(clip, loaded))
+    return play_window(source, loaded, size=size, camera=camera, speed=float(speed),
+                       loop=bool(loop), report=False)
 
 
 def export_gltf(clip: str | Path | BapClip, body: str | Path | Body | None = None,
                 out: str | Path = "out/clip.glb", *,
                 progress: Callable[[int], None] | None = None) -> list[Path]:
     """Write the clip on the body as glTF 2.0: OUT.glb, or OUT.gltf with OUT.bin beside it; one
-    skinned mesh, one animation, metres (docs/interchange.md). Returns the paths written."""
+    skinned mesh, one animation, metres (docs/interchange.md). Any other suffix is refused
+    (OutputError) before the work. Returns the paths written."""
     from snhc.engine.gltf import export_gltf as _export
 
-    return _export(_clip(clip), load_body(body), out, progress=progress)
+    out = path_argument(out, "out")
+    loaded = load_body(body)
+    return _export(_clip(clip, loaded), loaded, out, progress=progress)
 
 
 def export_bvh(clip: str | Path | BapClip, body: str | Path | Body | None = None,
                out: str | Path = "out/clip.bvh", *,
                progress: Callable[[int], None] | None = None) -> Path:
     """Write the clip on the body's skeleton as BVH: H-Anim names, metres, degrees in the
-    player's rotation order (docs/interchange.md). Returns the path written."""
+    player's rotation order (docs/interchange.md). `out` must end with .bvh (OutputError
+    otherwise, before the work). Returns the path written."""
     from snhc.engine.bvh.writer import write_bvh
 
-    return write_bvh(_clip(clip), load_body(body), out, progress=progress)
+    out = path_argument(out, "out")
+    loaded = load_body(body)
+    return write_bvh(_clip(clip, loaded), loaded, out, progress=progress)
 
 
 def import_bvh(path: str | Path, body: str | Path | Body | None = None, *,
                fps: float | None = None) -> BapClip:
     """A .bvh motion retargeted onto the body (default: the built-in avatar) as a BapClip, at
-    the file's frame rate or resampled to `fps`; what was mapped and left out is in
-    clip.warnings (docs/interchange.md)."""
-    from snhc.engine.bvh import import_bvh as _import
+    the file's frame rate or resampled to `fps`: `open_motion` for a .bvh. What was mapped and
+    left out is the clip's "bvh.mapping" note (docs/interchange.md)."""
+    from snhc.engine.motion import open_motion
 
-    return _import(path, load_body(body), fps=fps)
+    path = path_argument(path, "path")
+    if path.suffix.lower() != ".bvh":
+        raise SourceError(f"{path}: import_bvh reads a .bvh file (open_motion reads any motion)")
+    return open_motion(path, body=body, fps=fps)

@@ -109,7 +109,7 @@ def main(argv: list[str] | None = None) -> int:
         "snhc demo: a friendly wave with the right arm, a head turn and two nods, a little "
         "torso sway", "authored by tools/make_demo_bap.py (cosine-eased keyframes)"))
     back = read_bap(args.out)
-    assert np.array_equal(back.values, clip.values) and not back.warnings
+    assert np.array_equal(back.values, clip.values) and not back.diagnostics
     print(f"wrote {args.out}: {back.num_frames} frames at {back.fps:g} fps "
           f"({back.duration:.1f} s), {len(back.moving())} BAPs move, "
           f"{args.out.stat().st_size} bytes")

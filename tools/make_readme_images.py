@@ -87,7 +87,7 @@ def render_all(ctx, size: tuple[int, int], out: Path, third_party: Path) -> Iter
     """Render every picture; yields what it wrote (a third-party render says so)."""
     from snhc.content.load import load_body
 
-    avatar, _ = load_body(None)
+    avatar = load_body(None)
     engine, _ = scene(ctx, DEMO, avatar, size, "front")
     yield str(contact_sheet(engine, out / "demo-sheet.png"))
     engine.renderer.release()
@@ -103,7 +103,7 @@ def render_all(ctx, size: tuple[int, int], out: Path, third_party: Path) -> Iter
     if not (NANCY.is_file() and APPLAUSE.is_file()):
         print(f"skipped Nancy: {NANCY} or {APPLAUSE} is missing", file=sys.stderr)
         return
-    engine, _ = scene(ctx, APPLAUSE, load_body(NANCY)[0], size, "three-quarter")
+    engine, _ = scene(ctx, APPLAUSE, load_body(NANCY), size, "three-quarter")
     note = " (third-party data: not for git)"
     yield f"{contact_sheet(engine, third_party / 'applause-nancy-sheet.png')}{note}"
     yield f"{save(engine.render_frame(20), third_party / 'applause-nancy.png')}{note}"

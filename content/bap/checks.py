@@ -12,6 +12,7 @@ import numpy as np
 from snhc.content.bap.clip import BapHeader
 from snhc.content.bap.layouts import LAYOUTS
 from snhc.content.bap.table import BAPS
+from snhc.content.diagnostics import Diagnostic
 
 _ROOT_IN_OLD_VRENG = np.arange(170, 176) - 1  # VREng-old HumanoidRoot slots = standard fingers
 _OTHER_FINGERS = np.r_[np.arange(123, 170), np.arange(176, 181)] - 1
@@ -19,33 +20,39 @@ _VRENG_NOTE = re.compile(r"#\s*bap\s+\d+")  # VREng's own comment style
 
 
 def file_warnings(header: BapHeader, masks: np.ndarray, numbers: np.ndarray,
-                  values: np.ndarray, comments: list[str], unit: str, layout: str) -> list[str]:
+                  values: np.ndarray, comments: list[str], unit: str, layout: str,
+                  file: str = "") -> list[Diagnostic]:
     """Warnings about a file that reads but looks odd."""
-    found: list[str] = []
+    found: list[Diagnostic] = []
+
+    def warn(code: str, message: str) -> None:
+        found.append(Diagnostic(f"bap.{code}", message, file))
+
     frames = len(numbers)
     if header.nframes != frames:
-        found.append(f"the header declares {header.nframes} frames; the file holds {frames}")
+        warn("header-count", f"the header declares {header.nframes} frames; the file holds "
+                             f"{frames}")
     if header.version not in ("3.1", "3.2"):
-        found.append(f"version {header.version!r} is not a BAP version (3.1 or 3.2)")
+        warn("version", f"version {header.version!r} is not a BAP version (3.1 or 3.2)")
     if frames > 1 and (np.diff(numbers) <= 0).any():
         k = int(np.flatnonzero(np.diff(numbers) <= 0)[0]) + 1
-        found.append(f"frame numbers do not increase (frame index {k}: {numbers[k - 1]} -> "
-                     f"{numbers[k]})")
+        warn("frame-order", f"frame numbers do not increase (frame index {k}: "
+                            f"{numbers[k - 1]} -> {numbers[k]})")
     if unit == "vreng" and header.version != "3.2":
-        found.append(f"unit='vreng' is VREng's unit for 3.2 files; VREng reads version "
-                     f"{header.version!r} rotations in the standard unit (1e-5 rad), so scaling "
-                     f"them by pi was probably wrong")
+        warn("vreng-unit-version", f"unit='vreng' is VREng's unit for 3.2 files; VREng reads "
+             f"version {header.version!r} rotations in the standard unit (1e-5 rad), so "
+             f"scaling them by pi was probably wrong")
     if unit == "standard" and header.version == "3.2" and _looks_vreng(masks, values, comments):
-        found.append("this looks like a VREng-authored 3.2 file: VREng reads 3.2 values in its "
-                     "own unit (1e5 = 180 degrees); if so, read it with unit='vreng'")
+        warn("looks-vreng-unit", "this looks like a VREng-authored 3.2 file: VREng reads 3.2 "
+             "values in its own unit (1e5 = 180 degrees); if so, read it with unit='vreng'")
     used = np.asarray(masks.any(axis=0))
     sweep = _old_vreng_sweep(header.name, np.flatnonzero(values.any(axis=0)) + 1)
     if layout == "standard" and sweep:
-        found.append(sweep)
+        warn("looks-vreng-sweep", sweep)
     if layout == "standard" and used[_ROOT_IN_OLD_VRENG].any() and not used[_OTHER_FINGERS].any():
-        found.append("BAPs among 170-175 move without any other finger BAP: this looks like "
-                     "VREng's pre-2024 numbering (HumanoidRoot at 170-175); if so, read it "
-                     "with layout='vreng-old'")
+        warn("looks-vreng-old", "BAPs among 170-175 move without any other finger BAP: this "
+             "looks like VREng's pre-2024 numbering (HumanoidRoot at 170-175); if so, read it "
+             "with layout='vreng-old'")
     return found
 
 

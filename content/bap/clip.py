@@ -7,6 +7,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from snhc.content.bap.table import NUM_BAPS, UNIT_SI
+from snhc.content.diagnostics import Diagnostic
 
 
 @dataclass(frozen=True)
@@ -43,7 +44,7 @@ class BapClip:
     frame_numbers: np.ndarray  # (F,) int64
     nbaps: int  # 186 or 296: the mask length in the file
     source: str = ""
-    warnings: list[str] = field(default_factory=list)
+    diagnostics: list[Diagnostic] = field(default_factory=list)  # what reading it found
     declared_frames: int | None = None  # the header's nframes
 
     def __post_init__(self) -> None:

@@ -13,7 +13,6 @@ skips bad frames). So both readers always agree.
 
 from __future__ import annotations
 
-import logging
 import math
 import re
 from collections.abc import Iterable, Iterator
@@ -21,13 +20,13 @@ from pathlib import Path
 
 import numpy as np
 
+from snhc.content.arguments import path_argument
 from snhc.content.bap.checks import file_warnings
 from snhc.content.bap.clip import BapClip, BapFrame, BapHeader
 from snhc.content.bap.layouts import LAYOUTS
 from snhc.content.bap.table import BAPS, NUM_BAPS, NUM_STANDARD
-from snhc.content.errors import ParseError, SnhcError
-
-log = logging.getLogger("snhc.bap")
+from snhc.content.diagnostics import Diagnostic
+from snhc.content.errors import ConfigError, ParseError, SourceError
 
 MASK_LENGTHS = (NUM_STANDARD, NUM_BAPS)
 MAX_DIGITS = 10  # 32-bit values (Visage reads them with %d) have at most 10 digits
@@ -83,7 +82,7 @@ class BapFrameReader(Iterator[BapFrame]):
 
     `.header` is known once the header line has been read (after the first `next()`).
     Problems raise `ParseError` naming the line and the frame; with `lenient=True` a bad frame
-    is skipped instead, counted in `.skipped` and summed up in `.warnings` at the end.
+    is skipped instead, counted in `.skipped` and summed up in `.diagnostics` at the end.
     """
 
     def __init__(self, lines: Iterable[str], *, file: str = "<stream>", lenient: bool = False,
@@ -95,7 +94,7 @@ class BapFrameReader(Iterator[BapFrame]):
         self.layout = layout
         self.header: BapHeader | None = None
         self.nbaps: int | None = None
-        self.warnings: list[str] = []
+        self.diagnostics: list[Diagnostic] = []
         self.skipped = 0
         self.skipped_lines: list[int] = []  # the line of each skipped problem
         self.comments: list[str] = []
@@ -238,8 +237,9 @@ class BapFrameReader(Iterator[BapFrame]):
             lines = ", ".join(map(str, self.skipped_lines[:10]))
             more = ", ..." if self.skipped > 10 else ""
             at = "line" if self.skipped == 1 else "lines"
-            self.warnings.append(f"skipped {self.skipped} malformed frame(s) (lenient) at {at} "
-                                 f"{lines}{more}; the first: {self._first_problem}")
+            self.diagnostics.append(Diagnostic(
+                "bap.skipped-frames", f"skipped {self.skipped} malformed frame(s) (lenient) at "
+                f"{at} {lines}{more}; the first: {self._first_problem}", self.file))
 
 
 _INT = re.compile(r"[+-]?[0-9]+\Z")
@@ -281,10 +281,11 @@ def _looks_like_mask(text: str) -> bool:
 
 
 def _check_options(unit: str, layout: str) -> None:
+    """The reading options, checked where they are taken (the CLI's --unit/--layout too)."""
     if unit not in UNITS:
-        raise ValueError(f"unit must be one of {UNITS}, not {unit!r}")
+        raise ConfigError(f"unit {unit!r} is not one of {', '.join(UNITS)}")
     if layout not in LAYOUT_NAMES:
-        raise ValueError(f"layout must be one of {LAYOUT_NAMES}, not {layout!r}")
+        raise ConfigError(f"layout {layout!r} is not one of {', '.join(LAYOUT_NAMES)}")
 
 
 def iter_bap_frames(lines: Iterable[str], *, file: str = "<stream>", lenient: bool = False,
@@ -293,7 +294,7 @@ def iter_bap_frames(lines: Iterable[str], *, file: str = "<stream>", lenient: bo
 
     Yields `BapFrame`s whose `values` hold the full 296-BAP state after each frame (standard
     numbering and units after the `unit`/`layout` options). The returned reader carries
-    `.header`, `.nbaps`, `.skipped` and `.warnings`.
+    `.header`, `.nbaps`, `.skipped` and `.diagnostics`.
     """
     return BapFrameReader(lines, file=file, lenient=lenient, unit=unit, layout=layout)
 
@@ -404,7 +405,7 @@ def _read_bulk(text: str, file: str) -> tuple[BapHeader, int, np.ndarray, np.nda
 
 
 def _read_lines(text: str, file: str, lenient: bool) -> tuple[
-        BapHeader, int, np.ndarray, np.ndarray, np.ndarray, list[str], list[str]]:
+        BapHeader, int, np.ndarray, np.ndarray, np.ndarray, list[str], list[Diagnostic]]:
     reader = BapFrameReader(text.splitlines(), file=file, lenient=lenient)
     frames = list(reader)
     assert reader.header is not None  # the reader raises on a file without a header
@@ -412,7 +413,7 @@ def _read_lines(text: str, file: str, lenient: bool) -> tuple[
     values = np.array([f.values for f in frames], dtype=np.int64).reshape(-1, NUM_BAPS)
     numbers = np.array([f.number for f in frames], dtype=np.int64)
     nbaps = reader.nbaps or NUM_STANDARD
-    return reader.header, nbaps, masks, values, numbers, reader.comments, reader.warnings
+    return reader.header, nbaps, masks, values, numbers, reader.comments, reader.diagnostics
 
 
 def read_bap(path: str | Path, *, lenient: bool = False, unit: str = "standard",
@@ -426,13 +427,15 @@ def read_bap(path: str | Path, *, lenient: bool = False, unit: str = "standard",
              numbering), renumbered to the standard one.
     """
     _check_options(unit, layout)
-    path = Path(path)
+    path = path_argument(path, "path")
+    if path.exists() and not path.is_file():  # a folder, or a FIFO that would block forever
+        raise SourceError(f"{path}: not a regular file")
     try:
         text = _without_bom(path.read_text(encoding="latin-1"))
     except OSError as exc:
-        raise SnhcError(f"{path}: cannot read the file: {exc.strerror}") from None
+        raise SourceError(f"{path}: cannot read the file: {exc.strerror or exc}") from None
     file = str(path)
-    warnings: list[str] = []
+    warnings: list[Diagnostic] = []
     try:
         header, nbaps, masks, values, numbers, comments = _read_bulk(text, file)
     except _Fallback:
@@ -441,23 +444,22 @@ def read_bap(path: str | Path, *, lenient: bool = False, unit: str = "standard",
     if len(numbers) == 0:  # no mask to count: trust the version
         nbaps = NUM_BAPS if header.version == "3.2" else NUM_STANDARD
     if layout != "standard":
-        values, masks = _renumber(values, masks, layout, warnings)
+        values, masks = _renumber(values, masks, layout, warnings, file)
     if unit == "vreng":
         values = np.rint(values * _VRENG_FACTOR).astype(np.int64)
-    warnings += file_warnings(header, masks, numbers, values, comments, unit, layout)
-    for w in warnings:
-        log.warning("%s: %s", file, w)
+    warnings += file_warnings(header, masks, numbers, values, comments, unit, layout, file)
     return BapClip(header.version, header.name, header.fps, values, masks, numbers, nbaps,
-                   source=file, warnings=warnings, declared_frames=header.nframes)
+                   source=file, diagnostics=warnings, declared_frames=header.nframes)
 
 
 def _renumber(values: np.ndarray, masks: np.ndarray, layout: str,
-              warnings: list[str]) -> tuple[np.ndarray, np.ndarray]:
+              warnings: list[Diagnostic], file: str) -> tuple[np.ndarray, np.ndarray]:
     table = LAYOUTS[layout]
     beyond = np.flatnonzero(masks[:, table.size:].any(axis=0)) + table.size + 1
     if len(beyond):
-        warnings.append(f"layout {layout!r} has {table.size} BAPs; dropped the values at "
-                        f"positions {_ranges(beyond)}")
+        warnings.append(Diagnostic(
+            "bap.layout-dropped", f"layout {layout!r} has {table.size} BAPs; dropped the "
+            f"values at positions {_ranges(beyond)}", file))
     return table.convert(values, masks)
 
 

@@ -13,10 +13,11 @@ from types import TracebackType
 
 import numpy as np
 
+from snhc.content.arguments import path_argument
 from snhc.content.bap.clip import BapClip
 from snhc.content.bap.reader import VALUE_LIMIT
 from snhc.content.bap.table import NUM_BAPS, NUM_STANDARD
-from snhc.content.errors import SnhcError
+from snhc.content.errors import ConfigError, OutputError, SnhcError
 
 VERSIONS = {NUM_STANDARD: "3.1", NUM_BAPS: "3.2"}
 COUNT_WIDTH = 10  # room for the frame count that close() writes over the placeholder
@@ -71,17 +72,21 @@ def _frame_arrays(values, mask, nbaps: int) -> tuple[np.ndarray, np.ndarray]:
     if mask[nbaps:].any():
         raise SnhcError(f"a {VERSIONS[nbaps]} file has {nbaps} BAPs; extension BAPs "
                         f"{np.flatnonzero(mask[nbaps:])[:5] + nbaps + 1} are masked")
-    masked = values[:nbaps][mask[:nbaps]]
-    if masked.dtype.kind == "f":
-        if not np.isfinite(masked).all():
-            raise SnhcError("a masked BAP value is not a finite number")
-        masked = np.rint(masked)
-    return mask[:nbaps], _checked(masked)
+    return mask[:nbaps], _checked(values[:nbaps][mask[:nbaps]])
 
 
 def _checked(values: np.ndarray, what: str = "BAP value") -> np.ndarray:
-    """-> int64 values that a reader accepts: at most 10 digits (`reader.VALUE_LIMIT`).
-    Compared before the cast, where a float beyond int64 would wrap around."""
+    """-> int64 values that a reader accepts: whole numbers (floats are rounded) of at most 10
+    digits (`reader.VALUE_LIMIT`). Compared before the cast, where a float beyond int64 (or a
+    NaN) would wrap around."""
+    values = np.asarray(values)
+    if values.dtype.kind not in "biuf":
+        raise ConfigError(f"{what}s must be numbers, not {values.dtype}")
+    if values.dtype.kind == "f":
+        if not np.isfinite(values).all():
+            raise ConfigError(f"a {what} is {values[~np.isfinite(values)].flat[0]}: a .bap "
+                              "file holds finite whole numbers")
+        values = np.rint(values)
     big = (values > VALUE_LIMIT) | (values < -VALUE_LIMIT)
     if np.any(big):
         raise SnhcError(f"{what} {np.asarray(values)[big].flat[0]:.0f} has more than 10 digits: "
@@ -134,18 +139,26 @@ def write_bap(clip: BapClip, path: str | Path, *, nbaps: int | None = None,
               comments: tuple[str, ...] = ()) -> Path:
     """Write a whole clip as a standard file (3.1 for 186 BAPs, 3.2 for 296; default: the
     clip's own `nbaps`), `comments` first as `#` lines. Reading the result back gives the same
-    values, masks and frame numbers."""
+    values, masks and frame numbers. Float values are rounded; a NaN is refused (ConfigError),
+    as is a path that cannot be written (OutputError)."""
+    if not isinstance(clip, BapClip):
+        raise TypeError(f"write_bap needs a BapClip, not {type(clip).__name__}")
+    path = path_argument(path, "path")
     nbaps = _check_nbaps(clip.nbaps if nbaps is None else nbaps)
     if clip.masks[:, nbaps:].any():
         raise SnhcError(f"{clip.source or 'the clip'} uses extension BAPs; write it with 296")
-    _checked(clip.values[:, :nbaps][clip.masks[:, :nbaps]])
-    _checked(clip.frame_numbers, "frame number")
-    path = Path(path)
+    masked = _checked(clip.values[:, :nbaps][clip.masks[:, :nbaps]])
+    numbers = _checked(clip.frame_numbers, "frame number")
     head = _comment_lines(comments)
     lines = [f"{head}{NOTE}\n{VERSIONS[nbaps]} {_check_name(clip.name)} {_fps_text(clip.fps)} "
              f"{clip.num_frames}\n".encode("ascii")]
-    for number, values, mask in zip(clip.frame_numbers, clip.values, clip.masks, strict=True):
+    counts = clip.masks[:, :nbaps].sum(axis=1)
+    starts = np.r_[0, np.cumsum(counts)]
+    for k, mask in enumerate(clip.masks):
         lines.append(_mask_line(mask[:nbaps]))
-        lines.append(_values_line(number, values[:nbaps][mask[:nbaps]]))
-    path.write_bytes(b"".join(lines))
+        lines.append(_values_line(numbers[k], masked[starts[k]:starts[k + 1]]))
+    try:
+        path.write_bytes(b"".join(lines))
+    except OSError as exc:
+        raise OutputError(f"{path}: cannot write: {exc.strerror or exc}") from None
     return path

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from snhc.content.diagnostics import Diagnostic
 from snhc.content.geometry.mesh import Mesh, empty_mesh, face_normals, unit
 from snhc.content.geometry.normals import corner_normals, weld
 from snhc.content.geometry.polygons import (
@@ -33,7 +34,7 @@ def _normal_indices(
     num_normals: int,
     normal_index: np.ndarray | None,
     per_vertex: bool,
-    warn: list[str],
+    warn: list[Diagnostic],
 ) -> list[np.ndarray] | None:
     """Index into the explicit normals for every corner of every face, as VRML defines it."""
     given = normal_index if normal_index is not None and len(normal_index) > 0 else None
@@ -46,11 +47,13 @@ def _normal_indices(
         else:
             out = [np.full(len(f), per_face[k]) for k, f in enumerate(faces)]
     if out is None or len(out) != len(faces):
-        warn.append("normalIndex does not match coordIndex; normals recomputed")
+        warn.append(Diagnostic("geometry.normal-index",
+                               "normalIndex does not match coordIndex; normals recomputed"))
         return None
     for f, n in zip(faces, out, strict=True):
         if len(n) != len(f) or (len(n) and (n.max() >= num_normals or n.min() < 0)):
-            warn.append("normal indices out of range; normals recomputed")
+            warn.append(Diagnostic("geometry.normal-index",
+                                   "normal indices out of range; normals recomputed"))
             return None
     return out
 
@@ -104,7 +107,7 @@ def _in_bulk(
 
 
 def _triangulate_faces(
-    coords: np.ndarray, faces: list[np.ndarray], warn: list[str], work: Work | None
+    coords: np.ndarray, faces: list[np.ndarray], warn: list[Diagnostic], work: Work | None
 ) -> tuple[np.ndarray, ...]:
     """Face-local corner numbers (T, 3) of every triangle, and the face (T,) it came from."""
     lengths = np.array([len(f) for f in faces])
@@ -122,8 +125,9 @@ def _triangulate_faces(
         corners.append(local)
         owner.append(np.full(len(local), f))
     if huge:
-        warn.append(f"{huge} polygon(s) of more than {MAX_EAR_CLIP} vertices fanned "
-                    "from their first vertex (taken as convex)")
+        warn.append(Diagnostic("geometry.fanned", f"{huge} polygon(s) of more than "
+                               f"{MAX_EAR_CLIP} vertices fanned from their first vertex "
+                               "(taken as convex)"))
     local, tri_face = np.concatenate(corners), np.concatenate(owner)
     order = np.argsort(tri_face, kind="stable")  # keep the file's face order
     return local[order], tri_face[order]
@@ -141,7 +145,7 @@ def indexed_face_set(
     normals: np.ndarray | None = None,
     normal_index: np.ndarray | None = None,
     normal_per_vertex: bool = True,
-    warnings: list[str] | None = None,
+    warnings: list[Diagnostic] | None = None,
     work: Work | None = None,
 ) -> Mesh:
     """Triangulate an IndexedFaceSet (polygons of any size, concave ones too).
@@ -160,9 +164,8 @@ def indexed_face_set(
         nidx = _normal_indices(faces, len(normals), normal_index, normal_per_vertex, warn)
     ok = _valid_faces(faces, len(coords))
     if len(ok) < len(faces):
-        warn.append(
-            f"{len(faces) - len(ok)} face(s) with fewer than 3 vertices or bad indices skipped"
-        )
+        warn.append(Diagnostic("geometry.bad-faces", f"{len(faces) - len(ok)} face(s) with "
+                               "fewer than 3 vertices or bad indices skipped"))
     faces = [faces[k][:: 1 if ccw else -1] for k in ok]
     if nidx is not None:
         nidx = [nidx[k][:: 1 if ccw else -1] for k in ok]
@@ -171,7 +174,8 @@ def indexed_face_set(
     pnormals = polygon_normals(coords, faces)
     keep = np.flatnonzero(np.any(pnormals != 0, axis=1))
     if len(keep) < len(faces):
-        warn.append(f"{len(faces) - len(keep)} degenerate (zero-area) face(s) dropped")
+        warn.append(Diagnostic("geometry.degenerate-faces",
+                               f"{len(faces) - len(keep)} degenerate (zero-area) face(s) dropped"))
         faces, pnormals = [faces[k] for k in keep], pnormals[keep]
         nidx = [nidx[k] for k in keep] if nidx is not None else None
     if not faces:

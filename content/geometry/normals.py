@@ -12,6 +12,7 @@ import math
 
 import numpy as np
 
+from snhc.content.diagnostics import Diagnostic
 from snhc.content.geometry.mesh import Mesh, empty_mesh, unit
 
 # Corner normals closer than this (per component) share one vertex.
@@ -27,7 +28,7 @@ def corner_normals(
     corner_face: np.ndarray,
     fnormals: np.ndarray,
     crease_angle: float,
-    warnings: list[str] | None = None,
+    warnings: list[Diagnostic] | None = None,
 ) -> np.ndarray:
     """Normal of each corner: the plain average of the unit normals of the faces that share
     its vertex and lie within `crease_angle` of the corner's own face (always included).
@@ -48,8 +49,8 @@ def corner_normals(
     group = np.repeat(np.arange(len(starts)), sizes)
     crowded = sizes > MAX_SMOOTH_FACES
     if crowded.any() and warnings is not None:
-        warnings.append(f"{int(crowded.sum())} vertex(es) shared by more than "
-                        f"{MAX_SMOOTH_FACES} faces shaded flat")
+        warnings.append(Diagnostic("geometry.crowded-vertex", f"{int(crowded.sum())} vertex(es) "
+                                   f"shared by more than {MAX_SMOOTH_FACES} faces shaded flat"))
     flat = crowded[group]
     rep = np.where(flat, 1, sizes[group])  # pairs (corner, other corner of its vertex)
     cos_limit = math.cos(min(max(crease_angle, 0.0), math.pi))

@@ -8,6 +8,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from snhc.content.diagnostics import Diagnostic
 from snhc.content.errors import SnhcError
 from snhc.content.hanim.humanoid import (
     declared,
@@ -30,7 +31,7 @@ class Extraction:
 
     body: Body
     mapped: dict[str, str] = field(default_factory=dict)  # source name -> standard name
-    warnings: list[str] = field(default_factory=list)
+    diagnostics: list[Diagnostic] = field(default_factory=list)
     stats: dict[str, float] = field(default_factory=dict)
     sites: list[Site] = field(default_factory=list)
 
@@ -48,11 +49,12 @@ def extract(scene: Scene, name: str | None = None) -> Extraction:
 
 
 def _extract(scene: Scene, name: str | None) -> Extraction:
-    warnings: list[str] = []
+    warnings: list[Diagnostic] = []
     walker = Walker(warnings)
     humanoids = find_humanoids(scene)
     if len(humanoids) > 1:
-        warnings.append(f"{len(humanoids)} humanoids in the file; the first is used")
+        walker.warn("hanim.humanoids", f"{len(humanoids)} humanoids in the file; the first is "
+                                       "used")
     humanoid = humanoids[0] if humanoids else None
     if humanoid is not None:
         m = transform_matrix(humanoid)
@@ -60,20 +62,20 @@ def _extract(scene: Scene, name: str | None) -> Extraction:
     else:
         m, roots = np.eye(4), top_joints(scene)
         if roots:
-            warnings.append("no Humanoid node; using the top-level Joint nodes")
+            walker.warn("hanim.no-humanoid", "no Humanoid node; using the top-level Joint nodes")
     for node in roots:
         walker.visit(node, m, -1, None)
     if not walker.joints:
         raise SnhcError(f"{scene.file}: no H-Anim humanoid (no Humanoid or Joint node) found")
     if sum(1 for j in walker.joints if j.parent < 0) > 1:
-        warnings.append("the skeleton has more than one root joint")
+        walker.warn("hanim.roots", "the skeleton has more than one root joint")
     if "HumanoidRoot" not in {j.name for j in walker.joints}:
-        warnings.append("no HumanoidRoot joint: root translation BAPs have nothing to move")
+        walker.warn("hanim.no-root",
+                    "no HumanoidRoot joint: root translation BAPs have nothing to move")
 
     if walker.skipped.get("Inline"):
-        warnings.append(
-            f"{walker.skipped['Inline']} Inline file(s) not found: their geometry is missing"
-        )
+        walker.warn("hanim.inline-missing", f"{walker.skipped['Inline']} Inline file(s) not "
+                                            "found: their geometry is missing")
     nodes = declared(scene)
     warnings += _unused_nodes(nodes, walker)
     segments = [s for rec in walker.segments for s in rigid_segments(rec)]
@@ -107,15 +109,15 @@ def _extract(scene: Scene, name: str | None) -> Extraction:
     return Extraction(body, dict(walker.mapped), warnings, stats, walker.sites)
 
 
-def _unused_nodes(nodes: dict[str, list[Node]], walker: Walker) -> list[str]:
+def _unused_nodes(nodes: dict[str, list[Node]], walker: Walker) -> list[Diagnostic]:
     """A line per kind for the Joint and Segment nodes outside the humanoid's skeleton."""
     out = []
     for kind, count in (("Joint", len(walker.joints)), ("Segment", len(walker.segments))):
         extra = [n for n in nodes[kind] if id(n) not in walker.found]
         if extra:
             names = ", ".join(label(n) for n in extra[:3])
-            out.append(
+            out.append(Diagnostic(
+                "hanim.unused-nodes",
                 f"{len(extra)} of the file's {len(nodes[kind])} {kind} nodes are outside the "
-                f"humanoid's skeleton and ignored (e.g. {names}); {count} used"
-            )
+                f"humanoid's skeleton and ignored (e.g. {names}); {count} used"))
     return out

@@ -1,8 +1,9 @@
 """Standard names for the joints, segments and sites a file declares, with the report of
-every renaming (`mapped`) and every doubtful name (`warnings`)."""
+every renaming (`mapped`) and every doubtful name (`diagnostics`)."""
 
 from __future__ import annotations
 
+from snhc.content.diagnostics import Diagnostic
 from snhc.content.hanim.nodes import get
 from snhc.content.names import (
     STANDARD_SITES,
@@ -16,8 +17,8 @@ from snhc.content.vrml.scene import Node
 class Namer:
     """Resolves names against content.names; `mapped` holds source name -> standard name."""
 
-    def __init__(self, warnings: list[str]) -> None:
-        self.warnings = warnings
+    def __init__(self, diagnostics: list[Diagnostic]) -> None:
+        self.diagnostics = diagnostics
         self.mapped: dict[str, str] = {}
         self._joint_names: set[str] = set()
 
@@ -36,17 +37,17 @@ class Namer:
                 if source != std:
                     self.mapped[source] = std
                     if source == node.def_name and written and written != source:
-                        self.warnings.append(
-                            f"joint name {written!r} is not standard; "
-                            f"used DEF {node.def_name} → {std}"
-                        )
+                        self._warn("hanim.joint-name", f"joint name {written!r} is not "
+                                   f"standard; used DEF {node.def_name} → {std}")
                 return std, (source if source != std else "")
         raw = written or node.def_name or f"joint{index}"
         if raw in taken:
             raw = f"{raw}_{index}"
-            self.warnings.append(f"duplicate joint name {written!r}; renamed {raw!r}")
+            self._warn("hanim.duplicate-joint", f"duplicate joint name {written!r}; renamed "
+                       f"{raw!r}")
         else:
-            self.warnings.append(f"joint {raw!r} has no standard H-Anim name; kept as written")
+            self._warn("hanim.joint-name",
+                       f"joint {raw!r} has no standard H-Anim name; kept as written")
         return raw, ""
 
     def segment(self, node: Node, joint: str | None, index: int) -> str:
@@ -59,21 +60,23 @@ class Namer:
                 if source != std and source != node.def_name:
                     self.mapped[source] = std
                 if def_std and written and def_std != std and source == written:
-                    self.warnings.append(
-                        f"segment DEF {node.def_name} is named {written!r}; "
-                        f"the name field is used"
-                        + (f" (it hangs from {joint})" if joint is not None else "")
-                    )
+                    self._warn("hanim.segment-name",
+                               f"segment DEF {node.def_name} is named {written!r}; "
+                               f"the name field is used"
+                               + (f" (it hangs from {joint})" if joint is not None else ""))
                 expected = segment_joint(std)
                 if expected and joint is not None and joint != expected:
-                    self.warnings.append(
-                        f"segment {std!r} hangs from {joint!r}; "
-                        f"H-Anim puts it under {expected!r} (bound where the file puts it)"
-                    )
+                    self._warn("hanim.segment-joint",
+                               f"segment {std!r} hangs from {joint!r}; H-Anim puts it under "
+                               f"{expected!r} (bound where the file puts it)")
                 return std
         raw = written or node.def_name or f"segment{index}"
-        self.warnings.append(f"segment {raw!r} has no standard H-Anim name; kept as written")
+        self._warn("hanim.segment-name",
+                   f"segment {raw!r} has no standard H-Anim name; kept as written")
         return raw
+
+    def _warn(self, code: str, message: str) -> None:
+        self.diagnostics.append(Diagnostic(code, message))
 
 
 def site_name(node: Node) -> str:

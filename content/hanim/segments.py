@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from snhc.content import geometry
+from snhc.content.diagnostics import Diagnostic
 from snhc.content.hanim.walk import JointRec, SegmentRec
 from snhc.content.model import Segment
 
@@ -40,7 +41,7 @@ def rigid_segments(rec: SegmentRec) -> list[Segment]:
     return out
 
 
-def placement_warnings(segments: list[Segment], joints: list[JointRec]) -> list[str]:
+def placement_warnings(segments: list[Segment], joints: list[JointRec]) -> list[Diagnostic]:
     """Rigid segments lying far from the joint they move with (a likely authoring error)."""
     pts = [s.positions for s in segments if len(s.positions)]
     if not pts:
@@ -55,8 +56,7 @@ def placement_warnings(segments: list[Segment], joints: list[JointRec]) -> list[
         center = joints[s.joint].center
         gap = float(np.linalg.norm(np.maximum(0, np.maximum(lo - center, center - hi))))
         if gap > limit:
-            out.append(
-                f"segment {s.name!r} lies {gap:.3f} units from its joint "
-                f"{joints[s.joint].name!r} (kept where the file puts it)"
-            )
+            out.append(Diagnostic(
+                "hanim.segment-far", f"segment {s.name!r} lies {gap:.3f} units from its joint "
+                f"{joints[s.joint].name!r} (kept where the file puts it)"))
     return out

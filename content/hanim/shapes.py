@@ -3,13 +3,14 @@
 from __future__ import annotations
 
 from snhc.content import geometry
+from snhc.content.diagnostics import Diagnostic
 from snhc.content.errors import ParseError
 from snhc.content.hanim.nodes import PRIMITIVES, get
 from snhc.content.model import Material
 from snhc.content.vrml.scene import Node
 
 
-def mesh(geom: Node, where: str, warnings: list[str], skipped: dict[str, int],
+def mesh(geom: Node, where: str, warnings: list[Diagnostic], skipped: dict[str, int],
          work: geometry.Work | None = None) -> tuple[geometry.Mesh | None, Node | None]:
     """The mesh of a geometry node and the Coordinate node it indexes (for skinning).
 
@@ -24,7 +25,7 @@ def mesh(geom: Node, where: str, warnings: list[str], skipped: dict[str, int],
             return None, None
         normal = get(geom, "normal", None)
         vectors = get(normal, "vector", None) if normal is not None else None
-        found: list[str] = []
+        found: list[Diagnostic] = []
         try:
             result = geometry.indexed_face_set(
                 points,
@@ -39,12 +40,12 @@ def mesh(geom: Node, where: str, warnings: list[str], skipped: dict[str, int],
             )
         except geometry.WorkLimit as exc:
             raise ParseError(f"IndexedFaceSet: {exc}", *geom.loc) from None
-        warnings += [f"segment {where!r}: {w}" for w in found]
+        warnings += [w.prefixed(f"segment {where!r}: ") for w in found]
         return result, coord
     if kind in PRIMITIVES:
         return primitive(geom), None
     skipped[kind] = skipped.get(kind, 0) + 1
-    message = f"{kind} geometry is not supported; skipped"
+    message = Diagnostic("hanim.unsupported-geometry", f"{kind} geometry is not supported; skipped")
     if message not in warnings:
         warnings.append(message)
     return None, None

@@ -8,6 +8,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from snhc.content import geometry
+from snhc.content.diagnostics import Diagnostic
 from snhc.content.errors import ParseError
 from snhc.content.hanim import shapes
 from snhc.content.hanim.naming import Namer, site_name
@@ -76,9 +77,9 @@ class JointRec:
 class Walker:
     """Collects joints, segments, sites and materials from the nodes it is shown."""
 
-    def __init__(self, warnings: list[str]) -> None:
-        self.warnings = warnings
-        self.namer = Namer(warnings)
+    def __init__(self, diagnostics: list[Diagnostic]) -> None:
+        self.diagnostics = diagnostics
+        self.namer = Namer(diagnostics)
         self.joints: list[JointRec] = []
         self.segments: list[SegmentRec] = []
         self.loose: dict[int, SegmentRec] = {}  # geometry directly under a joint
@@ -100,10 +101,17 @@ class Walker:
     def mapped(self) -> dict[str, str]:
         return self.namer.mapped
 
+    def warn(self, code: str, message: str, *, once: bool = False) -> None:
+        """A warning about the humanoid (`once`: not repeated when it is there already)."""
+        found = Diagnostic(code, message)
+        if not (once and found in self.diagnostics):
+            self.diagnostics.append(found)
+
     # joints, segments, sites ------------------------------------------------------------------
     def joint(self, node: Node, m: np.ndarray, parent: int) -> None:
         if id(node) in self._seen_joints:
-            self.warnings.append(f"joint {label(node)} is USEd twice; the second copy ignored")
+            self.warn("hanim.joint-reused", f"joint {label(node)} is USEd twice; the second "
+                      "copy ignored")
             return
         self._seen_joints.add(id(node))
         self.found.add(id(node))
@@ -148,7 +156,7 @@ class Walker:
             self.joint(node, m, joint)
         elif kind in SEGMENT:
             if seg is not None:
-                self.warnings.append(f"segment {label(node)} nested in a segment")
+                self.warn("hanim.nested-segment", f"segment {label(node)} nested in a segment")
             self.segment(node, m, joint)
         elif kind in SITE:
             m_site = finite(m @ transform_matrix(node), node)
@@ -188,12 +196,11 @@ class Walker:
             return
         if seg is None:
             if joint < 0:
-                message = "geometry outside every joint is bound to the root joint"
-                if message not in self.warnings:
-                    self.warnings.append(message)
+                self.warn("hanim.loose-geometry",
+                          "geometry outside every joint is bound to the root joint", once=True)
             seg = self._loose(max(joint, 0))
         if id(geom) not in self._meshes:  # a USEd geometry is triangulated once
-            self._meshes[id(geom)] = shapes.mesh(geom, seg.name, self.warnings, self.skipped,
+            self._meshes[id(geom)] = shapes.mesh(geom, seg.name, self.diagnostics, self.skipped,
                                                  self.work)
         mesh, coord = self._meshes[id(geom)]
         if mesh is None:
@@ -228,5 +235,6 @@ class Walker:
         if joint not in self.loose:
             name = f"{self.joints[joint].name}_geometry" if self.joints else "geometry"
             self.loose[joint] = SegmentRec(name, joint)
-            self.warnings.append(f"geometry directly under joint outside a Segment → {name!r}")
+            self.warn("hanim.loose-geometry",
+                      f"geometry directly under joint outside a Segment → {name!r}")
         return self.loose[joint]

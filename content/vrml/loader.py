@@ -14,6 +14,7 @@ import zlib
 from contextlib import contextmanager
 from pathlib import Path
 
+from snhc.content.diagnostics import Diagnostic
 from snhc.content.errors import ParseError, SnhcError
 from snhc.content.vrml.lexer import Items, Source, drawing_on
 from snhc.content.vrml.parser import Parser
@@ -64,7 +65,7 @@ def _recursion_room(depth: int):
         sys.setrecursionlimit(old)
 
 
-def read_text(path: Path, max_bytes: int) -> tuple[str, str | None]:
+def read_text(path: Path, max_bytes: int) -> tuple[str, Diagnostic | None]:
     """The decoded text of a file (gunzipped if it is gzip data) and a decoding warning."""
     name = str(path)
     try:
@@ -95,7 +96,7 @@ def gunzip(data: bytes, name: str, max_bytes: int) -> bytes:
     return out
 
 
-def decode(data: bytes, name: str) -> tuple[str, str | None]:
+def decode(data: bytes, name: str) -> tuple[str, Diagnostic | None]:
     """UTF-8 text (UTF-16 with a byte order mark, as some X3D editors write it); text that
     is not valid UTF-8 is read as Latin-1, with a warning."""
     if data[:2] in (b"\xff\xfe", b"\xfe\xff"):
@@ -108,7 +109,9 @@ def decode(data: bytes, name: str) -> tuple[str, str | None]:
     except UnicodeDecodeError as exc:
         line = data.count(b"\n", 0, exc.start) + 1
         column = exc.start - (data.rfind(b"\n", 0, exc.start) + 1) + 1
-        return data.decode("latin-1"), f"{name}:{line}:{column}: not valid UTF-8: read as Latin-1"
+        return data.decode("latin-1"), Diagnostic("vrml.encoding",
+                                                  "not valid UTF-8: read as Latin-1", name, line,
+                                                  column)
 
 
 class Loader:
@@ -122,7 +125,7 @@ class Loader:
         self.budget = Budget(max_nodes)
         self.items = Items()  # values read one by one, over all the model's files
         self.bytes_left = max_bytes  # text read, over all the model's files
-        self.warnings: list[str] = []
+        self.diagnostics: list[Diagnostic] = []
         self.active: list[Path] = []  # files being parsed, to catch include cycles
         self.scenes: dict[Path, Scene] = {}
 
@@ -130,7 +133,7 @@ class Loader:
         text, warning = read_text(path, self.bytes_left)
         self.bytes_left -= len(text)  # a model and its Inline files share max_bytes
         if warning:
-            self.warnings.append(warning)
+            self.diagnostics.append(warning)
         self.active.append(path.resolve())
         try:
             return self.parse_text(text, str(path))
@@ -142,10 +145,10 @@ class Loader:
         with _recursion_room(self.max_depth), drawing_on(self.items):
             try:
                 if _XML_START.match(text) or filename.lower().endswith(".x3d"):
-                    reader = X3DReader(text, filename, self, self.budget, self.warnings,
+                    reader = X3DReader(text, filename, self, self.budget, self.diagnostics,
                                        self.max_depth, max_bytes=self.max_bytes)
                     return reader.parse()
-                parser = Parser(Source(text, filename), self, self.budget, self.warnings,
+                parser = Parser(Source(text, filename), self, self.budget, self.diagnostics,
                                 self.max_depth)
                 return parser.parse()
             except RecursionError:
@@ -173,18 +176,20 @@ class Loader:
         else:
             proto = next(iter(scene.protos.values()), None)
         if proto is None:
-            self._warn(loc, f"EXTERNPROTO: {path.name} has no PROTO {fragment or ''}".rstrip())
+            self._warn(loc, f"EXTERNPROTO: {path.name} has no PROTO {fragment or ''}".rstrip(),
+                       "vrml.externproto")
         return proto
 
     # -- helpers -----------------------------------------------------------------------
 
-    def _warn(self, loc: Loc, message: str) -> None:
-        self.warnings.append(f"{loc[0]}:{loc[1]}:{loc[2]}: {message}")
+    def _warn(self, loc: Loc, message: str, code: str) -> None:
+        self.diagnostics.append(Diagnostic(code, message, *loc))
 
     def _local_file(self, urls: list[str], loc: Loc, what: str) -> tuple[Path, str] | None:
         """The first URL naming an existing file inside the model folder, with its #fragment."""
         if self.root is None:
-            self._warn(loc, f"{what}: no model folder to resolve {urls} in (not loaded)")
+            self._warn(loc, f"{what}: no model folder to resolve {urls} in (not loaded)",
+                       "vrml.not-loaded")
             return None
         # both sides resolved: a model reached through a linked folder finds its own files
         base = os.path.realpath(os.path.dirname(os.path.abspath(loc[0])))
@@ -206,9 +211,10 @@ class Loader:
             else:
                 refused = [r for r in reasons if r.startswith("refused")]
                 if refused:
-                    self._warn(loc, f"{what}: " + "; ".join(refused))
+                    self._warn(loc, f"{what}: " + "; ".join(refused), "vrml.refused-url")
                 return Path(os.path.realpath(joined)), fragment
-        self._warn(loc, f"{what} not loaded: " + ("; ".join(reasons) or "no URL"))
+        self._warn(loc, f"{what} not loaded: " + ("; ".join(reasons) or "no URL"),
+                   "vrml.not-loaded")
         return None
 
     def _inside(self, path: str) -> bool:
@@ -219,14 +225,14 @@ class Loader:
         if path in self.scenes:
             return self.scenes[path]
         if path in self.active:
-            self._warn(loc, f"{path.name} includes itself (cycle): not loaded again")
+            self._warn(loc, f"{path.name} includes itself (cycle): not loaded again", "vrml.cycle")
             return None
         if len(self.scenes) >= MAX_FILES:
             raise ParseError(f"more than {MAX_FILES} external files", *loc)
         try:
             scene = self.load(path)
         except ParseError as exc:
-            self._warn(loc, f"{path.name} not loaded: {exc}")
+            self._warn(loc, f"{path.name} not loaded: {exc}", "vrml.not-loaded")
             scene = None
         if scene is not None:
             self.scenes[path] = scene

@@ -11,6 +11,7 @@ from __future__ import annotations
 import re
 from typing import Protocol
 
+from snhc.content.diagnostics import Diagnostic
 from snhc.content.vrml import fields as F
 from snhc.content.vrml.lexer import PUNCT, Lexer, Source, describe
 from snhc.content.vrml.nodes import vrml97_specs
@@ -53,14 +54,14 @@ class Parser:
         source: Source,
         resolver: Resolver | None,
         budget: Budget,
-        warnings: list[str],
+        diagnostics: list[Diagnostic],
         max_depth: int,
     ) -> None:
         self.src = source
         self.lex = Lexer(source)
         self.resolver = resolver
         self.budget = budget
-        self.warnings = warnings
+        self.diagnostics = diagnostics
         self.max_depth = max_depth
         self.depth = 0
         self.scopes = [Scope()]
@@ -73,7 +74,8 @@ class Parser:
         self._check_header()
         roots = self._statements(end="")
         top = self.scopes[0]
-        return Scene(roots, top.protos, top.routes, self.warnings, self.src.filename, top.defs)
+        return Scene(roots, top.protos, top.routes, self.diagnostics, self.src.filename,
+                     top.defs)
 
     def _check_header(self) -> None:
         text = self.src.text
@@ -87,11 +89,14 @@ class Parser:
             raise self.src.error(f"unsupported encoding {encoding!r} (only utf8)", m.start(3))
         self.x3d_classic = kind == "X3D"
         if kind == "X3D":
-            self.warn("X3D classic encoding: read with the VRML97 grammar", 0)
+            self.warn("X3D classic encoding: read with the VRML97 grammar", 0,
+                      "vrml.x3d-classic")
 
-    def warn(self, message: str, pos: int) -> None:
+    def warn(self, message: str, pos: int, code: str = "vrml.field-values") -> None:
+        """A warning at text offset `pos` (the default code: a field's values, the one kind
+        `fields` reports through this as its callback)."""
         _, line, col = self.src.loc(pos)
-        self.warnings.append(f"{self.src.filename}:{line}:{col}: {message}")
+        self.diagnostics.append(Diagnostic(code, message, self.src.filename, line, col))
 
     # -- statements --------------------------------------------------------------------
 
@@ -141,7 +146,7 @@ class Parser:
             scope = self.scopes[-1]
             used = scope.defs.get(name)
             if used is None:
-                self.warn(f"USE of undefined name {name!r} (ignored)", npos)
+                self.warn(f"USE of undefined name {name!r} (ignored)", npos, "vrml.undefined-use")
             elif scope.encloses(used):
                 raise self.src.error(f"USE {name} inside the {used.type} it names (DEF at line "
                                      f"{used.loc[1]}): a cycle", npos)
@@ -163,7 +168,7 @@ class Parser:
             if not dot or not node or not event:
                 raise self.src.error(f"expected 'node.event' in ROUTE, found {describe(text)}", p)
             if node not in self.scopes[-1].defs:
-                self.warn(f"ROUTE names {node!r}, which is not DEFined", p)
+                self.warn(f"ROUTE names {node!r}, which is not DEFined", p, "vrml.route")
             parts += [node, event]
         from_node, from_field, to_node, to_field = parts
         self.scopes[-1].routes.append(
@@ -187,7 +192,8 @@ class Parser:
         proto = find_proto(self.scopes, type_name)
         spec = proto.spec if proto else self.specs.get(type_name)
         if spec is None:
-            self.warn(f"unknown node type {type_name!r}: fields kept as parsed", pos)
+            self.warn(f"unknown node type {type_name!r}: fields kept as parsed", pos,
+                      "vrml.unknown-node")
             spec = NodeSpec(type_name, {}, {})
         elif type_name == "Script":
             spec = NodeSpec("Script", dict(spec.fields), dict(spec.events))
@@ -235,9 +241,11 @@ class Parser:
                 if not known:
                     node.fields[name] = value
                 elif decl is None:
-                    self.warn(f"unknown field {name!r} in {node.type} (ignored)", pos)
+                    self.warn(f"unknown field {name!r} in {node.type} (ignored)", pos,
+                              "vrml.unknown-field")
                 else:
-                    self.warn(f"event {name!r} of {node.type} given a value (ignored)", pos)
+                    self.warn(f"event {name!r} of {node.type} given a value (ignored)", pos,
+                              "vrml.event-value")
             else:
                 node.fields[name] = self._value(decl.type)
 
@@ -249,14 +257,16 @@ class Parser:
             raise self.src.error("IS outside a PROTO body", tpos)
         iface = proto.spec.lookup(target)
         if iface is None:
-            self.warn(f"IS {target!r}: no such field in PROTO {proto.name}", tpos)
+            self.warn(f"IS {target!r}: no such field in PROTO {proto.name}", tpos, "vrml.is")
             return
         if decl is None:
             if known:
-                self.warn(f"unknown field {name!r} in {node.type} (IS ignored)", pos)
+                self.warn(f"unknown field {name!r} in {node.type} (IS ignored)", pos,
+                          "vrml.unknown-field")
                 return
         elif decl.type != iface.type:
-            self.warn(f"IS {target!r}: {iface.type} mapped to {decl.type} {name!r}", tpos)
+            self.warn(f"IS {target!r}: {iface.type} mapped to {decl.type} {name!r}", tpos,
+                      "vrml.is")
             return
         if iface.kind in ("field", "exposedField") and is_field_target(decl, name):
             node.fields[name] = IsRef(target)
@@ -393,7 +403,7 @@ class Parser:
             scope = self.scopes.pop()
         lex.next()
         if not body:
-            self.warn(f"PROTO {name} has an empty body", pos)
+            self.warn(f"PROTO {name} has an empty body", pos, "vrml.empty-proto")
         proto.body = body
         proto.routes = scope.routes
         self.scopes[-1].protos[name] = proto
@@ -409,7 +419,7 @@ class Parser:
         found = self._resolve_extern(name, urls, loc)
         if found is not None:
             for problem in adopt(proto, found):
-                self.warn(problem, pos)
+                self.warn(problem, pos, "vrml.externproto")
         self.scopes[-1].protos[name] = proto
 
     def _resolve_extern(self, name: str, urls: list[str], loc: Loc) -> ProtoDef | None:
@@ -419,9 +429,8 @@ class Parser:
             if found is not None:
                 return found
         if self.resolver is None:
-            self.warn(
-                f"EXTERNPROTO {name}: no folder to look in; instances have no body", self.lex.pos
-            )
+            self.warn(f"EXTERNPROTO {name}: no folder to look in; instances have no body",
+                      self.lex.pos, "vrml.externproto")
             return None
         return self.resolver.extern_proto([u for u in urls if not u.startswith("#")], loc)
 

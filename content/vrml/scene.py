@@ -6,6 +6,8 @@ from collections.abc import Iterator
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, NamedTuple
 
+from snhc.content.diagnostics import Diagnostic
+
 if TYPE_CHECKING:
     from snhc.content.vrml.protos import ProtoDef
 
@@ -160,7 +162,7 @@ class Scene:
     roots: list[Node]
     protos: dict[str, ProtoDef]
     routes: list[Route]
-    warnings: list[str]
+    diagnostics: list[Diagnostic]  # what the parsers warned about, over the model's files
     file: str
     defs: dict[str, Node] = field(default_factory=dict)  # the file's DEF names
     meta: dict[str, str] = field(default_factory=dict)  # X3D <meta name content>

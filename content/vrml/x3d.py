@@ -13,6 +13,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from xml.parsers import expat
 
+from snhc.content.diagnostics import Diagnostic
 from snhc.content.errors import ParseError
 from snhc.content.vrml import fields as F
 from snhc.content.vrml.entities import EntityGuard
@@ -77,13 +78,14 @@ class _Frame:
 
 class X3DReader:
     def __init__(self, text: str, filename: str, resolver, budget: Budget,
-                 warnings: list[str], max_depth: int, max_bytes: int | None = None) -> None:
+                 diagnostics: list[Diagnostic], max_depth: int,
+                 max_bytes: int | None = None) -> None:
         self.text = text
         self.max_bytes = max_bytes  # the limit on the text after entity expansion
         self.filename = filename
         self.resolver = resolver
         self.budget = budget
-        self.warnings = warnings
+        self.diagnostics = diagnostics
         self.max_depth = max_depth
         self.specs = x3d_specs()
         self.stack: list[_Frame] = []
@@ -111,7 +113,7 @@ class X3DReader:
         if not self.seen_x3d:
             raise ParseError("not an X3D file: no <X3D> root element", self.filename, 1, 1)
         top = self.scopes[0]
-        return Scene(self.roots, top.protos, top.routes, self.warnings, self.filename,
+        return Scene(self.roots, top.protos, top.routes, self.diagnostics, self.filename,
                      top.defs, self.meta)
 
     # -- helpers -----------------------------------------------------------------------
@@ -119,8 +121,8 @@ class X3DReader:
     def _loc(self) -> Loc:
         return (self.filename, self.p.CurrentLineNumber, self.p.CurrentColumnNumber + 1)
 
-    def _warn(self, loc: Loc, message: str) -> None:
-        self.warnings.append(f"{loc[0]}:{loc[1]}:{loc[2]}: {message}")
+    def _warn(self, loc: Loc, message: str, code: str) -> None:
+        self.diagnostics.append(Diagnostic(code, message, *loc))
 
     def _error(self, loc: Loc, message: str) -> ParseError:
         return ParseError(message, loc[0], loc[1], loc[2])
@@ -129,7 +131,8 @@ class X3DReader:
         if ftype in F.NODE_TYPES:
             raise self._error(loc, f"{what}: a node field cannot be given as an attribute")
         try:
-            return F.parse_text(text, ftype, self.filename, lambda m, _p: self._warn(loc, m))
+            return F.parse_text(text, ftype, self.filename,
+                                lambda m, _p: self._warn(loc, m, "vrml.field-values"))
         except ParseError as exc:
             raise self._error(loc, f"{what}: {exc.message}") from None
 
@@ -196,7 +199,7 @@ class X3DReader:
         if use is not None:
             node = self.scopes[-1].defs.get(use)
             if node is None:
-                self._warn(loc, f"USE of undefined name {use!r} (ignored)")
+                self._warn(loc, f"USE of undefined name {use!r} (ignored)", "vrml.undefined-use")
                 return _Frame(tag, loc, skip=True)
             if self.scopes[-1].encloses(node):
                 raise self._error(loc, f"USE {use} inside the {node.type} it names (DEF at "
@@ -207,7 +210,8 @@ class X3DReader:
         self.budget.spend(loc)
         spec = self.specs.get(tag)
         if spec is None:
-            self._warn(loc, f"unknown node type {tag!r}: attributes kept as strings")
+            self._warn(loc, f"unknown node type {tag!r}: attributes kept as strings",
+                       "vrml.unknown-node")
             spec = NodeSpec(tag, {}, {})
         elif tag == "Script":
             spec = NodeSpec(tag, dict(spec.fields), dict(spec.events), spec.container)
@@ -227,7 +231,8 @@ class X3DReader:
             decl = spec.lookup(name)
             if decl is None or decl.kind not in ("field", "exposedField"):
                 if known:
-                    self._warn(loc, f"unknown field {name!r} in {node.type} (ignored)")
+                    self._warn(loc, f"unknown field {name!r} in {node.type} (ignored)",
+                               "vrml.unknown-field")
                 else:
                     node.fields[name] = text
                 continue
@@ -244,22 +249,23 @@ class X3DReader:
         if parent.tag in ("field", "fieldValue"):
             if parent.decl is None or parent.decl.type not in F.NODE_TYPES:
                 self._warn(loc, f"node {node.type} inside a <{parent.tag}> that is not a node "
-                                f"field (ignored)")
+                                f"field (ignored)", "x3d.misplaced")
             else:
                 parent.nodes.append(node)
             return
         if parent.node is None or parent.skip:
-            self._warn(loc, f"node {node.type} inside <{parent.tag}> (ignored)")
+            self._warn(loc, f"node {node.type} inside <{parent.tag}> (ignored)", "x3d.misplaced")
             return
         container = container or "children"
         target = parent.node
         decl = parent.spec.lookup(container) if parent.spec else None
         if decl is None and parent.spec is not None and parent.spec.fields:
             self._warn(loc, f"{target.type} has no field {container!r} for {node.type} "
-                            f"(kept there anyway)")
+                            f"(kept there anyway)", "x3d.container")
         if decl is not None and decl.type == "SFNode":
             if target.fields.get(container) is not None:
-                self._warn(loc, f"{target.type}.{container} given twice: the last one kept")
+                self._warn(loc, f"{target.type}.{container} given twice: the last one kept",
+                           "x3d.container")
             target.fields[container] = node
             return
         value = target.fields.get(container)
@@ -300,7 +306,7 @@ class X3DReader:
             if decl.kind in ("field", "exposedField"):
                 parent.node.fields[decl.name] = decl.default
         else:
-            self._warn(frame.loc, f"<field> inside <{parent.tag}> (ignored)")
+            self._warn(frame.loc, f"<field> inside <{parent.tag}> (ignored)", "x3d.misplaced")
             return
         (target.fields if decl.kind in ("field", "exposedField") else target.events)[
             decl.name] = decl
@@ -317,7 +323,8 @@ class X3DReader:
     def _end_ProtoDeclare(self, frame: _Frame) -> None:
         proto = frame.the_proto()
         if proto.body is None:
-            self._warn(frame.loc, f"ProtoDeclare {proto.name} has no ProtoBody")
+            self._warn(frame.loc, f"ProtoDeclare {proto.name} has no ProtoBody",
+                       "vrml.empty-proto")
             proto.body = []
         self.scopes[-1].protos[proto.name] = proto
 
@@ -361,10 +368,11 @@ class X3DReader:
             found = self.resolver.extern_proto([u for u in urls if not u.startswith("#")],
                                                frame.loc)
         elif found is None:
-            self._warn(frame.loc, f"ExternProtoDeclare {proto.name}: no folder to look in")
+            self._warn(frame.loc, f"ExternProtoDeclare {proto.name}: no folder to look in",
+                       "vrml.externproto")
         if found is not None:
             for problem in adopt(proto, found):
-                self._warn(frame.loc, problem)
+                self._warn(frame.loc, problem, "vrml.externproto")
         self.scopes[-1].protos[proto.name] = proto
 
     def _start_ProtoInstance(self, tag, attrs, loc, parent) -> _Frame:
@@ -373,7 +381,8 @@ class X3DReader:
         name = attrs.get("name", "")
         proto = find_proto(self.scopes, name)
         if proto is None:
-            self._warn(loc, f"ProtoInstance of undeclared PROTO {name!r} (ignored)")
+            self._warn(loc, f"ProtoInstance of undeclared PROTO {name!r} (ignored)",
+                       "vrml.undeclared-proto")
             return _Frame(tag, loc, skip=True)
         self.budget.spend(loc)
         node = Node(name, proto.spec.make_fields(), attrs.get("DEF"), loc, None, proto)
@@ -401,7 +410,8 @@ class X3DReader:
         name = attrs.get("name", "")
         decl = parent.spec.lookup(name)
         if decl is None or decl.kind not in ("field", "exposedField"):
-            self._warn(loc, f"PROTO {parent.node.type} has no field {name!r} (ignored)")
+            self._warn(loc, f"PROTO {parent.node.type} has no field {name!r} (ignored)",
+                       "vrml.unknown-field")
             return _Frame(tag, loc, skip=True)
         if "value" in attrs:
             parent.node.fields[name] = self._value(attrs["value"], decl.type, loc,
@@ -433,9 +443,9 @@ class X3DReader:
         proto = parent.the_proto()
         iface = proto.spec.lookup(proto_field)
         if iface is None:
-            self._warn(loc, f"IS {proto_field!r}: no such field in PROTO {proto.name}")
+            self._warn(loc, f"IS {proto_field!r}: no such field in PROTO {proto.name}", "vrml.is")
         elif decl is not None and decl.type != iface.type:
-            self._warn(loc, f"IS {proto_field!r}: {iface.type} mapped to {decl.type}")
+            self._warn(loc, f"IS {proto_field!r}: {iface.type} mapped to {decl.type}", "vrml.is")
         elif iface.kind in ("field", "exposedField") and is_field_target(decl, node_field):
             owner.the_node().fields[node_field] = IsRef(proto_field)
         return _Frame(tag, loc, skip=True)
@@ -456,6 +466,6 @@ class X3DReader:
             raise self._error(loc, "<ROUTE> needs fromNode, fromField, toNode and toField")
         for name in (parts[0], parts[2]):
             if name not in self.scopes[-1].defs:
-                self._warn(loc, f"ROUTE names {name!r}, which is not DEFined")
+                self._warn(loc, f"ROUTE names {name!r}, which is not DEFined", "vrml.route")
         self.scopes[-1].routes.append(Route(parts[0], parts[1], parts[2], parts[3], loc))
         return _Frame(tag, loc, skip=True)

@@ -21,6 +21,7 @@ from pathlib import Path
 
 import numpy as np
 
+from snhc.content.diagnostics import Diagnostic
 from snhc.content.errors import ParseError, SourceError
 
 _CHANNELS = {f"{a}{kind}" for a in "XYZ" for kind in ("position", "rotation")}
@@ -47,7 +48,7 @@ class Bvh:
     frame_time: float  # seconds
     motion: np.ndarray  # (F, C) float64, one column per channel, degrees / file units
     source: str = ""
-    warnings: list[str] = field(default_factory=list)
+    diagnostics: list[Diagnostic] = field(default_factory=list)
 
     @property
     def fps(self) -> float:
@@ -246,7 +247,9 @@ def parse_bvh(text: str, source: str = "<bvh>") -> Bvh:
     rows = _motion_rows(lines, motion_at + 3, columns, source)
     bvh = Bvh(joints, frame_time, rows, source=source)
     if declared != len(rows):
-        bvh.warnings.append(f"{source}: Frames says {declared}, the file has {len(rows)}")
+        bvh.diagnostics.append(Diagnostic("bvh.frame-count",
+                                          f"Frames says {declared}, the file has {len(rows)}",
+                                          source))
     if not len(rows):
         raise ParseError("the motion has no frames", source, motion_at + 2, 1)
     return bvh

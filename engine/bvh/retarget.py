@@ -19,7 +19,9 @@ from pathlib import Path
 import numpy as np
 
 from snhc.content.bap import BAPS, NUM_BAPS, BapClip
+from snhc.content.diagnostics import Diagnostic
 from snhc.content.errors import ConfigError, SnhcError
+from snhc.content.load import LoadedBody, load_body
 from snhc.content.model import Body
 from snhc.engine.bvh import rotations as rot
 from snhc.engine.bvh.names import NECK, SPINE, map_names
@@ -49,19 +51,24 @@ class Retargeted:
             text += f"; left out {len(self.left_out)}: {', '.join(self.left_out)}"
         return text
 
+    def note(self) -> Diagnostic:
+        """The report as the clip's "bvh.mapping" note."""
+        return Diagnostic("bvh.mapping", self.report(), self.clip.source, severity="note")
+
 
 def import_bvh(path: str | Path, body: Body | str | Path | None = None,
                fps: float | None = None,
                progress: Callable[[int], None] | None = None) -> BapClip:
-    """A .bvh file retargeted onto `body` (default: the built-in avatar) as a BapClip at the
-    file's frame rate, or resampled to `fps` (slerp). The mapping report is in clip.warnings;
-    `progress(n)` is called after each block of n frames."""
-    if not isinstance(body, Body):
-        from snhc.content.load import load_body
-
-        body, _ = load_body(body)
-    result = retarget(read_bvh(path), body, fps, progress=progress)
-    result.clip.warnings.append(result.report())
+    """A .bvh file retargeted onto `body` (default: the built-in avatar; a spec is loaded with
+    `load_body`) as a BapClip at the file's frame rate, or resampled to `fps` (slerp).
+    clip.diagnostics holds the file's warnings, the body's when it was loaded here, and last
+    the "bvh.mapping" note (what was mapped, what left out); `progress(n)` is called after
+    each block of n frames."""
+    loaded = body if isinstance(body, Body) else load_body(body)
+    result = retarget(read_bvh(path), loaded, fps, progress=progress)
+    if isinstance(loaded, LoadedBody) and loaded is not body:  # loaded here: say what it said
+        result.clip.diagnostics[:0] = loaded.diagnostics
+    result.clip.diagnostics.append(result.note())
     return result.clip
 
 
@@ -101,7 +108,7 @@ def retarget(bvh: Bvh, body: Body, fps: float | None = None,
     mask[np.array(written + list(_TRANSLATION), dtype=np.intp) - 1] = True
     clip = BapClip("3.1", Path(bvh.source).stem or "bvh", rate, values,
                    np.broadcast_to(mask, (frames, NUM_BAPS)).copy(), np.arange(frames),
-                   186, source=bvh.source, warnings=list(bvh.warnings))
+                   186, source=bvh.source, diagnostics=list(bvh.diagnostics))
     mapped = {bvh.names[b]: graph.names[j] for j, b in sorted(assign.items(), key=lambda x: x[1])}
     return Retargeted(clip, names.family, mapped, names.left_out + left_out)
 

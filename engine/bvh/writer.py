@@ -34,7 +34,10 @@ CHUNK = 1024  # frames per block: bounds memory on long clips and paces the prog
 
 def write_bvh(clip: BapClip, body: Body, out: str | Path,
               progress: Callable[[int], None] | None = None) -> Path:
-    """Write the clip on the body to `out` (.bvh); `progress(n)` after each block of frames."""
+    """Write the clip on the body to `out` (.bvh: another suffix is refused before the work);
+    `progress(n)` after each block of frames."""
+    if Path(out).suffix.lower() != ".bvh":
+        raise OutputError(f"{out}: a BVH file ends with .bvh (glTF is export_gltf's)")
     where = clip.source or clip.name or "clip"
     if clip.num_frames == 0:
         raise SnhcError(f"{where}: the animation has no frames")

@@ -13,7 +13,7 @@ from typing import Any
 import numpy as np
 
 from snhc.content.bap import BapClip
-from snhc.content.errors import SnhcError
+from snhc.content.errors import OutputError, SnhcError
 from snhc.content.model import Body
 from snhc.engine.gltf.animation import add_animation
 from snhc.engine.gltf.buffer import BufferBuilder, write_gltf
@@ -24,7 +24,9 @@ from snhc.engine.pose import JointGraph
 def export_gltf(clip: BapClip, body: Body, out: str | Path,
                 progress: Callable[[int], None] | None = None) -> list[Path]:
     """Write the clip on the body to OUT.glb, or OUT.gltf + OUT.bin. `progress(n)` is called as
-    frames are posed. Returns the paths written."""
+    frames are posed. Another suffix is refused before the work. Returns the paths written."""
+    if Path(out).suffix.lower() not in (".glb", ".gltf"):
+        raise OutputError(f"{out}: a glTF file ends with .glb or .gltf (BVH is export_bvh's)")
     if clip.num_frames == 0:
         raise SnhcError(f"{clip.source or clip.name or 'clip'}: the animation has no frames")
     if not clip.fps > 0:

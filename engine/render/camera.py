@@ -13,6 +13,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from snhc.content.errors import ConfigError
+
 # Presets: (yaw, pitch) in radians. Yaw turns the camera about +Y, from +Z toward +X.
 PRESETS: dict[str, tuple[float, float]] = {
     "front": (0.0, 0.0),
@@ -20,6 +22,13 @@ PRESETS: dict[str, tuple[float, float]] = {
     "three-quarter": (math.radians(35.0), math.radians(15.0)),
 }
 MAX_PITCH = math.radians(89.0)
+
+
+def check_camera(name: object) -> str:
+    """`name` if it is a preset; a ConfigError (a ValueError) that lists them if not."""
+    if not isinstance(name, str) or name not in PRESETS:
+        raise ConfigError(f"camera {name!r} is not a preset: {', '.join(PRESETS)}")
+    return name
 
 
 @dataclass
@@ -38,9 +47,7 @@ class Camera:
     ) -> Camera:
         """A camera from preset `name` that frames the box `bounds` ((2, 3) min, max); with
         `points` ((K, 3), inside `bounds`), close enough that just those stay in view."""
-        if name not in PRESETS:
-            raise ValueError(f"unknown camera preset {name!r}; choose from {sorted(PRESETS)}")
-        yaw, pitch = PRESETS[name]
+        yaw, pitch = PRESETS[check_camera(name)]
         lo, hi = np.asarray(bounds, dtype=np.float64)
         cam = cls(target=(lo + hi) / 2, distance=1.0, yaw=yaw, pitch=pitch, aspect=aspect)
         cam.frame(bounds, margin, points=points)

@@ -17,6 +17,7 @@ from snhc.content.model import Body
 from snhc.engine.render.camera import Camera
 from snhc.engine.render.mesh import MATERIAL_TEXELS, VERTEX_ATTRIBUTES, VERTEX_FORMAT, mesh_data
 from snhc.engine.render.shaders import program, uniform
+from snhc.engine.render.size import check_size
 
 if TYPE_CHECKING:
     from snhc.engine.render.text import TextOverlay
@@ -116,7 +117,7 @@ class Renderer:
         self.lights: list[tuple[np.ndarray, np.ndarray]] = []
         self.set_lights(DEFAULT_LIGHTS)
         self.size = (0, 0)
-        self.resize(size)
+        self.resize(check_size(size))  # a window resized later may go below the minimum
 
     # -- setup -------------------------------------------------------------------------------
     def resize(self, size: tuple[int, int]) -> None:

@@ -9,10 +9,14 @@ from __future__ import annotations
 from collections.abc import Callable
 from importlib.metadata import EntryPoint, entry_points
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from snhc.content.errors import SourceError
 from snhc.engine.sources.base import AnimationSource, Sampler
 from snhc.engine.sources.live import LiveFrame, LiveSampler, LiveSource
+
+if TYPE_CHECKING:
+    from snhc.content.model import Body
 
 GROUP = "snhc.sources"
 
@@ -40,8 +44,15 @@ def source_class(name: str) -> type[AnimationSource]:
     return cls
 
 
-def open_source(spec: str | Path) -> AnimationSource:
-    """Open `FILE.bap` (the `bap` plugin) or `NAME:ARG` / `NAME:` (plugin NAME, given ARG)."""
+def open_source(spec: str | Path, *, body: Body | str | Path | None = None,
+                unit: str = "standard", layout: str = "standard", lenient: bool = False,
+                fps: float | None = None) -> AnimationSource:
+    """The one source opener: `NAME:ARG` / `NAME:` is plugin NAME given ARG (`tracker:0`);
+    anything else (`bap:FILE` too) is a motion file opened by `engine.motion.open_motion` with
+    the reading options and `body` (what a .bvh is retargeted onto), as a `BapFileSource`."""
+    from snhc.engine.motion import open_motion
+    from snhc.engine.sources.bapfile import BapFileSource
+
     text = str(spec)
     name, sep, arg = text.partition(":")
     plugins = available_sources()
@@ -55,5 +66,5 @@ def open_source(spec: str | Path) -> AnimationSource:
             hint = (f" (nor a source plugin {name!r}; registered: "
                     f"{', '.join(sorted(plugins)) or 'none'})")
         raise SourceError(f"{path}: no such animation file{hint}")
-    bap: Callable[[Path], AnimationSource] = source_class("bap")
-    return bap(path)
+    clip = open_motion(path, body=body, unit=unit, layout=layout, lenient=lenient, fps=fps)
+    return BapFileSource(path, clip=clip)

@@ -1,4 +1,5 @@
-"""A `.bap` file as an animation source (the `bap` plugin of the `snhc.sources` group)."""
+"""A clip as an animation source (the `bap` plugin of the `snhc.sources` group): a `.bap` file,
+or any motion `engine.motion.open_motion` reads into a clip (a .bvh retargeted onto a body)."""
 
 from __future__ import annotations
 
@@ -16,13 +17,16 @@ class BapFileSource(AnimationSource):
     """Reads the file once; each `bind(graph)` precomputes that body's per-frame rotations."""
 
     def __init__(self, path: str | Path | None = None, *, clip: BapClip | None = None) -> None:
-        from snhc.content.bap import read_bap
-
+        """The clip given, or the one `open_motion(path)` reads (default reading options; a
+        .bvh onto the built-in avatar): `engine.sources.open_source` takes options."""
         if clip is None:
             if path is None:
                 raise TypeError("BapFileSource needs a path or a clip")
-            clip = read_bap(path)
+            from snhc.engine.motion import open_motion
+
+            clip = open_motion(path)
         self.clip = clip
+        self.diagnostics = tuple(clip.diagnostics)
         self.path = Path(path) if path is not None else None
         self.name = self.path.name if self.path is not None else (clip.name or "clip")
         self.fps = float(clip.fps)

@@ -18,6 +18,7 @@ import numpy as np
 import numpy.typing as npt
 
 if TYPE_CHECKING:  # the pose layer is only needed for the annotations
+    from snhc.content.diagnostics import Diagnostic
     from snhc.engine.pose import JointGraph, Pose
 
 Times = npt.NDArray[np.floating]  # (N,) clip times in seconds
@@ -43,6 +44,7 @@ class AnimationSource(ABC):
     name: str  # shown on screen: a file name, "camera 0", ...
     fps: float
     duration: float | None  # seconds (frames / fps); None for a live source
+    diagnostics: tuple[Diagnostic, ...] = ()  # what opening it found (a file's warnings)
 
     @abstractmethod
     def bind(self, graph: JointGraph) -> Sampler:

@@ -30,7 +30,7 @@ def test_points_beyond_float32_are_named(tmp_path):
     path.write_text(HEAD + humanoid(SHAPE % ("", TRIANGLE + ", 1e300 0 0", "0 1 2 -1 0 3 2 -1")))
     conv = convert(path)
     assert any(w.startswith(f"{path}:") and "1 point(s) beyond the float32" in w
-               for w in conv.warnings), conv.warnings
+               for w in map(str, conv.diagnostics)), conv.diagnostics
     assert conv.stats["triangles"] == 1
 
 
@@ -42,7 +42,7 @@ def test_materials_are_clamped_with_a_warning(tmp_path):
     m = conv.body.materials[0]
     assert (m.diffuse, m.shininess, m.transparency, m.ambient_intensity) == \
         ((1.0, 0.0, 0.5), 0.0, 1.0, 1.0)
-    assert any("diffuse 1e+300 -5 0.5" in w and "clamped" in w for w in conv.warnings)
+    assert any("diffuse 1e+300 -5 0.5" in w and "clamped" in w for w in map(str, conv.diagnostics))
 
 
 def test_escapes_are_stored_escaped(tmp_path):
@@ -67,7 +67,7 @@ def test_a_finger_centre_by_the_head_is_named_and_fitted(data_file, converted, t
     path = tmp_path / "sphereman_far_finger.wrl"
     path.write_text(text.replace(INDEX1, INDEX1.rstrip("\n") + " center 0 0.65 0\n"))
     conv = convert(path)
-    [warning] = [w for w in conv.warnings if "centre" in w]
+    [warning] = [w for w in map(str, conv.diagnostics) if "centre" in w]
     assert warning.startswith("joint 'l_index1': centre 0.559 units from its parent")
     fitted = convert(path, fit_centres=True)
     real = converted(SPHEREMAN).body
@@ -80,5 +80,5 @@ def test_a_finger_centre_by_the_head_is_named_and_fitted(data_file, converted, t
 def test_body_option_reads_gzipped_x3d_as_a_model(data_file, tmp_path, suffix):
     path = tmp_path / f"boxman{suffix}"
     path.write_bytes(gzip.compress(data_file("x3d/BoxMan.x3d").read_bytes()))
-    body, _ = load_body(path)
-    assert len(body.joints) > 10
+    body = load_body(path)
+    assert len(body.joints) > 10 and body.source == path

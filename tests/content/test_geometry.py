@@ -10,6 +10,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from snhc.content import geometry as g
+from snhc.content.diagnostics import Diagnostic
 
 # A unit cube: 8 corners, 6 quads wound counter-clockwise seen from outside.
 CUBE = np.array([[x, y, z] for x in (0, 1) for y in (0, 1) for z in (0, 1)], float)
@@ -146,14 +147,14 @@ def test_explicit_normals_are_kept():
 
 
 def test_bad_faces_are_skipped_with_a_warning():
-    warnings: list[str] = []
+    warnings: list[Diagnostic] = []
     quad = np.array([[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0]], float)
     mesh = g.indexed_face_set(quad, [0, 1, -1, 0, 1, 9, -1, 0, 1, 2], warnings=warnings)
     assert mesh.num_triangles == 1  # the last face has no trailing -1 and still counts
-    assert any("skipped" in w for w in warnings)
+    assert any("skipped" in w.message for w in warnings)
     mesh = g.indexed_face_set(quad, [0, 1, 1, -1], warnings=warnings)
     assert mesh.num_triangles == 0
-    assert any("degenerate" in w for w in warnings)
+    assert any("degenerate" in w.message for w in warnings)
 
 
 def test_a_star_of_256_corners_is_ear_clipped_and_a_bigger_polygon_is_fanned():
@@ -163,20 +164,20 @@ def test_a_star_of_256_corners_is_ear_clipped_and_a_bigger_polygon_is_fanned():
         return np.c_[r * np.cos(ang), r * np.sin(ang), np.zeros(n)]
 
     exact = 0.5 * 0.5 * 1.0 * math.sin(2 * math.pi / 256) * 256  # 256 triangles (centre, a, b)
-    warnings: list[str] = []
+    warnings: list[Diagnostic] = []
     mesh = g.indexed_face_set(star(256), [*range(256), -1], warnings=warnings)
     assert mesh.num_triangles == 254 and not warnings
     assert _area(mesh.positions, mesh.triangles) == pytest.approx(exact)
     big = g.indexed_face_set(star(258), [*range(258), -1], warnings=warnings)
     assert big.num_triangles > 200  # fanned from corner 0: some slivers are dropped
-    assert warnings == ["1 polygon(s) of more than 256 vertices fanned from their first vertex "
-                        "(taken as convex)"]
+    assert [w.message for w in warnings] == [
+        "1 polygon(s) of more than 256 vertices fanned from their first vertex (taken as convex)"]
 
 
 def test_a_convex_polygon_of_any_size_is_fanned_in_bulk_without_a_warning():
     ang = np.linspace(0, 2 * math.pi, 1000, endpoint=False)
     circle = np.c_[np.cos(ang), np.sin(ang), np.zeros(1000)]
-    warnings: list[str] = []
+    warnings: list[Diagnostic] = []
     work = g.Work(limit=0)  # nothing to ear clip
     mesh = g.indexed_face_set(circle, [*range(1000), -1], warnings=warnings, work=work)
     assert mesh.num_triangles == 998 and not warnings
@@ -191,9 +192,10 @@ def test_a_vertex_shared_by_too_many_faces_is_shaded_flat():
     pts = np.r_[[[0, 0, 0]], np.c_[np.cos(ang), np.sin(ang), 0.2 * np.sin(5 * ang)]]
     ring = 1 + np.arange(n)
     index = np.c_[np.zeros(n, int), ring, 1 + ring % n, -np.ones(n, int)].ravel()
-    warnings: list[str] = []
+    warnings: list[Diagnostic] = []
     mesh = g.indexed_face_set(pts, index, crease_angle=math.pi, warnings=warnings)
-    assert warnings == ["1 vertex(es) shared by more than 256 faces shaded flat"]
+    assert [w.message for w in warnings] == [
+        "1 vertex(es) shared by more than 256 faces shaded flat"]
     hub = np.flatnonzero(mesh.source == 0)
     assert len(hub) > 100  # split by face normal (faces with equal normals share one)
     for t in range(mesh.num_triangles):

@@ -72,7 +72,7 @@ def test_dilbert_declares_79_joints_but_its_humanoid_uses_17(model):
     conv = model(FW + "dilbert_005.wrl")
     assert conv.stats["joint_nodes"] == 79 and conv.stats["segment_nodes"] == 79
     assert conv.stats["joints"] == 17 and conv.stats["segments"] == 15
-    assert any("62 of the file's 79 Joint nodes" in w for w in conv.warnings)
+    assert any("62 of the file's 79 Joint nodes" in w for w in map(str, conv.diagnostics))
     assert "vl4" not in {j.name for j in conv.body.joints}
     # `center 0.00 1.4598 0` on hanim_skullbase, which hangs from vc7 in this file
     skull = _joint(conv.body, "skullbase")
@@ -101,7 +101,7 @@ def test_nancy_centres_parents_and_the_misnamed_segment(model):
     names = {s.name for s in body.segments}
     assert "l1" in names and "c7" not in names
     assert body.joints[_segment(body, "l1").joint].name == "vl1"
-    assert any("hanim_c7" in w and "'l1'" in w for w in model(NANCY).warnings)
+    assert any("hanim_c7" in w and "'l1'" in w for w in map(str, model(NANCY).diagnostics))
 
 
 def test_nancy_pelvis_bounds_are_the_files_coordinates(model):
@@ -135,7 +135,7 @@ def test_nancy_native_tags_arm_follows_its_adjust_transform(model):
     moved = _segment(x3d.body, "l_upperarm").positions.astype(float)
     shift = np.array([0.167, 1.36, -0.0518]) - np.array([0, 0.0004203, -0.01665])
     assert np.allclose(moved - vrml, shift, atol=1e-6)
-    assert any("'l_upperarm' lies" in w for w in x3d.warnings)
+    assert any("'l_upperarm' lies" in w for w in map(str, x3d.diagnostics))
     # and the VRML arm is the file's points turned by 0.119 rad about x through the center
     c, angle = np.array([0.182, 1.22, -0.047]), 0.119
     rx = np.array(
@@ -176,7 +176,7 @@ def test_inline_only_models_keep_their_empty_segments(model):
     # shipped: the segments exist (bound to their joints) with no triangles, and it is said.
     conv = model(FW + "surprise.wrl")
     assert conv.stats["vertices"] == 0 and len(conv.body.segments) == 17
-    assert any("17 Inline file(s) not found" in w for w in conv.warnings)
+    assert any("17 Inline file(s) not found" in w for w in map(str, conv.diagnostics))
     assert np.allclose(_joint(conv.body, "vc4").center, [0.000008, 1.089373, 1.362155])
 
 
@@ -294,11 +294,12 @@ def test_small_file_names_binding_and_loose_geometry():
         "hanim_sacroiliac": "sacroiliac",  # no name field: the DEF name is used
         "l_upperleg": "l_thigh",
     }
-    assert any("'tail'" in w and "no standard" in w for w in conv.warnings)
-    assert any("no Humanoid node" in w for w in conv.warnings)
+    assert any("'tail'" in w and "no standard" in w for w in map(str, conv.diagnostics))
+    assert any("no Humanoid node" in w for w in map(str, conv.diagnostics))
     thigh = _segment(body, "l_thigh")
     assert body.joints[thigh.joint].name == "sacroiliac"  # bound where the file puts it
-    assert any("'l_thigh' hangs from 'sacroiliac'" in w and "'l_hip'" in w for w in conv.warnings)
+    assert any("'l_thigh' hangs from 'sacroiliac'" in w and "'l_hip'" in w
+               for w in map(str, conv.diagnostics))
     assert len(thigh.triangles) == 4  # the concave L hexagon
     assert np.allclose(thigh.positions[:, 1].min(), 2.0)
     loose = _segment(body, "sacroiliac_geometry")  # the Box directly under the joint

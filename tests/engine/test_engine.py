@@ -150,7 +150,7 @@ def test_the_player_path_never_imports_torch(data_file):
         "import snhc.tools.commands.play, snhc.tools.commands.demo\n"
         "from snhc.engine.headless import build_engine\n"
         f"engine, _ = build_engine({str(data_file('bap/epfl_1998/applause.bap'))!r}, "
-        f"{str(data_file('vrml/nancy_3name3d_v1.2b.wrl'))!r}, (64, 48), 'front', quiet=True)\n"
+        f"{str(data_file('vrml/nancy_3name3d_v1.2b.wrl'))!r}, (64, 48), 'front')\n"
         "assert engine.render_frame(0).std() > 0\n"
         "assert 'torch' not in sys.modules, 'torch imported'\n"
         "assert 'pyglet' not in sys.modules, 'pyglet imported without --audio'\n"

@@ -16,7 +16,7 @@ import pytest
 from pythonosc.dispatcher import Dispatcher
 from pythonosc.osc_server import BlockingOSCUDPServer
 
-from snhc.api import import_bvh, load_body, read_bap
+from snhc import import_bvh, load_body, read_bap
 from snhc.content.bap import write_bap
 from snhc.content.errors import ConfigError
 from snhc.engine.pose import ClipBinding, JointGraph, forward_kinematics, rest_pose
@@ -66,8 +66,8 @@ def test_targets():
 
 
 def test_nancy_bones_stand_in_for_the_ones_she_lacks(data_file):
-    with pytest.warns(UserWarning):
-        body = load_body(data_file("vrml/nancy_3name3d_v1.2b.wrl"))
+    body = load_body(data_file("vrml/nancy_3name3d_v1.2b.wrl"))
+    assert [d.code for d in body.diagnostics] == ["hanim.segment-name"]  # returned, not warned
     bones = BoneMap.for_graph(JointGraph.from_body(body))
     names = list(bones.names)
     assert {"Hips", "Spine", "Neck", "Head", "LeftUpperArm", "RightLowerLeg"} <= set(names)

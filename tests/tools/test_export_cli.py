@@ -36,7 +36,7 @@ def test_bap_to_glb_on_nancy(tmp_path, applause, data_file, capsys):
     assert (magic, version, length) == (b"glTF", 2, out.stat().st_size)
     size, _ = struct.unpack("<II", out.read_bytes()[12:20])
     doc = json.loads(out.read_bytes()[20:20 + size])
-    body, _ = load_body(nancy)
+    body = load_body(nancy)
     assert [n["name"] for n in doc["nodes"][:17]] == [j.name for j in body.joints]
 
 
@@ -132,7 +132,7 @@ def test_bad_input_is_one_line(tmp_path, applause, capsys):
     assert main(["export", str(broken), "-o", str(tmp_path / "x.glb")]) == 1
     assert str(broken) in one_error_line(capsys)
     assert main(["export", applause, "--fps", "10", "-o", str(tmp_path / "x.glb")]) == 1
-    assert "--fps applies to .bvh -> .bap only" in one_error_line(capsys)
+    assert "fps=10 does not apply to a .bap file" in one_error_line(capsys)
     blocker = tmp_path / "file"
     blocker.write_text("")
     assert main(["export", applause, "-o", str(blocker / "x.bvh")]) == 1

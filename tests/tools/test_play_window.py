@@ -108,7 +108,7 @@ def test_mouse_drag_orbits_and_the_wheel_zooms_in_the_real_window(tmp_path, data
     assert math.remainder(yaw - 0.0, 360) == pytest.approx(-45.0, abs=0.1)
     assert pitch == pytest.approx(22.5, abs=0.1)
     engine = Engine()  # the distance the window framed Nancy at on load, without GL
-    engine.add_lineup(load_body(nancy)[0], [(open_source(applause), 0.0)])
+    engine.add_lineup(load_body(nancy), [(open_source(applause), 0.0)])
     points = engine.view_points()
     box = [points.min(axis=0), points.max(axis=0)]
     framed = Camera.preset("front", box, 480 / 360, points=points).distance
@@ -144,7 +144,7 @@ def produce():  # a head that nods: BAP 50 skullbase_tilt, +-20 degrees
         src.push(k, values, mask); k += 1; time.sleep(0.01)
 
 threading.Thread(target=produce, daemon=True).start()
-body, _ = load_body(sys.argv[1])
+body = load_body(sys.argv[1])
 player = play_window(src, body, size=(320, 240), screenshot=sys.argv[2], screenshot_frame=5,
                      quit_after=1.5, report=False)
 stop.set()

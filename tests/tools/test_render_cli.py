@@ -235,10 +235,9 @@ def test_frames_and_png_names_are_the_files_frame_numbers(tmp_path, applause, na
                                                         "frame_00640.png"]
     assert main(["render", str(tracked), "--out", "x.gif", "--frames", "0:2"]) == 1
     assert "outside the clip's frames 639:698" in capsys.readouterr().err
-    from snhc.api import render  # the Python API numbers frames the same way
+    from snhc import render  # the Python API numbers frames the same way
 
-    with pytest.warns(UserWarning):  # Nancy's converter notes
-        render(read_bap(tracked), nancy, f"{tmp_path / 'api'}/", size=(64, 48),
-               frames=range(639, 641))
+    render(read_bap(tracked), nancy, f"{tmp_path / 'api'}/", size=(64, 48),
+           frames=range(639, 641))
     assert sorted(p.name for p in (tmp_path / "api").iterdir()) == ["frame_00639.png",
                                                                    "frame_00640.png"]

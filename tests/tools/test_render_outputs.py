@@ -26,7 +26,7 @@ def empty_body(tmp_path):
     from snhc.content.model import Body
     from snhc.content.pack import save_pack
 
-    avatar, _ = load_body(None)
+    avatar = load_body(None)
     return str(save_pack(Body("no-mesh", avatar.joints, [], avatar.materials), tmp_path / "p"))
 
 
@@ -148,16 +148,15 @@ def test_two_frames_of_a_300000_frame_clip_pose_only_what_they_need(tmp_path, ap
     (2.9 GB for the 296-BAP table the binding used to build)."""
     import tracemalloc
 
-    from snhc.api import load_body, render
-    from snhc.content.bap import BapClip, read_bap
+    from snhc import load_body, read_bap, render
+    from snhc.content.bap import BapClip
 
     frames = 300_000
     one = read_bap(applause)
     row = one.values[20]  # a real pose, held: the clip costs no memory of its own
     clip = BapClip("3.1", "long", 30.0, np.broadcast_to(row, (frames, row.size)),
                    np.broadcast_to(one.masks[20], (frames, row.size)), np.arange(frames), 186)
-    with pytest.warns(UserWarning):  # Nancy's converter notes
-        body = load_body(nancy)
+    body = load_body(nancy)
     tracemalloc.start()
     render(clip, body, f"{tmp_path / 'two'}/", size=(64, 48), frames=range(0, 2))
     peak = tracemalloc.get_traced_memory()[1]
@@ -172,7 +171,7 @@ import resource, sys
 from pathlib import Path
 from snhc.engine.headless import build_engine, render_frames
 long, body, out = sys.argv[1:4]
-engine, _ = build_engine(long, body, (96, 72), "front", quiet=True)
+engine, _ = build_engine(long, body, (96, 72), "front")
 drawn = [engine.render_frame(k) for k in range(0, 59, 6)]
 engine.render_frame = lambda k: drawn[k % len(drawn)]
 before = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss

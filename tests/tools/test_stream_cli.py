@@ -87,7 +87,8 @@ def test_loop_goes_on_until_interrupted(tmp_path, receiver):
 @pytest.mark.parametrize(("argv", "words"), [
     (["stream", "missing.bvh", "--vmc", "127.0.0.1:39539"], "missing.bvh"),
     (["stream", "x.bap", "--vmc", "127.0.0.1:port"], "is not a number"),
-    (["stream", "x.bap", "--vmc", "127.0.0.1:39539", "--fps", "10"], "--fps resamples a .bvh"),
+    (["stream", "x.bap", "--vmc", "127.0.0.1:39539", "--fps", "10"],
+         "fps=10 does not apply to a .bap file"),
 ])
 def test_bad_input_is_one_line(tmp_path, capsys, argv, words, monkeypatch):
     monkeypatch.chdir(tmp_path)

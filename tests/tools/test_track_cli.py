@@ -63,7 +63,7 @@ def test_track_writes_a_bap_and_a_debug_video(data_file, tmp_path, capsys):
     assert not list(tmp_path.glob("*.partial.*"))
     assert "ms per frame: capture" in done.stdout and "moments" in done.stdout
     clip = read_bap(out)
-    assert clip.fps == 15 and clip.nbaps == 186 and not clip.warnings
+    assert clip.fps == 15 and clip.nbaps == 186 and not clip.diagnostics
     assert 637 <= clip.frame_numbers[0] <= 641 and clip.frame_numbers[-1] == 900
     assert clip.masks[:, 47:49].all() and not clip.masks[:, :47].any()
     import cv2

@@ -113,7 +113,7 @@ def test_the_player_passes_b_and_the_status_to_its_sources():
     from snhc.content.load import load_body
 
     engine = Engine()
-    body, _ = load_body(None)
+    body = load_body(None)
     probe = Probe(fps=15.0, name="probe")
     engine.add_lineup(body, [(probe, 0.0)])
     player = Player(engine, engine.make_clock(), "probe")

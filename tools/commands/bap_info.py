@@ -11,7 +11,6 @@ Example: snhc bap-info ../shared/data/bap/vreng_2020/sit.bap --unit vreng --layo
 from __future__ import annotations
 
 import argparse
-import logging
 
 import numpy as np
 
@@ -24,7 +23,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("file", help="the .bap file")
     parser.add_argument("--lenient", action="store_true",
                         help="skip malformed frames (with a warning) instead of failing")
-    add_reading_arguments(parser)
+    add_reading_arguments(parser, fps=False)
 
 
 def describe(clip: BapClip) -> list[str]:
@@ -56,7 +55,6 @@ def describe(clip: BapClip) -> list[str]:
 
 
 def run(args: argparse.Namespace) -> int:
-    logging.getLogger("snhc.bap").setLevel(logging.ERROR)  # warnings are listed below instead
     options = reading(args)
     failed = None
     try:
@@ -68,7 +66,7 @@ def run(args: argparse.Namespace) -> int:
             raise
         print(f"error: {exc}\n(the file is described from a lenient read)")
     print("\n".join(describe(clip)))
-    print("  problems:" + ("" if clip.warnings else " none"))
-    for warning in clip.warnings:
-        print(f"    - {warning}")
+    print("  problems:" + ("" if clip.diagnostics else " none"))
+    for found in clip.diagnostics:  # about this one file: its name is the report's first line
+        print(f"    - {found.message}")
     return 1 if failed else 0

@@ -70,12 +70,13 @@ def _summary(conv, verbose: bool) -> list[str]:
     if conv.mapped:
         lines.append(f"  mapped names ({len(conv.mapped)}):")
         lines += [f"    {src} -> {std}" for src, std in sorted(conv.mapped.items())]
-    if conv.warnings:
-        lines.append(f"  warnings ({len(conv.warnings)}):")
-        shown = conv.warnings if verbose else conv.warnings[:_SHOWN]
+    found = conv.diagnostics
+    if found:
+        lines.append(f"  warnings ({len(found)}):")
+        shown = found if verbose else found[:_SHOWN]
         lines += [f"    {w}" for w in shown]
-        if len(shown) < len(conv.warnings):
-            lines.append(f"    ... and {len(conv.warnings) - len(shown)} more (--verbose)")
+        if len(shown) < len(found):
+            lines.append(f"    ... and {len(found) - len(shown)} more (--verbose)")
     rights = body.provenance.get("copyright") or body.provenance.get("license")
     if rights:
         lines.append(f"  rights     {rights}")

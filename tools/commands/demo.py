@@ -11,8 +11,14 @@ from __future__ import annotations
 import argparse
 import sys
 from pathlib import Path
+from typing import TYPE_CHECKING
 
-from snhc.tools.commands.options import add_scene_arguments, reading
+from snhc.tools.commands import inputs
+from snhc.tools.commands.options import add_scene_arguments
+
+if TYPE_CHECKING:
+    from snhc.content.load import LoadedBody
+    from snhc.engine.sources.base import AnimationSource
 
 DEMO_BAP = Path(__file__).resolve().parents[2] / "content" / "default" / "demo.bap"
 
@@ -40,20 +46,19 @@ def run(args: argparse.Namespace) -> int:
 
 
 def play_demo(args: argparse.Namespace) -> int:
-    from snhc.engine.headless import drawable_body, open_animation
     from snhc.engine.windowed import play_window
 
-    body = drawable_body(args.body, quiet=True)
-    also = [(open_animation(file, **reading(args)), start) for file, start in args.also]
-    player = play_window(open_animation(DEMO_BAP), body, size=args.size, camera=args.camera,
-                         loop=True, also=also, report=args.verbose)
+    body, entries = _scene(args)
+    (demo, _), *also = entries
+    player = play_window(demo, body, size=args.size, camera=args.camera, loop=True, also=also,
+                         report=args.verbose)
     if not args.quiet:
         print(f"quit: {player.quit_reason}")
     return 0
 
 
 def render_demo(args: argparse.Namespace) -> int:
-    from snhc.engine.headless import build_engine, check_sheet, open_animation, render_frames
+    from snhc.engine.headless import check_sheet, render_frames, scene_engine
     from snhc.engine.video import check_output
     from snhc.tools.commands.render import plural
 
@@ -61,8 +66,8 @@ def render_demo(args: argparse.Namespace) -> int:
     sheet = Path(args.out) / "demo-sheet.png"
     check_output(out, "mp4")
     check_sheet(sheet)
-    engine, _ = build_engine(open_animation(DEMO_BAP), args.body, args.size, args.camera,
-                             quiet=True, also=args.also, unit=args.unit, layout=args.layout)
+    body, entries = _scene(args)
+    engine = scene_engine(body, entries, args.size, args.camera)
     if args.verbose:
         print("\n".join(engine.report()))
     frames = range(engine.frames or 0)
@@ -72,3 +77,11 @@ def render_demo(args: argparse.Namespace) -> int:
               f"{engine.fps:g} fps)")
         print(f"wrote {sheet} (contact sheet)")
     return 0
+
+
+def _scene(args: argparse.Namespace) -> tuple[LoadedBody, list[tuple[AnimationSource, float]]]:
+    """The body and the characters: the demo (read as the standard file it is), then --with."""
+    from snhc.engine.sources import open_source
+
+    body = inputs.body(args)
+    return body, [(open_source(DEMO_BAP), 0.0), *inputs.sources(args, args.also, body)]

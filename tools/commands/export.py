@@ -9,23 +9,19 @@ glTF: the body as one skinned mesh, joints as nodes, one animation (a rotation c
 moving joint, the root translation), in metres (model units x the body's metres_per_unit),
 +Y up, facing +Z. BVH: H-Anim joint names, OFFSETs and positions in metres, angles in degrees
 in the player's rotation order (Zrotation Xrotation Yrotation), Frame Time = 1 / fps.
---body is a content pack, a .wrl or a .x3d (default: the built-in avatar). See
+--body is a content pack, a .wrl or a .x3d (default: the built-in avatar). Warnings go to
+stderr, notes (what a .bvh's joints were mapped to) to stdout; -q prints only errors. See
 docs/interchange.md.
 """
 
 from __future__ import annotations
 
 import argparse
-import logging
-import sys
 from pathlib import Path
-from typing import TYPE_CHECKING
 
-from snhc.content.errors import ConfigError, OutputError, SnhcError
+from snhc.content.errors import ConfigError, SnhcError
+from snhc.tools.commands import inputs
 from snhc.tools.commands.options import add_reading_arguments
-
-if TYPE_CHECKING:
-    from snhc.content.model import Body
 
 GLTF, BVH, BAP = (".glb", ".gltf"), ".bvh", ".bap"
 LONG_CLIP = 2048  # frames: show a progress bar from here on
@@ -37,9 +33,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="OUT.glb, OUT.gltf or OUT.bvh (from a .bap); OUT.bap (from a .bvh)")
     parser.add_argument("--body", default=None,
                         help="content pack, .wrl or .x3d (default: the built-in avatar)")
-    parser.add_argument("--fps", type=float, default=None,
-                        help=".bvh -> .bap only: resample to N frames per second (default: the "
-                             "BVH's own rate)")
+    parser.add_argument("-q", "--quiet", action="store_true",
+                        help="print nothing but errors (no progress, no warnings)")
     add_reading_arguments(parser)
 
 
@@ -60,28 +55,13 @@ def run(args: argparse.Namespace) -> int:
                       ".bvh -> .bap")
 
 
-def _body(spec: str | None) -> Body:
-    """The body, with the converter's warnings on stderr as the other commands print them."""
-    from snhc.content.load import load_body
-
-    body, warnings = load_body(spec)
-    for warning in warnings:
-        print(f"warning: {warning}", file=sys.stderr)
-    return body
-
-
 def _from_bap(args: argparse.Namespace, target: str) -> int:
     import snhc
     from snhc.engine.video import Progress
 
-    if args.fps is not None:
-        raise ConfigError("--fps applies to .bvh -> .bap only (a .bap keeps its own rate)")
-    logging.getLogger("snhc.bap").setLevel(logging.ERROR)  # its warnings are printed below
-    clip = snhc.read_bap(args.motion, unit=args.unit, layout=args.layout)
-    for warning in clip.warnings:
-        print(f"note: {warning}")
-    body = _body(args.body)
-    bar = Progress(clip.num_frames, "posing" if target in GLTF else "writing")
+    body = inputs.body(args, drawn=False)
+    clip = inputs.motion(args, args.motion, body)
+    bar = Progress(clip.num_frames, "posing" if target in GLTF else "writing", quiet=args.quiet)
     update = bar.update if clip.num_frames >= LONG_CLIP else None
     try:
         if target in GLTF:
@@ -92,26 +72,25 @@ def _from_bap(args: argparse.Namespace, target: str) -> int:
         if update is not None:
             bar.close()
     what = "glTF 2.0, metres" if target in GLTF else "BVH, metres and degrees"
-    print(f"wrote {', '.join(map(str, written))} ({clip.num_frames} frames at {clip.fps:g} fps "
-          f"on {body.name or 'the body'}, {len(body.joints)} joints; {what})")
+    if not args.quiet:
+        print(f"wrote {', '.join(map(str, written))} ({clip.num_frames} frames at "
+              f"{clip.fps:g} fps on {body.name or 'the body'}, {len(body.joints)} joints; "
+              f"{what})")
     return 0
 
 
 def _from_bvh(args: argparse.Namespace) -> int:
     from snhc.content.bap import write_bap
-    from snhc.engine.bvh import import_bvh
+    from snhc.content.errors import OutputError
 
-    if args.fps is not None and not args.fps > 0:
-        raise ConfigError(f"--fps {args.fps:g}: the frame rate must be positive")
-    body = _body(args.body)
-    clip = import_bvh(args.motion, body, fps=args.fps)
-    for warning in clip.warnings:
-        print(f"note: {warning}")
+    body = inputs.body(args, drawn=False)
+    clip = inputs.motion(args, args.motion, body)
     try:
         args.out.parent.mkdir(parents=True, exist_ok=True)
-        write_bap(clip, args.out)
     except OSError as exc:
         raise OutputError(f"{args.out}: cannot write: {exc.strerror or exc}") from None
-    print(f"wrote {args.out} ({clip.num_frames} frames at {clip.fps:g} fps, retargeted onto "
-          f"{body.name or 'the body'})")
+    write_bap(clip, args.out)
+    if not args.quiet:
+        print(f"wrote {args.out} ({clip.num_frames} frames at {clip.fps:g} fps, retargeted "
+              f"onto {body.name or 'the body'})")
     return 0

@@ -1,7 +1,9 @@
-"""Play a .bap file in a window, in real time at the file's frame rate.
+"""Play a motion (.bap, or .bvh retargeted onto the body) in a window, in real time at the
+file's frame rate.
 
   snhc play applause.bap [--body PACK|model.wrl] [--speed 0.5] [--loop]
   snhc play sit.bap --unit vreng --layout vreng-old     # a VREng file, in VREng's units
+  snhc play walk.bvh --body nancy.wrl                   # mocap, retargeted onto Nancy
 
 Keys: space pause/resume, left/right step one frame, [ and ] halve/double the speed,
 Home restart, L loop on/off, N neutral (a live tracker recalibrates), Esc quit.
@@ -16,14 +18,16 @@ import argparse
 import math
 from pathlib import Path
 
-from snhc.tools.commands.options import add_scene_arguments, reading
+from snhc.tools.commands import inputs
+from snhc.tools.commands.options import add_scene_arguments
 
 KEYS_HELP = ("keys: space pause, left/right step, [ ] speed, Home restart, L loop, "
              "N neutral, Esc quit; mouse: drag orbit, right-drag pan, wheel zoom")
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("file", help="the .bap animation file (or NAME:ARG for a source plugin)")
+    parser.add_argument("file", help="the motion: a .bap or .bvh file (or NAME:ARG for a source "
+                                     "plugin)")
     add_scene_arguments(parser, size="960x720")
     parser.add_argument("--speed", type=float, default=1.0,
                         help="playback speed factor, 1/8 to 8 (default 1)")
@@ -43,7 +47,6 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 def run(args: argparse.Namespace) -> int:
     from snhc.content.errors import SnhcError
     from snhc.engine.clock import SPEED_MAX, SPEED_MIN
-    from snhc.engine.headless import drawable_body, open_animation
     from snhc.engine.vmc import vmc_systems
     from snhc.engine.windowed import NO_DISPLAY, has_display, play_window
 
@@ -51,9 +54,8 @@ def run(args: argparse.Namespace) -> int:
         raise SnhcError(NO_DISPLAY)
     if not SPEED_MIN <= args.speed <= SPEED_MAX:
         raise SnhcError(f"--speed {args.speed:g} is outside {SPEED_MIN:g}..{SPEED_MAX:g}")
-    source = open_animation(args.file, **reading(args))
-    also = [(open_animation(file, **reading(args)), start) for file, start in args.also]
-    body = drawable_body(args.body)
+    body = inputs.body(args)
+    (source, _), *also = inputs.sources(args, [(args.file, 0.0), *args.also], body)
     if not args.quiet:
         print(KEYS_HELP, flush=True)
     player = play_window(source, body, size=args.size, camera=args.camera, speed=args.speed,

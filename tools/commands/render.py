@@ -1,9 +1,11 @@
-"""Render a .bap file to a video, a GIF or PNG frames, headless (no display needed).
+"""Render a motion (.bap, or .bvh retargeted onto the body) to a video, a GIF or PNG frames,
+headless (no display needed).
 
   snhc render applause.bap --out out/applause.mp4
   snhc render applause.bap --body nancy.wrl --out out/frames/ --frames 0:30 --camera side
   snhc render applause.bap --out out/applause.gif --contact-sheet
   snhc render sit.bap --unit vreng --layout vreng-old --out out/sit.mp4
+  snhc render walk.bvh --fps 30 --out out/walk.mp4       # a 120 fps take as a 30 fps video
 
 The output kind follows --out: .mp4 (H.264 through the ffmpeg binary that imageio-ffmpeg
 bundles), .gif (exact timing, every frame kept), or a folder (ends with / or exists) of
@@ -21,17 +23,19 @@ from pathlib import Path
 
 from snhc.content.errors import SnhcError
 from snhc.engine.headless import (
-    build_engine,
     check_sheet,
     first_frame_number,
     render_frames,
+    scene_engine,
 )
 from snhc.engine.video import check_fps, check_output, check_size, output_kind
+from snhc.tools.commands import inputs
 from snhc.tools.commands.options import add_scene_arguments
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("file", help="the .bap animation file (or NAME:ARG for a source plugin)")
+    parser.add_argument("file", help="the motion: a .bap or .bvh file (or NAME:ARG for a source "
+                                     "plugin)")
     add_scene_arguments(parser)
     parser.add_argument("-o", "--out", required=True,
                         help="OUT.mp4, OUT.gif or DIR/ for PNG frames")
@@ -77,8 +81,9 @@ def run(args: argparse.Namespace) -> int:
     if sheet is not None:
         check_sheet(sheet)
     check_size(kind, args.size)
-    engine, source = build_engine(args.file, args.body, args.size, args.camera, also=args.also,
-                                  unit=args.unit, layout=args.layout)
+    body = inputs.body(args)
+    engine = scene_engine(body, inputs.sources(args, [(args.file, 0.0), *args.also], body),
+                          args.size, args.camera)
     first = first_frame_number(engine)
     frames = parse_frames(args.frames, engine.frames, first)
     check_fps(kind, engine.fps)

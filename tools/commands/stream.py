@@ -14,9 +14,9 @@ Without --loop it stops after the last frame; Ctrl-C stops it any time.
 from __future__ import annotations
 
 import argparse
-import sys
 import time
 
+from snhc.tools.commands import inputs
 from snhc.tools.commands.options import add_reading_arguments
 
 
@@ -27,22 +27,17 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--body", default=None,
                         help="content pack, .wrl or .x3d (default: the built-in avatar)")
     parser.add_argument("--loop", action="store_true", help="start again after the last frame")
-    parser.add_argument("--fps", type=float, default=None, metavar="N",
-                        help="a .bvh: resample to N frames per second (default: the file's)")
     parser.add_argument("-q", "--quiet", action="store_true", help="print nothing but errors")
     add_reading_arguments(parser)
 
 
 def run(args: argparse.Namespace) -> int:
-    from snhc.content.load import load_body
     from snhc.engine.pose import ClipBinding, JointGraph, forward_kinematics
     from snhc.engine.vmc import VmcSender, parse_target
 
     host, port = parse_target(args.vmc)
-    body, notes = load_body(args.body)
-    for note in notes:
-        print(f"warning: {note}", file=sys.stderr)
-    clip = _clip(args, body)
+    body = inputs.body(args, drawn=False)
+    clip = inputs.motion(args, args.motion, body)
     graph = JointGraph.from_body(body)
     binding = ClipBinding(clip, graph)
     sender = VmcSender(host, port)
@@ -65,17 +60,3 @@ def run(args: argparse.Namespace) -> int:
         print(f"sent {sender.sent} frames in {spent:.2f} s")
     return 0
 
-
-def _clip(args: argparse.Namespace, body):
-    from snhc.content.bap import read_bap
-    from snhc.content.errors import ConfigError
-    from snhc.engine.bvh import import_bvh
-
-    if args.motion.lower().endswith(".bvh"):
-        clip = import_bvh(args.motion, body, fps=args.fps)
-        if not args.quiet:
-            print(clip.warnings[-1], flush=True)  # what was mapped and left out
-        return clip
-    if args.fps is not None:
-        raise ConfigError("--fps resamples a .bvh; a .bap plays at its own rate")
-    return read_bap(args.motion, unit=args.unit, layout=args.layout)

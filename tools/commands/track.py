@@ -181,9 +181,9 @@ def _progress(source, args: argparse.Namespace):
 
 
 def _play(args, spec, config, out: Path | None) -> int:
-    from snhc.content.load import load_body
     from snhc.engine.vmc import vmc_systems
     from snhc.engine.windowed import NO_DISPLAY, has_display, play_window
+    from snhc.tools.commands import inputs
     from snhc.tracker.live import TrackerSource
     from snhc.tracker.method import method_size
 
@@ -194,9 +194,7 @@ def _play(args, spec, config, out: Path | None) -> int:
     source = TrackerSource(spec, config=config, out=out, debug_video=args.debug_video,
                            csv=args.csv, start_frame=args.start, method=args.method,
                            own_size=args.size is None)
-    body, warnings = load_body(args.body)
-    for w in warnings:
-        print(f"warning: {w}")
+    body = inputs.body(args)
     player = play_window(source, body, report=args.verbose, screenshot=args.screenshot,
                          screenshot_frame=60, quit_after=args.quit_after,
                          systems=vmc_systems(args.vmc))

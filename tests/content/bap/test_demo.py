@@ -21,7 +21,7 @@ def demo():
 def test_demo_is_a_clean_standard_file(demo):
     assert (demo.version, demo.nbaps, demo.fps, demo.num_frames) == ("3.1", 186, 25.0, 200)
     assert 6.0 <= demo.duration <= 10.0
-    assert demo.warnings == []
+    assert demo.diagnostics == []
     # only changed BAPs are sent and held values fill the rest, so fewer entries than a
     # full record of every moving BAP in every frame
     assert demo.masks.sum() < 0.6 * demo.num_frames * len(demo.moving())

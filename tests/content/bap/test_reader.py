@@ -53,7 +53,7 @@ def test_comments_blank_lines_fractional_fps_and_held_values(good):
     assert clip.values[:, 186 - 1].tolist() == [0, 0, -5]
     assert clip.masks.sum(axis=1).tolist() == [2, 0, 2]
     assert clip.duration == pytest.approx(3 / 12.5)
-    assert clip.warnings == []
+    assert clip.diagnostics == []
     assert clip.si_values()[0, 35 - 1] == pytest.approx(-0.08726)
     assert clip.moving().tolist() == [35, 39, 186]
 
@@ -119,8 +119,8 @@ def test_lenient_skips_bad_frames_and_counts_them(tmp_path):
     assert clip.values[:, 0].tolist() == [5, 5]  # the skipped frame 1 changed nothing
     assert clip.values[:, 1].tolist() == [0, 9]
     assert any("skipped 2 malformed frame(s) (lenient) at lines 4, 7;" in w
-               for w in clip.warnings)
-    assert any("184 tokens" in w for w in clip.warnings)
+               for w in (d.message for d in clip.diagnostics))
+    assert any("184 tokens" in w for w in (d.message for d in clip.diagnostics))
 
 
 def test_lenient_resynchronises_after_a_lost_values_line(tmp_path):
@@ -134,7 +134,8 @@ def test_lenient_resynchronises_after_a_lost_values_line(tmp_path):
 def test_header_count_need_not_match_but_is_reported(tmp_path):
     clip = read_bap(write(tmp_path, "3.1 s 10 0", mask(186, 1), "0 5"))
     assert clip.num_frames == 1 and clip.declared_frames == 0
-    assert clip.warnings == ["the header declares 0 frames; the file holds 1"]
+    assert [d.message for d in clip.diagnostics] == [
+        "the header declares 0 frames; the file holds 1"]
 
 
 def test_streaming_matches_the_bulk_reader(good):
@@ -165,17 +166,17 @@ def test_streaming_yields_each_frame_as_soon_as_its_lines_arrive():
 def test_vreng_unit_option_converts_to_standard(tmp_path):
     # VREng's 3.2 unit: 1e5 = 180 degrees. 50000 is 90 degrees; 2777 is 5 degrees.
     path = write(tmp_path, "3.2 sit 10 1", mask(296, 4, 181), "0 50000 300")
-    assert any("unit='vreng'" in w for w in read_bap(path).warnings)
+    assert any("unit='vreng'" in w for w in (d.message for d in read_bap(path).diagnostics))
     clip = read_bap(path, unit="vreng")
     assert np.degrees(clip.si_values()[0, 3]) == pytest.approx(90.0, abs=1e-3)
     assert clip.values[0, 181 - 1] == 1000  # VREng /300 -> 1000 mm
-    assert not any("unit='vreng'" in w for w in clip.warnings)
+    assert not any("unit='vreng'" in w for w in (d.message for d in clip.diagnostics))
 
 
 def test_vreng_old_layout_option_renumbers(tmp_path):
     # VREng-old: TR_VERTICAL at 170, C1_ROLL at 48.
     path = write(tmp_path, "3.1 old 10 1", mask(186, 48, 170), "0 111 -250")
-    assert any("layout='vreng-old'" in w for w in read_bap(path).warnings)
+    assert any("layout='vreng-old'" in w for w in (d.message for d in read_bap(path).diagnostics))
     clip = read_bap(path, layout="vreng-old")
     assert clip.values[0, by_name("vc1_roll").number - 1] == 111
     assert clip.values[0, by_name("HumanoidRoot_tr_vertical").number - 1] == -250
@@ -232,7 +233,7 @@ def test_byte_order_mark_and_crlf(tmp_path, encode):
     path = tmp_path / "t.bap"
     path.write_bytes(encode(text))
     clip = read_bap(path)
-    assert (clip.version, clip.warnings, clip.values[0, 0]) == ("3.1", [], 5)
+    assert (clip.version, clip.diagnostics, clip.values[0, 0]) == ("3.1", [], 5)
     with open(path, encoding="utf-8") as f:  # a decoded BOM on a stream
         frames = iter_bap_frames(f)
         assert next(frames).values[0] == 5 and frames.header.version == "3.1"

@@ -48,7 +48,7 @@ def test_the_malformed_sweeps_read_leniently(shared_data, data_file):
         clip = read_bap(shared_data / name, lenient=True)
         assert clip.num_frames == 35 and clip.frame_numbers[0] == 2, name
         assert any(w.startswith("skipped 2 malformed frame(s) (lenient) at lines 2, 4;")
-                   for w in clip.warnings), name
+                   for w in (d.message for d in clip.diagnostics)), name
     clip = read_bap(data_file("bap/vreng_2020/c1_roll.bap"), lenient=True)
     assert clip.num_frames == 35  # 37 declared, the 188- and 184-token frames skipped
     # 48 in VREng's old numbering is C1_ROLL = standard skullbase_roll's slot
@@ -79,7 +79,7 @@ def test_epfl_applause_first_frames(data_file):
     clip = read_bap(data_file("bap/epfl_1998/applause.bap"))
     assert (clip.version, clip.name, clip.fps, clip.num_frames) == ("3.1", "u_applause.TRK",
                                                                      30.0, 59)
-    assert clip.nbaps == 186 and clip.warnings == []
+    assert clip.nbaps == 186 and clip.diagnostics == []
     first = {int(n) + 1: int(clip.values[0, n]) for n in np.flatnonzero(clip.masks[0])}
     assert first == {32: -8726, 33: -8726, 38: 8726, 39: 8726}
     assert not clip.masks[1].any()
@@ -104,21 +104,21 @@ def test_epfl_sad_head_hangs_and_shoulders_mirror(data_file):
 def test_vreng_sit_in_its_own_unit_and_numbering(data_file):
     path = data_file("bap/vreng_2020/sit.bap")
     plain = read_bap(path)
-    assert any("unit='vreng'" in w for w in plain.warnings)
-    assert any("layout='vreng-old'" in w for w in plain.warnings)
+    assert any("unit='vreng'" in w for w in (d.message for d in plain.diagnostics))
+    assert any("layout='vreng-old'" in w for w in (d.message for d in plain.diagnostics))
     clip = read_bap(path, unit="vreng", layout="vreng-old")
     hips = np.degrees(clip.si_values()[:, by_name("l_hip_flexion").number - 1])
     assert np.abs(hips).max() == pytest.approx(90.0, abs=0.1)  # sitting: 90 degree hips
     assert set(clip.moving()) & {181, 182}  # root translations moved from 170/171
     assert not set(clip.moving()) & set(range(170, 176))
-    assert clip.warnings == []
+    assert clip.diagnostics == []
 
 
 def test_vreng_2024_sit_is_already_renumbered(data_file):
     clip = read_bap(data_file("bap/vreng_head/sit.bap"))
     assert clip.nbaps == 186 and set(clip.moving()) & {181, 182}
-    assert not any("layout" in w for w in clip.warnings)
-    assert any("unit='vreng'" in w for w in clip.warnings)
+    assert not any("layout" in w for w in (d.message for d in clip.diagnostics))
+    assert any("unit='vreng'" in w for w in (d.message for d in clip.diagnostics))
 
 
 def test_streaming_applies_the_same_options(data_file):
@@ -132,7 +132,8 @@ def test_streaming_applies_the_same_options(data_file):
 
 def test_the_vreng_unit_on_a_3_1_file_is_flagged(data_file):
     clip = read_bap(data_file("bap/epfl_1998/applause.bap"), unit="vreng")
-    assert any("unit='vreng' is VREng's unit for 3.2 files" in w for w in clip.warnings)
+    assert any("unit='vreng' is VREng's unit for 3.2 files" in d.message
+               for d in clip.diagnostics)
 
 
 def test_vreng_sweeps_are_flagged_as_its_old_numbering(shared_data):
@@ -142,17 +143,17 @@ def test_vreng_sweeps_are_flagged_as_its_old_numbering(shared_data):
     named = 0
     for path in sorted((shared_data / "bap" / "vreng_2020").glob("*.bap")):
         clip = read_bap(path, lenient=True)
-        flagged = any("single-BAP test sweeps" in w for w in clip.warnings)
+        flagged = any("single-BAP test sweeps" in w for w in (d.message for d in clip.diagnostics))
         number = int(clip.name[:-4]) if clip.name[:-4].isdigit() else 0
         assert flagged == (number >= 48 and clip.moving().tolist() == [number]), path.name
         if not flagged:
             continue
         old = read_bap(path, lenient=True, layout="vreng-old")
-        assert not any("single-BAP test sweeps" in w for w in old.warnings)
+        assert not any("single-BAP test sweeps" in w for w in (d.message for d in old.diagnostics))
         if not path.stem.isdigit() and path.stem != "l_pinky_pivotabduct":  # a VREng-only name
             assert old.moving().tolist() == [by_name(path.stem).number], path.name
             named += 1
     assert named == 19
     clip = read_bap(shared_data / "bap" / "vreng_2020" / "c1_roll.bap", lenient=True)
     assert any("position 48 is vc1_roll; if so, read it with layout='vreng-old'" in w
-               for w in clip.warnings)
+               for w in (d.message for d in clip.diagnostics))

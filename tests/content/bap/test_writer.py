@@ -19,7 +19,7 @@ def test_epfl_samples_round_trip_value_for_value(data_file, tmp_path, name):
     assert np.array_equal(again.frame_numbers, original.frame_numbers)
     assert np.array_equal(again.masks, original.masks)
     assert np.array_equal(again.values, original.values)
-    assert again.warnings == []
+    assert again.diagnostics == []
     # and a file it wrote is written back byte for byte
     assert write_bap(again, tmp_path / "twice.bap").read_bytes() == path.read_bytes()
 
@@ -41,7 +41,7 @@ def test_296_baps_write_as_version_3_2(tmp_path):
         values[[48, 295]] = [1234, -7]
         w.write_frame(0, values, values != 0)
     clip = read_bap(path)
-    assert (clip.version, clip.nbaps, clip.warnings) == ("3.2", 296, [])
+    assert (clip.version, clip.nbaps, clip.diagnostics) == ("3.2", 296, [])
     assert clip.values[0, 48] == 1234 and clip.values[0, 295] == -7
 
 
@@ -54,10 +54,11 @@ def test_writer_flushes_each_frame_and_an_interrupted_file_reads(tmp_path):
         w.write_frame(n, v, np.arange(296) == 48)
         clip = read_bap(path)  # as a reader following the file sees it
         assert clip.num_frames == n + 1 and clip.values[n, 48] == round(1000.4 * n)
-    assert clip.warnings == ["the header declares 0 frames; the file holds 3"]
+    assert [d.message for d in clip.diagnostics] == [
+        "the header declares 0 frames; the file holds 3"]
     w.close()
     final = read_bap(path)
-    assert final.declared_frames == 3 and final.warnings == []
+    assert final.declared_frames == 3 and final.diagnostics == []
 
 
 def test_fractional_fps_round_trips(tmp_path):
@@ -99,4 +100,4 @@ def test_comments_cannot_break_the_records(tmp_path):
         w.write_frame(0, np.zeros(186, dtype=int))
     text = path.read_text()
     assert text.startswith("# two lines\n# tracked from cam 0\n")
-    assert read_bap(path).warnings == []
+    assert read_bap(path).diagnostics == []

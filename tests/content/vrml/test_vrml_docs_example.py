@@ -19,7 +19,7 @@ def block(lang: str) -> str:
 @pytest.mark.parametrize("lang, name", [("vrml", "<string>"), ("xml", "ex.x3d")])
 def test_documented_example(lang, name):
     scene = parse_string(block(lang), name)
-    assert scene.warnings == []
+    assert scene.diagnostics == []
     hip, timer = scene.roots
     assert (hip.type, hip.def_name, timer.type, timer.fields["loop"]) == (
         "Joint", "hip", "TimeSensor", True)

@@ -49,7 +49,7 @@ def test_errors_name_line_and_column(text, line, column, words):
 def test_unknown_nodes_and_fields_warn_with_location_and_are_kept():
     scene = parse_string(HEAD + 'Transform {\n  bogus 1 2 3\n  children Gadget { size 4 5'
                          ' label "x" parts [ Box {} ] }\n}', "w.wrl")
-    assert scene.warnings == [
+    assert list(map(str, scene.diagnostics)) == [
         "w.wrl:3:3: unknown field 'bogus' in Transform (ignored)",
         "w.wrl:4:12: unknown node type 'Gadget': fields kept as parsed",
     ]
@@ -61,7 +61,8 @@ def test_unknown_nodes_and_fields_warn_with_location_and_are_kept():
 def test_use_of_an_undefined_name_warns():
     scene = parse_string(HEAD + "Group { children [ USE nothing Shape {} ] }", "u.wrl")
     assert [n.type for n in scene.roots[0].fields["children"]] == ["Shape"]
-    assert scene.warnings == ["u.wrl:2:24: USE of undefined name 'nothing' (ignored)"]
+    assert list(map(str, scene.diagnostics)) == [
+        "u.wrl:2:24: USE of undefined name 'nothing' (ignored)"]
 
 
 def nest(levels: int) -> str:
@@ -106,7 +107,7 @@ def test_latin1_text_is_read_with_a_warning(tmp_path):
     path.write_bytes((HEAD + 'WorldInfo { title "caf\xe9" }').encode("latin-1"))
     scene = parse_file(path)
     assert scene.roots[0].fields["title"] == "caf\xe9"
-    assert scene.warnings == [f"{path}:2:23: not valid UTF-8: read as Latin-1"]
+    assert list(map(str, scene.diagnostics)) == [f"{path}:2:23: not valid UTF-8: read as Latin-1"]
 
 
 X3D = "<X3D><Scene>{}</Scene></X3D>"
@@ -122,8 +123,10 @@ def test_x3d_errors_and_warnings_have_locations():
         err.value)
     scene = parse_string(X3D.format("<Group>\n<Gizmo a='1'/><Shape USE='none'/></Group>"),
                          "c.x3d")
-    assert scene.warnings == ["c.x3d:2:1: unknown node type 'Gizmo': attributes kept as strings",
-                              "c.x3d:2:15: USE of undefined name 'none' (ignored)"]
+    assert list(map(str, scene.diagnostics)) == [
+        "c.x3d:2:1: unknown node type 'Gizmo': attributes kept as strings",
+        "c.x3d:2:15: USE of undefined name 'none' (ignored)"]
+    assert [d.code for d in scene.diagnostics] == ["vrml.unknown-node", "vrml.undefined-use"]
     assert scene.roots[0].fields["children"][0].fields["a"] == "1"
     with pytest.raises(ParseError, match="root element is <svg>"):
         parse_string("<svg/>", "d.x3d")
@@ -149,11 +152,11 @@ def test_missing_brace_after_a_node_type():
 def test_x3d_elements_named_like_reader_internals_are_just_unknown_nodes():
     scene = parse_string("<X3D><Scene><node/><field_/><_end/></Scene></X3D>", "n.x3d")
     assert [n.type for n in scene.roots] == ["node", "field_", "_end"]
-    assert len(scene.warnings) == 3
+    assert len(scene.diagnostics) == 3
 
 
 def test_utf16_x3d_file(tmp_path):
     path = tmp_path / "u.x3d"
     path.write_bytes("<X3D><Scene><WorldInfo title='caf\u00e9'/></Scene></X3D>".encode("utf-16"))
     scene = parse_file(path)
-    assert scene.roots[0].fields["title"] == "caf\u00e9" and scene.warnings == []
+    assert scene.roots[0].fields["title"] == "caf\u00e9" and scene.diagnostics == []

@@ -14,7 +14,7 @@ HEAD = "#VRML V2.0 utf8\n"
 def script(fields: str):
     """A Script declaring fields, which allows every field type."""
     scene = parse_string(HEAD + "Script {\n" + fields + "\n}")
-    assert scene.warnings == []
+    assert scene.diagnostics == []
     return scene.roots[0].fields
 
 
@@ -125,4 +125,4 @@ def test_bad_numbers_give_parse_error_at_the_token():
 def test_incomplete_vector_list_warns_and_drops_the_rest():
     scene = parse_string(HEAD + "Coordinate { point [ 1 2 3 4 ] }", "w.wrl")
     assert scene.roots[0].fields["point"].shape == (1, 3)
-    assert len(scene.warnings) == 1 and scene.warnings[0].startswith("w.wrl:2:")
+    assert len(scene.diagnostics) == 1 and str(scene.diagnostics[0]).startswith("w.wrl:2:")

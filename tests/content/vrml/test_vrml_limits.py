@@ -106,7 +106,7 @@ def test_local_files_behind_a_linked_folder(tmp_path):
     scene = parse_file(tmp_path / "link" / "m.wrl")
     inside, outside = scene.roots
     assert [n.type for n in inside.body] == ["Group"] and outside.body is None
-    assert any("leaves the model folder" in w for w in scene.warnings)
+    assert any("leaves the model folder" in w for w in map(str, scene.diagnostics))
 
 
 def test_a_model_and_its_inline_files_share_the_limits(tmp_path, monkeypatch):
@@ -124,4 +124,5 @@ def test_a_model_and_its_inline_files_share_the_limits(tmp_path, monkeypatch):
     monkeypatch.setattr(snhc.content.vrml.lexer, "MAX_ITEMS", 1 << 18)
     scene = parse_file(top, max_bytes=7000)  # room for two parts after the top file
     assert [n.body is not None for n in scene.roots] == [True, True, False]
-    assert any("p2.wrl not loaded" in w and "limit (max_bytes)" in w for w in scene.warnings)
+    assert any("p2.wrl not loaded" in w and "limit (max_bytes)" in w
+               for w in map(str, scene.diagnostics))

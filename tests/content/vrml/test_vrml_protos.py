@@ -26,7 +26,7 @@ def test_instance_fields_hold_interface_values_and_body_is_resolved():
     scene = parse_string(HEAD + JOINT + """
         DEF root Joint { name "HumanoidRoot" center 0 0.9 0
           children [ Joint { name "sacroiliac" } ] }""")
-    assert scene.warnings == []
+    assert scene.diagnostics == []
     root = scene.roots[0]
     assert root.type == "Joint" and root.def_name == "root"
     assert root.fields["name"] == "HumanoidRoot" and root.fields["center"] == (0, 0.9, 0)
@@ -54,7 +54,7 @@ def test_nested_protos_and_def_use_inside_a_body():
             Joint { name IS n  children [ DEF ball Shape { geometry Sphere { radius IS r } } ] }
             Transform { children USE ball } ] } }
         Limb { r 3 }  Limb {}""")
-    assert scene.warnings == []
+    assert scene.diagnostics == []
     big, small = scene.roots
     group = big.body[0]
     joint, transform = group.fields["children"]
@@ -69,7 +69,7 @@ def test_nested_protos_and_def_use_inside_a_body():
 
 def test_a_proto_cannot_instantiate_itself():
     scene = parse_string(HEAD + "PROTO Loop [] { Loop {} }  Loop {}")
-    assert any("unknown node type 'Loop'" in w for w in scene.warnings)
+    assert any("unknown node type 'Loop'" in w for w in map(str, scene.diagnostics))
     assert scene.roots[0].body[0].type == "Loop" and scene.roots[0].body[0].body is None
 
 
@@ -94,7 +94,7 @@ def test_externproto_resolves_a_local_file_and_takes_its_defaults(tmp_path):
     assert root.fields["center"] == (0.0, 0.0, 0.0)  # a field the EXTERNPROTO left out
     assert root.body[0].type == "Transform"
     assert root.fields["children"][0].fields["name"] == "l_knee"
-    assert any("refused network" in w and "example.com" in w for w in scene.warnings)
+    assert any("refused network" in w and "example.com" in w for w in map(str, scene.diagnostics))
     assert scene.protos["Joint"].source.endswith("hanim.wrl#Joint")
 
 
@@ -110,8 +110,8 @@ def test_urls_leaving_the_model_folder_are_refused(tmp_path):
     outside, part, absolute, file_url = scene.roots
     assert outside.body is None and absolute.body is None and file_url.body is None
     assert part.body[0].type == "Shape" and part.body[0].def_name == "P"
-    assert sum("leaves the model folder" in w for w in scene.warnings) == 2
-    assert any("refused network or non-local URL 'file:" in w for w in scene.warnings)
+    assert sum("leaves the model folder" in w for w in map(str, scene.diagnostics)) == 2
+    assert any("refused network or non-local URL 'file:" in w for w in map(str, scene.diagnostics))
     assert [n.type for n in scene.walk()] == ["Inline", "Inline", "Shape", "Inline", "Inline"]
 
 
@@ -121,7 +121,7 @@ def test_inline_cycles_stop_with_a_warning(tmp_path):
     scene = parse_file(tmp_path / "a.wrl")
     inner = scene.roots[0].body[0]
     assert inner.type == "Inline" and inner.body is None
-    assert any("cycle" in w for w in scene.warnings)
+    assert any("cycle" in w for w in map(str, scene.diagnostics))
 
 
 def test_a_symbolic_link_out_of_the_model_folder_is_refused(tmp_path):
@@ -132,7 +132,7 @@ def test_a_symbolic_link_out_of_the_model_folder_is_refused(tmp_path):
     (model_dir / "m.wrl").write_text(HEAD + 'Inline { url "link.wrl" }')
     scene = parse_file(model_dir / "m.wrl")
     assert scene.roots[0].body is None
-    assert any("leaves the model folder" in w for w in scene.warnings)
+    assert any("leaves the model folder" in w for w in map(str, scene.diagnostics))
 
 
 def test_event_is_mappings_do_not_become_fields():
@@ -162,14 +162,15 @@ def test_x3d_inline_and_extern_proto_to_a_local_vrml_file(tmp_path):
     inline = joint.fields["children"][0]
     assert inline.body[0].type == "Shape" and inline.body[0].fields["geometry"].type == "Box"
     assert joint.body[0].fields["children"][0] is inline
-    assert any("refused network" in w for w in scene.warnings)
+    assert any("refused network" in w for w in map(str, scene.diagnostics))
 
 
 def test_x3d_classic_encoding_header_is_read_with_a_warning():
     scene = parse_string("#X3D V3.3 utf8\nPROFILE Immersive\nCOMPONENT H-Anim:1\n"
                          'META "title" "x"\nGroup {}', "c.x3dv")
     assert [n.type for n in scene.roots] == ["Group"]
-    assert scene.warnings == ["c.x3dv:1:1: X3D classic encoding: read with the VRML97 grammar"]
+    assert list(map(str, scene.diagnostics)) == [
+        "c.x3dv:1:1: X3D classic encoding: read with the VRML97 grammar"]
 
 
 def test_byte_order_mark_and_missing_files(tmp_path):

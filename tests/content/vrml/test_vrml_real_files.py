@@ -39,7 +39,8 @@ def test_every_model_file_parses(shared_data):
         scene = parse_file(path)
         rel = path.relative_to(shared_data).as_posix().replace("decompressed/", "")
         assert len(joints(scene)) == JOINTS[rel], rel
-        assert all(isinstance(w, str) and w.count(":") >= 3 for w in scene.warnings)
+        # every warning is located: file, line and column of the node it is about
+        assert all(d.file and d.line >= 1 and d.column >= 1 for d in scene.diagnostics), rel
 
 
 @pytest.mark.parametrize("name", GZIPPED)
@@ -54,7 +55,7 @@ def test_gzipped_models_match_their_decompressed_copies(data_file, name):
 
 def test_nancy_vrml_joints_and_geometry(data_file):
     scene = parse_file(data_file("vrml/nancy_3name3d_v1.2b.wrl"))
-    assert scene.warnings == [] and set(scene.protos) == {"Joint", "Segment", "Humanoid"}
+    assert scene.diagnostics == [] and set(scene.protos) == {"Joint", "Segment", "Humanoid"}
     humanoid = scene.roots[0]
     assert humanoid.type == "Humanoid" and humanoid.def_name == "Humanoid"
     assert humanoid.fields["name"] == "nancy" and humanoid.fields["version"] == "1.1"
@@ -91,14 +92,15 @@ def test_x3d_boxman_skin_and_external_proto(data_file):
     assert l_hip.fields["skinCoordIndex"][:5].tolist() == [12, 13, 14, 15, 16]
     animator = scene.defs["ANIMATOR"]
     assert animator.type == "LOA1_WalkAnimation" and animator.body is None
-    assert any("LOA1_WalkAnimation.wrl" in w and "not found" in w for w in scene.warnings)
+    assert any("LOA1_WalkAnimation.wrl" in w and "not found" in w
+               for w in map(str, scene.diagnostics))
     script = scene.defs["ENGINE"]
     assert script.fields["humanoid"] is humanoid and script.fields["rotation"] == (1, 0, 0, 0)
 
 
 def test_dork_extern_refuses_the_network_but_keeps_the_interface(data_file):
     scene = parse_file(data_file("vrml/freewrl_hanim/dork-extern.wrl"))
-    refused = [w for w in scene.warnings if "refused network" in w]
+    refused = [w for w in map(str, scene.diagnostics) if "refused network" in w]
     assert len(refused) == 5 and "dork-extern.wrl:3:1:" in refused[0]
     root = joints(scene)[0]
     assert root.body is None and root.fields["name"] == "hanim_HumanoidRoot"

@@ -4,12 +4,10 @@ walks; resampling keeps the motion."""
 
 from __future__ import annotations
 
-import warnings
-
 import numpy as np
 import pytest
 
-from snhc.api import load_body
+from snhc import load_body
 from snhc.engine.bvh.reader import read_bvh
 from snhc.engine.bvh.retarget import retarget
 from snhc.engine.pose import ClipBinding, JointGraph, forward_kinematics, joint_positions
@@ -32,9 +30,7 @@ def imported(shared_data):
             model = shared_data / "vrml" / "nancy_3name3d_v1.2b.wrl"
             if not path.exists() or (body_name == "nancy" and not model.exists()):
                 pytest.skip(f"missing {path} or {model}")
-            with warnings.catch_warnings():
-                warnings.simplefilter("ignore")  # Nancy's file has naming notes
-                body = load_body(model if body_name == "nancy" else None)
+            body = load_body(model if body_name == "nancy" else None)
             bvh = read_bvh(path)
             result = retarget(bvh, body)
             graph = JointGraph.from_body(body)

@@ -4,12 +4,10 @@ the other way. And `.bap -> .bvh -> .bap` through snhc's own writer gives the BA
 
 from __future__ import annotations
 
-import warnings
-
 import numpy as np
 import pytest
 
-from snhc.api import load_body, read_bap
+from snhc import load_body, read_bap
 from snhc.content.bap import BAPS
 from snhc.engine.bvh import import_bvh
 from snhc.engine.bvh.reader import Bvh, parse_bvh, read_bvh
@@ -95,9 +93,7 @@ def test_another_spelling_of_the_motion_imports_to_the_same_baps(shared_data, fi
 @pytest.mark.parametrize("model", [None, "vrml/nancy_3name3d_v1.2b.wrl"])
 @pytest.mark.parametrize("name", ["applause", "sad", "bof"])
 def test_bap_to_bvh_to_bap_gives_the_baps_back(data_file, tmp_path, model, name):
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")
-        body = load_body(data_file(model) if model else None)
+    body = load_body(data_file(model) if model else None)
     clip = read_bap(data_file(f"bap/epfl_1998/{name}.bap"))
     write_bvh(clip, body, tmp_path / "clip.bvh")
     back = import_bvh(tmp_path / "clip.bvh", body)
