@@ -70,7 +70,7 @@ def centre_warnings(found: list[tuple[int, str]], body: Body,
     """One warning per misplaced joint."""
     then = "moved next to its geometry (--fit-centres)" if fitted else \
         "it will swing its limb about that point (--fit-centres moves it)"
-    return [Diagnostic("content.joint-centre", f"joint {body.joints[i].name!r}: centre {why}: "
+    return [Diagnostic("content/joint-centre", f"joint {body.joints[i].name!r}: centre {why}: "
                                                f"{then}") for i, why in found]
 
 

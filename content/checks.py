@@ -31,7 +31,7 @@ def far_points(scene: Scene) -> list[Diagnostic]:
         with np.errstate(invalid="ignore"):
             bad = int((~(np.abs(points) <= _LARGEST)).any(axis=-1).sum())
         if bad:
-            out.append(Diagnostic("content.far-points", f"Coordinate: {bad} point(s) beyond the "
+            out.append(Diagnostic("content/far-points", f"Coordinate: {bad} point(s) beyond the "
                                   "float32 range (e.g. 1e300): dropped with the faces that use "
                                   "them", *node.loc))
     return out
@@ -55,7 +55,7 @@ def clamp_materials(materials: list[Material]) -> list[Diagnostic]:
                 setattr(m, name, clamped)
                 changed.append(f"{name} {scalar:g}")
         if changed:
-            out.append(Diagnostic("content.material-range", f"material {printable(m.name)!r}: "
+            out.append(Diagnostic("content/material-range", f"material {printable(m.name)!r}: "
                                   + ", ".join(changed) + " outside [0, 1]: clamped"))
     return out
 
@@ -79,5 +79,5 @@ def escape_text(body: Body) -> list[Diagnostic]:
         s.name = printable(s.name)
     for m in body.materials:
         m.name = printable(m.name)
-    return [Diagnostic("content.escaped-text", "non-printable characters (such as terminal "
+    return [Diagnostic("content/escaped-text", "non-printable characters (such as terminal "
                        "escapes) in names or rights text: escaped")]

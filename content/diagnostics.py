@@ -5,7 +5,7 @@ Readers never print and never warn: they return their diagnostics with what they
 and a `ParseError` carries the one that stopped them. `str(d)` is the one line a person reads,
 `file:line:column: message` with the parts that are known; the `snhc` command prints it as
 `warning: ...` (or `note: ...`) and `-q` silences it. `code` names the kind of problem
-(`area.what`, listed in docs/api.md) so that a caller can pick or drop kinds without matching
+(`area/what`, listed in docs/api.md) so that a caller can pick or drop kinds without matching
 the text.
 """
 
@@ -19,7 +19,7 @@ Severity = Literal["warning", "note"]
 
 @dataclass(frozen=True)
 class Diagnostic:
-    """One finding: `code` (e.g. "bap.header-count"), `message`, and where (file, 1-based line
+    """One finding: `code` (e.g. "bap/header-count"), `message`, and where (file, 1-based line
     and column, 0 when unknown). A "note" says what was done (the BVH mapping), not a problem."""
 
     code: str

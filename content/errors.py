@@ -11,10 +11,10 @@ class SnhcError(Exception):
 
 class ParseError(SnhcError):
     """A malformed input file, located by file, line and column (1-based): its `diagnostic`
-    (code "parse.error" unless the reader says more) is what `str()` prints."""
+    (code "parse/error" unless the reader says more) is what `str()` prints."""
 
     def __init__(self, message: str, file: str, line: int, column: int = 0, *,
-                 code: str = "parse.error") -> None:
+                 code: str = "parse/error") -> None:
         self.diagnostic = Diagnostic(code, message, str(file), line, column)
         super().__init__(str(self.diagnostic))
 

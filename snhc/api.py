@@ -150,7 +150,7 @@ def import_bvh(path: str | Path, body: str | Path | Body | None = None, *,
                fps: float | None = None) -> BapClip:
     """A .bvh motion retargeted onto the body (default: the built-in avatar) as a BapClip, at
     the file's frame rate or resampled to `fps`: `open_motion` for a .bvh. What was mapped and
-    left out is the clip's "bvh.mapping" note (docs/interchange.md)."""
+    left out is the clip's "bvh/mapping" note (docs/interchange.md)."""
     from snhc.engine.motion import open_motion
 
     path = path_argument(path, "path")

@@ -26,33 +26,33 @@ def file_warnings(header: BapHeader, masks: np.ndarray, numbers: np.ndarray,
     found: list[Diagnostic] = []
 
     def warn(code: str, message: str) -> None:
-        found.append(Diagnostic(f"bap.{code}", message, file))
+        found.append(Diagnostic(code, message, file))
 
     frames = len(numbers)
     if header.nframes != frames:
-        warn("header-count", f"the header declares {header.nframes} frames; the file holds "
-                             f"{frames}")
+        warn("bap/header-count",
+             f"the header declares {header.nframes} frames; the file holds {frames}")
     if header.version not in ("3.1", "3.2"):
-        warn("version", f"version {header.version!r} is not a BAP version (3.1 or 3.2)")
+        warn("bap/version", f"version {header.version!r} is not a BAP version (3.1 or 3.2)")
     if frames > 1 and (np.diff(numbers) <= 0).any():
         k = int(np.flatnonzero(np.diff(numbers) <= 0)[0]) + 1
-        warn("frame-order", f"frame numbers do not increase (frame index {k}: "
-                            f"{numbers[k - 1]} -> {numbers[k]})")
+        warn("bap/frame-order", f"frame numbers do not increase (frame index {k}: "
+                                f"{numbers[k - 1]} -> {numbers[k]})")
     if unit == "vreng" and header.version != "3.2":
-        warn("vreng-unit-version", f"unit='vreng' is VREng's unit for 3.2 files; VREng reads "
-             f"version {header.version!r} rotations in the standard unit (1e-5 rad), so "
+        warn("bap/vreng-unit-version", f"unit='vreng' is VREng's unit for 3.2 files; VREng "
+             f"reads version {header.version!r} rotations in the standard unit (1e-5 rad), so "
              f"scaling them by pi was probably wrong")
     if unit == "standard" and header.version == "3.2" and _looks_vreng(masks, values, comments):
-        warn("looks-vreng-unit", "this looks like a VREng-authored 3.2 file: VREng reads 3.2 "
-             "values in its own unit (1e5 = 180 degrees); if so, read it with unit='vreng'")
+        warn("bap/looks-vreng-unit", "this looks like a VREng-authored 3.2 file: VREng reads "
+             "3.2 values in its own unit (1e5 = 180 degrees); if so, read it with unit='vreng'")
     used = np.asarray(masks.any(axis=0))
     sweep = _old_vreng_sweep(header.name, np.flatnonzero(values.any(axis=0)) + 1)
     if layout == "standard" and sweep:
-        warn("looks-vreng-sweep", sweep)
+        warn("bap/looks-vreng-sweep", sweep)
     if layout == "standard" and used[_ROOT_IN_OLD_VRENG].any() and not used[_OTHER_FINGERS].any():
-        warn("looks-vreng-old", "BAPs among 170-175 move without any other finger BAP: this "
-             "looks like VREng's pre-2024 numbering (HumanoidRoot at 170-175); if so, read it "
-             "with layout='vreng-old'")
+        warn("bap/looks-vreng-old", "BAPs among 170-175 move without any other finger BAP: "
+             "this looks like VREng's pre-2024 numbering (HumanoidRoot at 170-175); if so, read "
+             "it with layout='vreng-old'")
     return found
 
 

@@ -238,7 +238,7 @@ class BapFrameReader(Iterator[BapFrame]):
             more = ", ..." if self.skipped > 10 else ""
             at = "line" if self.skipped == 1 else "lines"
             self.diagnostics.append(Diagnostic(
-                "bap.skipped-frames", f"skipped {self.skipped} malformed frame(s) (lenient) at "
+                "bap/skipped-frames", f"skipped {self.skipped} malformed frame(s) (lenient) at "
                 f"{at} {lines}{more}; the first: {self._first_problem}", self.file))
 
 
@@ -458,7 +458,7 @@ def _renumber(values: np.ndarray, masks: np.ndarray, layout: str,
     beyond = np.flatnonzero(masks[:, table.size:].any(axis=0)) + table.size + 1
     if len(beyond):
         warnings.append(Diagnostic(
-            "bap.layout-dropped", f"layout {layout!r} has {table.size} BAPs; dropped the "
+            "bap/layout-dropped", f"layout {layout!r} has {table.size} BAPs; dropped the "
             f"values at positions {_ranges(beyond)}", file))
     return table.convert(values, masks)
 

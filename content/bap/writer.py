@@ -140,7 +140,7 @@ def write_bap(clip: BapClip, path: str | Path, *, nbaps: int | None = None,
     """Write a whole clip as a standard file (3.1 for 186 BAPs, 3.2 for 296; default: the
     clip's own `nbaps`), `comments` first as `#` lines. Reading the result back gives the same
     values, masks and frame numbers. Float values are rounded; a NaN is refused (ConfigError),
-    as is a path that cannot be written (OutputError)."""
+    as is a path that cannot be written (OutputError). Missing folders are made."""
     if not isinstance(clip, BapClip):
         raise TypeError(f"write_bap needs a BapClip, not {type(clip).__name__}")
     path = path_argument(path, "path")
@@ -158,6 +158,7 @@ def write_bap(clip: BapClip, path: str | Path, *, nbaps: int | None = None,
         lines.append(_mask_line(mask[:nbaps]))
         lines.append(_values_line(numbers[k], masked[starts[k]:starts[k + 1]]))
     try:
+        path.parent.mkdir(parents=True, exist_ok=True)
         path.write_bytes(b"".join(lines))
     except OSError as exc:
         raise OutputError(f"{path}: cannot write: {exc.strerror or exc}") from None

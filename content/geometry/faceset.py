@@ -47,12 +47,12 @@ def _normal_indices(
         else:
             out = [np.full(len(f), per_face[k]) for k, f in enumerate(faces)]
     if out is None or len(out) != len(faces):
-        warn.append(Diagnostic("geometry.normal-index",
+        warn.append(Diagnostic("geometry/normal-index",
                                "normalIndex does not match coordIndex; normals recomputed"))
         return None
     for f, n in zip(faces, out, strict=True):
         if len(n) != len(f) or (len(n) and (n.max() >= num_normals or n.min() < 0)):
-            warn.append(Diagnostic("geometry.normal-index",
+            warn.append(Diagnostic("geometry/normal-index",
                                    "normal indices out of range; normals recomputed"))
             return None
     return out
@@ -125,7 +125,7 @@ def _triangulate_faces(
         corners.append(local)
         owner.append(np.full(len(local), f))
     if huge:
-        warn.append(Diagnostic("geometry.fanned", f"{huge} polygon(s) of more than "
+        warn.append(Diagnostic("geometry/fanned", f"{huge} polygon(s) of more than "
                                f"{MAX_EAR_CLIP} vertices fanned from their first vertex "
                                "(taken as convex)"))
     local, tri_face = np.concatenate(corners), np.concatenate(owner)
@@ -164,7 +164,7 @@ def indexed_face_set(
         nidx = _normal_indices(faces, len(normals), normal_index, normal_per_vertex, warn)
     ok = _valid_faces(faces, len(coords))
     if len(ok) < len(faces):
-        warn.append(Diagnostic("geometry.bad-faces", f"{len(faces) - len(ok)} face(s) with "
+        warn.append(Diagnostic("geometry/bad-faces", f"{len(faces) - len(ok)} face(s) with "
                                "fewer than 3 vertices or bad indices skipped"))
     faces = [faces[k][:: 1 if ccw else -1] for k in ok]
     if nidx is not None:
@@ -174,7 +174,7 @@ def indexed_face_set(
     pnormals = polygon_normals(coords, faces)
     keep = np.flatnonzero(np.any(pnormals != 0, axis=1))
     if len(keep) < len(faces):
-        warn.append(Diagnostic("geometry.degenerate-faces",
+        warn.append(Diagnostic("geometry/degenerate-faces",
                                f"{len(faces) - len(keep)} degenerate (zero-area) face(s) dropped"))
         faces, pnormals = [faces[k] for k in keep], pnormals[keep]
         nidx = [nidx[k] for k in keep] if nidx is not None else None

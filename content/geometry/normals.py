@@ -49,7 +49,7 @@ def corner_normals(
     group = np.repeat(np.arange(len(starts)), sizes)
     crowded = sizes > MAX_SMOOTH_FACES
     if crowded.any() and warnings is not None:
-        warnings.append(Diagnostic("geometry.crowded-vertex", f"{int(crowded.sum())} vertex(es) "
+        warnings.append(Diagnostic("geometry/crowded-vertex", f"{int(crowded.sum())} vertex(es) "
                                    f"shared by more than {MAX_SMOOTH_FACES} faces shaded flat"))
     flat = crowded[group]
     rep = np.where(flat, 1, sizes[group])  # pairs (corner, other corner of its vertex)

@@ -53,7 +53,7 @@ def _extract(scene: Scene, name: str | None) -> Extraction:
     walker = Walker(warnings)
     humanoids = find_humanoids(scene)
     if len(humanoids) > 1:
-        walker.warn("hanim.humanoids", f"{len(humanoids)} humanoids in the file; the first is "
+        walker.warn("hanim/humanoids", f"{len(humanoids)} humanoids in the file; the first is "
                                        "used")
     humanoid = humanoids[0] if humanoids else None
     if humanoid is not None:
@@ -62,19 +62,19 @@ def _extract(scene: Scene, name: str | None) -> Extraction:
     else:
         m, roots = np.eye(4), top_joints(scene)
         if roots:
-            walker.warn("hanim.no-humanoid", "no Humanoid node; using the top-level Joint nodes")
+            walker.warn("hanim/no-humanoid", "no Humanoid node; using the top-level Joint nodes")
     for node in roots:
         walker.visit(node, m, -1, None)
     if not walker.joints:
         raise SnhcError(f"{scene.file}: no H-Anim humanoid (no Humanoid or Joint node) found")
     if sum(1 for j in walker.joints if j.parent < 0) > 1:
-        walker.warn("hanim.roots", "the skeleton has more than one root joint")
+        walker.warn("hanim/roots", "the skeleton has more than one root joint")
     if "HumanoidRoot" not in {j.name for j in walker.joints}:
-        walker.warn("hanim.no-root",
+        walker.warn("hanim/no-root",
                     "no HumanoidRoot joint: root translation BAPs have nothing to move")
 
     if walker.skipped.get("Inline"):
-        walker.warn("hanim.inline-missing", f"{walker.skipped['Inline']} Inline file(s) not "
+        walker.warn("hanim/inline-missing", f"{walker.skipped['Inline']} Inline file(s) not "
                                             "found: their geometry is missing")
     nodes = declared(scene)
     warnings += _unused_nodes(nodes, walker)
@@ -117,7 +117,7 @@ def _unused_nodes(nodes: dict[str, list[Node]], walker: Walker) -> list[Diagnost
         if extra:
             names = ", ".join(label(n) for n in extra[:3])
             out.append(Diagnostic(
-                "hanim.unused-nodes",
+                "hanim/unused-nodes",
                 f"{len(extra)} of the file's {len(nodes[kind])} {kind} nodes are outside the "
                 f"humanoid's skeleton and ignored (e.g. {names}); {count} used"))
     return out

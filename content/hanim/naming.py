@@ -37,16 +37,16 @@ class Namer:
                 if source != std:
                     self.mapped[source] = std
                     if source == node.def_name and written and written != source:
-                        self._warn("hanim.joint-name", f"joint name {written!r} is not "
+                        self._warn("hanim/joint-name", f"joint name {written!r} is not "
                                    f"standard; used DEF {node.def_name} → {std}")
                 return std, (source if source != std else "")
         raw = written or node.def_name or f"joint{index}"
         if raw in taken:
             raw = f"{raw}_{index}"
-            self._warn("hanim.duplicate-joint", f"duplicate joint name {written!r}; renamed "
+            self._warn("hanim/duplicate-joint", f"duplicate joint name {written!r}; renamed "
                        f"{raw!r}")
         else:
-            self._warn("hanim.joint-name",
+            self._warn("hanim/joint-name",
                        f"joint {raw!r} has no standard H-Anim name; kept as written")
         return raw, ""
 
@@ -60,18 +60,18 @@ class Namer:
                 if source != std and source != node.def_name:
                     self.mapped[source] = std
                 if def_std and written and def_std != std and source == written:
-                    self._warn("hanim.segment-name",
+                    self._warn("hanim/segment-name",
                                f"segment DEF {node.def_name} is named {written!r}; "
                                f"the name field is used"
                                + (f" (it hangs from {joint})" if joint is not None else ""))
                 expected = segment_joint(std)
                 if expected and joint is not None and joint != expected:
-                    self._warn("hanim.segment-joint",
+                    self._warn("hanim/segment-joint",
                                f"segment {std!r} hangs from {joint!r}; H-Anim puts it under "
                                f"{expected!r} (bound where the file puts it)")
                 return std
         raw = written or node.def_name or f"segment{index}"
-        self._warn("hanim.segment-name",
+        self._warn("hanim/segment-name",
                    f"segment {raw!r} has no standard H-Anim name; kept as written")
         return raw
 

@@ -57,6 +57,6 @@ def placement_warnings(segments: list[Segment], joints: list[JointRec]) -> list[
         gap = float(np.linalg.norm(np.maximum(0, np.maximum(lo - center, center - hi))))
         if gap > limit:
             out.append(Diagnostic(
-                "hanim.segment-far", f"segment {s.name!r} lies {gap:.3f} units from its joint "
+                "hanim/segment-far", f"segment {s.name!r} lies {gap:.3f} units from its joint "
                 f"{joints[s.joint].name!r} (kept where the file puts it)"))
     return out

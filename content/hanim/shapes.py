@@ -45,7 +45,7 @@ def mesh(geom: Node, where: str, warnings: list[Diagnostic], skipped: dict[str, 
     if kind in PRIMITIVES:
         return primitive(geom), None
     skipped[kind] = skipped.get(kind, 0) + 1
-    message = Diagnostic("hanim.unsupported-geometry", f"{kind} geometry is not supported; skipped")
+    message = Diagnostic("hanim/unsupported-geometry", f"{kind} geometry is not supported; skipped")
     if message not in warnings:
         warnings.append(message)
     return None, None

@@ -32,7 +32,7 @@ def skin_weights(walker: Walker, coord: Node, num_points: int) -> tuple[np.ndarr
         if len(weight) == 1:
             weight = np.full(len(index), weight[0])
         elif len(weight) != len(index):
-            walker.warn("hanim.skin-weights", f"joint {rec.name}: skinCoordWeight length mismatch")
+            walker.warn("hanim/skin-weights", f"joint {rec.name}: skinCoordWeight length mismatch")
             weight = np.resize(weight, len(index)) if len(weight) else np.ones(len(index))
         ok = (index >= 0) & (index < num_points)
         points.append(index[ok])
@@ -55,7 +55,7 @@ def skin_weights(walker: Walker, coord: Node, num_points: int) -> tuple[np.ndarr
     total = w.sum(axis=1, keepdims=True)
     unbound = total[:, 0] <= 0
     if unbound.any():
-        walker.warn("hanim.skin-unbound",
+        walker.warn("hanim/skin-unbound",
                     f"{int(unbound.sum())} skin point(s) have no joint; bound to root")
         top[unbound] = 0
         w[unbound] = 0
@@ -85,7 +85,7 @@ def skin_segments(walker: Walker, humanoid: Node, m: np.ndarray) -> list[Segment
     for k, piece in enumerate(rec.pieces):
         mesh = piece.mesh
         if piece.skin_coord is not coord:
-            walker.warn("hanim.skin-rigid",
+            walker.warn("hanim/skin-rigid",
                         "a skin shape does not use skinCoord; bound rigidly to root")
             out.append(to_segment(f"skin{k}", 0, piece.material, mesh))
             continue

@@ -110,7 +110,7 @@ class Walker:
     # joints, segments, sites ------------------------------------------------------------------
     def joint(self, node: Node, m: np.ndarray, parent: int) -> None:
         if id(node) in self._seen_joints:
-            self.warn("hanim.joint-reused", f"joint {label(node)} is USEd twice; the second "
+            self.warn("hanim/joint-reused", f"joint {label(node)} is USEd twice; the second "
                       "copy ignored")
             return
         self._seen_joints.add(id(node))
@@ -156,7 +156,7 @@ class Walker:
             self.joint(node, m, joint)
         elif kind in SEGMENT:
             if seg is not None:
-                self.warn("hanim.nested-segment", f"segment {label(node)} nested in a segment")
+                self.warn("hanim/nested-segment", f"segment {label(node)} nested in a segment")
             self.segment(node, m, joint)
         elif kind in SITE:
             m_site = finite(m @ transform_matrix(node), node)
@@ -196,7 +196,7 @@ class Walker:
             return
         if seg is None:
             if joint < 0:
-                self.warn("hanim.loose-geometry",
+                self.warn("hanim/loose-geometry",
                           "geometry outside every joint is bound to the root joint", once=True)
             seg = self._loose(max(joint, 0))
         if id(geom) not in self._meshes:  # a USEd geometry is triangulated once
@@ -235,6 +235,6 @@ class Walker:
         if joint not in self.loose:
             name = f"{self.joints[joint].name}_geometry" if self.joints else "geometry"
             self.loose[joint] = SegmentRec(name, joint)
-            self.warn("hanim.loose-geometry",
+            self.warn("hanim/loose-geometry",
                       f"geometry directly under joint outside a Segment → {name!r}")
         return self.loose[joint]

@@ -109,7 +109,7 @@ def decode(data: bytes, name: str) -> tuple[str, Diagnostic | None]:
     except UnicodeDecodeError as exc:
         line = data.count(b"\n", 0, exc.start) + 1
         column = exc.start - (data.rfind(b"\n", 0, exc.start) + 1) + 1
-        return data.decode("latin-1"), Diagnostic("vrml.encoding",
+        return data.decode("latin-1"), Diagnostic("vrml/encoding",
                                                   "not valid UTF-8: read as Latin-1", name, line,
                                                   column)
 
@@ -177,7 +177,7 @@ class Loader:
             proto = next(iter(scene.protos.values()), None)
         if proto is None:
             self._warn(loc, f"EXTERNPROTO: {path.name} has no PROTO {fragment or ''}".rstrip(),
-                       "vrml.externproto")
+                       "vrml/externproto")
         return proto
 
     # -- helpers -----------------------------------------------------------------------
@@ -189,7 +189,7 @@ class Loader:
         """The first URL naming an existing file inside the model folder, with its #fragment."""
         if self.root is None:
             self._warn(loc, f"{what}: no model folder to resolve {urls} in (not loaded)",
-                       "vrml.not-loaded")
+                       "vrml/not-loaded")
             return None
         # both sides resolved: a model reached through a linked folder finds its own files
         base = os.path.realpath(os.path.dirname(os.path.abspath(loc[0])))
@@ -211,10 +211,10 @@ class Loader:
             else:
                 refused = [r for r in reasons if r.startswith("refused")]
                 if refused:
-                    self._warn(loc, f"{what}: " + "; ".join(refused), "vrml.refused-url")
+                    self._warn(loc, f"{what}: " + "; ".join(refused), "vrml/refused-url")
                 return Path(os.path.realpath(joined)), fragment
         self._warn(loc, f"{what} not loaded: " + ("; ".join(reasons) or "no URL"),
-                   "vrml.not-loaded")
+                   "vrml/not-loaded")
         return None
 
     def _inside(self, path: str) -> bool:
@@ -225,14 +225,14 @@ class Loader:
         if path in self.scenes:
             return self.scenes[path]
         if path in self.active:
-            self._warn(loc, f"{path.name} includes itself (cycle): not loaded again", "vrml.cycle")
+            self._warn(loc, f"{path.name} includes itself (cycle): not loaded again", "vrml/cycle")
             return None
         if len(self.scenes) >= MAX_FILES:
             raise ParseError(f"more than {MAX_FILES} external files", *loc)
         try:
             scene = self.load(path)
         except ParseError as exc:
-            self._warn(loc, f"{path.name} not loaded: {exc}", "vrml.not-loaded")
+            self._warn(loc, f"{path.name} not loaded: {exc}", "vrml/not-loaded")
             scene = None
         if scene is not None:
             self.scenes[path] = scene

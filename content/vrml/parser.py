@@ -90,9 +90,9 @@ class Parser:
         self.x3d_classic = kind == "X3D"
         if kind == "X3D":
             self.warn("X3D classic encoding: read with the VRML97 grammar", 0,
-                      "vrml.x3d-classic")
+                      "vrml/x3d-classic")
 
-    def warn(self, message: str, pos: int, code: str = "vrml.field-values") -> None:
+    def warn(self, message: str, pos: int, code: str = "vrml/field-values") -> None:
         """A warning at text offset `pos` (the default code: a field's values, the one kind
         `fields` reports through this as its callback)."""
         _, line, col = self.src.loc(pos)
@@ -146,7 +146,7 @@ class Parser:
             scope = self.scopes[-1]
             used = scope.defs.get(name)
             if used is None:
-                self.warn(f"USE of undefined name {name!r} (ignored)", npos, "vrml.undefined-use")
+                self.warn(f"USE of undefined name {name!r} (ignored)", npos, "vrml/undefined-use")
             elif scope.encloses(used):
                 raise self.src.error(f"USE {name} inside the {used.type} it names (DEF at line "
                                      f"{used.loc[1]}): a cycle", npos)
@@ -168,7 +168,7 @@ class Parser:
             if not dot or not node or not event:
                 raise self.src.error(f"expected 'node.event' in ROUTE, found {describe(text)}", p)
             if node not in self.scopes[-1].defs:
-                self.warn(f"ROUTE names {node!r}, which is not DEFined", p, "vrml.route")
+                self.warn(f"ROUTE names {node!r}, which is not DEFined", p, "vrml/route")
             parts += [node, event]
         from_node, from_field, to_node, to_field = parts
         self.scopes[-1].routes.append(
@@ -193,7 +193,7 @@ class Parser:
         spec = proto.spec if proto else self.specs.get(type_name)
         if spec is None:
             self.warn(f"unknown node type {type_name!r}: fields kept as parsed", pos,
-                      "vrml.unknown-node")
+                      "vrml/unknown-node")
             spec = NodeSpec(type_name, {}, {})
         elif type_name == "Script":
             spec = NodeSpec("Script", dict(spec.fields), dict(spec.events))
@@ -242,10 +242,10 @@ class Parser:
                     node.fields[name] = value
                 elif decl is None:
                     self.warn(f"unknown field {name!r} in {node.type} (ignored)", pos,
-                              "vrml.unknown-field")
+                              "vrml/unknown-field")
                 else:
                     self.warn(f"event {name!r} of {node.type} given a value (ignored)", pos,
-                              "vrml.event-value")
+                              "vrml/event-value")
             else:
                 node.fields[name] = self._value(decl.type)
 
@@ -257,16 +257,16 @@ class Parser:
             raise self.src.error("IS outside a PROTO body", tpos)
         iface = proto.spec.lookup(target)
         if iface is None:
-            self.warn(f"IS {target!r}: no such field in PROTO {proto.name}", tpos, "vrml.is")
+            self.warn(f"IS {target!r}: no such field in PROTO {proto.name}", tpos, "vrml/is")
             return
         if decl is None:
             if known:
                 self.warn(f"unknown field {name!r} in {node.type} (IS ignored)", pos,
-                          "vrml.unknown-field")
+                          "vrml/unknown-field")
                 return
         elif decl.type != iface.type:
             self.warn(f"IS {target!r}: {iface.type} mapped to {decl.type} {name!r}", tpos,
-                      "vrml.is")
+                      "vrml/is")
             return
         if iface.kind in ("field", "exposedField") and is_field_target(decl, name):
             node.fields[name] = IsRef(target)
@@ -403,7 +403,7 @@ class Parser:
             scope = self.scopes.pop()
         lex.next()
         if not body:
-            self.warn(f"PROTO {name} has an empty body", pos, "vrml.empty-proto")
+            self.warn(f"PROTO {name} has an empty body", pos, "vrml/empty-proto")
         proto.body = body
         proto.routes = scope.routes
         self.scopes[-1].protos[name] = proto
@@ -419,7 +419,7 @@ class Parser:
         found = self._resolve_extern(name, urls, loc)
         if found is not None:
             for problem in adopt(proto, found):
-                self.warn(problem, pos, "vrml.externproto")
+                self.warn(problem, pos, "vrml/externproto")
         self.scopes[-1].protos[name] = proto
 
     def _resolve_extern(self, name: str, urls: list[str], loc: Loc) -> ProtoDef | None:
@@ -430,7 +430,7 @@ class Parser:
                 return found
         if self.resolver is None:
             self.warn(f"EXTERNPROTO {name}: no folder to look in; instances have no body",
-                      self.lex.pos, "vrml.externproto")
+                      self.lex.pos, "vrml/externproto")
             return None
         return self.resolver.extern_proto([u for u in urls if not u.startswith("#")], loc)
 

@@ -132,7 +132,7 @@ class X3DReader:
             raise self._error(loc, f"{what}: a node field cannot be given as an attribute")
         try:
             return F.parse_text(text, ftype, self.filename,
-                                lambda m, _p: self._warn(loc, m, "vrml.field-values"))
+                                lambda m, _p: self._warn(loc, m, "vrml/field-values"))
         except ParseError as exc:
             raise self._error(loc, f"{what}: {exc.message}") from None
 
@@ -199,7 +199,7 @@ class X3DReader:
         if use is not None:
             node = self.scopes[-1].defs.get(use)
             if node is None:
-                self._warn(loc, f"USE of undefined name {use!r} (ignored)", "vrml.undefined-use")
+                self._warn(loc, f"USE of undefined name {use!r} (ignored)", "vrml/undefined-use")
                 return _Frame(tag, loc, skip=True)
             if self.scopes[-1].encloses(node):
                 raise self._error(loc, f"USE {use} inside the {node.type} it names (DEF at "
@@ -211,7 +211,7 @@ class X3DReader:
         spec = self.specs.get(tag)
         if spec is None:
             self._warn(loc, f"unknown node type {tag!r}: attributes kept as strings",
-                       "vrml.unknown-node")
+                       "vrml/unknown-node")
             spec = NodeSpec(tag, {}, {})
         elif tag == "Script":
             spec = NodeSpec(tag, dict(spec.fields), dict(spec.events), spec.container)
@@ -232,7 +232,7 @@ class X3DReader:
             if decl is None or decl.kind not in ("field", "exposedField"):
                 if known:
                     self._warn(loc, f"unknown field {name!r} in {node.type} (ignored)",
-                               "vrml.unknown-field")
+                               "vrml/unknown-field")
                 else:
                     node.fields[name] = text
                 continue
@@ -249,23 +249,23 @@ class X3DReader:
         if parent.tag in ("field", "fieldValue"):
             if parent.decl is None or parent.decl.type not in F.NODE_TYPES:
                 self._warn(loc, f"node {node.type} inside a <{parent.tag}> that is not a node "
-                                f"field (ignored)", "x3d.misplaced")
+                                f"field (ignored)", "x3d/misplaced")
             else:
                 parent.nodes.append(node)
             return
         if parent.node is None or parent.skip:
-            self._warn(loc, f"node {node.type} inside <{parent.tag}> (ignored)", "x3d.misplaced")
+            self._warn(loc, f"node {node.type} inside <{parent.tag}> (ignored)", "x3d/misplaced")
             return
         container = container or "children"
         target = parent.node
         decl = parent.spec.lookup(container) if parent.spec else None
         if decl is None and parent.spec is not None and parent.spec.fields:
             self._warn(loc, f"{target.type} has no field {container!r} for {node.type} "
-                            f"(kept there anyway)", "x3d.container")
+                            f"(kept there anyway)", "x3d/container")
         if decl is not None and decl.type == "SFNode":
             if target.fields.get(container) is not None:
                 self._warn(loc, f"{target.type}.{container} given twice: the last one kept",
-                           "x3d.container")
+                           "x3d/container")
             target.fields[container] = node
             return
         value = target.fields.get(container)
@@ -306,7 +306,7 @@ class X3DReader:
             if decl.kind in ("field", "exposedField"):
                 parent.node.fields[decl.name] = decl.default
         else:
-            self._warn(frame.loc, f"<field> inside <{parent.tag}> (ignored)", "x3d.misplaced")
+            self._warn(frame.loc, f"<field> inside <{parent.tag}> (ignored)", "x3d/misplaced")
             return
         (target.fields if decl.kind in ("field", "exposedField") else target.events)[
             decl.name] = decl
@@ -324,7 +324,7 @@ class X3DReader:
         proto = frame.the_proto()
         if proto.body is None:
             self._warn(frame.loc, f"ProtoDeclare {proto.name} has no ProtoBody",
-                       "vrml.empty-proto")
+                       "vrml/empty-proto")
             proto.body = []
         self.scopes[-1].protos[proto.name] = proto
 
@@ -369,10 +369,10 @@ class X3DReader:
                                                frame.loc)
         elif found is None:
             self._warn(frame.loc, f"ExternProtoDeclare {proto.name}: no folder to look in",
-                       "vrml.externproto")
+                       "vrml/externproto")
         if found is not None:
             for problem in adopt(proto, found):
-                self._warn(frame.loc, problem, "vrml.externproto")
+                self._warn(frame.loc, problem, "vrml/externproto")
         self.scopes[-1].protos[proto.name] = proto
 
     def _start_ProtoInstance(self, tag, attrs, loc, parent) -> _Frame:
@@ -382,7 +382,7 @@ class X3DReader:
         proto = find_proto(self.scopes, name)
         if proto is None:
             self._warn(loc, f"ProtoInstance of undeclared PROTO {name!r} (ignored)",
-                       "vrml.undeclared-proto")
+                       "vrml/undeclared-proto")
             return _Frame(tag, loc, skip=True)
         self.budget.spend(loc)
         node = Node(name, proto.spec.make_fields(), attrs.get("DEF"), loc, None, proto)
@@ -411,7 +411,7 @@ class X3DReader:
         decl = parent.spec.lookup(name)
         if decl is None or decl.kind not in ("field", "exposedField"):
             self._warn(loc, f"PROTO {parent.node.type} has no field {name!r} (ignored)",
-                       "vrml.unknown-field")
+                       "vrml/unknown-field")
             return _Frame(tag, loc, skip=True)
         if "value" in attrs:
             parent.node.fields[name] = self._value(attrs["value"], decl.type, loc,
@@ -443,9 +443,9 @@ class X3DReader:
         proto = parent.the_proto()
         iface = proto.spec.lookup(proto_field)
         if iface is None:
-            self._warn(loc, f"IS {proto_field!r}: no such field in PROTO {proto.name}", "vrml.is")
+            self._warn(loc, f"IS {proto_field!r}: no such field in PROTO {proto.name}", "vrml/is")
         elif decl is not None and decl.type != iface.type:
-            self._warn(loc, f"IS {proto_field!r}: {iface.type} mapped to {decl.type}", "vrml.is")
+            self._warn(loc, f"IS {proto_field!r}: {iface.type} mapped to {decl.type}", "vrml/is")
         elif iface.kind in ("field", "exposedField") and is_field_target(decl, node_field):
             owner.the_node().fields[node_field] = IsRef(proto_field)
         return _Frame(tag, loc, skip=True)
@@ -466,6 +466,6 @@ class X3DReader:
             raise self._error(loc, "<ROUTE> needs fromNode, fromField, toNode and toField")
         for name in (parts[0], parts[2]):
             if name not in self.scopes[-1].defs:
-                self._warn(loc, f"ROUTE names {name!r}, which is not DEFined", "vrml.route")
+                self._warn(loc, f"ROUTE names {name!r}, which is not DEFined", "vrml/route")
         self.scopes[-1].routes.append(Route(parts[0], parts[1], parts[2], parts[3], loc))
         return _Frame(tag, loc, skip=True)

@@ -247,7 +247,7 @@ def parse_bvh(text: str, source: str = "<bvh>") -> Bvh:
     rows = _motion_rows(lines, motion_at + 3, columns, source)
     bvh = Bvh(joints, frame_time, rows, source=source)
     if declared != len(rows):
-        bvh.diagnostics.append(Diagnostic("bvh.frame-count",
+        bvh.diagnostics.append(Diagnostic("bvh/frame-count",
                                           f"Frames says {declared}, the file has {len(rows)}",
                                           source))
     if not len(rows):

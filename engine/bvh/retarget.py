@@ -52,8 +52,8 @@ class Retargeted:
         return text
 
     def note(self) -> Diagnostic:
-        """The report as the clip's "bvh.mapping" note."""
-        return Diagnostic("bvh.mapping", self.report(), self.clip.source, severity="note")
+        """The report as the clip's "bvh/mapping" note."""
+        return Diagnostic("bvh/mapping", self.report(), self.clip.source, severity="note")
 
 
 def import_bvh(path: str | Path, body: Body | str | Path | None = None,
@@ -62,7 +62,7 @@ def import_bvh(path: str | Path, body: Body | str | Path | None = None,
     """A .bvh file retargeted onto `body` (default: the built-in avatar; a spec is loaded with
     `load_body`) as a BapClip at the file's frame rate, or resampled to `fps` (slerp).
     clip.diagnostics holds the file's warnings, the body's when it was loaded here, and last
-    the "bvh.mapping" note (what was mapped, what left out); `progress(n)` is called after
+    the "bvh/mapping" note (what was mapped, what left out); `progress(n)` is called after
     each block of n frames."""
     loaded = body if isinstance(body, Body) else load_body(body)
     result = retarget(read_bvh(path), loaded, fps, progress=progress)

@@ -67,7 +67,7 @@ def test_targets():
 
 def test_nancy_bones_stand_in_for_the_ones_she_lacks(data_file):
     body = load_body(data_file("vrml/nancy_3name3d_v1.2b.wrl"))
-    assert [d.code for d in body.diagnostics] == ["hanim.segment-name"]  # returned, not warned
+    assert [d.code for d in body.diagnostics] == ["hanim/segment-name"]  # returned, not warned
     bones = BoneMap.for_graph(JointGraph.from_body(body))
     names = list(bones.names)
     assert {"Hips", "Spine", "Neck", "Head", "LeftUpperArm", "RightLowerLeg"} <= set(names)

@@ -126,7 +126,7 @@ def test_x3d_errors_and_warnings_have_locations():
     assert list(map(str, scene.diagnostics)) == [
         "c.x3d:2:1: unknown node type 'Gizmo': attributes kept as strings",
         "c.x3d:2:15: USE of undefined name 'none' (ignored)"]
-    assert [d.code for d in scene.diagnostics] == ["vrml.unknown-node", "vrml.undefined-use"]
+    assert [d.code for d in scene.diagnostics] == ["vrml/unknown-node", "vrml/undefined-use"]
     assert scene.roots[0].fields["children"][0].fields["a"] == "1"
     with pytest.raises(ParseError, match="root element is <svg>"):
         parse_string("<svg/>", "d.x3d")

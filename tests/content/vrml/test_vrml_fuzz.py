@@ -57,7 +57,7 @@ def check(text: str, filename: str) -> str:
         assert 1 <= exc.line <= text.count("\n") + 1 and exc.column >= 1, (exc, text)
         return "error"
     assert isinstance(scene, Scene)
-    assert all(d.code.startswith(("vrml.", "x3d.")) and d.line >= 1 for d in scene.diagnostics)
+    assert all(d.code.startswith(("vrml/", "x3d/")) and d.line >= 1 for d in scene.diagnostics)
     return "ok"
 
 
