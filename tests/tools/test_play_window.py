@@ -83,6 +83,22 @@ def test_play_opens_a_window_draws_and_quits_on_escape(tmp_path, data_file):
 
 
 @pytest.mark.window
+def test_play_takes_a_bvh_and_a_bap_beside_it(tmp_path, data_file):
+    from PIL import Image
+
+    need_tools()
+    walk = data_file("bvh/cmu_walk.bvh")
+    applause = data_file("bap/epfl_1998/applause.bap")
+    done, shot = play_under_xvfb(tmp_path, "Escape", str(walk), "--with", str(applause),
+                                 "--size", "320x240")
+    assert done.returncode == 0, done.stdout + done.stderr
+    assert f"note: {walk}: CMU/Daz names: 19 joints mapped" in done.stdout
+    assert "quit: escape at frame" in done.stdout, done.stdout
+    rgb = np.asarray(Image.open(shot).convert("RGB"))
+    assert rgb.shape == (240, 320, 3) and rgb.reshape(-1, 3).std(axis=0).max() > 10
+
+
+@pytest.mark.window
 def test_mouse_drag_orbits_and_the_wheel_zooms_in_the_real_window(tmp_path, data_file):
     """Real X pointer events: a left-drag of 100 px right and 50 px down, two wheel notches."""
     import math
