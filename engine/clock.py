@@ -229,6 +229,18 @@ class Clock:
         return 1 / self.display_fps if self.display_fps else 1 / (self.fps * self._speed)
 
 
+def check_speed(speed: object) -> float:
+    """A playback speed asked for (`snhc.play`, `snhc play --speed`): SPEED_MIN..SPEED_MAX,
+    else a ConfigError (a TypeError for what is not a number)."""
+    from snhc.content.arguments import positive_number
+    from snhc.content.errors import ConfigError
+
+    value = positive_number(speed, "speed")
+    if not SPEED_MIN <= value <= SPEED_MAX:
+        raise ConfigError(f"speed {value:g} is outside {SPEED_MIN:g}..{SPEED_MAX:g}")
+    return value
+
+
 def _clamp_speed(speed: float) -> float:
     if not math.isfinite(speed) or speed <= 0:
         raise ValueError(f"speed must be positive, got {speed}")

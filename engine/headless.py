@@ -102,24 +102,37 @@ def render_clip(clip: BapClip, body: Body, out: str | Path, *,
     check_output(out, kind)
     check_body(body)
     first = int(clip.frame_numbers[0]) if clip.num_frames else 0
-    if isinstance(frames, slice):
-        chosen = range(clip.num_frames)[frames]
-    elif frames is None:
-        chosen = range(clip.num_frames)
-    elif isinstance(frames, range):
-        chosen = range(frames.start - first, frames.stop - first, frames.step)
-    else:
-        raise TypeError(f"frames must be a range of the file's frame numbers or a slice, not "
-                        f"{type(frames).__name__}")
-    if not chosen or chosen.start < 0 or chosen.stop > clip.num_frames:
-        raise ConfigError(f"frames {first + chosen.start}:{first + chosen.stop} are outside the "
-                          f"clip's {first}:{first + clip.num_frames}")
+    chosen = frame_positions(frames, clip.num_frames, first)
     engine = scene_engine(body, [(BapFileSource(clip=clip), 0.0)], size, camera)
     engine.start()
     try:
         return render_frames(engine, chosen, out, kind, quiet=not progress, first=first)
     finally:
         engine.close()
+
+
+def frame_positions(frames: range | slice | None, total: int | None, first: int = 0) -> range:
+    """The scene positions to render: `frames` is a range of frame numbers (the scene's frame
+    0 is numbered `first`), a slice of positions, or None (all `total`; a live source, whose
+    `total` is None, needs a range). Checked here for `snhc.render` and `snhc render` alike."""
+    if frames is None or isinstance(frames, slice):
+        if total is None:
+            raise ConfigError("a live source has no end: give the frames to render (A:B)")
+        picked = range(total)[frames or slice(None)]
+        if not picked:
+            raise ConfigError(f"frames {frames} select none of the clip's {total}")
+        return picked
+    if not isinstance(frames, range):
+        raise TypeError(f"frames must be a range of the file's frame numbers or a slice, not "
+                        f"{type(frames).__name__}")
+    chosen = range(frames.start - first, frames.stop - first, frames.step)
+    what = f"frames {frames.start}:{frames.stop}"
+    if not chosen:
+        raise ConfigError(f"{what} selects no frames (B must be greater than A)")
+    if chosen.start < 0 or (total is not None and chosen.stop > total):
+        end = "" if total is None else first + total
+        raise ConfigError(f"{what} are outside the clip's frames {first}:{end}")
+    return chosen
 
 
 def render_frames(engine: Engine, frames: range, out: Path, kind: str,

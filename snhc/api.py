@@ -104,19 +104,16 @@ def play(clip: str | Path | BapClip, body: str | Path | Body | None = None, *,
          loop: bool = False) -> Player:
     """Play the clip in a window in real time until Esc or close (needs a display); `speed`
     is 1/8 to 8."""
-    from snhc.content.arguments import positive_number
-    from snhc.engine.clock import SPEED_MAX, SPEED_MIN
+    from snhc.engine.clock import check_speed
     from snhc.engine.render.camera import check_camera
     from snhc.engine.render.size import check_size
     from snhc.engine.sources.bapfile import BapFileSource
     from snhc.engine.windowed import play_window
 
-    size, camera = check_size(size), check_camera(camera)
-    if not SPEED_MIN <= positive_number(speed, "speed") <= SPEED_MAX:
-        raise ConfigError(f"speed {speed:g} is outside {SPEED_MIN:g}..{SPEED_MAX:g}")
+    size, camera, speed = check_size(size), check_camera(camera), check_speed(speed)
     loaded = load_body(body)
     source = BapFileSource(clip=_clip(clip, loaded))
-    return play_window(source, loaded, size=size, camera=camera, speed=float(speed),
+    return play_window(source, loaded, size=size, camera=camera, speed=speed,
                        loop=bool(loop), report=False)
 
 

@@ -38,6 +38,8 @@ CASES: dict[str, tuple[str, str, str]] = {
                            "TypeError", "frames must be a range"),
     "render frames outside": ("snhc.render(clip, None, out('a.mp4'), frames=range(5000, 5002))",
                               "ConfigError", "outside the clip's"),
+    "render an empty slice": ("snhc.render(clip, None, out('a.mp4'), frames=slice(9000, None))",
+                              "ConfigError", "select none of the clip's"),
     "render to a .txt": ("snhc.render(clip, None, out('a.txt'))", "OutputError", ".mp4, a .gif"),
     "render a missing motion": ("snhc.render(tmp / 'none.bvh', None, out('a.mp4'))",
                                 "SourceError", "none.bvh: no such motion file"),

@@ -46,14 +46,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     from snhc.content.errors import SnhcError
-    from snhc.engine.clock import SPEED_MAX, SPEED_MIN
+    from snhc.engine.clock import check_speed
     from snhc.engine.vmc import vmc_systems
     from snhc.engine.windowed import NO_DISPLAY, has_display, play_window
 
     if not has_display():  # say so before loading anything
         raise SnhcError(NO_DISPLAY)
-    if not SPEED_MIN <= args.speed <= SPEED_MAX:
-        raise SnhcError(f"--speed {args.speed:g} is outside {SPEED_MIN:g}..{SPEED_MAX:g}")
+    check_speed(args.speed)
     body = inputs.body(args)
     (source, _), *also = inputs.sources(args, [(args.file, 0.0), *args.also], body)
     if not args.quiet:

@@ -25,6 +25,7 @@ from snhc.content.errors import SnhcError
 from snhc.engine.headless import (
     check_sheet,
     first_frame_number,
+    frame_positions,
     render_frames,
     scene_engine,
 )
@@ -49,11 +50,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def parse_frames(text: str | None, total: int | None, first: int = 0) -> range:
     """'a:b', 'a:', ':b' or 'k' in frame numbers (the clip's frame 0 is numbered `first`) ->
-    the positions to render, checked against the clip's length."""
+    the positions to render, checked by the library's `frame_positions`."""
     if text is None:
-        if total is None:
-            raise SnhcError("a live source has no end: give --frames A:B")
-        return range(total)
+        return frame_positions(None, total, first)
     end = None if total is None else first + total
     try:
         if ":" in text:
@@ -67,11 +66,7 @@ def parse_frames(text: str | None, total: int | None, first: int = 0) -> range:
         raise SnhcError(f"--frames {text!r} is not A:B (frame numbers)") from None
     if stop is None:
         raise SnhcError("a live source has no end: give --frames A:B with B")
-    if stop <= start:
-        raise SnhcError(f"--frames {text!r} selects no frames (B must be greater than A)")
-    if start < first or (end is not None and stop > end):
-        raise SnhcError(f"--frames {text!r} is outside the clip's frames {first}:{end}")
-    return range(start - first, stop - first)
+    return frame_positions(range(start, stop), total, first)
 
 
 def run(args: argparse.Namespace) -> int:
