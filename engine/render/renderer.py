@@ -116,7 +116,7 @@ class Renderer:
         self._text: TextOverlay | None = None
         self.lights: list[tuple[np.ndarray, np.ndarray]] = []
         self.set_lights(DEFAULT_LIGHTS)
-        self.size = (0, 0)
+        self.size: tuple[int, int] = (0, 0)
         self.resize(check_size(size))  # a window resized later may go below the minimum
 
     # -- setup -------------------------------------------------------------------------------

@@ -9,7 +9,7 @@ from __future__ import annotations
 from collections.abc import Callable
 from importlib.metadata import EntryPoint, entry_points
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, cast
 
 from snhc.content.errors import SourceError
 from snhc.engine.sources.base import AnimationSource, Sampler
@@ -57,7 +57,7 @@ def open_source(spec: str | Path, *, body: Body | str | Path | None = None,
     name, sep, arg = text.partition(":")
     plugins = available_sources()
     if sep and name in plugins and name != "bap":
-        make: Callable[..., AnimationSource] = source_class(name)  # NAME:ARG -> cls(ARG)
+        make = cast(Callable[..., AnimationSource], source_class(name))  # NAME:ARG -> cls(ARG)
         return make(arg) if arg else make()
     path = Path(arg if sep and name == "bap" else text)
     if not path.is_file():
