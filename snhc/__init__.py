@@ -6,7 +6,8 @@
     xyz = snhc.joint_positions(clip, body)          # (frames, joints, 3), model units
     snhc.render(clip, body, "applause.mp4")         # .mp4, .gif or a folder of PNG frames
 
-What loading found is returned, never printed: `body.diagnostics`, `clip.diagnostics`
+What loading found is returned, never printed: `LoadedBody.diagnostics` (what
+`load_body` returns), `clip.diagnostics`
 (`snhc.Diagnostic`: code, file, line, column, message).
 
 Importing snhc is cheap: each name below loads its module on first use, so `import snhc` pulls
