@@ -35,8 +35,8 @@ CHUNK = 1024  # frames per block: bounds memory on long clips and paces the prog
 
 def write_bvh(clip: BapClip, body: Body, out: str | Path,
               progress: Callable[[int], None] | None = None) -> Path:
-    """Write the clip on the body to `out` (.bvh, checked and staged: `snhc.content.outputs`);
-    `progress(n)` after each block of frames."""
+    """Write the clip on the body to `out` (.bvh, checked before the work and staged:
+    `snhc.content.outputs`; another suffix is refused); `progress(n)` after each block."""
     path = check_file(out, suffixes=(".bvh",), what="a BVH file")
     where = clip.source or clip.name or "clip"
     if clip.num_frames == 0:

@@ -24,8 +24,8 @@ from snhc.engine.pose import JointGraph
 def export_gltf(clip: BapClip, body: Body, out: str | Path,
                 progress: Callable[[int], None] | None = None) -> list[Path]:
     """Write the clip on the body to OUT.glb, or OUT.gltf + OUT.bin. `progress(n)` is called as
-    frames are posed. The outputs are checked before any work and staged (`check_gltf_output`,
-    `snhc.content.outputs`). Returns the paths written."""
+    frames are posed. The outputs are checked before any work (another suffix is refused) and
+    staged (`check_gltf_output`, `snhc.content.outputs`). Returns the paths written."""
     check_gltf_output(Path(out))
     if clip.num_frames == 0:
         raise SnhcError(f"{clip.source or clip.name or 'clip'}: the animation has no frames")

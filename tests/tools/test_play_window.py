@@ -85,6 +85,22 @@ def test_play_opens_a_window_draws_and_quits_on_escape(tmp_path, data_file):
 
 @pytest.mark.slow
 @pytest.mark.window
+def test_play_takes_a_bvh_and_a_bap_beside_it(tmp_path, data_file):
+    from PIL import Image
+
+    need_tools()
+    walk = data_file("bvh/cmu_walk.bvh")
+    applause = data_file("bap/epfl_1998/applause.bap")
+    done, shot = play_under_xvfb(tmp_path, "Escape", str(walk), "--with", str(applause),
+                                 "--size", "320x240")
+    assert done.returncode == 0, done.stdout + done.stderr
+    assert f"note: {walk}: CMU/Daz names: 19 joints mapped" in done.stdout
+    assert "quit: escape at frame" in done.stdout, done.stdout
+    rgb = np.asarray(Image.open(shot).convert("RGB"))
+    assert rgb.shape == (240, 320, 3) and rgb.reshape(-1, 3).std(axis=0).max() > 10
+
+
+@pytest.mark.window
 def test_mouse_drag_orbits_and_the_wheel_zooms_in_the_real_window(tmp_path, data_file):
     """Real X pointer events: a left-drag of 100 px right and 50 px down, two wheel notches."""
     import math
@@ -110,7 +126,7 @@ def test_mouse_drag_orbits_and_the_wheel_zooms_in_the_real_window(tmp_path, data
     assert math.remainder(yaw - 0.0, 360) == pytest.approx(-45.0, abs=0.1)
     assert pitch == pytest.approx(22.5, abs=0.1)
     engine = Engine()  # the distance the window framed Nancy at on load, without GL
-    engine.add_lineup(load_body(nancy)[0], [(open_source(applause), 0.0)])
+    engine.add_lineup(load_body(nancy), [(open_source(applause), 0.0)])
     points = engine.view_points()
     box = [points.min(axis=0), points.max(axis=0)]
     framed = Camera.preset("front", box, 480 / 360, points=points).distance
@@ -146,7 +162,7 @@ def produce():  # a head that nods: BAP 50 skullbase_tilt, +-20 degrees
         src.push(k, values, mask); k += 1; time.sleep(0.01)
 
 threading.Thread(target=produce, daemon=True).start()
-body, _ = load_body(sys.argv[1])
+body = load_body(sys.argv[1])
 player = play_window(src, body, size=(320, 240), screenshot=sys.argv[2], screenshot_frame=5,
                      quit_after=1.5, report=False)
 stop.set()
@@ -179,7 +195,7 @@ from snhc.engine.engine import Engine
 from snhc.engine.loop.window import WindowBackend
 from snhc.engine.sources import open_source
 
-body, _ = load_body(sys.argv[1])
+body = load_body(sys.argv[1])
 backend = WindowBackend((320, 240), "snhc framing", camera="three-quarter")
 engine = Engine(backend.renderer)
 engine.add_lineup(body, [(open_source(sys.argv[2]), 0.0), (open_source(sys.argv[3]), 0.5)])
@@ -217,7 +233,7 @@ def test_the_window_frames_the_scene_as_the_headless_render_does(tmp_path, data_
                           env={**os.environ, "OMP_NUM_THREADS": "1"})
     assert done.returncode == 0, done.stderr
     window = json.loads(done.stdout.splitlines()[-1])
-    engine = scene_engine(load_body(nancy)[0], [(open_source(applause), 0.0),
+    engine = scene_engine(load_body(nancy), [(open_source(applause), 0.0),
                                                  (open_source(welcome), 0.5)],
                           (320, 240), "three-quarter", ctx=ctx)
     cam, floor = engine.camera, engine.renderer.floor

@@ -1,9 +1,11 @@
-"""Render a .bap file to a video, a GIF or PNG frames, headless (no display needed).
+"""Render a motion (.bap, or .bvh retargeted onto the body) to a video, a GIF or PNG frames,
+headless (no display needed).
 
   snhc render applause.bap --out out/applause.mp4
   snhc render applause.bap --body nancy.wrl --out out/frames/ --frames 0:30 --camera side
   snhc render applause.bap --out out/applause.gif --contact-sheet
   snhc render sit.bap --unit vreng --layout vreng-old --out out/sit.mp4
+  snhc render walk.bvh --fps 30 --out out/walk.mp4       # a 120 fps take as a 30 fps video
 
 The output kind follows --out: .mp4 (H.264 through the ffmpeg binary that imageio-ffmpeg
 bundles), .gif (exact timing, every frame kept), or a folder (ends with / or exists) of
@@ -20,15 +22,17 @@ import argparse
 from pathlib import Path
 
 from snhc.content.errors import SnhcError
-from snhc.engine.headless import build_engine, first_frame_number
-from snhc.engine.loop.headless import render_frames
+from snhc.engine.headless import first_frame_number, frame_positions
+from snhc.engine.loop.headless import render_frames, scene_engine
 from snhc.engine.loop.headless.sheet import check_sheet
 from snhc.engine.video import check_fps, check_output, check_size, output_kind
+from snhc.tools.commands import inputs
 from snhc.tools.commands.options import add_scene_arguments
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("file", help="the .bap animation file (or NAME:ARG for a source plugin)")
+    parser.add_argument("file", help="the motion: a .bap or .bvh file (or NAME:ARG for a source "
+                                     "plugin)")
     add_scene_arguments(parser)
     parser.add_argument("-o", "--out", required=True,
                         help="OUT.mp4, OUT.gif or DIR/ for PNG frames")
@@ -42,11 +46,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def parse_frames(text: str | None, total: int | None, first: int = 0) -> range:
     """'a:b', 'a:', ':b' or 'k' in frame numbers (the clip's frame 0 is numbered `first`) ->
-    the positions to render, checked against the clip's length."""
+    the positions to render, checked by the library's `frame_positions`."""
     if text is None:
-        if total is None:
-            raise SnhcError("a live source has no end: give --frames A:B")
-        return range(total)
+        return frame_positions(None, total, first)
     end = None if total is None else first + total
     try:
         if ":" in text:
@@ -60,23 +62,20 @@ def parse_frames(text: str | None, total: int | None, first: int = 0) -> range:
         raise SnhcError(f"--frames {text!r} is not A:B (frame numbers)") from None
     if stop is None:
         raise SnhcError("a live source has no end: give --frames A:B with B")
-    if stop <= start:
-        raise SnhcError(f"--frames {text!r} selects no frames (B must be greater than A)")
-    if start < first or (end is not None and stop > end):
-        raise SnhcError(f"--frames {text!r} is outside the clip's frames {first}:{end}")
-    return range(start - first, stop - first)
+    return frame_positions(range(start, stop), total, first)
 
 
 def run(args: argparse.Namespace) -> int:
     out, kind = Path(args.out), output_kind(args.out)
-    inputs = [Path(p) for p in (args.file, *(f for f, _ in args.also), args.body) if p]
-    check_output(out, kind, inputs)  # everything that can be checked comes before the work
+    given = [Path(p) for p in (args.file, *(f for f, _ in args.also), args.body) if p]
+    check_output(out, kind, given)  # everything that can be checked comes before the work
     sheet = sheet_path(out, kind, args.contact_sheet)
     if sheet is not None:
         check_sheet(sheet)
     check_size(kind, args.size)
-    engine, source = build_engine(args.file, args.body, args.size, args.camera, also=args.also,
-                                  unit=args.unit, layout=args.layout)
+    body = inputs.body(args)
+    engine = scene_engine(body, inputs.sources(args, [(args.file, 0.0), *args.also], body),
+                          args.size, args.camera)
     first = first_frame_number(engine)
     frames = parse_frames(args.frames, engine.frames, first)
     check_fps(kind, engine.fps)

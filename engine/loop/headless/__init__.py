@@ -23,7 +23,6 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from snhc.content.errors import SnhcError
 from snhc.content.outputs import Staged
 from snhc.engine.loop.base import Backend, Frame, run
 from snhc.engine.loop.headless.encoder import Encoder
@@ -149,7 +148,7 @@ def render_clip(clip: BapClip, body: Body, out: str | Path, *,
     """Render `clip` on `body` to `out` (.mp4, .gif or a folder/ of PNG frames); returns the
     written path. `frames`: a range of the clip's frame numbers (the file's), or a slice of its
     frames by position; None: all."""
-    from snhc.engine.headless import check_body
+    from snhc.engine.headless import check_body, frame_positions
     from snhc.engine.sources.bapfile import BapFileSource
 
     kind = output_kind(out)  # before Path(), which drops a folder's trailing /
@@ -157,15 +156,7 @@ def render_clip(clip: BapClip, body: Body, out: str | Path, *,
     check_output(out, kind)
     check_body(body)
     first = int(clip.frame_numbers[0]) if clip.num_frames else 0
-    if isinstance(frames, slice):
-        chosen = range(clip.num_frames)[frames]
-    elif frames is None:
-        chosen = range(clip.num_frames)
-    else:
-        chosen = range(frames.start - first, frames.stop - first, frames.step)
-    if not chosen or chosen.start < 0 or chosen.stop > clip.num_frames:
-        raise SnhcError(f"frames {first + chosen.start}:{first + chosen.stop} are outside the "
-                        f"clip's {first}:{first + clip.num_frames}")
+    chosen = frame_positions(frames, clip.num_frames, first)
     engine = scene_engine(body, [(BapFileSource(clip=clip), 0.0)], size, camera)
     return render_frames(engine, chosen, out, kind, quiet=not progress, first=first)
 

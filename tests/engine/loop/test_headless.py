@@ -20,7 +20,7 @@ SIZE = (160, 120)
 def scene(ctx, data_file):
     """`scene(samples)`: Nancy clapping, framed for a SIZE image (multisampled if asked, as
     the README's pictures are)."""
-    body, _ = load_body(data_file("vrml/nancy_3name3d_v1.2b.wrl"))
+    body = load_body(data_file("vrml/nancy_3name3d_v1.2b.wrl"))
     applause = data_file("bap/epfl_1998/applause.bap")
 
     def make(samples: int = 0) -> Engine:
