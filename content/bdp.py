@@ -319,7 +319,8 @@ class _Reader:
             raise self.error(f"a material is a name and {_MATERIAL_FIELDS} numbers")
         v = [self.number(x, "material") for x in t[1:]]
         diffuse, specular, emissive = ((v[k], v[k + 1], v[k + 2]) for k in (0, 3, 6))
-        return Material(self.string(t[0]), diffuse, specular, emissive, *v[9:])
+        return Material(self.string(t[0]), diffuse, specular, emissive, ambient_intensity=v[9],
+                        shininess=v[10], transparency=v[11])
 
     def joint(self, index: int) -> Joint:
         t = self.record("a joint")

@@ -8,6 +8,11 @@ centre and its parent.
 A Segment is one piece of triangle geometry with one material. A rigid H-Anim segment has
 `skin_joints`/`skin_weights` = None and moves with `joint`; a seamless-skin mesh carries up
 to four (joint, weight) pairs per vertex.
+
+Bodies read from glTF/VRM avatars (content/gltf) also carry what those files have and VRML
+bodies do not: texture coordinates on a segment, a base-colour image on a material, colours
+in linear light (`Material.linear`), an alpha mode, and morph targets (kept, not yet used).
+These all default to "absent", so VRML bodies and their packs are unchanged.
 """
 
 from __future__ import annotations
@@ -15,6 +20,16 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
+
+
+@dataclass
+class Texture:
+    """A base-colour image as the file stores it (PNG, JPEG or WebP bytes: decoded on use)."""
+
+    data: bytes = field(repr=False)
+    mime: str  # "image/png", "image/jpeg" or "image/webp"
+    name: str = ""
+    repeat: bool = True  # glTF sampler wrap REPEAT (else clamped to the edge)
 
 
 @dataclass
@@ -26,6 +41,11 @@ class Material:
     ambient_intensity: float = 0.2
     shininess: float = 0.2
     transparency: float = 0.0
+    # glTF / VRM materials: the colour is in linear light, multiplied by `texture` (sRGB)
+    texture: Texture | None = None
+    linear: bool = False
+    alpha_mode: str = "OPAQUE"  # glTF's OPAQUE, MASK (cut at alpha_cutoff) or BLEND
+    alpha_cutoff: float = 0.5
 
 
 @dataclass
@@ -47,6 +67,8 @@ class Segment:
     face_normals: np.ndarray  # (T, 3) float32
     skin_joints: np.ndarray | None = None  # (V, 4) uint16 joint indices, or None if rigid
     skin_weights: np.ndarray | None = None  # (V, 4) float32 summing to 1, or None if rigid
+    uvs: np.ndarray | None = None  # (V, 2) float32 texture coordinates (glTF's: v down)
+    morph_targets: dict[str, np.ndarray] = field(default_factory=dict)  # name -> (V, 3) deltas
 
 
 @dataclass
