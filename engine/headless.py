@@ -62,8 +62,9 @@ def check_body(body: Body) -> None:
 
 
 def drawable_body(spec: str | None, quiet: bool = False) -> Body:
-    """The body `spec` names (a pack, .wrl or .x3d; None: the built-in avatar), checked to have
-    something to draw; its loading warnings go to stderr unless `quiet`."""
+    """The body `spec` names (a pack, .wrl/.x3d or .glb/.gltf/.vrm; None: the built-in
+    avatar), checked to have something to draw; its loading warnings go to stderr unless
+    `quiet`."""
     from snhc.content.load import load_body
 
     body, warnings = load_body(spec)

@@ -1,7 +1,7 @@
 """snhc: MPEG-4 SNHC body animation as a library.
 
     import snhc
-    body = snhc.load_body("nancy.wrl")              # a pack, a .wrl/.x3d, or None: the avatar
+    body = snhc.load_body("nancy.wrl")              # a pack, .wrl/.x3d, .glb/.vrm; None: avatar
     clip = snhc.read_bap("applause.bap")
     xyz = snhc.joint_positions(clip, body)          # (frames, joints, 3), model units
     snhc.render(clip, body, "applause.mp4")         # .mp4, .gif or a folder of PNG frames

@@ -19,8 +19,9 @@ if TYPE_CHECKING:
 
 
 def load_body(spec: str | Path | Body | None = None) -> Body:
-    """A body from a content pack folder, a .wrl/.wrl.gz/.x3d model (converted on the fly, its
-    warnings sent to the `warnings` module), or None: the built-in avatar. A Body passes through."""
+    """A body from a content pack folder, a .wrl/.wrl.gz/.x3d model (converted on the fly), a
+    rigged .glb/.gltf/.vrm avatar (docs/avatars.md), or None: the built-in avatar; loading
+    warnings go to the `warnings` module. A Body passes through."""
     import warnings
 
     from snhc.content.load import load_body as _load

@@ -36,7 +36,7 @@ from snhc.content.gltf.humanoid import (
 from snhc.content.gltf.materials import read_materials, texture_coordinates, uv_transform
 from snhc.content.gltf.repose import Repose, repose
 from snhc.content.gltf.rig import Nodes, Skin, read_skins, similarity
-from snhc.content.model import Body, Joint, Segment
+from snhc.content.model import Body, Joint, Material, Segment
 
 SUFFIXES = (".glb", ".gltf", ".vrm")
 INFLUENCES = 4  # weights kept per vertex (of up to 8 read), the largest, renormalised
@@ -55,13 +55,13 @@ class Avatar:
     turned: str  # how the file's frame was turned into the body frame ("" if not)
     scale: float  # bind-space units -> metres
     swings: dict[str, float]  # degrees each limb was swung onto the default pose
+    bind_centres: np.ndarray  # (J, 3) the joints as bound (body frame), before the re-pose
     warnings: list[str] = field(default_factory=list)
 
     def report(self) -> list[str]:
         lines = [f"rig        {self.mapping}: {len(self.mapped)} joints mapped"
                  + (f", {len(self.merged)} merged into their parents" if self.merged else "")
                  + (f", {', '.join(self.added)} added" if self.added else "")]
-        lines.append("mapped     " + ", ".join(f"{s}->{h}" for s, h in self.mapped.items()))
         if self.merged:
             lines.append("merged     " + ", ".join(f"{s}->{h}" for s, h in self.merged.items()))
         lines.append(f"frame      {self.turned or 'as stored (+Y up, facing +Z)'}; bind space "
@@ -181,6 +181,15 @@ class _Builder:
             for leg in ("l_hip", "r_hip"):
                 if parents[names.index(leg)] == root:
                     parents[names.index(leg)] = len(names) - 1
+        if "skullbase" in names and not any(n.startswith("vc") for n in names):
+            # no neck: one at the head joint, so neck BAPs turn the head, not the chest below
+            # (the fold rule would give them to the torso, which carries the arms)
+            added.append("vc7")
+            head = names.index("skullbase")
+            names.append("vc7")
+            parents.append(parents[head])
+            centres = np.vstack([centres, centres[head]])
+            parents[head] = len(names) - 1
         self.body_index = {n: i for i, n in enumerate(order)}
         self.pelvis = names.index("sacroiliac")
         sites = {self.body_index[n]: body_pos[s] for n, s in self._sites(order).items()}
@@ -191,7 +200,9 @@ class _Builder:
                         source_name=nodes.names[order[i]] if i < len(order) else "")
                   for i in range(len(names))]
         materials = read_materials(self.doc)
-        segments = self._segments(len(materials) - 1)
+        segments = self._segments(len(materials))
+        if any(s.material == len(materials) for s in segments):  # glTF's default material
+            materials.append(Material(name="default", diffuse=(1.0, 1.0, 1.0), linear=True))
         if not segments:
             raise self.doc.error("has a skeleton but no triangles bound to it")
         body = Body(self._name(), joints, segments, materials, 1.0, self._provenance())
@@ -200,7 +211,7 @@ class _Builder:
                   if n not in mapping.joints}
         mapped = {nodes.names[n]: mapping.joints[n] for n in order}
         return Avatar(body, mapping.source, mapped, merged, added, self.turned, scale,
-                      self.rest.swing_degrees, self.warnings)
+                      self.rest.swing_degrees, centres, self.warnings)
 
     def _joint_order(self) -> list[int]:
         """Mapped nodes, the root first, then depth first in node order."""

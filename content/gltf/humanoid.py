@@ -3,7 +3,8 @@
 
 Torso and neck joints (SPINE / NECK roles) are named after the built-in avatar's vertebra at
 the nearest relative height between the root and the skull base, in order, each used once:
-Mixamo's Spine, Spine1, Spine2 become vl3, vt12, vt6 on Michelle (docs/avatars.md).
+Mixamo's Spine, Spine1, Spine2 become vl5, vl4, vt10 on Michelle; the first neck joint is
+always vc7, the lowest, so that a neck BAP never folds into the torso (docs/avatars.md).
 """
 
 from __future__ import annotations
@@ -97,6 +98,9 @@ def name_spine(mapping: Mapping, height: dict[int, float], chain: list[int]) -> 
         nodes = [n for n in chain if mapping.joints.get(n) == role]
         fractions = [(ref[v][1] - lo) / (hi - lo) for v in names]
         start = 0
+        if role == NECK and nodes:  # the lowest neck joint is vc7, so that no neck BAP folds
+            mapping.joints[nodes[0]] = names[0]  # into the torso below the shoulders
+            nodes, start = nodes[1:], 1
         for node in nodes:
             span = top - height[root]
             f = (height[node] - height[root]) / span if span > 0 else 0.0

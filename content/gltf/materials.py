@@ -22,12 +22,10 @@ REPEAT = 10497
 
 
 def read_materials(doc: Document) -> list[Material]:
-    """One Material per glTF material, plus a last one: glTF's default (white, for primitives
-    without a material)."""
+    """One Material per glTF material (the loader adds glTF's default, white, if a primitive
+    has none)."""
     cache: dict[int, Texture] = {}
-    out = [_material(doc, i, spec, cache) for i, spec in enumerate(doc.list("materials"))]
-    out.append(Material(name="default", diffuse=(1.0, 1.0, 1.0), linear=True))
-    return out
+    return [_material(doc, i, spec, cache) for i, spec in enumerate(doc.list("materials"))]
 
 
 def _factor(values: Any, size: int, default: float) -> list[float]:

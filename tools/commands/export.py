@@ -36,7 +36,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("-o", "--out", type=Path, required=True,
                         help="OUT.glb, OUT.gltf or OUT.bvh (from a .bap); OUT.bap (from a .bvh)")
     parser.add_argument("--body", default=None,
-                        help="content pack, .wrl or .x3d (default: the built-in avatar)")
+                        help="content pack, .wrl/.x3d model or .glb/.gltf/.vrm avatar "
+                             "(default: the built-in avatar)")
     parser.add_argument("--fps", type=float, default=None,
                         help=".bvh -> .bap only: resample to N frames per second (default: the "
                              "BVH's own rate)")

@@ -1,9 +1,13 @@
-"""Describe a content pack: its humanoid, counts, joints, segments and provenance.
+"""Describe a content pack or an avatar: its humanoid, counts, joints, segments, provenance.
 
-PACK is a pack folder, its manifest.json, or a .bdp file.
+PACK is a pack folder, its manifest.json, a .bdp file, or a rigged .glb/.gltf/.vrm avatar; for
+an avatar it also says which rig names were mapped onto which H-Anim joints, which joints were
+merged into their parents, how the file's frame was turned and how far each limb was swung
+from the bind pose onto the H-Anim default pose (docs/avatars.md).
 
-example:
+examples:
   snhc info packs/nancy
+  snhc info ../shared/data/avatars/Michelle.glb
 """
 
 from __future__ import annotations
@@ -16,7 +20,8 @@ from snhc.content.printable import printable
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("pack", type=Path, help="pack folder, manifest.json or .bdp file")
+    parser.add_argument("pack", type=Path,
+                        help="pack folder, manifest.json, .bdp file or .glb/.gltf/.vrm avatar")
     parser.add_argument("--joints", action="store_true", help="list every joint and its centre")
     parser.add_argument("--segments", action="store_true", help="list every segment")
 
@@ -30,11 +35,12 @@ def describe(body, *, joints: bool = False, segments: bool = False) -> list[str]
     hanim_segments = {
         re.sub(r"\.\d+$", "", s.name) for s in body.segments if s.skin_joints is None
     }
+    textured = sum(1 for m in body.materials if m.texture is not None)
     lines = [
         f"humanoid   {body.name}",
         f"joints     {len(body.joints)}",
         f"segments   {len(hanim_segments)} ({len(body.segments)} meshes, {skinned} skinned)",
-        f"materials  {len(body.materials)}",
+        f"materials  {len(body.materials)}" + (f" ({textured} textured)" if textured else ""),
         f"vertices   {sum(len(s.positions) for s in body.segments)}",
         f"triangles  {sum(len(s.triangles) for s in body.segments)}",
         "bounds     "
@@ -66,9 +72,17 @@ def describe(body, *, joints: bool = False, segments: bool = False) -> list[str]
 
 
 def run(args: argparse.Namespace) -> int:
+    from snhc.content.gltf import is_avatar_file, load_avatar
     from snhc.content.pack import load_pack
 
-    body = load_pack(args.pack)
-    lines = describe(body, joints=args.joints, segments=args.segments)
+    if is_avatar_file(args.pack):
+        avatar = load_avatar(args.pack)
+        body = avatar.body
+        lines = describe(body, joints=args.joints, segments=args.segments)
+        lines[1:1] = avatar.report()
+        lines += [f"warning: {w}" for w in avatar.warnings]
+    else:
+        body = load_pack(args.pack)
+        lines = describe(body, joints=args.joints, segments=args.segments)
     print("\n".join(printable(line) for line in lines))  # a pack's text may hold escapes
     return 0

@@ -44,7 +44,8 @@ def add_scene_arguments(parser: argparse.ArgumentParser, size: str = "640x480") 
                         help="one more character beside the first, playing FILE from START "
                              "seconds (repeatable)")
     parser.add_argument("--body", default=None,
-                        help="content pack, .wrl or .x3d (default: the built-in avatar)")
+                        help="content pack, .wrl/.x3d model or .glb/.gltf/.vrm avatar "
+                             "(default: the built-in avatar)")
     parser.add_argument("--size", default=size, type=parse_size,
                         help=f"WIDTHxHEIGHT in pixels (default {size})")
     parser.add_argument("--camera", default="front", choices=CAMERAS,

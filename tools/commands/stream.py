@@ -25,7 +25,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--vmc", required=True, metavar="HOST:PORT",
                         help="the VMC receiver (port 39539 if only HOST is given)")
     parser.add_argument("--body", default=None,
-                        help="content pack, .wrl or .x3d (default: the built-in avatar)")
+                        help="content pack, .wrl/.x3d model or .glb/.gltf/.vrm avatar "
+                             "(default: the built-in avatar)")
     parser.add_argument("--loop", action="store_true", help="start again after the last frame")
     parser.add_argument("--fps", type=float, default=None, metavar="N",
                         help="a .bvh: resample to N frames per second (default: the file's)")

@@ -41,7 +41,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="the .bap to write (default: out/VIDEO_head.bap; none with --play)")
     parser.add_argument("--play", action="store_true",
                         help="drive the avatar in the player window live")
-    parser.add_argument("--body", default=None, help="with --play: content pack or .wrl/.x3d")
+    parser.add_argument("--body", default=None,
+                        help="with --play: content pack, .wrl/.x3d or .glb/.gltf/.vrm avatar")
     parser.add_argument("--vmc", default=None, metavar="HOST:PORT",
                         help="with --play: also send the avatar's pose (the tracked head) to a "
                              "VMC receiver (OSC over UDP) each drawn frame")
