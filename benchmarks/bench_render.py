@@ -1,7 +1,9 @@
 """Headless renderer figures: fps at 640x480 for Nancy and the default avatar, the cost of
-skinning (the same mesh drawn skinned and unskinned in the same run), shadows, and crowds.
+skinning (the same mesh drawn skinned and unskinned in the same run), shadows, crowds, and the
+cost of base-colour textures (a textured avatar against the same mesh untextured, in turns).
 
     OMP_NUM_THREADS=1 .venv/bin/python benchmarks/bench_render.py [--seconds 1.5] [--crowd 100]
+                                                                  [--rounds 5]
 
 Palettes come from EPFL's applause.bap through engine.pose (computed before timing), so the
 vertices move as they do in the player. Each frame is render + read_rgb (which waits for the
@@ -28,6 +30,7 @@ SHARED = Path(os.environ.get("SNHC_SHARED_DATA", REPO.parent / "shared" / "data"
 NANCY = SHARED / "vrml" / "nancy_3name3d_v1.2b.wrl"
 APPLAUSE = SHARED / "bap" / "epfl_1998" / "applause.bap"
 SIZE = (640, 480)
+TEXTURED = ("Michelle.glb", "Godette_vrm_v4.vrm", "kaykit_manny/manny_med_mod.gltf")
 
 
 def load_bodies() -> dict[str, Body]:
@@ -146,22 +149,76 @@ def bench_crowd(ctx, name: str, body: Body, count: int, seconds: float) -> None:
     renderer.release()
 
 
+def untextured(body: Body) -> Body:
+    """The same mesh with plain VRML-style materials: the colour as it is, no texture, drawn by
+    the renderer's untextured path (the one VRML bodies take, pixel for pixel as before)."""
+    from dataclasses import replace
+
+    materials = [replace(m, texture=None, linear=False, alpha_mode="OPAQUE")
+                 for m in body.materials]
+    return replace(body, materials=materials)
+
+
+def bench_textures(ctx, seconds: float, rounds: int) -> None:
+    """Each textured avatar against itself untextured, in alternating turns (shadow on)."""
+    from snhc.content.gltf import load_avatar
+
+    print("\n## base-colour textures: textured / untextured, same mesh, alternating turns")
+    for name in TEXTURED:
+        try:
+            body = load_avatar(SHARED / "avatars" / name).body
+        except Exception as exc:
+            print(f"# {name} skipped: {exc}")
+            continue
+        tris = sum(len(s.triangles) for s in body.segments)
+        palettes = animated_palettes(body, 30, 1)
+        cam = Camera.preset("front", body.bounds(), SIZE[0] / SIZE[1])
+        renderer = Renderer(ctx, SIZE)
+        meshes = {"textured": renderer.add_body(body), "untextured":
+                  renderer.add_body(untextured(body))}
+        walls: dict[str, list[float]] = {k: [] for k in meshes}
+        cpus: dict[str, list[float]] = {k: [] for k in meshes}
+        for _ in range(rounds):
+            for kind, mesh in meshes.items():
+                wall, cpu, _ = time_frames(renderer, [[(mesh, p)] for p in palettes], cam,
+                                           seconds / rounds)
+                walls[kind].append(wall)
+                cpus[kind].append(cpu)
+        ratio = [a / b for a, b in zip(walls["textured"], walls["untextured"], strict=True)]
+        cpu_ratio = [a / b for a, b in zip(cpus["textured"], cpus["untextured"], strict=True)]
+        print(f"{name} ({tris} triangles, {len(meshes['textured'].textures)} textures, "
+              f"{len(meshes['textured'].ranges)} draws): textured "
+              f"{np.median(walls['textured']):.2f} ms, untextured "
+              f"{np.median(walls['untextured']):.2f} ms; ratio median {np.median(ratio):.3f} "
+              f"(rounds {', '.join(f'{r:.2f}' for r in ratio)}), CPU ratio "
+              f"{np.median(cpu_ratio):.3f}; target <= 1.10")
+        renderer.release()
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--seconds", type=float, default=1.5, help="timing per figure")
     parser.add_argument("--crowd", type=int, default=100, help="characters in the crowd")
+    parser.add_argument("--rounds", type=int, default=5,
+                        help="alternating turns of the textured / untextured comparison")
+    parser.add_argument("--only-textures", action="store_true",
+                        help="only the textured / untextured comparison")
     args = parser.parse_args()
     ctx = headless_context()
     print(f"# {ctx.info['GL_RENDERER']} | GL {ctx.version_code} | {SIZE[0]}x{SIZE[1]} | "
           f"LP_NUM_THREADS={os.environ.get('LP_NUM_THREADS', 'default')} | "
           f"OMP_NUM_THREADS={os.environ.get('OMP_NUM_THREADS', 'unset')} | "
           f"{os.cpu_count()} CPUs")
+    if args.only_textures:
+        bench_textures(ctx, args.seconds * 2, args.rounds)
+        return
     bodies = load_bodies()
     for name, body in bodies.items():
         bench_body(ctx, name, body, args.seconds)
     if bodies:
         name = "default avatar" if "default avatar" in bodies else next(iter(bodies))
         bench_crowd(ctx, name, bodies[name], args.crowd, args.seconds)
+    bench_textures(ctx, args.seconds * 2, args.rounds)
 
 
 if __name__ == "__main__":

@@ -1,7 +1,10 @@
 """The renderer: skinned, instanced, lit bodies on a checkered floor with planar shadows.
 
-One `render` call draws each mesh once, with one instance per palette (per character), after
-uploading every palette of the frame into one float texture. See docs/rendering.md.
+One `render` call draws each mesh once per base-colour texture it has (once for an untextured
+body), with one instance per palette (per character), after uploading every palette of the
+frame into one float texture. Textures are sRGB (decoded to linear light when sampled, with
+mipmaps); glTF materials are lit in linear light and written back as sRGB. See
+docs/rendering.md.
 """
 
 from __future__ import annotations
@@ -13,7 +16,7 @@ from typing import TYPE_CHECKING
 import moderngl
 import numpy as np
 
-from snhc.content.model import Body
+from snhc.content.model import Body, Texture
 from snhc.engine.render.camera import Camera
 from snhc.engine.render.mesh import MATERIAL_TEXELS, VERTEX_ATTRIBUTES, VERTEX_FORMAT, mesh_data
 from snhc.engine.render.shaders import program, uniform
@@ -32,6 +35,8 @@ FILL_COLOR = (0.22, 0.25, 0.3)
 DEFAULT_LIGHTS = ((tuple(LIGHT_DIR), KEY_COLOR), (tuple(FILL_DIR), FILL_COLOR))
 MAX_LIGHTS = 4  # the size of the shader's light arrays
 SHADOW_STRENGTH = 0.45
+GL_SRGB8_ALPHA8 = 0x8C43  # the texture format that makes GL decode sRGB texels to linear
+TEXTURE_UNIT = 3  # 0: palettes, 1: materials, 2: the shadow mask
 FLOOR_EXTENT = 12.0  # floor half-size, in body heights
 FLOOR_TILE = 0.25  # checker square, in body heights
 
@@ -51,10 +56,14 @@ class MeshHandle:
     flat_vao: moderngl.VertexArray = field(repr=False)  # unskinned, for comparisons
     materials: moderngl.Texture = field(repr=False)
     buffers: tuple = field(repr=False, default=())
+    textures: tuple = field(repr=False, default=())  # base-colour images, by slot
+    # (first index, end index, texture slot or -1): one draw each (mesh.MeshData.ranges)
+    ranges: tuple = ()
 
     def release(self) -> None:
         """Free the GPU objects (e.g. when the app loads another model)."""
-        for obj in (self.vao, self.shadow_vao, self.flat_vao, self.materials, *self.buffers):
+        for obj in (self.vao, self.shadow_vao, self.flat_vao, self.materials, *self.buffers,
+                    *self.textures):
             obj.release()
 
 
@@ -112,6 +121,7 @@ class Renderer:
             self._floor_prog, [(self._floor_vbo, "2f", "in_corner")],
             mode=moderngl.TRIANGLE_STRIP)
         self._palette: moderngl.Texture | None = None
+        self._white = ctx.texture((1, 1), 4, b"\xff" * 4)  # what an untextured draw samples
         self._text: TextOverlay | None = None
         self.lights: list[tuple[np.ndarray, np.ndarray]] = []
         self.set_lights(DEFAULT_LIGHTS)
@@ -149,8 +159,9 @@ class Renderer:
         vbo = self.ctx.buffer(data.vertices.tobytes())
         ibo = self.ctx.buffer(data.indices.tobytes())
         content = [(vbo, VERTEX_FORMAT, *VERTEX_ATTRIBUTES)]
-        shadow_content = [(vbo, "3f 12x 4u2 4f 4x", "in_position", "in_joints", "in_weights")]
-        flat_content = [(vbo, "3f 3f 24x 1u4", "in_position", "in_normal", "in_material")]
+        shadow_content = [(vbo, "3f 12x 4u2 4f 12x", "in_position", "in_joints", "in_weights")]
+        flat_content = [(vbo, "3f 3f 24x 1u4 2f", "in_position", "in_normal", "in_material",
+                         "in_uv")]
         materials = self.ctx.texture((MATERIAL_TEXELS, len(data.materials)), 4,
                                      data.materials.tobytes(), dtype="f4")
         materials.filter = (moderngl.NEAREST, moderngl.NEAREST)
@@ -162,10 +173,30 @@ class Renderer:
             shadow_vao=self.ctx.vertex_array(self._shadow, shadow_content, ibo, 4),
             flat_vao=self.ctx.vertex_array(self._flat, flat_content, ibo, 4),
             materials=materials, buffers=(vbo, ibo),
+            textures=tuple(self._texture(t) for t in data.textures), ranges=tuple(data.ranges),
         )
         if self.floor is None:
             self.floor = Floor.under(data.bounds)
         return handle
+
+    def _texture(self, image: Texture) -> moderngl.Texture:
+        """An sRGB texture with mipmaps from a body's image bytes (capped at the GL limit)."""
+        import io
+
+        from PIL import Image
+
+        limit = self.ctx.info["GL_MAX_TEXTURE_SIZE"]
+        with Image.open(io.BytesIO(image.data)) as source:
+            rgba = source.convert("RGBA")
+        if max(rgba.size) > limit:
+            rgba.thumbnail((limit, limit))
+        texture = self.ctx.texture(rgba.size, 4, rgba.tobytes(), internal_format=GL_SRGB8_ALPHA8)
+        texture.build_mipmaps()
+        # bilinear within the nearest mip level: trilinear cost 18-21 % of the frame on
+        # llvmpipe (Michelle, 640x480), this 5-7 % (benchmarks/bench_render.py)
+        texture.filter = (moderngl.LINEAR_MIPMAP_NEAREST, moderngl.LINEAR)
+        texture.repeat_x = texture.repeat_y = image.repeat
+        return texture
 
     def set_lights(self, lights) -> None:
         """Light the scene with directional `lights`: (direction travelled, RGB colour) pairs.
@@ -234,18 +265,18 @@ class Renderer:
 
     def _draw_bodies(self, batches, skinning: bool, see_through: bool) -> None:
         for handle, first, count in batches:
-            start, end = handle.opaque_indices, 3 * handle.num_triangles
-            if not see_through:
-                start, end = 0, start
-            if end == start:
-                continue
             handle.materials.use(1)
             if skinning:
                 self._lit["u_first_instance"] = first
-                handle.vao.render(vertices=end - start, first=start, instances=count)
-            else:
-                handle.flat_vao.render(vertices=end - start, first=start)
-            self.draw_calls += 1
+            for start, end, slot in handle.ranges:
+                if (start >= handle.opaque_indices) != see_through or end == start:
+                    continue
+                (handle.textures[slot] if slot >= 0 else self._white).use(TEXTURE_UNIT)
+                if skinning:
+                    handle.vao.render(vertices=end - start, first=start, instances=count)
+                else:
+                    handle.flat_vao.render(vertices=end - start, first=start)
+                self.draw_calls += 1
 
     def draw_text(self, text: str, pos: tuple[int, int] = (8, 8), scale: int = 1) -> None:
         """Draw one line of text over the last frame; `pos` = top-left corner in pixels."""
@@ -268,7 +299,8 @@ class Renderer:
 
     def release(self) -> None:
         self._release_offscreen()
-        for obj in (self._mask_fbo, self._mask, self._palette, self._floor_vao, self._floor_vbo):
+        for obj in (self._mask_fbo, self._mask, self._palette, self._floor_vao, self._floor_vbo,
+                    self._white):
             if obj is not None:
                 obj.release()
 
@@ -328,6 +360,7 @@ class Renderer:
             _set(prog, "u_view_projection", vp)
             _set(prog, "u_palette", 0)
             _set(prog, "u_materials", 1)
+            _set(prog, "u_texture", TEXTURE_UNIT)
             _set(prog, "u_num_lights", len(self.lights))
             _set(prog, "u_light_dirs", dirs.tobytes())
             _set(prog, "u_light_colors", colors.tobytes())

@@ -14,9 +14,11 @@ in vec3 in_normal;
 in uvec4 in_joints;
 in vec4 in_weights;
 in uint in_material;
+in vec2 in_uv;
 
 out vec3 v_world;
 out vec3 v_normal;
+out vec2 v_uv;
 flat out uint v_material;
 
 mat4 joint_matrix(uint joint) {
@@ -45,6 +47,7 @@ void main() {
     // Palettes are rigid (rotation + translation), so mat3(skin) transforms normals too.
     v_normal = mat3(skin) * in_normal;
     v_material = in_material;
+    v_uv = in_uv;
 #if SHADOW
     // Slide the point along the light ray onto the floor plane: a planar shadow.
     world.xyz -= u_light_dir * ((world.y - u_floor_y) / min(u_light_dir.y, -1e-3));

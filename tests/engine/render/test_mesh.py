@@ -31,7 +31,7 @@ def test_rigid_vertices_have_weight_one_on_their_joint():
     assert (rows["joints"][:, 0] == arm.joint).all()
     assert (rows["weights"] == [1, 0, 0, 0]).all()
     assert (rows["material"] == GREEN).all()
-    assert VERTEX_DTYPE.itemsize == 52
+    assert VERTEX_DTYPE.itemsize == 60
 
 
 def test_skin_weights_are_kept_and_renormalised():
@@ -49,10 +49,10 @@ def test_material_table_rows():
                  emissive=(0.0, 0.1, 0.0), ambient_intensity=0.3, shininess=0.4,
                  transparency=0.25)
     t = material_table([m])
-    assert t.shape == (1, 3, 4)
+    assert t.shape == (1, 4, 4)
     assert t[0] == pytest.approx(np.array([[0.8, 0.6, 0.5, 0.3], [0.1, 0.1, 0.1, 0.4],
-                                           [0.0, 0.1, 0.0, 0.75]]))
-    assert material_table([]).shape == (1, 3, 4)  # a default so index 0 is valid
+                                           [0.0, 0.1, 0.0, 0.75], [0.0, 0.0, 0.0, 0.5]]))
+    assert material_table([]).shape == (1, 4, 4)  # a default so index 0 is valid
 
 
 def test_a_vertex_bound_to_a_missing_joint_is_refused():
