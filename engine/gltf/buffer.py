@@ -58,6 +58,12 @@ class BufferBuilder:
         self.accessors.append(accessor)
         return len(self.accessors) - 1
 
+    def add_bytes(self, blob: bytes) -> int:
+        """Add raw bytes (an image) as a bufferView of their own; returns its index."""
+        self.views.append({"buffer": 0, "byteOffset": self._length, "byteLength": len(blob)})
+        self._append(blob)
+        return len(self.views) - 1
+
     def _append(self, blob: bytes) -> None:
         pad = -len(blob) % 4
         self._chunks.append(blob + b"\0" * pad)

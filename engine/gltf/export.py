@@ -17,7 +17,7 @@ from snhc.content.errors import SnhcError
 from snhc.content.model import Body
 from snhc.engine.gltf.animation import add_animation
 from snhc.engine.gltf.buffer import BufferBuilder, write_gltf
-from snhc.engine.gltf.mesh import add_mesh, material_json
+from snhc.engine.gltf.mesh import add_mesh, add_textures, material_json
 from snhc.engine.pose import JointGraph
 
 
@@ -43,7 +43,9 @@ def export_gltf(clip: BapClip, body: Body, out: str | Path,
     mesh = add_mesh(buffer, body, scale)
     if mesh is not None:
         document["meshes"] = [mesh]
-        document["materials"] = [material_json(m) for m in body.materials]
+        textures = add_textures(buffer, body, document)
+        document["materials"] = [material_json(m, t)
+                                 for m, t in zip(body.materials, textures, strict=True)]
         document["skins"] = [skin(buffer, body, scale, skeleton)]
         nodes.append({"name": mesh["name"], "mesh": 0, "skin": 0})  # at the scene root, as
         top.insert(0, len(nodes) - 1)  # glTF wants for a skinned mesh (its transform unused)

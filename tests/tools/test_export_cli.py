@@ -40,6 +40,17 @@ def test_bap_to_glb_on_nancy(tmp_path, applause, data_file, capsys):
     assert [n["name"] for n in doc["nodes"][:17]] == [j.name for j in body.joints]
 
 
+def test_bap_to_glb_on_an_avatar_keeps_its_texture(tmp_path, applause, data_file, capsys):
+    out = tmp_path / "manny.glb"
+    avatar = str(data_file("avatars/kaykit_manny/manny_med_mod.gltf"))
+    assert main(["export", applause, "--body", avatar, "-o", str(out)]) == 0
+    assert "59 frames at 30 fps on manny_med_mod, 20 joints" in capsys.readouterr().out
+    size, _ = struct.unpack("<II", out.read_bytes()[12:20])
+    doc = json.loads(out.read_bytes()[20:20 + size])
+    assert doc["images"][0]["mimeType"] == "image/png"
+    assert doc["materials"][0]["pbrMetallicRoughness"]["baseColorTexture"] == {"index": 0}
+
+
 def test_bap_to_gltf_writes_the_bin_beside_it(tmp_path, applause, capsys):
     out = tmp_path / "sub" / "clap.gltf"
     assert main(["export", applause, "-o", str(out)]) == 0
