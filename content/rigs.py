@@ -21,21 +21,28 @@ from snhc.content.names import STANDARD_JOINTS
 SPINE = "<spine>"
 NECK = "<neck>"
 
-# {s}: l/r, {S}: Left/Right, {L}: L/R (case is ignored when names are compared)
-_SIDES = (("l", "Left", "L"), ("r", "Right", "R"))
+# {s}: l/r, {S}: Left/Right, {L}: L/R, {side}: left/right (case is ignored when names are
+# compared)
+_SIDES = (("l", "Left", "L", "left"), ("r", "Right", "R", "right"))
 _FINGERS = (("Index", "index"), ("Middle", "middle"), ("Ring", "ring"), ("Pinky", "pinky"))
 
 
-def _sided(template: dict[str, str]) -> dict[str, str]:
-    """{'{s}Shldr': '{h}_shoulder'} -> lShldr/rShldr (`{s}` l/r), `{S}` Left/Right, `{L}` L/R."""
+def _expand(template: dict[str, str]) -> dict[str, str]:
+    """{'{s}Shldr': '{h}_shoulder'} -> lShldr/rShldr (`{s}` l/r), `{S}` Left/Right, `{L}` L/R,
+    `{side}` left/right; names as written."""
     out: dict[str, str] = {}
     for name, hanim in template.items():
         if "{" not in name:
-            out[name.lower()] = hanim
+            out[name] = hanim
             continue
-        for short, long, letter in _SIDES:
-            out[name.format(s=short, S=long, L=letter).lower()] = hanim.format(h=short)
+        for short, long, letter, word in _SIDES:
+            out[name.format(s=short, S=long, L=letter, side=word)] = hanim.format(h=short)
     return out
+
+
+def _sided(template: dict[str, str]) -> dict[str, str]:
+    """`_expand`, the names lower-cased as they are compared."""
+    return {name.lower(): hanim for name, hanim in _expand(template).items()}
 
 
 def _digits(pattern: str, joint: str, first: int = 1) -> dict[str, str]:
@@ -58,20 +65,22 @@ def _vrm(thumb: tuple[str, str, str]) -> dict[str, str]:
     table = {
         "hips": "HumanoidRoot", "spine": SPINE, "chest": SPINE, "upperChest": SPINE,
         "neck": NECK, "head": "skullbase", "jaw": "temporomandibular",
-        "{S}Eye": "{h}_eyeball_joint",
-        "{S}Shoulder": "{h}_sternoclavicular", "{S}UpperArm": "{h}_shoulder",
-        "{S}LowerArm": "{h}_elbow", "{S}Hand": "{h}_wrist", "{S}UpperLeg": "{h}_hip",
-        "{S}LowerLeg": "{h}_knee", "{S}Foot": "{h}_ankle", "{S}Toes": "{h}_metatarsal",
+        "{side}Eye": "{h}_eyeball_joint",
+        "{side}Shoulder": "{h}_sternoclavicular", "{side}UpperArm": "{h}_shoulder",
+        "{side}LowerArm": "{h}_elbow", "{side}Hand": "{h}_wrist", "{side}UpperLeg": "{h}_hip",
+        "{side}LowerLeg": "{h}_knee", "{side}Foot": "{h}_ankle", "{side}Toes": "{h}_metatarsal",
     }
     for k, part in enumerate(thumb):
-        table[f"{{S}}Thumb{part}"] = f"{{h}}_thumb{k + 1}"
+        table[f"{{side}}Thumb{part}"] = f"{{h}}_thumb{k + 1}"
     for finger, hanim in (("Index", "index"), ("Middle", "middle"), ("Ring", "ring"),
                           ("Little", "pinky")):
         for k, part in enumerate(("Proximal", "Intermediate", "Distal")):
-            table[f"{{S}}{finger}{part}"] = f"{{h}}_{hanim}{k + 1}"
-    return table  # VRM writes the side as a lower-case prefix (leftUpperArm): case is ignored
+            table[f"{{side}}{finger}{part}"] = f"{{h}}_{hanim}{k + 1}"
+    return table
 
 
+# VRM 1.0 bone name (as VRM writes it: leftUpperArm) -> H-Anim joint or SPINE / NECK
+VRM1_HUMANOID = _expand(_vrm(("Metacarpal", "Proximal", "Distal")))
 VRM1_BONES = _sided(_vrm(("Metacarpal", "Proximal", "Distal")))
 VRM0_BONES = _sided(_vrm(("Proximal", "Intermediate", "Distal")))
 

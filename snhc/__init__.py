@@ -28,6 +28,8 @@ _EXPORTS: dict[str, str] = {
     "export_gltf": "snhc.api",
     "export_bvh": "snhc.api",
     "import_bvh": "snhc.api",
+    "export_vrma": "snhc.api",
+    "import_vrma": "snhc.api",
     "render": "snhc.api",
     "play": "snhc.api",
     "Body": "snhc.content.model",
@@ -44,7 +46,7 @@ _EXPORTS: dict[str, str] = {
 __all__ = [
     "BapClip", "Body", "ConfigError", "NoContextError", "NoDisplayError", "OutputError",
     "ParseError", "SnhcError", "SourceError", "__version__", "export_bvh", "export_gltf",
-    "import_bvh", "joint_positions", "load_body",
+    "export_vrma", "import_bvh", "import_vrma", "joint_positions", "load_body",
     "play", "read_bap", "render", "write_bap",
 ]
 
@@ -52,7 +54,9 @@ if TYPE_CHECKING:
     from snhc.api import (
         export_bvh,
         export_gltf,
+        export_vrma,
         import_bvh,
+        import_vrma,
         joint_positions,
         load_body,
         play,

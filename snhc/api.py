@@ -120,3 +120,23 @@ def import_bvh(path: str | Path, body: str | Path | Body | None = None, *,
     from snhc.engine.bvh import import_bvh as _import
 
     return _import(path, load_body(body), fps=fps)
+
+
+def export_vrma(clip: str | Path | BapClip, body: str | Path | Body | None = None,
+                out: str | Path = "out/clip.vrma", *,
+                progress: Callable[[int], None] | None = None) -> Path:
+    """Write the clip as a VRM Animation (.vrma, the VRMC_vrm_animation extension): the body's
+    humanoid in the VRM T-pose, a rotation per VRM bone and the hips' translation, for VRM
+    apps to play (docs/avatars.md). Returns the path written."""
+    from snhc.engine.gltf.vrma_out import export_vrma as _export
+
+    return _export(_clip(clip), load_body(body), out, progress=progress)
+
+
+def import_vrma(path: str | Path, body: str | Path | Body | None = None, *,
+                fps: float | None = None) -> BapClip:
+    """A .vrma (VRM Animation) retargeted onto the body as a BapClip, like import_bvh; what
+    was mapped is the clip's last warning (docs/avatars.md)."""
+    from snhc.engine.gltf.vrma_in import import_vrma as _import
+
+    return _import(path, load_body(body), fps=fps)

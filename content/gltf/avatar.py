@@ -34,7 +34,7 @@ from snhc.content.gltf.humanoid import (
     name_spine,
 )
 from snhc.content.gltf.materials import read_materials, texture_coordinates, uv_transform
-from snhc.content.gltf.repose import Repose, repose
+from snhc.content.gltf.repose import Repose, default_directions, repose
 from snhc.content.gltf.rig import Nodes, Skin, read_skins, similarity
 from snhc.content.model import Body, Joint, Material, Segment
 
@@ -193,7 +193,8 @@ class _Builder:
         self.body_index = {n: i for i, n in enumerate(order)}
         self.pelvis = names.index("sacroiliac")
         sites = {self.body_index[n]: body_pos[s] for n, s in self._sites(order).items()}
-        self.rest = repose(names, np.array(parents), centres, sites, default_skeleton())
+        self.rest = repose(names, np.array(parents), centres, sites,
+                           default_directions(default_skeleton()))
         posed = np.einsum("jab,jb->ja", self.rest.world[:, :3, :3], centres) + \
             self.rest.world[:, :3, 3]
         joints = [Joint(names[i], parents[i], posed[i].astype(np.float64),

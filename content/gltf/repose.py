@@ -74,11 +74,23 @@ def swing(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     return np.eye(3) + s * kx + (1 - c) * kx @ kx
 
 
+def default_directions(default: dict[str, tuple[float, float, float]]
+                       ) -> dict[str, np.ndarray]:
+    """The unit direction of each SWUNG bone in the default pose (joint name -> centre)."""
+    out = {}
+    for name, tips in SWUNG.items():
+        tip = DEFAULT_TIP.get(name) or tips[0]
+        if name in default and tip in default:
+            d = np.subtract(default[tip], default[name])
+            out[name] = d / np.linalg.norm(d)
+    return out
+
+
 def repose(names: list[str], parents: np.ndarray, centres: np.ndarray,
-           sites: dict[int, np.ndarray], default: dict[str, tuple[float, float, float]]
-           ) -> Repose:
-    """The re-pose of a skeleton (body frame, joints in any order with `parents`) onto the
-    default pose's bone directions (`default`: joint name -> centre)."""
+           sites: dict[int, np.ndarray], targets: dict[str, np.ndarray]) -> Repose:
+    """The re-pose of a skeleton (body frame, joints in any order with `parents`) that swings
+    each SWUNG bone onto `targets[joint]` (a unit direction) and keeps the KEPT joints' world
+    orientation; `sites` give a bone's end where SWUNG names a site."""
     index = {n: i for i, n in enumerate(names)}
     count = len(names)
     world = np.broadcast_to(np.eye(4), (count, 4, 4)).copy()
@@ -91,7 +103,7 @@ def repose(names: list[str], parents: np.ndarray, centres: np.ndarray,
         local = np.eye(3)
         if name in SWUNG:
             tip = _tip(name, index, centres, sites.get(j))
-            target = _default_direction(name, default)
+            target = targets.get(name)
             if tip is not None and target is not None:
                 current = turn @ (tip - centres[j])
                 s = swing(current, target)
@@ -125,12 +137,3 @@ def _tip(name: str, index: dict[str, int], centres: np.ndarray,
         if target in index:
             return centres[index[target]]
     return None
-
-
-def _default_direction(name: str, default: dict[str, tuple[float, float, float]]
-                       ) -> np.ndarray | None:
-    tip = DEFAULT_TIP.get(name) or SWUNG[name][0]
-    if name not in default or tip not in default:
-        return None
-    d = np.subtract(default[tip], default[name])
-    return d / np.linalg.norm(d)

@@ -66,11 +66,16 @@ def import_bvh(path: str | Path, body: Body | str | Path | None = None,
 
 
 def retarget(bvh: Bvh, body: Body, fps: float | None = None,
-             progress: Callable[[int], None] | None = None) -> Retargeted:
-    """Retarget a parsed BVH onto a body (see the module docstring), CHUNK frames at a time."""
+             progress: Callable[[int], None] | None = None, *,
+             families: dict[str, dict[str, str]] | None = None,
+             floor: float | None = None) -> Retargeted:
+    """Retarget a parsed BVH onto a body (see the module docstring), CHUNK frames at a time.
+    `families` limits the naming families tried (a VRM Animation's names are VRM's); `floor`
+    is the file's floor height where the format defines one (VRM's y = 0), instead of the
+    lowest point the motion reaches."""
     graph = JointGraph.from_body(body)
     local, trans, rate = _motion(bvh, fps)
-    names = map_names(bvh.names)
+    names = map_names(bvh.names, families)
     align = _facing(bvh, names.roles)  # the file's frame -> the body frame
     rest = bvh.rest_positions() @ align.T
     assign, left_out = _assign(names.roles, rest, graph, bvh.names)
@@ -92,7 +97,8 @@ def retarget(bvh: Bvh, body: Body, fps: float | None = None,
         values[part] = solver.solve()
         written = solver.written
         path[part] = world_pos[:, root_b]
-        lowest = min(lowest, _lowest(bvh, world_rot, world_pos, align))
+        lowest = min(lowest, _lowest(bvh, world_rot, world_pos, align)) if floor is None \
+            else floor
         if progress is not None:
             progress(part.stop - part.start)
     values[:, np.array(_TRANSLATION) - 1] = _translation(

@@ -79,14 +79,15 @@ def _number(value: np.generic) -> int | float:
 
 
 def write_gltf(document: dict[str, Any], buffer: BufferBuilder, out: Path) -> list[Path]:
-    """Write `document` (without buffers/views/accessors) and the buffer: .glb as one file,
-    .gltf as JSON plus OUT.bin. Returns the paths written."""
+    """Write `document` (without buffers/views/accessors) and the buffer: .glb (or .vrma, a
+    VRM Animation, the same container) as one file, .gltf as JSON plus OUT.bin. Returns the
+    paths written."""
     blob = buffer.data()
     doc = dict(document, bufferViews=buffer.views, accessors=buffer.accessors)
     suffix = out.suffix.lower()
     try:
         out.parent.mkdir(parents=True, exist_ok=True)
-        if suffix == ".glb":
+        if suffix in (".glb", ".vrma"):
             doc["buffers"] = [{"byteLength": len(blob)}]
             out.write_bytes(_glb(doc, blob))
             return [out]

@@ -3,11 +3,12 @@
   snhc stream walk.bvh --vmc 127.0.0.1:39539 --loop
   snhc stream applause.bap --vmc 192.168.1.20:39539 --body nancy.wrl
 
-MOTION is a .bap file (read with --unit/--layout) or a .bvh file (retargeted onto --body, the
-built-in avatar by default; --fps resamples it). Frame k goes out at k / fps seconds after the
-start, at the clip's own rate: one OSC bundle per frame with /VMC/Ext/OK, /VMC/Ext/T,
-/VMC/Ext/Root/Pos and a /VMC/Ext/Bone/Pos per Unity humanoid bone the body has (metres,
-Unity's left-handed frame; the bone map and axis conversion are in docs/interchange.md).
+MOTION is a .bap file (read with --unit/--layout), a .bvh or a .vrma (VRM Animation) file
+(retargeted onto --body, the built-in avatar by default; --fps resamples it). Frame k goes out
+at k / fps seconds after the start, at the clip's own rate: one OSC bundle per frame with
+/VMC/Ext/OK, /VMC/Ext/T, /VMC/Ext/Root/Pos and a /VMC/Ext/Bone/Pos per Unity humanoid bone the
+body has (metres, Unity's left-handed frame; the bone map and axis conversion are in
+docs/interchange.md).
 Without --loop it stops after the last frame; Ctrl-C stops it any time.
 """
 
@@ -16,12 +17,13 @@ from __future__ import annotations
 import argparse
 import sys
 import time
+from pathlib import Path
 
 from snhc.tools.commands.options import add_reading_arguments
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("motion", help="the .bap or .bvh file to send")
+    parser.add_argument("motion", help="the .bap, .bvh or .vrma file to send")
     parser.add_argument("--vmc", required=True, metavar="HOST:PORT",
                         help="the VMC receiver (port 39539 if only HOST is given)")
     parser.add_argument("--body", default=None,
@@ -29,7 +31,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                              "(default: the built-in avatar)")
     parser.add_argument("--loop", action="store_true", help="start again after the last frame")
     parser.add_argument("--fps", type=float, default=None, metavar="N",
-                        help="a .bvh: resample to N frames per second (default: the file's)")
+                        help="a .bvh or .vrma: resample to N frames per second (default: the "
+                             "file's)")
     parser.add_argument("-q", "--quiet", action="store_true", help="print nothing but errors")
     add_reading_arguments(parser)
 
@@ -71,12 +74,15 @@ def _clip(args: argparse.Namespace, body):
     from snhc.content.bap import read_bap
     from snhc.content.errors import ConfigError
     from snhc.engine.bvh import import_bvh
+    from snhc.engine.gltf.vrma_in import import_vrma
 
-    if args.motion.lower().endswith(".bvh"):
-        clip = import_bvh(args.motion, body, fps=args.fps)
+    readers = {".bvh": import_bvh, ".vrma": import_vrma}
+    reader = readers.get(Path(args.motion).suffix.lower())
+    if reader is not None:
+        clip = reader(args.motion, body, fps=args.fps)
         if not args.quiet:
             print(clip.warnings[-1], flush=True)  # what was mapped and left out
         return clip
     if args.fps is not None:
-        raise ConfigError("--fps resamples a .bvh; a .bap plays at its own rate")
+        raise ConfigError("--fps resamples a .bvh or .vrma; a .bap plays at its own rate")
     return read_bap(args.motion, unit=args.unit, layout=args.layout)
