@@ -18,7 +18,7 @@ from snhc.content.centres import fit_centres as fit
 from snhc.content.checks import clamp_materials, escape_text, far_points
 from snhc.content.errors import SnhcError
 from snhc.content.hanim import Extraction, extract, find_humanoids
-from snhc.content.load import X3D_SUFFIXES
+from snhc.content.load import AVATAR_SUFFIXES, X3D_SUFFIXES
 from snhc.content.vrml import parse_file
 from snhc.content.vrml.scene import Scene
 
@@ -40,6 +40,9 @@ def convert(path: str | Path, progress: Callable[[str], None] | None = None, *,
     path = Path(path)
     if path.is_dir():
         raise SnhcError(f"{path}: is a folder; give a model file (.wrl, .wrl.gz or .x3d)")
+    if path.name.lower().endswith(AVATAR_SUFFIXES):
+        raise SnhcError(f"{path}: is a glTF/VRM avatar: use it as it is, with --body (snhc info "
+                        "shows what is read); content packs hold VRML/X3D bodies")
     if not path.is_file():
         what = "not a regular file" if path.exists() else "no such file"
         raise SnhcError(f"{path}: {what}")

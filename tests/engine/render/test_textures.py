@@ -118,8 +118,8 @@ def test_a_real_avatar_draws_its_own_texture(ctx, michelle):
                                                   for m in michelle.materials]))
     figure = np.any(textured != flat, axis=2)
     assert figure.mean() > 0.05  # the texture changes much of the figure
-    # Michelle's sweater is purple: blue and red above green over the chest
-    cam = Camera.preset("front", michelle.bounds(), SIZE[0] / SIZE[1])
-    x, y = cam.project(np.array([[0.0, 1.25, 0.15]]), SIZE)[0]
-    r, g, b = textured[int(y), int(x)].astype(int)
-    assert b > g and r > g
+    # Michelle's trousers are yellow in her texture (the plain material is white)
+    r, g, b = np.moveaxis(textured.astype(int), 2, 0)
+    assert ((r > b + 30) & (g > b + 20)).sum() > 300
+    r, g, b = np.moveaxis(flat.astype(int), 2, 0)
+    assert ((r > b + 30) & (g > b + 20)).sum() == 0
