@@ -64,6 +64,9 @@ def save_pack(body: Body, path: str | Path, *, force: bool = False) -> Path:
     """
     folder = Path(path)
     check_output(folder, force=force)
+    if any(s.uvs is not None for s in body.segments) or any(m.texture for m in body.materials):
+        raise SnhcError(f"{body.name}: a textured avatar does not fit a content pack (BDP 1.0 "
+                        "has no texture coordinates or images): use its .glb/.vrm as --body")
     manifest = {
         "format": FORMAT,
         "version": VERSION,

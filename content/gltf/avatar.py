@@ -22,7 +22,6 @@ from typing import Any
 
 import numpy as np
 
-from snhc.content.errors import SnhcError
 from snhc.content.geometry.mesh import face_normals, smooth_mesh
 from snhc.content.gltf.document import Document
 from snhc.content.gltf.humanoid import (
@@ -444,11 +443,3 @@ def _describe(rotation: np.ndarray) -> str:
 
 def is_avatar_file(path: str | Path) -> bool:
     return str(path).lower().endswith(SUFFIXES)
-
-
-def refuse_pack_of(body: Body) -> None:
-    """A textured avatar does not fit BDP 1.0 (no UVs, no images): say so before writing."""
-    if any(s.uvs is not None for s in body.segments) or any(m.texture for m in body.materials):
-        raise SnhcError(f"{body.name}: a textured avatar cannot be stored in a content pack "
-                        "(BDP 1.0 has no texture coordinates): use the .glb/.vrm itself as "
-                        "--body")

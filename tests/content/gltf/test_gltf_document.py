@@ -68,28 +68,69 @@ def test_our_own_export_reads_back_as_the_same_h_anim_body(exported):
     np.testing.assert_allclose([lo, hi], body.bounds(), atol=1e-5)
 
 
+def rewrite(path: Path, out: Path, change) -> Path:
+    """The .gltf at `path` with its accessors changed by `change(doc, arrays)`, as a .glb."""
+    doc = json.loads(path.read_text())
+    source = Document(path)
+    arrays = [source.accessor(i) for i in range(len(doc["accessors"]))]
+    change(doc, arrays)
+    buffer = BufferBuilder()
+    for i, values in enumerate(arrays):
+        spec = doc["accessors"][i] if i < len(doc["accessors"]) else {}
+        buffer.add(values, matrix=spec.get("type") == "MAT4", bounds="min" in spec)
+    doc = {k: v for k, v in doc.items() if k not in ("bufferViews", "accessors", "buffers")}
+    write_gltf(doc, buffer, out)
+    return out
+
+
+def test_a_second_set_of_weights_is_read_and_folded(exported, tmp_path):
+    """JOINTS_1/WEIGHTS_1: each influence split in two halves over both sets reads back as the
+    same body."""
+    path, body = exported
+
+    def split(doc, arrays):
+        for prim in doc["meshes"][0]["primitives"]:
+            attrs = prim["attributes"]
+            weights = arrays[attrs["WEIGHTS_0"]] / 2
+            arrays[attrs["WEIGHTS_0"]] = weights
+            arrays.append(weights.copy())
+            attrs["WEIGHTS_1"] = len(arrays) - 1
+            arrays.append(arrays[attrs["JOINTS_0"]].copy())
+            attrs["JOINTS_1"] = len(arrays) - 1
+
+    halves = load_avatar(rewrite(path, tmp_path / "eight.glb", split)).body
+    whole = load_avatar(path).body
+    for a, b in zip(halves.segments, whole.segments, strict=True):
+        np.testing.assert_array_equal(a.skin_joints, b.skin_joints)
+        np.testing.assert_allclose(a.skin_weights, b.skin_weights, atol=1e-6)
+        np.testing.assert_allclose(a.positions, b.positions, atol=1e-6)
+
+
+def test_a_textured_avatar_is_not_packed(data_file, tmp_path):
+    from snhc.content.errors import SnhcError
+    from snhc.content.pack import save_pack
+
+    body = load_avatar(data_file("avatars/CesiumMan.glb")).body
+    with pytest.raises(SnhcError, match="does not fit a content pack"):
+        save_pack(body, tmp_path / "pack")
+    assert not (tmp_path / "pack").exists()
+
+
 def test_quantised_positions_read_as_the_floats(exported, tmp_path):
     """KHR_mesh_quantization: POSITION as int16 millimetres, the inverse bind matrices scaled
     to match, reads back to the same body within half a millimetre."""
     path, body = exported
-    doc = json.loads(path.read_text())
-    source = Document(path)
-    buffer = BufferBuilder()
-    accessors = [source.accessor(i) for i in range(len(doc["accessors"]))]
-    for prim in doc["meshes"][0]["primitives"]:
-        k = prim["attributes"]["POSITION"]
-        accessors[k] = np.rint(accessors[k] * 1000).astype(np.int16)  # mm
-    ibm = doc["skins"][0]["inverseBindMatrices"]
-    m = accessors[ibm].reshape(-1, 4, 4).transpose(0, 2, 1) @ np.diag([1e-3, 1e-3, 1e-3, 1])
-    accessors[ibm] = m.transpose(0, 2, 1).reshape(-1, 16).astype(np.float32)
-    for i, values in enumerate(accessors):
-        buffer.add(values, matrix=i == ibm, bounds="min" in doc["accessors"][i])
-    for old, new in zip(doc["accessors"], buffer.accessors, strict=True):
-        new["type"] = old["type"]
-    doc = {k: v for k, v in doc.items() if k not in ("bufferViews", "accessors", "buffers")}
-    doc["extensionsUsed"] = doc["extensionsRequired"] = ["KHR_mesh_quantization"]
-    write_gltf(doc, buffer, tmp_path / "quantised.glb")
-    avatar = load_avatar(tmp_path / "quantised.glb")
+
+    def quantise(doc, arrays):
+        for prim in doc["meshes"][0]["primitives"]:
+            k = prim["attributes"]["POSITION"]
+            arrays[k] = np.rint(arrays[k] * 1000).astype(np.int16)  # mm
+        ibm = doc["skins"][0]["inverseBindMatrices"]
+        m = arrays[ibm].reshape(-1, 4, 4).transpose(0, 2, 1) @ np.diag([1e-3, 1e-3, 1e-3, 1])
+        arrays[ibm] = m.transpose(0, 2, 1).reshape(-1, 16).astype(np.float32)
+        doc["extensionsUsed"] = doc["extensionsRequired"] = ["KHR_mesh_quantization"]
+
+    avatar = load_avatar(rewrite(path, tmp_path / "quantised.glb", quantise))
     assert avatar.scale == pytest.approx(1e-3, rel=1e-6)
     lo, hi = avatar.body.bounds()
     np.testing.assert_allclose([lo, hi], body.bounds(), atol=5e-4)
