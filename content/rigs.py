@@ -173,9 +173,17 @@ FAMILIES: dict[str, dict[str, str]] = {
 }
 
 
+_PREFIXES = ("def-",)  # Blender Rigify's deforming bones: DEF-upper_arm.L
+
+
 def normalise(name: str) -> str:
-    """'mixamorig:LeftArm' -> 'leftarm'."""
-    return name.rsplit(":", 1)[-1].strip().lower()
+    """'mixamorig:LeftArm' -> 'leftarm'; 'Armature|Hips' -> 'hips' (FBX-style paths);
+    'DEF-upper_arm.L' -> 'upper_arm.l'."""
+    key = name.rsplit(":", 1)[-1].rsplit("|", 1)[-1].strip().lower()
+    for prefix in _PREFIXES:
+        if key.startswith(prefix):
+            key = key[len(prefix):]
+    return key
 
 
 @dataclass

@@ -28,6 +28,7 @@ from snhc.content.gltf.humanoid import (
     ROOT,
     Mapping,
     default_skeleton,
+    infer_root,
     map_joints,
     missing,
     name_spine,
@@ -72,15 +73,20 @@ class Avatar:
 
 
 def load_avatar(path: str | Path) -> Avatar:
-    """Read a .glb, .gltf or .vrm humanoid avatar (module docstring)."""
+    """Read a .glb, .gltf or .vrm humanoid avatar (module docstring). A file that breaks the
+    format is one SnhcError line, however it breaks it."""
     doc = Document(path)
     doc.check_extensions()
-    nodes = Nodes.read(doc)
-    skins = read_skins(doc, nodes)
-    if not skins:
-        raise doc.error("has no skin: not a rigged avatar (snhc animates a skinned humanoid; "
-                        "a static model has no joints to move)")
-    return _Builder(doc, nodes, skins).build()
+    try:
+        nodes = Nodes.read(doc)
+        skins = read_skins(doc, nodes)
+        if not skins:
+            raise doc.error("has no skin: not a rigged avatar (snhc animates a skinned "
+                            "humanoid; a static model has no joints to move)")
+        return _Builder(doc, nodes, skins).build()
+    except (KeyError, TypeError, ValueError, IndexError, AttributeError) as exc:
+        # a value of the wrong JSON type or shape somewhere the checks above do not look
+        raise doc.error(f"a malformed glTF document ({type(exc).__name__}: {exc})") from None
 
 
 class _Builder:
@@ -91,6 +97,7 @@ class _Builder:
         self.warnings: list[str] = []
         candidates = sorted({j for s in skins for j in s.joints})
         self.mapping = map_joints(doc, nodes.names, candidates)
+        infer_root(self.mapping, nodes.parents, candidates)
         self._check_humanoid(candidates)
         root = self._role(ROOT)
         assert root is not None, "checked: a humanoid has a root"
@@ -355,7 +362,7 @@ class _Builder:
             weights[:, 0] = 1.0
             return joints, weights
         fold = np.array([self._fold(node) for node in skin.joints])
-        dense = np.zeros((count, len(self.rest.world)))
+        dense = np.zeros((count, len(self.rest.world)), dtype=np.float32)
         rows = np.arange(count)
         for k in (0, 1):
             if f"JOINTS_{k}" not in attributes or f"WEIGHTS_{k}" not in attributes:
@@ -370,9 +377,9 @@ class _Builder:
                                      f"{len(fold)} joints")
             for c in range(4):
                 np.add.at(dense, (rows, fold[j[:, c].astype(np.intp)]),
-                          np.maximum(w[:, c].astype(np.float64), 0.0))
+                          np.maximum(w[:, c].astype(np.float32), 0.0))
         top = np.argsort(-dense, axis=1, kind="stable")[:, :INFLUENCES]
-        weights = np.take_along_axis(dense, top, axis=1)
+        weights = np.take_along_axis(dense, top, axis=1).astype(np.float64)
         total = weights.sum(axis=1, keepdims=True)
         lost = int((total[:, 0] <= 0).sum())
         if lost:

@@ -69,6 +69,30 @@ def map_joints(doc: Document, names: list[str], candidates: list[int]) -> Mappin
                    [c for c in candidates if c not in joints])
 
 
+def infer_root(mapping: Mapping, parents: np.ndarray, candidates: list[int]) -> None:
+    """A rig whose names give no root (Rigify's hips bone is `spine`): the nearest skin joint
+    above both thighs is the root, in place."""
+    if ROOT in mapping.joints.values():
+        return
+    hips = [n for n, r in mapping.joints.items() if r in ("l_hip", "r_hip")]
+    if len(hips) != 2:
+        return
+
+    def above(n: int) -> list[int]:
+        out = []
+        n = int(parents[n])
+        while n >= 0:
+            out.append(n)
+            n = int(parents[n])
+        return out
+
+    common = [a for a in above(hips[0]) if a in above(hips[1]) and a in candidates]
+    if common:
+        mapping.joints[common[0]] = ROOT
+        if common[0] in mapping.left_out:
+            mapping.left_out.remove(common[0])
+
+
 def missing(mapping: Mapping) -> list[str]:
     """The REQUIRED joints the mapping lacks."""
     have = set(mapping.joints.values())

@@ -4,8 +4,6 @@
 from __future__ import annotations
 
 import io
-import json
-import shutil
 from pathlib import Path
 
 import pytest
@@ -13,28 +11,6 @@ import pytest
 from snhc.content.errors import SnhcError
 from snhc.content.gltf import load_avatar
 from snhc.tools.cli import main
-
-KAYKIT = "avatars/kaykit_manny"
-GLTF = "manny_med_mod.gltf"
-
-
-@pytest.fixture
-def kaykit(data_file, tmp_path):
-    """A writable copy of the KayKit .gltf and its two files: edit(doc) -> the .gltf path."""
-    folder = data_file(KAYKIT)
-    for name in ("manny_med_mod.bin", "mannequin_texture.png"):
-        shutil.copy(folder / name, tmp_path / name)
-    original = json.loads((folder / GLTF).read_text())
-
-    def edit(change=None, name: str = GLTF) -> Path:
-        doc = json.loads(json.dumps(original))
-        if change is not None:
-            change(doc)
-        path = tmp_path / name
-        path.write_text(json.dumps(doc))
-        return path
-
-    return edit
 
 
 def refused(path: Path, capsys) -> str:
