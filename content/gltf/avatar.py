@@ -155,8 +155,12 @@ class _Builder:
         up = (self.scene[head] if head is not None else at("l_shoulder") / 2 +
               at("r_shoulder") / 2) - at(ROOT)
         left = at("l_hip") - at("r_hip")
+        if np.linalg.norm(up) < 1e-9:
+            raise self.doc.error("its hips and head are bound at one point: no up to stand on")
         up = up / np.linalg.norm(up)
         left = left - up * (left @ up)
+        if np.linalg.norm(left) < 1e-9 * max(np.linalg.norm(at("l_hip")), 1e-9):
+            raise self.doc.error("its hips are bound on its up axis: no left and right")
         left = left / np.linalg.norm(left)
         rows = np.stack([left, up, np.cross(left, up)])  # scene -> body (left, up, forward)
         snapped = np.zeros((3, 3))
@@ -177,25 +181,7 @@ class _Builder:
         names = [mapping.joints[n] for n in order]
         parents = [self._mapped_parent(n, order) for n in order]
         centres = np.array([body_pos[n] for n in order])
-        added = []
-        if "sacroiliac" not in names:  # H-Anim hangs the pelvis and the legs from it
-            added.append("sacroiliac")
-            root = names.index(ROOT)
-            names.append("sacroiliac")
-            parents.append(root)
-            centres = np.vstack([centres, centres[root]])
-            for leg in ("l_hip", "r_hip"):
-                if parents[names.index(leg)] == root:
-                    parents[names.index(leg)] = len(names) - 1
-        if "skullbase" in names and not any(n.startswith("vc") for n in names):
-            # no neck: one at the head joint, so neck BAPs turn the head, not the chest below
-            # (the fold rule would give them to the torso, which carries the arms)
-            added.append("vc7")
-            head = names.index("skullbase")
-            names.append("vc7")
-            parents.append(parents[head])
-            centres = np.vstack([centres, centres[head]])
-            parents[head] = len(names) - 1
+        centres, added = _add_joints(names, parents, centres)
         self.body_index = {n: i for i, n in enumerate(order)}
         self.pelvis = names.index("sacroiliac")
         sites = {self.body_index[n]: body_pos[s] for n, s in self._sites(order).items()}
@@ -413,6 +399,32 @@ class _Builder:
                               or meta.get("otherLicenseUrl") or ""),
                "generator": str(asset.get("generator") or "")}
         return {k: v for k, v in out.items() if v}
+
+
+def _add_joints(names: list[str], parents: list[int], centres: np.ndarray
+                ) -> tuple[np.ndarray, list[str]]:
+    """The joints snhc adds to a rig, in place in `names`/`parents`: a sacroiliac at the root
+    (H-Anim hangs the pelvis and the legs from it) and, for a rig without a neck, vc7 at the
+    head joint (else the fold rule would give neck BAPs to the torso, which carries the arms).
+    Returns the centres with theirs, and their names."""
+    added = []
+    if "sacroiliac" not in names:
+        root = names.index(ROOT)
+        names.append("sacroiliac")
+        parents.append(root)
+        centres = np.vstack([centres, centres[root]])
+        for leg in ("l_hip", "r_hip"):
+            if parents[names.index(leg)] == root:
+                parents[names.index(leg)] = len(names) - 1
+        added.append("sacroiliac")
+    if "skullbase" in names and not any(n.startswith("vc") for n in names):
+        head = names.index("skullbase")
+        names.append("vc7")
+        parents.append(parents[head])
+        centres = np.vstack([centres, centres[head]])
+        parents[head] = len(names) - 1
+        added.append("vc7")
+    return centres, added
 
 
 def _triangles(doc: Document, prim: dict[str, Any], count: int, mode: int,
