@@ -22,6 +22,7 @@ from typing import Any
 
 import numpy as np
 
+from snhc.content.diagnostics import Diagnostic
 from snhc.content.geometry.mesh import face_normals, smooth_mesh
 from snhc.content.gltf.document import Document
 from snhc.content.gltf.humanoid import (
@@ -56,7 +57,7 @@ class Avatar:
     scale: float  # bind-space units -> metres
     swings: dict[str, float]  # degrees each limb was swung onto the default pose
     bind_centres: np.ndarray  # (J, 3) the joints as bound (body frame), before the re-pose
-    warnings: list[str] = field(default_factory=list)
+    diagnostics: list[Diagnostic] = field(default_factory=list)
 
     def report(self) -> list[str]:
         lines = [f"rig        {self.mapping}: {len(self.mapped)} joints mapped"
@@ -94,7 +95,7 @@ class _Builder:
 
     def __init__(self, doc: Document, nodes: Nodes, skins: list[Skin]) -> None:
         self.doc, self.nodes, self.skins = doc, nodes, skins
-        self.warnings: list[str] = []
+        self.diagnostics: list[Diagnostic] = []
         candidates = sorted({j for s in skins for j in s.joints})
         self.mapping = map_joints(doc, nodes.names, candidates)
         infer_root(self.mapping, nodes.parents, candidates)
@@ -104,6 +105,9 @@ class _Builder:
         self.root_node: int = root
         self.scene = self._bind_positions(candidates)
         self.frame, self.turned = self._frame()
+
+    def _warn(self, code: str, message: str) -> None:
+        self.diagnostics.append(Diagnostic(code, message, self.doc.source))
 
     # -- the skeleton -------------------------------------------------------------------------
     def _check_humanoid(self, candidates: list[int]) -> None:
@@ -129,8 +133,8 @@ class _Builder:
             out[node] = np.mean(points, axis=0)
             spread = float(np.ptp(np.array(points), axis=0).max()) if len(points) > 1 else 0.0
             if spread > 1e-3 * self._height_hint():
-                self.warnings.append(f"{self.nodes.names[node]}: its skins bind it "
-                                     f"{spread:.3g} apart; their mean is used")
+                self._warn("gltf/skins-disagree", f"{self.nodes.names[node]}: its skins bind "
+                           f"it {spread:.3g} apart; their mean is used")
         for node in self.mapping.joints:
             out.setdefault(node, self.nodes.world[node][:3, 3])
         for node in candidates:
@@ -159,7 +163,7 @@ class _Builder:
             raise self.doc.error("its hips and head are bound at one point: no up to stand on")
         up = up / np.linalg.norm(up)
         left = left - up * (left @ up)
-        if np.linalg.norm(left) < 1e-9 * max(np.linalg.norm(at("l_hip")), 1e-9):
+        if float(np.linalg.norm(left)) < 1e-9 * (float(np.linalg.norm(at("l_hip"))) + 1e-9):
             raise self.doc.error("its hips are bound on its up axis: no left and right")
         left = left / np.linalg.norm(left)
         rows = np.stack([left, up, np.cross(left, up)])  # scene -> body (left, up, forward)
@@ -204,7 +208,7 @@ class _Builder:
                   if n not in mapping.joints}
         mapped = {nodes.names[n]: mapping.joints[n] for n in order}
         return Avatar(body, mapping.source, mapped, merged, added, self.turned, scale,
-                      self.rest.swing_degrees, centres, self.warnings)
+                      self.rest.swing_degrees, centres, self.diagnostics)
 
     def _joint_order(self) -> list[int]:
         """Mapped nodes, the root first, then depth first in node order."""
@@ -256,9 +260,9 @@ class _Builder:
             mesh = self.doc.item("meshes", node["mesh"], f"nodes[{n}].mesh")
             placed = self._placement(n, node)
             if placed is None:
-                self.warnings.append(f"mesh {mesh.get('name') or node['mesh']} (node "
-                                     f"{self.nodes.names[n]}) is not bound to the skeleton: "
-                                     "left out")
+                self._warn("gltf/unbound-mesh", f"mesh {mesh.get('name') or node['mesh']} "
+                           f"(node {self.nodes.names[n]}) is not bound to the skeleton: left "
+                           "out")
                 continue
             names = (mesh.get("extras") or {}).get("targetNames") or []
             label = mesh.get("name") or f"mesh{node['mesh']}"
@@ -294,8 +298,8 @@ class _Builder:
             raise doc.error(f"mesh primitive {name} has no POSITION")
         mode = prim.get("mode", TRIANGLES)
         if mode not in (TRIANGLES, STRIP, FAN):
-            self.warnings.append(f"mesh primitive {name}: mode {mode} (points or lines) left "
-                                 "out")
+            self._warn("gltf/primitive-mode", f"mesh primitive {name}: mode {mode} (points or "
+                       "lines) left out")
             return None
         local = doc.accessor(attributes["POSITION"], f"{name} POSITION").astype(np.float64)
         count = len(local)
@@ -369,8 +373,8 @@ class _Builder:
         total = weights.sum(axis=1, keepdims=True)
         lost = int((total[:, 0] <= 0).sum())
         if lost:
-            self.warnings.append(f"mesh primitive {name}: {lost} vertices without weights "
-                                 "follow the pelvis")
+            self._warn("gltf/no-weights", f"mesh primitive {name}: {lost} vertices without "
+                       "weights follow the pelvis")
         weights = np.where(total > 0, weights / np.where(total > 0, total, 1.0), [1, 0, 0, 0])
         top = np.where(total > 0, top, self.pelvis)
         return np.where(weights > 0, top, top[:, :1]), weights

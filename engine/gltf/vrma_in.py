@@ -23,8 +23,10 @@ from typing import Any
 import numpy as np
 
 from snhc.content.bap import BapClip
+from snhc.content.diagnostics import Diagnostic
 from snhc.content.gltf import Document
 from snhc.content.gltf.rig import Nodes
+from snhc.content.load import LoadedBody, load_body
 from snhc.content.model import Body
 from snhc.content.rigs import FAMILIES
 from snhc.engine.bvh.reader import Bvh, BvhJoint
@@ -80,11 +82,18 @@ def read_vrma(path: str | Path, fps: float | None = None) -> VrmaMotion:
     return _motion(doc, nodes, joints, world, rate)
 
 
-def import_vrma(path: str | Path, body: Body, fps: float | None = None,
+def import_vrma(path: str | Path, body: Body | str | Path | None = None,
+                fps: float | None = None,
                 progress: Callable[[int], None] | None = None) -> BapClip:
-    """A .vrma retargeted onto `body` as a BapClip; the mapping report is its last warning."""
-    result = retarget_vrma(read_vrma(path, fps), body, progress)
-    result.clip.warnings.append(result.report())
+    """A .vrma retargeted onto `body` (default: the built-in avatar; a spec is loaded with
+    `load_body`) as a BapClip, like `import_bvh`: clip.diagnostics ends with the
+    "vrma/mapping" note (what was mapped, what left out)."""
+    loaded = body if isinstance(body, Body) else load_body(body)
+    result = retarget_vrma(read_vrma(path, fps), loaded, progress)
+    if isinstance(loaded, LoadedBody) and loaded is not body:  # loaded here: say what it said
+        result.clip.diagnostics[:0] = loaded.diagnostics
+    result.clip.diagnostics.append(Diagnostic("vrma/mapping", result.report(),
+                                              result.clip.source, severity="note"))
     return result.clip
 
 

@@ -16,7 +16,7 @@ import pytest
 from pythonosc.dispatcher import Dispatcher
 from pythonosc.osc_server import BlockingOSCUDPServer
 
-from snhc.api import import_bvh, load_body, read_bap
+from snhc import import_bvh, load_body, read_bap
 from snhc.content.bap import write_bap
 from snhc.content.errors import ConfigError
 from snhc.engine.pose import ClipBinding, JointGraph, forward_kinematics, rest_pose
@@ -66,8 +66,8 @@ def test_targets():
 
 
 def test_nancy_bones_stand_in_for_the_ones_she_lacks(data_file):
-    with pytest.warns(UserWarning):
-        body = load_body(data_file("vrml/nancy_3name3d_v1.2b.wrl"))
+    body = load_body(data_file("vrml/nancy_3name3d_v1.2b.wrl"))
+    assert [d.code for d in body.diagnostics] == ["hanim/segment-name"]  # returned, not warned
     bones = BoneMap.for_graph(JointGraph.from_body(body))
     names = list(bones.names)
     assert {"Hips", "Spine", "Neck", "Head", "LeftUpperArm", "RightLowerLeg"} <= set(names)
@@ -91,6 +91,7 @@ def receiver():
     server.server_close()
 
 
+@pytest.mark.slow
 def test_stream_sends_the_fk_rotations_at_the_clips_rate(data_file, receiver, capsys):
     port, got = receiver
     path = data_file("bap/epfl_1998/applause.bap")
@@ -126,6 +127,7 @@ def test_stream_sends_the_fk_rotations_at_the_clips_rate(data_file, receiver, ca
     assert np.ptp(moving, axis=0).max() > 0.5  # the clap: the forearm really turns
 
 
+@pytest.mark.slow
 @pytest.mark.window
 def test_play_sends_each_drawn_frame(data_file, receiver, tmp_path):
     """`snhc play --vmc` of imported mocap in a real window under Xvfb (its own process: never
@@ -151,6 +153,7 @@ def test_play_sends_each_drawn_frame(data_file, receiver, tmp_path):
     assert hips[-1][2] - hips[0][2] > 0.5  # and the walker goes forward (Unity +Z)
 
 
+@pytest.mark.slow
 @pytest.mark.window
 def test_the_tracked_head_drives_the_receiver(data_file, receiver, tmp_path):
     """`snhc track VIDEO --play --vmc`: the live tracker's head BAPs reach the receiver as the

@@ -55,7 +55,9 @@ def test_they_retarget_onto_a_body(data_file, avatar):
     arm = t_pose[0, wrist] - t_pose[0, shoulder]  # test.vrma rests in the T-pose
     assert arm[0] > 0.5 and abs(arm[1]) < 0.05
     idle = snhc.import_vrma(data_file("avatars/vrma/idle_loop.vrma"), avatar)
-    assert "VRM 1.0 names: 22 joints mapped" in idle.warnings[-1]
+    note = idle.diagnostics[-1]
+    assert note.code == "vrma/mapping" and note.severity == "note"
+    assert "VRM 1.0 names: 22 joints mapped" in note.message
     xyz = snhc.joint_positions(idle, avatar)
     assert (xyz[:, wrist, 1] < xyz[:, shoulder, 1] - 0.4).all()  # arms down, idling
     assert np.ptp(xyz[:, names.index("skullbase")], axis=0).max() > 0.005  # it moves

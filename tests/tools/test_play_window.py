@@ -1,6 +1,6 @@
 """`snhc play` in a real glfw window under Xvfb, driven by real X key events (xdotool).
 
-Each window runs in its own process (never EGL and GLX in one process: platform-notes.md).
+Each window runs in its own process (never EGL and GLX in one process: docs/platform.md).
 """
 
 from __future__ import annotations
@@ -58,6 +58,7 @@ def play_under_xvfb(tmp_path: Path, keys: str, *args: str,
     return done, shot
 
 
+@pytest.mark.slow
 @pytest.mark.window
 def test_play_opens_a_window_draws_and_quits_on_escape(tmp_path, data_file):
     from PIL import Image
@@ -80,6 +81,23 @@ def test_play_opens_a_window_draws_and_quits_on_escape(tmp_path, data_file):
     assert rgb.reshape(-1, 3).std(axis=0).max() > 10, "the screenshot is empty"
     top = rgb[:20].astype(int)  # the status line is drawn over the top rows
     assert np.abs(top - np.median(top, axis=(0, 1))).max() > 80
+
+
+@pytest.mark.slow
+@pytest.mark.window
+def test_play_takes_a_bvh_and_a_bap_beside_it(tmp_path, data_file):
+    from PIL import Image
+
+    need_tools()
+    walk = data_file("bvh/cmu_walk.bvh")
+    applause = data_file("bap/epfl_1998/applause.bap")
+    done, shot = play_under_xvfb(tmp_path, "Escape", str(walk), "--with", str(applause),
+                                 "--size", "320x240")
+    assert done.returncode == 0, done.stdout + done.stderr
+    assert f"note: {walk}: CMU/Daz names: 19 joints mapped" in done.stdout
+    assert "quit: escape at frame" in done.stdout, done.stdout
+    rgb = np.asarray(Image.open(shot).convert("RGB"))
+    assert rgb.shape == (240, 320, 3) and rgb.reshape(-1, 3).std(axis=0).max() > 10
 
 
 @pytest.mark.window
@@ -108,7 +126,7 @@ def test_mouse_drag_orbits_and_the_wheel_zooms_in_the_real_window(tmp_path, data
     assert math.remainder(yaw - 0.0, 360) == pytest.approx(-45.0, abs=0.1)
     assert pitch == pytest.approx(22.5, abs=0.1)
     engine = Engine()  # the distance the window framed Nancy at on load, without GL
-    engine.add_lineup(load_body(nancy)[0], [(open_source(applause), 0.0)])
+    engine.add_lineup(load_body(nancy), [(open_source(applause), 0.0)])
     points = engine.view_points()
     box = [points.min(axis=0), points.max(axis=0)]
     framed = Camera.preset("front", box, 480 / 360, points=points).distance
@@ -144,7 +162,7 @@ def produce():  # a head that nods: BAP 50 skullbase_tilt, +-20 degrees
         src.push(k, values, mask); k += 1; time.sleep(0.01)
 
 threading.Thread(target=produce, daemon=True).start()
-body, _ = load_body(sys.argv[1])
+body = load_body(sys.argv[1])
 player = play_window(src, body, size=(320, 240), screenshot=sys.argv[2], screenshot_frame=5,
                      quit_after=1.5, report=False)
 stop.set()
@@ -152,6 +170,7 @@ print(player.quit_reason, player.clock.frames, src.newest().serial > 0)
 """
 
 
+@pytest.mark.slow
 @pytest.mark.window
 def test_a_live_source_plays_in_the_window(tmp_path, data_file):
     from PIL import Image

@@ -69,6 +69,7 @@ def test_a_bvh_is_retargeted_and_sent(tmp_path, receiver, capsys):
     assert len(thighs) == 5 and thighs[0][4:] != thighs[-1][4:]
 
 
+@pytest.mark.slow
 def test_loop_goes_on_until_interrupted(tmp_path, receiver):
     port, got = receiver
     (tmp_path / "tiny.bvh").write_text(TINY)
@@ -87,7 +88,8 @@ def test_loop_goes_on_until_interrupted(tmp_path, receiver):
 @pytest.mark.parametrize(("argv", "words"), [
     (["stream", "missing.bvh", "--vmc", "127.0.0.1:39539"], "missing.bvh"),
     (["stream", "x.bap", "--vmc", "127.0.0.1:port"], "is not a number"),
-    (["stream", "x.bap", "--vmc", "127.0.0.1:39539", "--fps", "10"], "--fps resamples a .bvh"),
+    (["stream", "x.bap", "--vmc", "127.0.0.1:39539", "--fps", "10"],
+         "fps=10 does not apply to a .bap file"),
 ])
 def test_bad_input_is_one_line(tmp_path, capsys, argv, words, monkeypatch):
     monkeypatch.chdir(tmp_path)

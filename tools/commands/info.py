@@ -80,7 +80,7 @@ def run(args: argparse.Namespace) -> int:
         body = avatar.body
         lines = describe(body, joints=args.joints, segments=args.segments)
         lines[1:1] = avatar.report()
-        lines += [f"warning: {w}" for w in avatar.warnings]
+        lines += [f"warning: {d}" for d in avatar.diagnostics]
     else:
         body = load_pack(args.pack)
         lines = describe(body, joints=args.joints, segments=args.segments)

@@ -114,7 +114,7 @@ def test_node_scales_and_axes_are_carried_into_metres(avatars):
 def test_four_skins_sharing_one_rig_are_one_body(avatars):
     casual = avatars["Casual.glb"]
     assert len({s.name.split(".")[0] for s in casual.body.segments}) == 4  # body, feet, ...
-    assert not casual.warnings
+    assert not casual.diagnostics
 
 
 def test_morph_targets_and_uvs_are_kept(avatars):

@@ -4,12 +4,10 @@ the other way. And `.bap -> .bvh -> .bap` through snhc's own writer gives the BA
 
 from __future__ import annotations
 
-import warnings
-
 import numpy as np
 import pytest
 
-from snhc.api import load_body, read_bap
+from snhc import load_body, read_bap
 from snhc.content.bap import BAPS
 from snhc.engine.bvh import import_bvh
 from snhc.engine.bvh.reader import Bvh, parse_bvh, read_bvh
@@ -74,6 +72,7 @@ TRANSLATIONS = [180, 181, 182]  # BAPs 181-183, 0-based
 ROTATIONS = [b.number - 1 for b in BAPS[:186] if b.kind == "rotation"]
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize(("file", "names", "family", "scale", "turn"), [
     ("karate", KARATE_AS_MIXAMO, "Mixamo", 0.0254, np.eye(3)),  # inches -> metres
     ("cmu_walk", WALK_AS_BIOVISION, "Biovision", 10.0, HALF_TURN),  # cm -> mm, turned round
@@ -92,12 +91,11 @@ def test_another_spelling_of_the_motion_imports_to_the_same_baps(shared_data, fi
     assert diff[:, TRANSLATIONS].max() <= 1  # mm
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("model", [None, "vrml/nancy_3name3d_v1.2b.wrl"])
 @pytest.mark.parametrize("name", ["applause", "sad", "bof"])
 def test_bap_to_bvh_to_bap_gives_the_baps_back(data_file, tmp_path, model, name):
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")
-        body = load_body(data_file(model) if model else None)
+    body = load_body(data_file(model) if model else None)
     clip = read_bap(data_file(f"bap/epfl_1998/{name}.bap"))
     write_bvh(clip, body, tmp_path / "clip.bvh")
     back = import_bvh(tmp_path / "clip.bvh", body)
