@@ -25,7 +25,7 @@ from typing import Any
 import numpy as np
 
 from snhc.content.bap import UNIT_SI, BapClip
-from snhc.content.errors import SnhcError
+from snhc.content.errors import OutputError, SnhcError
 from snhc.content.gltf.repose import repose
 from snhc.content.model import Body
 from snhc.content.rigs import NECK, SPINE, VRM1_HUMANOID
@@ -94,7 +94,10 @@ def _depth(body: Body, joint: int) -> int:
 
 def export_vrma(clip: BapClip, body: Body, out: str | Path,
                 progress: Callable[[int], None] | None = None) -> Path:
-    """Write the clip on the body as OUT.vrma (module docstring). Returns the path."""
+    """Write the clip on the body as OUT.vrma (module docstring; another suffix is refused
+    before the work). Returns the path."""
+    if Path(out).suffix.lower() != ".vrma":
+        raise OutputError(f"{out}: a VRM Animation file ends with .vrma (glTF is export_gltf's)")
     if clip.num_frames == 0 or not clip.fps > 0:
         raise SnhcError(f"{clip.source or clip.name or 'clip'}: no frames at a positive rate to "
                         "write")

@@ -115,3 +115,9 @@ def test_snhc_export_writes_and_reads_vrma(tmp_path, data_file, capsys):
     out = capsys.readouterr().out
     assert "VRM 1.0 names:" in out and f"wrote {bap} (59 frames at 30 fps" in out
     assert snhc.read_bap(bap).num_frames == 59
+
+
+def test_another_suffix_is_refused_before_the_work(tmp_path, data_file):
+    with pytest.raises(snhc.OutputError, match="ends with .vrma"):
+        snhc.export_vrma(data_file("bap/epfl_1998/applause.bap"), None, tmp_path / "x.glb")
+    assert not list(tmp_path.iterdir())
