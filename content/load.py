@@ -2,7 +2,8 @@
 
 `spec` is a content pack (its folder, its `manifest.json` or a bare `.bdp`), a model file that
 one of `BODY_READERS` reads (chosen by the file's suffix: VRML97 and X3D are converted on the
-fly), a `Body` (passed through), or None: the built-in avatar. Every caller goes through here:
+fly, rigged glTF/VRM avatars read by content/gltf), a `Body` (passed through), or None: the
+built-in avatar. Every caller goes through here:
 `snhc.load_body`, the `snhc` commands' `--body`, headless rendering, the window, the exports
 and the BVH retargeter. A new model format is one more entry in `BODY_READERS`: a function
 from the path to the body and its diagnostics.
@@ -21,6 +22,7 @@ from snhc.content.model import Body
 
 X3D_SUFFIXES = (".x3d", ".x3d.gz", ".x3dz")
 VRML_SUFFIXES = (".wrl", ".wrl.gz", ".wrz", *X3D_SUFFIXES)  # what convert reads
+AVATAR_SUFFIXES = (".glb", ".gltf", ".vrm")  # rigged glTF 2.0 / VRM avatars (docs/avatars.md)
 
 BodyReader = Callable[[Path], tuple[Body, list[Diagnostic]]]
 
@@ -54,6 +56,13 @@ def _converted(path: Path) -> tuple[Body, list[Diagnostic]]:
     return conversion.body, conversion.diagnostics
 
 
+def _avatar(path: Path) -> tuple[Body, list[Diagnostic]]:
+    from snhc.content.gltf import load_avatar
+
+    avatar = load_avatar(path)
+    return avatar.body, list(avatar.diagnostics)
+
+
 def _pack(path: Path) -> tuple[Body, list[Diagnostic]]:
     from snhc.content.pack import load_pack
 
@@ -63,6 +72,7 @@ def _pack(path: Path) -> tuple[Body, list[Diagnostic]]:
 # suffix (lower case) -> reader; a folder is always a pack
 BODY_READERS: dict[str, BodyReader] = {
     **dict.fromkeys(VRML_SUFFIXES, _converted),
+    **dict.fromkeys(AVATAR_SUFFIXES, _avatar),
     ".bdp": _pack,
     ".json": _pack,  # a pack's manifest.json
 }
@@ -94,7 +104,8 @@ def load_body(spec: str | Path | Body | None = None) -> LoadedBody:
     else:
         path = path_argument(spec, "body")
     if not path.exists():
-        raise SourceError(f"{path}: no such body (give a content pack, a .wrl or a .x3d)")
+        raise SourceError(f"{path}: no such body (give a content pack, a .wrl or .x3d model or "
+                          "a .glb/.gltf/.vrm avatar)")
     reader = _pack if path.is_dir() else body_reader(path)
     if reader is None:
         known = ", ".join(sorted(BODY_READERS))

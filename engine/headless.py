@@ -40,8 +40,9 @@ def check_body(body: Body) -> None:
 
 
 def drawable_body(spec: str | Path | Body | None) -> LoadedBody:
-    """`load_body(spec)` checked to have something to draw (its diagnostics are the
-    caller's to show: the `snhc` commands print them)."""
+    """`load_body(spec)` (a pack, a .wrl/.x3d, a .glb/.gltf/.vrm avatar; None: the built-in
+    one) checked to have something to draw (its diagnostics are the caller's to show: the
+    `snhc` commands print them)."""
     body = load_body(spec)
     check_body(body)
     return body

@@ -1,11 +1,12 @@
 """One way to open a motion file: `open_motion(path, *, body=None, ...) -> BapClip`.
 
 The file's suffix picks its reader from `MOTION_READERS`: a `.bap` is read with the `.bap`
-reader's options (`unit`, `layout`, `lenient`; docs/bap-files.md), a `.bvh` is retargeted onto
-`body` (`fps` resamples it; docs/interchange.md). Every caller goes through here: `snhc play`,
-`render` (and `--with`), `stream`, `export`, `snhc.open_motion` and the API functions that
-take a path; `engine.sources.open_source` wraps the clip for the engine. A new motion format
-is one more entry: a reader `(path, body, **its options) -> BapClip` and the options it takes.
+reader's options (`unit`, `layout`, `lenient`; docs/bap-files.md), a `.bvh` or a `.vrma` (VRM
+Animation) is retargeted onto `body` (`fps` resamples it; docs/interchange.md,
+docs/avatars.md). Every caller goes through here: `snhc play`, `render` (and `--with`),
+`stream`, `export`, `snhc.open_motion` and the API functions that take a path;
+`engine.sources.open_source` wraps the clip for the engine. A new motion format is one more
+entry: a reader `(path, body, **its options) -> BapClip` and the options it takes.
 
 The reading options are checked here: an option at its default says nothing and every format
 accepts it; an option set for a format that does not take it (`unit="vreng"` for a `.bvh`) is
@@ -52,10 +53,17 @@ def _read_bvh(path: Path, body: Body | str | Path | None, *, fps: float | None) 
     return import_bvh(path, body, fps=fps)
 
 
+def _read_vrma(path: Path, body: Body | str | Path | None, *, fps: float | None) -> BapClip:
+    from snhc.engine.gltf.vrma_in import import_vrma
+
+    return import_vrma(path, body, fps=fps)
+
+
 # suffix (lower case) -> reader
 MOTION_READERS: dict[str, MotionReader] = {
     ".bap": MotionReader(_read_bap, ("unit", "layout", "lenient")),
     ".bvh": MotionReader(_read_bvh, ("fps",)),
+    ".vrma": MotionReader(_read_vrma, ("fps",)),
 }
 DEFAULTS: dict[str, Any] = {"unit": "standard", "layout": "standard", "lenient": False,
                             "fps": None}
@@ -74,7 +82,8 @@ def open_motion(path: str | Path, *, body: Body | str | Path | None = None,
     given = {"unit": unit, "layout": layout, "lenient": lenient, "fps": fps}
     reader = MOTION_READERS.get(path.suffix.lower())
     if reader is None:
-        known = " or ".join(sorted(MOTION_READERS))
+        *others, last = sorted(MOTION_READERS)
+        known = f"{', '.join(others)} or {last}" if others else last
         raise SourceError(f"{path}: not a motion file snhc reads (give a {known} file)")
     stray = [f"{k}={v:g}" if isinstance(v, float) else f"{k}={v!r}" for k, v in given.items()
              if k not in reader.options and v != DEFAULTS[k]]

@@ -1,7 +1,7 @@
 """snhc: MPEG-4 SNHC body animation as a library.
 
     import snhc
-    body = snhc.load_body("nancy.wrl")              # a pack, a .wrl/.x3d, or None: the avatar
+    body = snhc.load_body("nancy.wrl")              # a pack, .wrl/.x3d, .glb/.vrm; None: avatar
     clip = snhc.read_bap("applause.bap")            # or snhc.open_motion("walk.bvh", body=body)
     xyz = snhc.joint_positions(clip, body)          # (frames, joints, 3), model units
     snhc.render(clip, body, "applause.mp4")         # .mp4, .gif or a folder of PNG frames
@@ -37,6 +37,8 @@ _EXPORTS: dict[str, str] = {
     "export_gltf": "snhc.api",
     "export_bvh": "snhc.api",
     "import_bvh": "snhc.api",
+    "export_vrma": "snhc.api",
+    "import_vrma": "snhc.api",
     "render": "snhc.api",
     "play": "snhc.api",
     "Body": "snhc.content.model",
@@ -55,7 +57,8 @@ _EXPORTS: dict[str, str] = {
 __all__ = [
     "BapClip", "Body", "ConfigError", "Diagnostic", "LoadedBody", "NoContextError",
     "NoDisplayError", "OutputError", "ParseError", "SnhcError", "SourceError", "__version__",
-    "export_bvh", "export_gltf", "import_bvh", "joint_positions", "load_body", "open_motion",
+    "export_bvh", "export_gltf", "export_vrma", "import_bvh", "import_vrma", "joint_positions",
+    "load_body", "open_motion",
     "play", "read_bap", "render", "write_bap",
 ]
 
@@ -63,7 +66,9 @@ if TYPE_CHECKING:
     from snhc.api import (
         export_bvh,
         export_gltf,
+        export_vrma,
         import_bvh,
+        import_vrma,
         joint_positions,
         play,
         render,

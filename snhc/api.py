@@ -154,3 +154,31 @@ def import_bvh(path: str | Path, body: str | Path | Body | None = None, *,
     if path.suffix.lower() != ".bvh":
         raise SourceError(f"{path}: import_bvh reads a .bvh file (open_motion reads any motion)")
     return open_motion(path, body=body, fps=fps)
+
+
+def export_vrma(clip: str | Path | BapClip, body: str | Path | Body | None = None,
+                out: str | Path = "out/clip.vrma", *,
+                progress: Callable[[int], None] | None = None) -> Path:
+    """Write the clip as a VRM Animation (.vrma, the VRMC_vrm_animation extension): the body's
+    humanoid in the VRM T-pose, a rotation per VRM bone and the hips' translation, for VRM
+    apps to play (docs/avatars.md). `out` must end with .vrma (OutputError otherwise, before
+    the work). Returns the path written."""
+    from snhc.engine.gltf.vrma_out import export_vrma as _export
+
+    out = path_argument(out, "out")
+    loaded = load_body(body)
+    return _export(_clip(clip, loaded), loaded, out, progress=progress)
+
+
+def import_vrma(path: str | Path, body: str | Path | Body | None = None, *,
+                fps: float | None = None) -> BapClip:
+    """A .vrma (VRM Animation) retargeted onto the body as a BapClip, like import_bvh:
+    `open_motion` for a .vrma. What was mapped is the clip's "vrma/mapping" note
+    (docs/avatars.md)."""
+    from snhc.engine.motion import open_motion
+
+    path = path_argument(path, "path")
+    if path.suffix.lower() != ".vrma":
+        raise SourceError(f"{path}: import_vrma reads a .vrma file (open_motion reads any "
+                          "motion)")
+    return open_motion(path, body=body, fps=fps)

@@ -73,7 +73,7 @@ CASES: dict[str, tuple[str, str, str]] = {
     "open_motion fps 0": ("snhc.open_motion(tmp / 'w.bvh', fps=0)", "ConfigError",
                           "fps 0 is not a positive number"),
     "open_motion a .txt": ("snhc.open_motion(tmp / 'demo.copy')", "SourceError",
-                           "not a motion file snhc reads (give a .bap or .bvh file)"),
+                           "not a motion file snhc reads (give a .bap, .bvh or .vrma file)"),
     "import_bvh a .bap": ("snhc.import_bvh(demo)", "SourceError", "reads a .bvh file"),
     "load_body a number": ("snhc.load_body(3)", "TypeError", "body must be a path"),
     "load_body a .obj": ("snhc.load_body(tmp / 'x.obj')", "SourceError", "not a body snhc reads"),

@@ -62,6 +62,12 @@ class BufferBuilder:
         self.accessors.append(accessor)
         return len(self.accessors) - 1
 
+    def add_bytes(self, blob: bytes) -> int:
+        """Add raw bytes (an image) as a bufferView of their own; returns its index."""
+        self.views.append({"buffer": 0, "byteOffset": self._length, "byteLength": len(blob)})
+        self._append(blob)
+        return len(self.views) - 1
+
     def _append(self, blob: bytes) -> None:
         pad = -len(blob) % 4
         self._chunks.append(blob + b"\0" * pad)
@@ -77,14 +83,16 @@ def _number(value: np.generic) -> int | float:
 
 
 GLTF_SUFFIXES = (".glb", ".gltf")
+CONTAINER_SUFFIXES = (*GLTF_SUFFIXES, ".vrma")  # what write_gltf writes: .vrma is a .glb
 
 
-def check_gltf_output(out: Path, inputs: Sequence[str | Path] = ()) -> list[Path]:
-    """The files a glTF export to `out` writes (.glb: itself; .gltf: itself and OUT.bin
+def check_gltf_output(out: Path, inputs: Sequence[str | Path] = (),
+                      suffixes: tuple[str, ...] = GLTF_SUFFIXES) -> list[Path]:
+    """The files a glTF export to `out` writes (.glb, .vrma: itself; .gltf: itself and OUT.bin
     beside it), checked (`snhc.content.outputs`). The sidecar is refused if it exists and is not
     the buffer of the .gltf being replaced: another program's .bin is not overwritten."""
-    check_file(out, inputs=inputs, suffixes=GLTF_SUFFIXES, what="a glTF file")
-    if out.suffix.lower() == ".glb":
+    check_file(out, inputs=inputs, suffixes=suffixes, what="a glTF file")
+    if out.suffix.lower() != ".gltf":
         return [out]
     side = sidecar(out)
     check_file(side, inputs=inputs)
@@ -111,11 +119,11 @@ def _buffer_uris(gltf: Path) -> list[str]:
 
 
 def write_gltf(document: dict[str, Any], buffer: BufferBuilder, out: Path) -> list[Path]:
-    """Write `document` (without buffers/views/accessors) and the buffer: .glb as one file,
-    .gltf as JSON plus OUT.bin. Both are staged (`snhc.content.outputs`) and the .bin is put in
-    place first, so a failure leaves neither and the earlier files as they were. Returns the
-    paths written."""
-    paths = check_gltf_output(out)
+    """Write `document` (without buffers/views/accessors) and the buffer: .glb (or .vrma, a
+    VRM Animation, the same container) as one file, .gltf as JSON plus OUT.bin. Both are
+    staged (`snhc.content.outputs`) and the .bin is put in place first, so a failure leaves
+    neither and the earlier files as they were. Returns the paths written."""
+    paths = check_gltf_output(out, suffixes=CONTAINER_SUFFIXES)
     blob = buffer.data()
     doc = dict(document, bufferViews=buffer.views, accessors=buffer.accessors)
     if len(paths) == 1:

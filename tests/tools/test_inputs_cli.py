@@ -45,7 +45,8 @@ def test_an_option_the_format_does_not_take_is_one_line(tmp_path, walk, applause
     not_motion = tmp_path / "notes.txt"
     not_motion.write_text("hello\n")
     assert main(["render", str(not_motion), "-o", str(tmp_path / "a.mp4")]) == 1
-    assert "not a motion file snhc reads (give a .bap or .bvh file)" in capsys.readouterr().err
+    err = capsys.readouterr().err
+    assert "not a motion file snhc reads (give a .bap, .bvh or .vrma file)" in err
     assert not list(tmp_path.glob("a.*"))
 
 

@@ -3,15 +3,19 @@
   snhc export applause.bap -o out/applause.glb                  # glTF 2.0, one binary file
   snhc export applause.bap --body nancy.wrl -o out/nancy.gltf   # glTF JSON + out/nancy.bin
   snhc export applause.bap -o out/applause.bvh                  # BVH on the body's skeleton
+  snhc export applause.bap -o out/applause.vrma                 # VRM Animation, for VRM apps
+  snhc export applause.bap --body Michelle.glb -o out/m.glb     # an avatar, its textures kept
   snhc export walk.bvh --body nancy.wrl -o out/walk.bap         # BVH retargeted onto H-Anim
+  snhc export idle_loop.vrma -o out/idle.bap                    # VRM Animation, the same way
 
 glTF: the body as one skinned mesh, joints as nodes, one animation (a rotation channel per
 moving joint, the root translation), in metres (model units x the body's metres_per_unit),
 +Y up, facing +Z. BVH: H-Anim joint names, OFFSETs and positions in metres, angles in degrees
-in the player's rotation order (Zrotation Xrotation Yrotation), Frame Time = 1 / fps.
---body is a content pack, a .wrl or a .x3d (default: the built-in avatar). Warnings go to
-stderr, notes (what a .bvh's joints were mapped to) to stdout; -q prints only errors. See
-docs/interchange.md.
+in the player's rotation order (Zrotation Xrotation Yrotation), Frame Time = 1 / fps. VRM
+Animation (.vrma): the body's humanoid in the VRM T-pose, a rotation per VRM bone, the hips'
+translation. --body is a content pack, a .wrl/.x3d model or a .glb/.gltf/.vrm avatar (default:
+the built-in avatar). Warnings go to stderr, notes (what a .bvh's or .vrma's joints were
+mapped to) to stdout; -q prints only errors. See docs/interchange.md and docs/avatars.md.
 """
 
 from __future__ import annotations
@@ -23,16 +27,19 @@ from snhc.content.errors import ConfigError, SnhcError
 from snhc.tools.commands import inputs
 from snhc.tools.commands.options import add_reading_arguments
 
-GLTF, BVH, BAP = (".glb", ".gltf"), ".bvh", ".bap"
+GLTF, BVH, BAP, VRMA = (".glb", ".gltf"), ".bvh", ".bap", ".vrma"
 LONG_CLIP = 2048  # frames: show a progress bar from here on
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("motion", type=Path, help="the motion: a .bap file, or a .bvh to import")
+    parser.add_argument("motion", type=Path,
+                        help="the motion: a .bap file, or a .bvh or .vrma to import")
     parser.add_argument("-o", "--out", type=Path, required=True,
-                        help="OUT.glb, OUT.gltf or OUT.bvh (from a .bap); OUT.bap (from a .bvh)")
+                        help="OUT.glb, OUT.gltf, OUT.bvh or OUT.vrma (from a .bap); OUT.bap "
+                             "(from a .bvh or .vrma)")
     parser.add_argument("--body", default=None,
-                        help="content pack, .wrl or .x3d (default: the built-in avatar)")
+                        help="content pack, .wrl/.x3d model or .glb/.gltf/.vrm avatar "
+                             "(default: the built-in avatar)")
     parser.add_argument("-q", "--quiet", action="store_true",
                         help="print nothing but errors (no progress, no warnings)")
     add_reading_arguments(parser)
@@ -46,15 +53,15 @@ def run(args: argparse.Namespace) -> int:
     source, target = suffix(args.motion), suffix(args.out)
     if not args.motion.is_file():
         raise SnhcError(f"{args.motion}: no such file")
-    if source == BAP and (target in GLTF or target == BVH):
+    if source == BAP and (target in GLTF or target in (BVH, VRMA)):
         _check_out(args, target)
         return _from_bap(args, target)
-    if source == BVH and target == BAP:
+    if source in (BVH, VRMA) and target == BAP:
         _check_out(args, target)
         return _from_bvh(args)
     raise ConfigError(f"cannot export {source or 'a file without suffix'} to "
-                      f"{target or 'a file without suffix'}: give .bap -> .glb/.gltf/.bvh or "
-                      ".bvh -> .bap")
+                      f"{target or 'a file without suffix'}: give .bap -> .glb/.gltf/.bvh/.vrma "
+                      "or .bvh/.vrma -> .bap")
 
 
 def _check_out(args: argparse.Namespace, target: str) -> None:
@@ -77,17 +84,20 @@ def _from_bap(args: argparse.Namespace, target: str) -> int:
 
     body = inputs.body(args, drawn=False)
     clip = inputs.motion(args, args.motion, body)
-    bar = Progress(clip.num_frames, "posing" if target in GLTF else "writing", quiet=args.quiet)
+    bar = Progress(clip.num_frames, "writing" if target == BVH else "posing", quiet=args.quiet)
     update = bar.update if clip.num_frames >= LONG_CLIP else None
     try:
         if target in GLTF:
             written = snhc.export_gltf(clip, body, args.out, progress=update)
+        elif target == VRMA:
+            written = [snhc.export_vrma(clip, body, args.out, progress=update)]
         else:
             written = [snhc.export_bvh(clip, body, args.out, progress=update)]
     finally:
         if update is not None:
             bar.close()
-    what = "glTF 2.0, metres" if target in GLTF else "BVH, metres and degrees"
+    what = {VRMA: "VRM Animation, T-pose, metres", BVH: "BVH, metres and degrees"}.get(
+        target, "glTF 2.0, metres")
     if not args.quiet:
         print(f"wrote {', '.join(map(str, written))} ({clip.num_frames} frames at "
               f"{clip.fps:g} fps on {body.name or 'the body'}, {len(body.joints)} joints; "
@@ -96,6 +106,7 @@ def _from_bap(args: argparse.Namespace, target: str) -> int:
 
 
 def _from_bvh(args: argparse.Namespace) -> int:
+    """A .bvh or .vrma retargeted onto the body, written as .bap."""
     from snhc.content.bap import write_bap
 
     body = inputs.body(args, drawn=False)

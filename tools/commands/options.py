@@ -14,7 +14,7 @@ MAX_START = 86400.0  # seconds: a --with START beyond a day is a typo, not a pla
 
 def add_reading_arguments(parser: argparse.ArgumentParser, *, fps: bool = True) -> None:
     """--unit / --layout: the .bap reader's options (docs/bap-files.md); --fps (unless
-    `fps` is False): a .bvh's resampling rate (docs/interchange.md)."""
+    `fps` is False): a .bvh's or .vrma's resampling rate (docs/interchange.md)."""
     from snhc.content.bap.reader import LAYOUT_NAMES, UNITS
 
     parser.add_argument("--unit", choices=UNITS, default="standard",
@@ -26,8 +26,8 @@ def add_reading_arguments(parser: argparse.ArgumentParser, *, fps: bool = True) 
                              "170-175)")
     if fps:
         parser.add_argument("--fps", type=float, default=None, metavar="N",
-                            help="a .bvh: resample to N frames per second (default: the "
-                                 "file's own rate; a .bap keeps its own)")
+                            help="a .bvh or .vrma: resample to N frames per second (default: "
+                                 "the file's own rate; a .bap keeps its own)")
 
 
 def reading(args: argparse.Namespace) -> dict[str, Any]:
@@ -56,7 +56,8 @@ def add_scene_arguments(parser: argparse.ArgumentParser, size: str = "640x480") 
                         help="one more character beside the first, playing FILE from START "
                              "seconds (repeatable)")
     parser.add_argument("--body", default=None,
-                        help="content pack, .wrl or .x3d (default: the built-in avatar)")
+                        help="content pack, .wrl/.x3d model or .glb/.gltf/.vrm avatar "
+                             "(default: the built-in avatar)")
     parser.add_argument("--size", default=size, type=parse_size,
                         help=f"WIDTHxHEIGHT in pixels (default {size})")
     parser.add_argument("--camera", default="front", choices=tuple(PRESETS),

@@ -3,13 +3,14 @@
   snhc stream walk.bvh --vmc 127.0.0.1:39539 --loop
   snhc stream applause.bap --vmc 192.168.1.20:39539 --body nancy.wrl
 
-MOTION is a .bap file (read with --unit/--layout) or a .bvh file (retargeted onto --body, the
-built-in avatar by default; --fps resamples it). Frame k goes out at k / fps seconds after the
-start, at the clip's own rate: one OSC bundle per frame with /VMC/Ext/OK, /VMC/Ext/T,
-/VMC/Ext/Root/Pos and a /VMC/Ext/Bone/Pos per Unity humanoid bone the body has (metres,
-Unity's left-handed frame; the bone map and axis conversion are in docs/interchange.md).
-Without --loop it stops after the last frame; Ctrl-C stops it any time. It is the engine loop
-without a window or GL (`snhc.engine.loop.nosurface`), the engine's VMC system sending.
+MOTION is a .bap file (read with --unit/--layout), a .bvh or a .vrma (VRM Animation) file
+(retargeted onto --body, the built-in avatar by default; --fps resamples it). Frame k goes out
+at k / fps seconds after the start, at the clip's own rate: one OSC bundle per frame with
+/VMC/Ext/OK, /VMC/Ext/T, /VMC/Ext/Root/Pos and a /VMC/Ext/Bone/Pos per Unity humanoid bone the
+body has (metres, Unity's left-handed frame; the bone map and axis conversion are in
+docs/interchange.md). Without --loop it stops after the last frame; Ctrl-C stops it any time.
+It is the engine loop without a window or GL (`snhc.engine.loop.nosurface`), the engine's VMC
+system sending.
 """
 
 from __future__ import annotations
@@ -22,11 +23,12 @@ from snhc.tools.commands.options import add_reading_arguments
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("motion", help="the .bap or .bvh file to send")
+    parser.add_argument("motion", help="the .bap, .bvh or .vrma file to send")
     parser.add_argument("--vmc", required=True, metavar="HOST:PORT",
                         help="the VMC receiver (port 39539 if only HOST is given)")
     parser.add_argument("--body", default=None,
-                        help="content pack, .wrl or .x3d (default: the built-in avatar)")
+                        help="content pack, .wrl/.x3d model or .glb/.gltf/.vrm avatar "
+                             "(default: the built-in avatar)")
     parser.add_argument("--loop", action="store_true", help="start again after the last frame")
     parser.add_argument("-q", "--quiet", action="store_true", help="print nothing but errors")
     add_reading_arguments(parser)
