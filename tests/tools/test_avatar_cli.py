@@ -10,7 +10,6 @@ import time
 import numpy as np
 import pytest
 from test_play_window import need_tools, play_under_xvfb
-from test_stream_cli import receiver  # noqa: F401  (a fixture)
 from test_track_cli import WALLFLOWER, _cut, _track_under_xvfb
 
 import snhc
@@ -34,7 +33,7 @@ def test_render_draws_a_textured_vrm(tmp_path, data_file, capsys, ctx):
     assert blue_hair[: rgb.shape[0] // 3].sum() > 200
 
 
-def test_stream_sends_a_vrma_on_an_avatar_to_vmc(data_file, receiver, capsys):  # noqa: F811
+def test_stream_sends_a_vrma_on_an_avatar_to_vmc(data_file, receiver, capsys):
     port, got = receiver
     motion = str(data_file("avatars/vrma/test.vrma"))  # 3 s, streamed in real time
     casual = str(data_file("avatars/Casual.glb"))
