@@ -25,7 +25,8 @@ from snhc.content.bap.checks import file_warnings
 from snhc.content.bap.clip import BapClip, BapFrame, BapHeader
 from snhc.content.bap.layouts import LAYOUTS
 from snhc.content.bap.table import BAPS, NUM_BAPS, NUM_STANDARD
-from snhc.content.errors import ParseError, SnhcError
+from snhc.content.errors import ParseError
+from snhc.content.files import read_input
 
 log = logging.getLogger("snhc.bap")
 
@@ -427,10 +428,8 @@ def read_bap(path: str | Path, *, lenient: bool = False, unit: str = "standard",
     """
     _check_options(unit, layout)
     path = Path(path)
-    try:
-        text = _without_bom(path.read_text(encoding="latin-1"))
-    except OSError as exc:
-        raise SnhcError(f"{path}: cannot read the file: {exc.strerror}") from None
+    # a FIFO or a device is refused in one line: it would block or never end
+    text = _without_bom(read_input(path, what=".bap file").decode("latin-1"))
     file = str(path)
     warnings: list[str] = []
     try:

@@ -30,6 +30,15 @@ def _fps_text(fps: float) -> str:
     return str(int(fps)) if fps.is_integer() else repr(fps)
 
 
+def sequence_name(text: str, default: str = "bap") -> str:
+    """A valid sequence name made from any text (a file's stem): each run of spaces, control
+    or other unprintable characters becomes one `_`, and leading `#` (a comment mark) and `_`
+    go: "my walk" -> "my_walk", "#take1" -> "take1", "" -> `default`."""
+    name = "".join(c if c.isprintable() and not c.isspace() else " " for c in text)
+    name = "_".join(name.split()).lstrip("#_")
+    return name or default
+
+
 def _check_name(name: str) -> str:
     if not name or any(c.isspace() for c in name) or name.startswith("#"):
         raise SnhcError(f"a BAP sequence name must be one word without spaces, not {name!r}")

@@ -18,11 +18,11 @@ from pathlib import Path
 
 import numpy as np
 
-from snhc.content.bap import BAPS, NUM_BAPS, BapClip
+from snhc.content.bap import BAPS, NUM_BAPS, BapClip, sequence_name
 from snhc.content.errors import ConfigError, SnhcError
 from snhc.content.model import Body
 from snhc.engine.bvh import rotations as rot
-from snhc.engine.bvh.names import NECK, SPINE, map_names
+from snhc.engine.bvh.names import NECK, SPINE, NameMap, map_names
 from snhc.engine.bvh.reader import Bvh, read_bvh
 from snhc.engine.bvh.solver import CERVICAL, TORSO, Solver
 from snhc.engine.pose import quat
@@ -30,7 +30,14 @@ from snhc.engine.pose.graph import JointGraph
 from snhc.engine.pose.skeleton import ROOT
 
 _TRANSLATION = (181, 182, 183)
-CHUNK = 2048  # frames solved at once: bounds memory on long takes and paces the progress
+CHUNK = 2048  # frames solved at once at most: bounds memory on long takes, paces the progress
+BLOCK_BYTES = 192 << 20  # the working memory of one block (`block_frames`)
+# float64s a frame of a block holds per joint (measured: cmu_walk on the avatar peaks at about
+# this much over the clip and the file)
+_PER_BVH_JOINT = 9 * 4 + 3 * 4
+_PER_BODY_JOINT = 9 * 8
+MAX_FRAMES = 250_000  # frames an import makes (the clip holds 2.7 KB a frame)
+MAX_JOINT_FRAMES = 10_000_000  # frames x file joints an import solves: its time
 
 
 @dataclass
@@ -67,27 +74,31 @@ def import_bvh(path: str | Path, body: Body | str | Path | None = None,
 
 def retarget(bvh: Bvh, body: Body, fps: float | None = None,
              progress: Callable[[int], None] | None = None) -> Retargeted:
-    """Retarget a parsed BVH onto a body (see the module docstring), CHUNK frames at a time."""
+    """Retarget a parsed BVH onto a body (see the module docstring), a block of frames at a
+    time (`block_frames`): memory stays bounded however long the take or large the skeleton."""
     graph = JointGraph.from_body(body)
-    local, trans, rate = _motion(bvh, fps)
+    rate, sampling = _timing(bvh, fps)
+    frames = bvh.num_frames if sampling is None else len(sampling)
     names = map_names(bvh.names)
-    align = _facing(bvh, names.roles)  # the file's frame -> the body frame
+    align = _facing(bvh, names, graph)  # the file's frame -> the body frame
     rest = bvh.rest_positions() @ align.T
     assign, left_out = _assign(names.roles, rest, graph, bvh.names)
     if not assign:
         raise SnhcError(f"{bvh.source}: no joint name is one snhc knows "
                         f"(CMU/Daz, Biovision, Mixamo or H-Anim); nothing to import")
     root_b = assign.get(int(graph.roots[0]), 0)
-    frames = len(local)
     values = np.zeros((frames, NUM_BAPS), dtype=np.int64)
     path = np.empty((frames, 3))  # the root's, body frame, file units
     lowest = np.inf
     written: list[int] = []
-    for start in range(0, frames, CHUNK):
-        part = slice(start, min(start + CHUNK, frames))
-        world_rot, world_pos = bvh.forward_kinematics(local[part], trans[part])
-        world_rot = align @ world_rot @ align.T
-        world_pos = world_pos @ align.T
+    step = block_frames(len(bvh.joints), len(graph.names))
+    for start in range(0, frames, step):
+        part = slice(start, min(start + step, frames))
+        local, trans = _block(bvh, part, sampling)
+        world_rot, world_pos = bvh.forward_kinematics(local, trans)
+        del local, trans
+        if not np.array_equal(align, np.eye(3)):
+            world_rot, world_pos = rot.turned(align, world_rot), world_pos @ align.T
         solver = Solver(graph, assign, world_rot, world_pos, rest)
         values[part] = solver.solve()
         written = solver.written
@@ -99,38 +110,78 @@ def retarget(bvh: Bvh, body: Body, fps: float | None = None,
         body, graph, assign, path, lowest, rest, names.family == "H-Anim")
     mask = np.zeros(NUM_BAPS, dtype=bool)
     mask[np.array(written + list(_TRANSLATION), dtype=np.intp) - 1] = True
-    clip = BapClip("3.1", Path(bvh.source).stem or "bvh", rate, values,
+    clip = BapClip("3.1", sequence_name(Path(bvh.source).stem), rate, values,
                    np.broadcast_to(mask, (frames, NUM_BAPS)).copy(), np.arange(frames),
                    186, source=bvh.source, warnings=list(bvh.warnings))
     mapped = {bvh.names[b]: graph.names[j] for j, b in sorted(assign.items(), key=lambda x: x[1])}
     return Retargeted(clip, names.family, mapped, names.left_out + left_out)
 
 
+def block_frames(bvh_joints: int, body_joints: int) -> int:
+    """Frames solved at once: CHUNK, fewer where a frame's working arrays (the file's local
+    and world rotations and positions, the solver's per body joint) would pass BLOCK_BYTES."""
+    per_frame = 8 * (bvh_joints * _PER_BVH_JOINT + body_joints * _PER_BODY_JOINT)
+    return max(1, min(CHUNK, BLOCK_BYTES // per_frame))
+
+
 # -- timing ------------------------------------------------------------------------------------
-def _motion(bvh: Bvh, fps: float | None) -> tuple[np.ndarray, np.ndarray, float]:
-    """Local rotations and translations at the file's rate or resampled to fps (slerp, lerp)."""
-    local, trans = bvh.local_rotations(), bvh.local_translations()
+def _timing(bvh: Bvh, fps: float | None) -> tuple[float, np.ndarray | None]:
+    """The clip's rate, and where each of its frames falls in the file's (fractional frame
+    positions), or None for the file's own frames."""
     if fps is None:
-        return local, trans, bvh.fps
+        _check_size(bvh, bvh.num_frames)
+        return bvh.fps, None
     if not (np.isfinite(fps) and 0 < fps <= 1000):
         raise ConfigError(f"frame rate {fps} is not in 0..1000")
     duration = (bvh.num_frames - 1) / bvh.fps
-    position = np.arange(int(np.floor(duration * fps + 1e-9)) + 1) / fps * bvh.fps
+    count = _check_size(bvh, int(np.floor(duration * fps + 1e-9)) + 1)
+    return float(fps), np.arange(count) / fps * bvh.fps
+
+
+def _check_size(bvh: Bvh, frames: int) -> int:
+    """`frames`, if an import of that many frames stays within the bounds; else one line."""
+    if frames > MAX_FRAMES:
+        raise SnhcError(f"{bvh.source}: the import makes {frames:,} frames, more than "
+                        f"{MAX_FRAMES:,} (MAX_FRAMES); resample to a lower frame rate or split "
+                        "the take")
+    if frames * len(bvh.joints) > MAX_JOINT_FRAMES:
+        raise SnhcError(f"{bvh.source}: {frames:,} frames of {len(bvh.joints):,} joints are "
+                        f"more than {MAX_JOINT_FRAMES:,} joint-frames (MAX_JOINT_FRAMES); "
+                        "resample to a lower frame rate or split the take")
+    return frames
+
+
+def _block(bvh: Bvh, part: slice, sampling: np.ndarray | None) -> tuple[np.ndarray, np.ndarray]:
+    """Local rotations and translations of the frames `part`: the file's own, or slerped and
+    lerped at the sampling positions from the file frames either side of each."""
+    if sampling is None:
+        frames = np.arange(part.start, part.stop)
+        return bvh.local_rotations(frames), bvh.local_translations(frames)
+    position = sampling[part]
     i0 = np.minimum(np.floor(position).astype(np.intp), max(bvh.num_frames - 2, 0))
     i1 = np.minimum(i0 + 1, bvh.num_frames - 1)
+    used, where = np.unique(np.concatenate([i0, i1]), return_inverse=True)
+    w0, w1 = where[:len(i0)], where[len(i0):]
     alpha = (position - i0)[:, None]
-    q = quat.from_matrix(local)
-    local = quat.to_matrix(quat.slerp(q[i0], q[i1], alpha))
-    trans = (1 - alpha[..., None]) * trans[i0] + alpha[..., None] * trans[i1]
-    return local, trans, float(fps)
+    q = quat.from_matrix(bvh.local_rotations(used))
+    local = quat.to_matrix(quat.slerp(q[w0], q[w1], alpha))
+    trans = bvh.local_translations(used)
+    trans = (1 - alpha[..., None]) * trans[w0] + alpha[..., None] * trans[w1]
+    return local, trans
 
 
 # -- which BVH joint drives which body joint ----------------------------------------------------
-def _facing(bvh: Bvh, roles: dict[int, str]) -> np.ndarray:
+def _facing(bvh: Bvh, names: NameMap, graph: JointGraph) -> np.ndarray:
     """The rotation (a multiple of 90° about the axes) taking the file's rest frame to the
-    body frame: up = root to neck/head, left = right to left hip or shoulder."""
+    body frame. A file with H-Anim names (snhc's own export, or one that went through another
+    tool) is the body's own skeleton: its rest joints, fitted onto the body's joint centres of
+    the same names. Any other: up = root to neck/head, left = right to left hip or shoulder."""
     rest = bvh.rest_positions()
-    by_role = {r: b for b, r in roles.items()}
+    if names.family == "H-Anim":
+        fitted = _fitted(rest, names.roles, graph)
+        if fitted is not None:
+            return _snapped(fitted)
+    by_role = {r: b for b, r in names.roles.items()}
     top = by_role.get("skullbase", by_role.get(NECK))
     up = rest[top] - rest[0] if top is not None else np.array([0.0, 1.0, 0.0])
     left = np.array([1.0, 0.0, 0.0])
@@ -140,12 +191,35 @@ def _facing(bvh: Bvh, roles: dict[int, str]) -> np.ndarray:
             break
     up = rot.unit(up)
     left = rot.unit(left - up * (left @ up))
-    src = np.stack([left, up, np.cross(left, up)])  # rows: the file's left, up, forward
+    return _snapped(np.stack([left, up, np.cross(left, up)]))  # the file's left, up, forward
+
+
+def _fitted(rest: np.ndarray, roles: dict[int, str], graph: JointGraph) -> np.ndarray | None:
+    """The rotation that best turns the file's rest joints onto the body's centres of the same
+    H-Anim names (Kabsch, about their centroids), or None if they do not fix one (fewer than
+    three joints in general position). Not up from root to skull base: SphereMan, joe, nana
+    and surprise have their skull base centre at the origin, under their feet."""
+    pairs = [(b, graph.index(role)) for b, role in roles.items() if role in graph.names]
+    if len(pairs) < 3:
+        return None
+    src = rest[[b for b, _ in pairs]]
+    dst = graph.centers[[j for _, j in pairs]]
+    u, sizes, vt = np.linalg.svd((src - src.mean(axis=0)).T @ (dst - dst.mean(axis=0)))
+    if sizes[1] < 1e-9 * max(sizes[0], 1e-300):  # all on one line: no turn about it is fixed
+        return None
+    turn = vt.T @ np.diag([1.0, 1.0, np.sign(np.linalg.det(vt.T @ u.T))]) @ u.T
+    return turn
+
+
+def _snapped(turn: np.ndarray) -> np.ndarray:
+    """`turn` (rows: the file's axes in body X, Y, Z) to the nearest multiple of 90° about
+    the axes, if it is one (else as it is)."""
     snapped = np.zeros((3, 3))
     for row in range(3):
-        snapped[row, np.argmax(np.abs(src[row]))] = np.sign(src[row][np.argmax(np.abs(src[row]))])
+        k = int(np.argmax(np.abs(turn[row])))
+        snapped[row, k] = np.sign(turn[row, k])
     if abs(np.linalg.det(snapped) - 1.0) > 1e-9 or np.abs(snapped.sum(axis=0)).max() > 1:
-        snapped = src
+        return turn
     return snapped  # rows map the file's axes onto body X (left), Y (up), Z (forward)
 
 
@@ -203,10 +277,11 @@ def _assign_spine(spine: list[int], assign: dict[int, int], rest: np.ndarray,
 def _lowest(bvh: Bvh, world_rot: np.ndarray, world_pos: np.ndarray, align: np.ndarray) -> float:
     """The lowest height the motion reaches: joints and End Sites (the toes, under the feet)."""
     lowest = float(world_pos[..., 1].min())
-    for b, joint in enumerate(bvh.joints):
-        if joint.end is not None:
-            tip = world_pos[:, b] + world_rot[:, b] @ (align @ joint.end)
-            lowest = min(lowest, float(tip[:, 1].min()))
+    ends = [b for b, joint in enumerate(bvh.joints) if joint.end is not None]
+    if ends:
+        offsets = np.array([bvh.joints[b].end for b in ends]) @ align.T
+        tips = world_pos[:, ends, 1] + np.einsum("fnj,nj->fn", world_rot[:, ends, 1], offsets)
+        lowest = min(lowest, float(tips.min()))
     return lowest
 
 

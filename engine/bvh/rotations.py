@@ -12,6 +12,15 @@ def unit(v: np.ndarray) -> np.ndarray:
     return v / np.maximum(np.linalg.norm(v, axis=-1, keepdims=True), 1e-300)
 
 
+def turned(turn: np.ndarray, m: np.ndarray) -> np.ndarray:
+    """turn · m · turnᵀ for (..., 3, 3) m and one (3, 3) turn: m seen in turned axes. As two
+    plain matrix products on rows (a broadcast `turn @ m` is several times slower)."""
+    shape = m.shape
+    right = (m.reshape(-1, 3) @ turn.T).reshape(shape)  # m · turnᵀ
+    both = np.swapaxes(right, -1, -2).reshape(-1, 3) @ turn.T  # (turn · m · turnᵀ)ᵀ
+    return np.swapaxes(both.reshape(shape), -1, -2)
+
+
 def axis_angle(axis: np.ndarray, angle: np.ndarray) -> np.ndarray:
     """Rodrigues: (..., 3) unit axes, (...) angles -> (..., 3, 3)."""
     x, y, z = np.moveaxis(axis, -1, 0)
