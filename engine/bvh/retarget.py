@@ -1,8 +1,9 @@
 """Retarget a BVH motion onto a body's H-Anim skeleton as BAPs (docs/interchange.md, "BVH in").
 
-`retarget` reads the names (`names`), aligns the file's facing with the body frame, assigns
-BVH joints to the body's joints (torso joints by relative height), runs the file's FK (at its
-rate or resampled), lets `solver` turn each frame into BAPs so that every mapped bone points
+`retarget` reads the names (`names`), aligns the file's facing with the body frame (a file
+with H-Anim names: fitted onto the body's own joint centres), assigns BVH joints to the body's
+joints (torso joints by relative height), runs the file's FK (at its rate or resampled) a block
+of frames at a time, lets `solver` turn each frame into BAPs so that every mapped bone points
 where the file's bone points, and adds the root translation: BVH units x (body leg length /
 BVH leg length), horizontal motion from the first frame's place, vertical above the lowest
 point the motion reaches (the floor); a file with H-Anim names (snhc's own export) keeps the

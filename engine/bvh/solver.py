@@ -16,7 +16,9 @@ once, down the body's tree one joint at a time (docs/interchange.md, "BVH in"):
    Euler angles; two (elbow, knee, ankle, clavicles) so that the bone still points exactly where
    the target points (`rotations.two_axis`); one by its angle. A hinge (elbow, knee: flexion and
    twisting only) bends in one plane, so the joint above it first turns about its own bone to
-   put the next bone's direction in that plane.
+   put the next bone's direction in that plane, as far as it must and the hinge's own twist
+   from the file allows (`hinge_turn`: a least-cost turn, one closed search per frame, so a
+   nearly straight leg does not take a large turn for a small gain).
 3. Unmapped body joints stay at rest: the bone between two mapped joints is rigid.
 """
 
@@ -138,7 +140,8 @@ class Solver:
         return self.values
 
     def _hinge_fix(self, j: int, parent: np.ndarray, goal: np.ndarray) -> np.ndarray:
-        """Turn j about its own bone so that its child's bone is in the child's bending plane."""
+        """Turn j about its own bone so that its child's bone is in the child's bending plane,
+        the child's own twist kept where that costs j little turn (`hinge_turn`)."""
         k = self.child.get(j)
         h = self.bone(j)
         if k is None or h is None or self.child.get(k) is None:
@@ -149,35 +152,24 @@ class Solver:
         if len(chans) != 2 or abs(hk[chans[1][0]]) < 0.7:  # not flexion + twist about the bone
             return goal
         outer, inner = chans[0][0], chans[1][0]
-        e1 = np.eye(3)[outer]
-        t = self.target_direction(k)
+        e1, e2 = np.eye(3)[outer], np.eye(3)[inner]
         grandchild = self.child[k]
         assert grandchild is not None
         goal_k = self.world_rot[:, self.assign[k]] @ rot.between(hk, rot.unit(
             self.rest[self.assign[grandchild]] - self.rest[self.assign[k]]))
+        # the child's target along e1 in j's frame, as j turns by psi about h:
+        # c + a cos psi + b sin psi
+        u = np.einsum("fji,fj->fi", goal, self.target_direction(k))
+        along = u @ h
+        sweep = (u @ e1 - h[outer] * along, np.cross(h, u) @ e1, h[outer] * along)
+        # what the child's own twist t gives along e1: A cos t + B sin t; j's turn about its
+        # bone turns the child's twist about its axis alike (the two axes are within a few
+        # degrees: sign s), from the twist it has now
+        twist = rot.twist_angle(np.swapaxes(goal, -1, -2) @ goal_k, e2)
+        wanted = (float(hk @ e1), float(np.cross(e2, hk) @ e1), twist, float(np.sign(h @ e2)))
         reach = np.sqrt(max(1.0 - float(hk[inner]) ** 2, 0.0))
-        for _ in range(3):  # the child's own twist moves its reach a little: settle it
-            twist = rot.twist_angle(np.swapaxes(goal, -1, -2) @ goal_k, np.eye(3)[inner])
-            wanted = (rot.axis_angle(np.eye(3)[inner], twist) @ hk) @ e1
-            u = np.einsum("fji,fj->fi", goal, t)  # child's target in j's frame
-            along = u @ h
-            a_ = u @ e1 - h[outer] * along
-            b_ = np.cross(h, u) @ e1
-            c_ = h[outer] * along
-            radius = np.hypot(a_, b_)
-            # turning j sweeps u·e1 over c ± radius; the child reaches |u·e1| <= reach: aim at
-            # the wanted value, else at the nearest one the child can still reach
-            low, high = np.maximum(-reach, c_ - radius), np.minimum(reach, c_ + radius)
-            aim = np.where(low <= high, np.clip(wanted, low, high), wanted)
-            ratio = np.clip((aim - c_) / np.maximum(radius, 1e-12), -1.0, 1.0)
-            delta = np.arctan2(b_, a_)
-            spread = np.arccos(ratio)
-            psi = np.stack([delta + spread, delta - spread])
-            psi = (psi + np.pi) % (2 * np.pi) - np.pi
-            psi = np.where(np.abs(psi[0]) <= np.abs(psi[1]), psi[0], psi[1])
-            psi = np.where(radius < 1e-6, 0.0, psi)
-            goal = goal @ rot.axis_angle(np.broadcast_to(h, (self.frames, 3)), -psi)
-        return goal
+        psi = hinge_turn(sweep, wanted, reach)
+        return goal @ rot.axis_angle(np.broadcast_to(h, (self.frames, 3)), -psi)
 
     def _set_baps(self, j: int, local: np.ndarray) -> np.ndarray:
         """Decompose a local rotation into j's BAPs (step 2); returns the rotation they make."""
@@ -197,6 +189,48 @@ class Solver:
             self.written.append(number)
         made = self.values[:, [c[1] - 1 for c in chans]] * 1e-5
         return rot.compose(axes, made * np.array([c[2] for c in chans]))
+
+
+TURN_COST = 1.0  # a radian of turn of the joint above a hinge costs as much as one of its twist
+_COARSE = np.radians(np.arange(-180.0, 181.0, 2.0))  # the search for the best turn
+_FINE = np.linspace(-1.0, 1.0, 41)  # its refinements, in steps of the last grid
+
+
+def hinge_turn(sweep: tuple[np.ndarray, np.ndarray, np.ndarray],
+               wanted: tuple[float, float, np.ndarray, float], reach: float) -> np.ndarray:
+    """(F,) the turn psi of the joint above a hinge about its own bone (docs/interchange.md,
+    "Retargeting", step 2). With x(psi) = c + a cos psi + b sin psi the hinge's next bone along
+    the hinge's flexion axis, which the hinge reaches only within +-reach, and
+    w(psi) = A cos(t + s psi) + B sin(t + s psi) what the hinge's own twist t from the file
+    puts there, psi minimises
+
+        TURN_COST psi² + ((x - w) / reach)² + 10⁴ (max(0, |x| - reach) / reach)²
+
+    the turn against the hinge's twist leaving the file's, a reachable direction first. Where
+    the two bones are nearly in line, matching the twist exactly would take a large turn for a
+    small gain (cmu_walk's first frame: 98° where the next frame takes 17°): the small turn
+    wins. Where the file's pose is the body's own (`.bap -> .bvh -> .bap`), psi = 0 costs 0."""
+    a, b, c = (np.asarray(v)[:, None] for v in sweep)
+    big_a, big_b, twist, s = wanted
+    twist = np.asarray(twist)[:, None]
+    # x - w = c + p cos psi + q sin psi (the angle sums expanded), x = c + a cos + b sin
+    p = a - (big_a * np.cos(twist) + big_b * np.sin(twist))
+    q = b - s * (big_b * np.cos(twist) - big_a * np.sin(twist))
+    scale = 1.0 / max(reach, 1e-6) ** 2
+
+    def cost(psi: np.ndarray) -> np.ndarray:
+        cos, sin = np.cos(psi), np.sin(psi)
+        beyond = np.maximum(np.abs(c + a * cos + b * sin) - reach, 0.0)
+        return TURN_COST * psi**2 + scale * ((c + p * cos + q * sin) ** 2 + 1e4 * beyond**2)
+
+    frames = np.arange(len(twist))
+    best = _COARSE[np.argmin(cost(_COARSE[None, :]), axis=1)]
+    step = _COARSE[1] - _COARSE[0]
+    for _ in range(4):  # 2° -> 0.1° -> 0.005° -> 0.00025° -> 1.25e-5°
+        grid = best[:, None] + step * _FINE
+        best = grid[frames, np.argmin(cost(grid), axis=1)]
+        step *= _FINE[1] - _FINE[0]
+    return best
 
 
 def _own_channels(graph: JointGraph, name: str) -> list[tuple[int, int, float]]:
