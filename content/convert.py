@@ -67,7 +67,8 @@ def convert(path: str | Path, progress: Callable[[str], None] | None = None, *,
     )
     # our findings first: the parser may add one line per missing Inline or EXTERNPROTO
     warnings = result.warnings + found + list(scene.warnings)
-    return Conversion(body, result.mapped, warnings, stats, result.sites, source=path)
+    return Conversion(body, result.mapped, warnings, stats, result.sites, result.missing,
+                      source=path)
 
 
 # --- provenance --------------------------------------------------------------------------------

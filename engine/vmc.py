@@ -26,6 +26,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from snhc.content.errors import ConfigError, OutputError
+from snhc.content.printable import printable
 from snhc.engine.cache import IdentityCache
 from snhc.engine.ecs import World
 from snhc.engine.pose import JointGraph
@@ -33,6 +34,7 @@ from snhc.engine.pose.quat import from_matrix
 from snhc.engine.scene import Skeleton
 
 DEFAULT_PORT = 39539  # the VMC protocol's usual receiver port
+RATES = (0.01, 1000.0)  # frames per second `snhc stream` sends a clip at
 
 
 def _bones() -> list[tuple[str, str, tuple[str, ...]]]:
@@ -86,17 +88,37 @@ def t_pose_rest(bone: str) -> np.ndarray:
 
 
 def parse_target(text: str) -> tuple[str, int]:
-    """'HOST:PORT' (or ':PORT', or 'HOST' for the default port 39539) -> (host, port)."""
+    """'HOST:PORT' (or ':PORT', or 'HOST' for the default port 39539) -> (host, port). A host
+    name longer than DNS allows (253 characters, 63 a label) or holding spaces or control
+    characters is one line here, not an encoding error from the resolver."""
     host, sep, port_text = text.rpartition(":")
     if not sep:
         host, port_text = text, str(DEFAULT_PORT)
+    shown = printable(text if len(text) <= 60 else text[:57] + "...")
     try:
         port = int(port_text)
     except ValueError:
-        raise ConfigError(f"--vmc {text!r}: the port {port_text!r} is not a number") from None
+        raise ConfigError(f"--vmc '{shown}': the port {printable(port_text[:20])!r} is not a "
+                          "number") from None
     if not 0 < port < 65536:
-        raise ConfigError(f"--vmc {text!r}: port {port} is not in 1..65535")
+        raise ConfigError(f"--vmc '{shown}': port {port} is not in 1..65535")
+    labels = host.strip("[]").rstrip(".").split(".")
+    if len(host) > 253 or max(map(len, labels)) > 63:
+        raise ConfigError(f"--vmc '{shown}': the host name is {len(host)} characters; a host "
+                          "name has at most 253, 63 between dots")
+    if any(c.isspace() or not c.isprintable() for c in host):
+        raise ConfigError(f"--vmc '{shown}': the host name holds a space or a control "
+                          "character")
     return host or "127.0.0.1", port
+
+
+def check_rate(fps: float) -> float:
+    """A clip's frame rate, if VMC can send it in real time (RATES); else one line. A rate of
+    1e-300 would wait 1e300 s for its second frame, 1e300 send every frame at once."""
+    if not (np.isfinite(fps) and RATES[0] <= fps <= RATES[1]):
+        raise ConfigError(f"the clip's frame rate is {fps:g} fps; VMC sends in real time at "
+                          f"{RATES[0]:g} to {RATES[1]:g} frames per second")
+    return float(fps)
 
 
 def to_unity(rotation: np.ndarray, position: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -161,7 +183,9 @@ class VmcSender:
         try:
             self.client = SimpleUDPClient(host, port)
         except OSError as exc:
-            raise OutputError(f"VMC {self.target}: {exc.strerror or exc}") from None
+            raise OutputError(f"VMC {printable(self.target)}: {exc.strerror or exc}") from None
+        except UnicodeError:  # a host name the IDNA codec refuses (an empty label, ...)
+            raise ConfigError(f"VMC {printable(self.target)}: not a host name") from None
         self._maps: IdentityCache[JointGraph, BoneMap] = IdentityCache()
         self.sent = 0
 

@@ -33,6 +33,7 @@ class Extraction:
     warnings: list[str] = field(default_factory=list)
     stats: dict[str, float] = field(default_factory=dict)
     sites: list[Site] = field(default_factory=list)
+    missing: list[str] = field(default_factory=list)  # Inline URLs whose files were not loaded
 
 
 def extract(scene: Scene, name: str | None = None) -> Extraction:
@@ -70,10 +71,9 @@ def _extract(scene: Scene, name: str | None) -> Extraction:
     if "HumanoidRoot" not in {j.name for j in walker.joints}:
         warnings.append("no HumanoidRoot joint: root translation BAPs have nothing to move")
 
-    if walker.skipped.get("Inline"):
-        warnings.append(
-            f"{walker.skipped['Inline']} Inline file(s) not found: their geometry is missing"
-        )
+    if walker.missing:
+        warnings.append(f"{len(walker.missing)} Inline file(s) not found: their geometry is "
+                        f"missing ({missing_list(walker.missing)})")
     nodes = declared(scene)
     warnings += _unused_nodes(nodes, walker)
     segments = [s for rec in walker.segments for s in rigid_segments(rec)]
@@ -104,7 +104,14 @@ def _extract(scene: Scene, name: str | None) -> Extraction:
         "mapped": len(walker.mapped),
         **{f"skipped_{k}": v for k, v in sorted(walker.skipped.items())},
     }
-    return Extraction(body, dict(walker.mapped), warnings, stats, walker.sites)
+    return Extraction(body, dict(walker.mapped), warnings, stats, walker.sites, walker.missing)
+
+
+def missing_list(urls: list[str], shown: int = 4) -> str:
+    """'BParts/a.wrl, BParts/b.wrl and 45 more': the first few of the URLs, each once."""
+    names = list(dict.fromkeys(u or "(no URL)" for u in urls))
+    text = ", ".join(names[:shown])
+    return text + (f" and {len(names) - shown} more" if len(names) > shown else "")
 
 
 def _unused_nodes(nodes: dict[str, list[Node]], walker: Walker) -> list[str]:

@@ -93,6 +93,7 @@ class Walker:
         self._meshes: dict[int, tuple[geometry.Mesh | None, Node | None]] = {}
         self.two_sided = 0
         self.skipped: dict[str, int] = {}
+        self.missing: list[str] = []  # the first URL of each Inline whose file was not loaded
         self._seen_joints: set[int] = set()
         self.found: set[int] = set()  # ids of the Joint and Segment nodes used
 
@@ -170,8 +171,10 @@ class Walker:
         elif kind == "Inline":
             if node.body:
                 self._children(node.body, m, joint, seg)
-            else:  # the parser has already warned about the missing file
+            else:  # the parser has already warned about the missing file, where it was named
                 self.skipped["Inline"] = self.skipped.get("Inline", 0) + 1
+                urls = get(node, "url", [])
+                self.missing.append(str(urls[0]) if isinstance(urls, list) and urls else "")
         elif kind == "Shape":
             self.shape(node, m, joint, seg)
         elif node.proto is not None and node.body:  # any other PROTO: its first body node

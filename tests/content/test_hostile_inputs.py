@@ -183,8 +183,8 @@ def build(d: Path) -> dict[str, Case]:
         warned="vertices   3")
     (real / "escape.wrl").write_text(HEAD + humanoid('Inline { url "../m.wrl" }'))
     cases["Inline leaving the linked folder"] = Case(
-        ["convert", str(d / "link_to_model" / "escape.wrl"), "-o", str(d / "escape_out")],
-        warned="leaves the model folder")
+        ["convert", str(d / "link_to_model" / "escape.wrl"), "-o", str(d / "escape_out"),
+         "--skeleton-only"], warned="leaves the model folder")
 
     # -- bounded work and memory -----------------------------------------------------------
     amplified = ('<?xml version="1.0"?>\n<!DOCTYPE X3D [<!ENTITY e "' + "x" * 8000 + '">]>\n'

@@ -35,11 +35,29 @@ def test_convert_reports_mapped_names(data_file, tmp_path, capsys):
 
 
 def test_gzipped_x3d_and_skinned_models_convert(data_file, tmp_path, capsys):
-    for rel in ("vrml/freewrl_hanim/joe_ss_1.1.wrl", "x3d/BoxMan.x3d"):
+    for rel in ("vrml/freewrl_hanim/SphereMan_1.1.wrl", "x3d/BoxMan.x3d"):
         assert main(["convert", str(data_file(rel)), "-o", str(tmp_path / "p"), "-q"]) == 0
         assert capsys.readouterr().out == ""
     assert main(["info", str(tmp_path / "p")]) == 0
     assert "segments   17 (25 meshes, 4 skinned)" in capsys.readouterr().out
+
+
+@pytest.mark.parametrize("name", ["joe_1.1", "joe_ss_1.1", "nana_1.1", "surprise"])
+def test_a_model_whose_inline_geometry_is_missing_is_an_error_naming_it(data_file, tmp_path,
+                                                                        capsys, name):
+    # their BParts/lod0/*.wrl files are not beside them: 0 triangles, and -q used to hide it
+    model = data_file(f"vrml/freewrl_hanim/{name}.wrl")
+    assert main(["convert", str(model), "-o", str(tmp_path / "p"), "-q"]) == 1
+    captured = capsys.readouterr()
+    assert captured.out == "" and len(captured.err.splitlines()) == 1
+    assert "nothing to draw (" in captured.err and "Inline file(s) not loaded (not beside " \
+        "it, or refused: see -v): BParts/lod0/" in captured.err
+    assert "--skeleton-only" in captured.err
+    assert not (tmp_path / "p").exists()
+    assert main(["convert", str(model), "-o", str(tmp_path / "p"), "--skeleton-only"]) == 0
+    out = capsys.readouterr().out
+    assert "Inline file(s) not found: their geometry is missing (BParts/lod0/" in out
+    assert (tmp_path / "p" / "manifest.json").is_file()
 
 
 @pytest.mark.parametrize(
@@ -49,7 +67,8 @@ def test_gzipped_x3d_and_skinned_models_convert(data_file, tmp_path, capsys):
         (["convert", ".", "-o", "x"], "is a folder; give a model file"),
         (["convert", "cut.wrl", "-o", "x"], "cut.wrl:2:"),  # line and column of the cut
         (["convert", "box.wrl", "-o", "x"], "no H-Anim humanoid"),
-        (["convert", "root.wrl", "-o", "file.txt/pack"], "cannot write the pack"),
+        (["convert", "root.wrl", "-o", "file.txt/pack", "--skeleton-only"],
+         "cannot write the pack"),
         (["info", "nowhere"], "nowhere: no such pack folder or file"),
         (["info", "box.wrl"], "not a valid manifest"),
     ],

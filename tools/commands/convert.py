@@ -5,7 +5,10 @@ maps non-standard joint names onto the H-Anim ones, flattens the geometry into t
 and writes a content pack folder. Prints what was found: joints, segments, vertices,
 triangles, the names that were mapped, and any warnings (materials clamped into range, points
 out of range, joint centres far from their geometry). OUTPUT may be new, empty or an existing
-pack; another non-empty folder is refused unless --force.
+pack; another non-empty folder is refused unless --force. A model that converts to nothing to
+draw (no triangles: joe, nana and surprise Inline their geometry from BParts/*.wrl files that
+must lie beside them) is an error naming the missing files, and nothing is written, unless
+--skeleton-only asks for the pack of its skeleton alone (BVH export, joint positions, VMC).
 
 example:
   snhc convert ../shared/data/vrml/nancy_3name3d_v1.2b.wrl -o packs/nancy
@@ -17,6 +20,7 @@ import argparse
 import sys
 from pathlib import Path
 
+from snhc.content.errors import SnhcError
 from snhc.content.printable import printable
 
 # Files above this size show progress lines while they convert.
@@ -37,6 +41,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--force", action="store_true",
         help="write into OUTPUT even if it is a non-empty folder that is not a content pack",
+    )
+    parser.add_argument(
+        "--skeleton-only", action="store_true",
+        help="write the pack even if the model has nothing to draw (the skeleton alone)",
     )
     parser.add_argument(
         "--fit-centres", action="store_true",
@@ -91,10 +99,24 @@ def run(args: argparse.Namespace) -> int:
     show = (args.progress or big) and not args.quiet
     conv = convert(args.model, progress=_progress if show else None,
                    fit_centres=args.fit_centres)
+    if not conv.stats["triangles"] and not args.skeleton_only:
+        raise SnhcError(nothing_to_draw(args.model, conv))
     if show:
         _progress(f"writing {args.output}")
     folder = save_pack(conv.body, args.output, force=args.force)
     if not args.quiet:
         print("\n".join(summary_lines(conv, args.verbose)))
-        print(f"wrote {folder}")
+        print(f"wrote {printable(str(folder))}")
     return 0
+
+
+def nothing_to_draw(model: Path, conv) -> str:
+    """The one line for a model with no triangles, naming the Inline files it lacks."""
+    from snhc.content.hanim.extract import missing_list
+
+    why = "it has no geometry the converter reads"
+    if conv.missing:
+        why = (f"{len(conv.missing)} Inline file(s) not loaded (not beside it, or refused: "
+               f"see -v): {missing_list(conv.missing)}")
+    return (f"{model}: nothing to draw ({conv.stats['joints']} joints, 0 triangles): {why}; "
+            "nothing written (--skeleton-only writes the skeleton alone)")

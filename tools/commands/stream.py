@@ -17,6 +17,7 @@ import argparse
 import sys
 import time
 
+from snhc.content.printable import printable
 from snhc.tools.commands.options import add_reading_arguments
 
 
@@ -36,20 +37,21 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 def run(args: argparse.Namespace) -> int:
     from snhc.content.load import load_body
     from snhc.engine.pose import ClipBinding, JointGraph, forward_kinematics
-    from snhc.engine.vmc import VmcSender, parse_target
+    from snhc.engine.vmc import VmcSender, check_rate, parse_target
 
     host, port = parse_target(args.vmc)
     body, notes = load_body(args.body)
     for note in notes:
-        print(f"warning: {note}", file=sys.stderr)
+        print(f"warning: {printable(note)}", file=sys.stderr)
     clip = _clip(args, body)
+    check_rate(clip.fps)
     graph = JointGraph.from_body(body)
     binding = ClipBinding(clip, graph)
     sender = VmcSender(host, port)
     if not args.quiet:
-        print(f"streaming {args.motion} to {host}:{port}: {binding.num_frames} frames at "
-              f"{binding.fps:g} fps ({binding.duration:.1f} s){', looping' if args.loop else ''}"
-              "; Ctrl-C stops", flush=True)
+        print(f"streaming {printable(args.motion)} to {printable(host)}:{port}: "
+              f"{binding.num_frames} frames at {binding.fps:g} fps ({binding.duration:.1f} s)"
+              f"{', looping' if args.loop else ''}; Ctrl-C stops", flush=True)
     start = time.perf_counter()
     k = 0
     while args.loop or k < binding.num_frames:
@@ -74,7 +76,7 @@ def _clip(args: argparse.Namespace, body):
     if args.motion.lower().endswith(".bvh"):
         clip = import_bvh(args.motion, body, fps=args.fps)
         if not args.quiet:
-            print(clip.warnings[-1], flush=True)  # what was mapped and left out
+            print(printable(clip.warnings[-1]), flush=True)  # what was mapped and left out
         return clip
     if args.fps is not None:
         raise ConfigError("--fps resamples a .bvh; a .bap plays at its own rate")
