@@ -12,6 +12,7 @@ import argparse
 import sys
 from pathlib import Path
 
+from snhc.content.printable import printable
 from snhc.tools.commands.options import add_scene_arguments, reading
 
 DEMO_BAP = Path(__file__).resolve().parents[2] / "content" / "default" / "demo.bap"
@@ -68,7 +69,7 @@ def render_demo(args: argparse.Namespace) -> int:
     frames = range(engine.frames or 0)
     render_frames(engine, frames, out, "mp4", sheet, quiet=args.quiet)
     if not args.quiet:
-        print(f"wrote {out} ({plural(len(frames), 'frame')}, {args.size[0]}x{args.size[1]}, "
-              f"{engine.fps:g} fps)")
-        print(f"wrote {sheet} (contact sheet)")
+        print(printable(f"wrote {out} ({plural(len(frames), 'frame')}, {args.size[0]}x"
+                        f"{args.size[1]}, {engine.fps:g} fps)"))
+        print(f"wrote {printable(str(sheet))} (contact sheet)")
     return 0

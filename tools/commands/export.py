@@ -22,6 +22,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from snhc.content.errors import ConfigError, OutputError, SnhcError
+from snhc.content.printable import printable
 from snhc.tools.commands.options import add_reading_arguments
 
 if TYPE_CHECKING:
@@ -49,8 +50,9 @@ def suffix(path: Path) -> str:
 
 def run(args: argparse.Namespace) -> int:
     source, target = suffix(args.motion), suffix(args.out)
-    if not args.motion.is_file():
-        raise SnhcError(f"{args.motion}: no such file")
+    if not args.motion.is_file():  # a FIFO or a device would block the reader or never end
+        what = "not a regular file" if args.motion.exists() else "no such file"
+        raise SnhcError(f"{args.motion}: {what}")
     if source == BAP and (target in GLTF or target == BVH):
         return _from_bap(args, target)
     if source == BVH and target == BAP:
@@ -66,7 +68,7 @@ def _body(spec: str | None) -> Body:
 
     body, warnings = load_body(spec)
     for warning in warnings:
-        print(f"warning: {warning}", file=sys.stderr)
+        print(f"warning: {printable(warning)}", file=sys.stderr)
     return body
 
 
@@ -79,7 +81,7 @@ def _from_bap(args: argparse.Namespace, target: str) -> int:
     logging.getLogger("snhc.bap").setLevel(logging.ERROR)  # its warnings are printed below
     clip = snhc.read_bap(args.motion, unit=args.unit, layout=args.layout)
     for warning in clip.warnings:
-        print(f"note: {warning}")
+        print(f"note: {printable(warning)}")
     body = _body(args.body)
     bar = Progress(clip.num_frames, "posing" if target in GLTF else "writing")
     update = bar.update if clip.num_frames >= LONG_CLIP else None
@@ -92,8 +94,9 @@ def _from_bap(args: argparse.Namespace, target: str) -> int:
         if update is not None:
             bar.close()
     what = "glTF 2.0, metres" if target in GLTF else "BVH, metres and degrees"
-    print(f"wrote {', '.join(map(str, written))} ({clip.num_frames} frames at {clip.fps:g} fps "
-          f"on {body.name or 'the body'}, {len(body.joints)} joints; {what})")
+    print(printable(f"wrote {', '.join(map(str, written))} ({clip.num_frames} frames at "
+                    f"{clip.fps:g} fps on {body.name or 'the body'}, {len(body.joints)} joints; "
+                    f"{what})"))
     return 0
 
 
@@ -106,12 +109,12 @@ def _from_bvh(args: argparse.Namespace) -> int:
     body = _body(args.body)
     clip = import_bvh(args.motion, body, fps=args.fps)
     for warning in clip.warnings:
-        print(f"note: {warning}")
+        print(f"note: {printable(warning)}")
     try:
         args.out.parent.mkdir(parents=True, exist_ok=True)
         write_bap(clip, args.out)
     except OSError as exc:
         raise OutputError(f"{args.out}: cannot write: {exc.strerror or exc}") from None
-    print(f"wrote {args.out} ({clip.num_frames} frames at {clip.fps:g} fps, retargeted onto "
-          f"{body.name or 'the body'})")
+    print(printable(f"wrote {args.out} ({clip.num_frames} frames at {clip.fps:g} fps, "
+                    f"retargeted onto {body.name or 'the body'})"))
     return 0

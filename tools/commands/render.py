@@ -20,6 +20,7 @@ import argparse
 from pathlib import Path
 
 from snhc.content.errors import SnhcError
+from snhc.content.printable import printable
 from snhc.engine.headless import (
     build_engine,
     check_sheet,
@@ -91,10 +92,10 @@ def run(args: argparse.Namespace) -> int:
         engine.close()
     if not args.quiet:
         numbers = f"{first + frames.start}..{first + frames.stop - 1}"
-        print(f"wrote {written} ({plural(len(frames), 'frame')} {numbers}, "
+        print(f"wrote {printable(str(written))} ({plural(len(frames), 'frame')} {numbers}, "
               f"{args.size[0]}x{args.size[1]}, {engine.fps:g} fps)")
         if sheet is not None:
-            print(f"wrote {sheet} (contact sheet)")
+            print(f"wrote {printable(str(sheet))} (contact sheet)")
     return 0
 
 

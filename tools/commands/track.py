@@ -26,6 +26,7 @@ import sys
 from pathlib import Path
 
 from snhc.content.errors import ConfigError, SnhcError
+from snhc.content.printable import printable
 
 BATCH_MAX = 1024
 
@@ -196,7 +197,7 @@ def _play(args, spec, config, out: Path | None) -> int:
                            own_size=args.size is None)
     body, warnings = load_body(args.body)
     for w in warnings:
-        print(f"warning: {w}")
+        print(f"warning: {printable(w)}")
     player = play_window(source, body, report=args.verbose, screenshot=args.screenshot,
                          screenshot_frame=60, quit_after=args.quit_after,
                          systems=vmc_systems(args.vmc))
@@ -224,9 +225,9 @@ def _print_report(report, args: argparse.Namespace) -> None:
         print(f"person first found at frame {report.first_found}")
     for path in report.written:
         if path.suffix == ".bap":
-            print(f"wrote {path} ({report.tracked} frames at {report.fps:g} fps)")
+            print(f"wrote {printable(str(path))} ({report.tracked} frames at {report.fps:g} fps)")
         else:
-            print(f"wrote {path}")
+            print(f"wrote {printable(str(path))}")
     if args.verbose and report.stage_ms:
         cost = ", ".join(f"{k} {v:.3f}" for k, v in report.stage_ms.items())
         print(f"ms per frame: {cost}")
