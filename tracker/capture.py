@@ -20,7 +20,7 @@ from snhc.content.errors import ConfigError, SourceError
 DEFAULT_SIZE = (160, 120)  # the paper's analysis size (width, height)
 MAX_SIDE = 4096  # pixels, either side of the analysis size
 MAX_PIXELS = 1920 * 1080  # the analysis size's area: bounds the tracker's memory (~0.7 GB)
-PEEK_BYTES = 2**30  # decoded frames held to look at the reference phase before tracking
+PEEK_BYTES = 192 << 20  # frames held to look at the reference phase before tracking
 
 
 @dataclass(frozen=True)
@@ -69,19 +69,42 @@ class VideoSource:
         self._t0: float | None = None
         # read ahead by `peek` as decoded (index, t, image), resized when delivered by `read`
         self._peeked: list[tuple[int, float, np.ndarray]] = []
+        self._hold: tuple[int, int] | None = None  # the size held frames are kept at, if smaller
+        self._planned = 0  # the most frames a peek has asked for
 
     def peek(self, n: int) -> int:
-        """Read the next n frames now (fewer if the source ends first) and hold them, as
-        decoded, for the following reads: a look at the input before anything is written.
-        Returns how many are held; `peeked` yields them at the analysis size."""
+        """Read the next n frames now (fewer if the source ends first) and hold them, decoded,
+        for the following reads: a look at the input before anything is written. Returns how
+        many are held; `peeked` yields them at the analysis size. n frames of a large video
+        are held smaller (`_held_size`), so holding them stays within PEEK_BYTES."""
         while len(self._peeked) < n and (raw := self._grab()) is not None:
-            if len(self._peeked) == 0 and n * raw[2].nbytes > PEEK_BYTES:
-                h, w = raw[2].shape[:2]
-                raise ConfigError(f"looking at {n} frames of {w}x{h} first needs "
-                                  f"{n * raw[2].nbytes / 2**30:.1f} GiB; use fewer "
-                                  "--reference-frames")
-            self._peeked.append(raw)
+            if self._planned < n:  # the first look at this many: how large each may be held
+                self._planned = n
+                self._hold = self._held_size(n, raw[2])
+                self._peeked = [self._shrunk(held) for held in self._peeked]
+            self._peeked.append(self._shrunk(raw))
         return min(n, len(self._peeked))
+
+    def _shrunk(self, raw: tuple[int, float, np.ndarray]) -> tuple[int, float, np.ndarray]:
+        image = raw[2]
+        if self._hold is None or image.shape[1] <= self._hold[0]:
+            return raw
+        return raw[0], raw[1], cv2.resize(image, self._hold, interpolation=cv2.INTER_AREA)
+
+    def _held_size(self, n: int, image: np.ndarray) -> tuple[int, int] | None:
+        """The size n peeked frames like `image` are held at: None (as decoded) where they fit
+        in PEEK_BYTES, else scaled down to fit, never below the analysis size (a 1080p video's
+        150 reference frames: 890 MiB decoded, 192 MiB held). One line if even that is too much."""
+        if n * image.nbytes <= PEEK_BYTES:
+            return None
+        (h, w), (aw, ah) = image.shape[:2], self.size
+        if n * aw * ah * 3 > PEEK_BYTES:
+            raise ConfigError(f"looking at {n} frames of {aw}x{ah} first needs "
+                              f"{n * aw * ah * 3 / 2**20:,.0f} MiB, more than the "
+                              f"{PEEK_BYTES / 2**20:.0f} MiB held for it; use --reference-frames "
+                              f"{PEEK_BYTES // (aw * ah * 3)} or fewer, or a smaller --size")
+        k = (PEEK_BYTES / (n * image.nbytes)) ** 0.5
+        return max(aw, int(w * k)), max(ah, int(h * k))
 
     @property
     def held(self) -> int:

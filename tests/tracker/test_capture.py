@@ -1,3 +1,5 @@
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -70,3 +72,43 @@ def test_parse_size():
     for bad in ("320", "axb", "8x8"):
         with pytest.raises(SnhcError):
             parse_size(bad)
+
+
+def _hd_clip(data_file, path, frames: int) -> Path:
+    """A real webcam clip scaled up to 1920x1080 (MJPG), `frames` long."""
+    import cv2
+
+    cap = cv2.VideoCapture(str(data_file("video/headtrackr/capture4.mp4")))
+    out = cv2.VideoWriter(str(path), cv2.VideoWriter_fourcc(*"MJPG"), 20.0, (1920, 1080))
+    for _ in range(frames):
+        ok, frame = cap.read()
+        assert ok
+        out.write(cv2.resize(frame, (1920, 1080), interpolation=cv2.INTER_LINEAR))
+    out.release()
+    cap.release()
+    return path
+
+
+def test_a_large_video_is_held_small_enough_while_it_is_looked_at(data_file, tmp_path):
+    # 40 frames of 1080p decoded are 249 MB: held at most PEEK_BYTES (192 MiB), scaled, and
+    # delivered at the analysis size all the same, then the rest as they come
+    from snhc.tracker import capture
+
+    clip = _hd_clip(data_file, tmp_path / "hd.avi", 45)
+    src = VideoSource(clip, (160, 120))
+    assert src.peek(1) == 1 and src.peek(40) == 40
+    held = [image for _, _, image in src._peeked]
+    assert sum(image.nbytes for image in held) <= capture.PEEK_BYTES
+    assert held[0].shape[1] < 1920 and {image.shape for image in held} == {held[0].shape}
+    assert [f.image.shape for f in src.peeked(3)] == [(120, 160, 3)] * 3
+    frames = list(src)
+    assert [f.index for f in frames] == list(range(45))
+    assert {f.image.shape for f in frames} == {(120, 160, 3)}
+
+
+def test_looking_at_more_frames_than_fit_at_the_analysis_size_is_one_line(data_file, tmp_path):
+    clip = _hd_clip(data_file, tmp_path / "hd.avi", 2)
+    src = VideoSource(clip, (1920, 1080))
+    with pytest.raises(SnhcError, match=r"looking at 150 frames of 1920x1080 first needs 890 "
+                       r"MiB, more than the 192 MiB held for it; use --reference-frames 32 or"):
+        src.peek(150)
