@@ -9,6 +9,7 @@ What the reader accepts (docs/interchange.md, "BVH in"):
   (most files give them only to the root, whose OFFSET is then zero or the same point);
 * `End Site` blocks (kept as the joint's `end` offset), any units (offsets are kept as written),
   `Frame Time` in seconds (from FRAME_TIMES[0] to FRAME_TIMES[1]);
+* numbers within ±MAX_VALUE (offsets, positions in file units, angles in degrees);
 * a UTF-8 byte order mark, `\r\n` or `\r` line ends, any spaces or tabs in `Frames:` and
   `Frame Time:`.
 
@@ -38,6 +39,7 @@ from snhc.content.printable import printable
 MAX_BYTES = 512 << 20  # a file: about 4 hours of 120 fps mocap on a 60-joint skeleton
 MAX_JOINTS = 10_000
 FRAME_TIMES = (1e-4, 100.0)  # seconds: 10,000 down to 0.01 frames per second
+MAX_VALUE = 1e9  # an offset, a position or an angle: beyond it the FK's sums overflow
 
 _CHANNELS = {f"{a}{kind}" for a in "XYZ" for kind in ("position", "rotation")}
 _TOKEN = re.compile(r"\S+")
@@ -214,9 +216,11 @@ class _Tokens:
         try:
             value = float(token)
         except ValueError:
-            raise self.error(f"{what}: {token!r} is not a number") from None
+            raise self.error(f"{what}: {printable(token[:40])!r} is not a number") from None
         if not np.isfinite(value):
-            raise self.error(f"{what}: {token!r} is not finite")
+            raise self.error(f"{what}: {printable(token[:40])!r} is not finite")
+        if abs(value) > MAX_VALUE:
+            raise self.error(f"{what}: {value:g} is beyond ±{MAX_VALUE:g} (MAX_VALUE)")
         self.pos += 1
         return value
 
@@ -291,13 +295,15 @@ def _parse_skeleton(tok: _Tokens) -> tuple[list[BvhJoint], int]:
 
 
 def _header_value(lines: list[str], n: int, key: re.Pattern[str], what: str,
-                  source: str) -> str:
+                  source: str, last: int) -> str:
     """The value after `Frames:` or `Frame Time:` on line n (0-based); any spaces or tabs
-    around the words and the colon."""
+    around the words and the colon. `last`: the file's last line (1-based), for an error at
+    its end."""
     match = key.match(lines[n]) if n < len(lines) else None
     if match is None:
-        found = printable(lines[n].strip()[:30]) if n < len(lines) else "end of file"
-        raise ParseError(f"expected '{what}', found {found!r}", source, n + 1, 1)
+        found = lines[n].strip()[:30] if n < len(lines) else ""
+        found = repr(printable(found)) if found else "the end of the file"
+        raise ParseError(f"expected '{what}', found {found}", source, min(n + 1, last), 1)
     return match.group(1).strip()
 
 
@@ -317,8 +323,9 @@ def parse_bvh(text: str, source: str = "<bvh>") -> Bvh:
         raise tok.error(f"expected MOTION after the skeleton, found {printable(tok.peek())!r}")
     after = text[found.end() + 1:].split("\n", 2)  # Frames, Frame Time, the motion rows
     header = [""] * (motion_at + 1) + after[:2]
-    frames_text = _header_value(header, motion_at + 1, _FRAMES, "Frames:", source)
-    time_text = _header_value(header, motion_at + 2, _FRAME_TIME, "Frame Time:", source)
+    last = _line_count(text)
+    frames_text = _header_value(header, motion_at + 1, _FRAMES, "Frames:", source, last)
+    time_text = _header_value(header, motion_at + 2, _FRAME_TIME, "Frame Time:", source, last)
     try:
         declared = int(frames_text)
         frame_time = float(time_text)
@@ -361,7 +368,7 @@ def _bulk_rows(block: str, columns: int) -> np.ndarray | None:
         return None
     if not rows.size:
         return np.zeros((0, columns))
-    if rows.shape[1] != columns or not np.isfinite(rows).all():
+    if rows.shape[1] != columns or not (np.abs(rows) <= MAX_VALUE).all():  # NaN fails too
         return None
     return rows
 
@@ -385,6 +392,9 @@ def _motion_rows(lines: list[str], start: int, columns: int, source: str) -> np.
                              source, n + 1, 1)
         if not np.isfinite(row).all():
             raise ParseError("frame has a value that is not finite", source, n + 1, 1)
+        if (np.abs(row) > MAX_VALUE).any():
+            raise ParseError(f"frame has a value beyond ±{MAX_VALUE:g} (MAX_VALUE)", source,
+                             n + 1, 1)
         rows.append(row)
     return np.array(rows).reshape(-1, columns)
 

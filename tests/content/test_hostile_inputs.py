@@ -1,10 +1,13 @@
-"""Hostile inputs to `snhc convert` and `snhc info` (issue 9, the input side).
+"""Hostile inputs to `snhc convert` and `snhc info` (issue 9, the input side), and to the
+motion commands (issue 20): BVH import, `.bap` reading, VMC streaming, tracking a large video.
 
-Every file is made here from code, small on disk (the biggest is a 64 KB gzip). All cases run
-in one child process under a 1.5 GB address-space limit (`resource.setrlimit`), each with a
-20 s alarm, through the CLI's own entry point. Each must end in one line naming its file (with
-line:column where there is one) or in a warning: never a traceback, a MemoryError or a hang,
-nothing overwritten, nothing read outside its pack or model folder.
+Every file is made here from code, small on disk (the biggest is a 64 KB gzip), except a few
+motion files that stand for large real ones (cmu_walk tiled to 6 MB, a 1080p clip of a real
+webcam video). All cases run in one child process under a 1.5 GB address-space limit
+(`resource.setrlimit`), each with a 20 s alarm, through the CLI's own entry point. Each must
+end in one line naming its file (with line:column where there is one) or in a warning: never a
+traceback, a MemoryError or a hang, nothing overwritten, nothing read outside its pack or model
+folder, no raw terminal escape printed.
 """
 
 from __future__ import annotations
@@ -260,10 +263,163 @@ def _cycle(text: str) -> str:
     return "\n".join(lines)
 
 
+# -- motion: BVH in, .bap files, VMC, a large video (issue 20) -----------------------------------
+SHARED = Path(os.environ.get("SNHC_SHARED_DATA", Path(__file__).resolve().parents[2].parent
+                             / "shared" / "data"))
+BVH_HEAD = "HIERARCHY\nROOT Hips\n{\n  OFFSET 0 0 0\n  CHANNELS %d %s\n"
+SIX = "Xposition Yposition Zposition Zrotation Xrotation Yrotation"
+LEG = ("  JOINT LeftHip\n  {\n    OFFSET 0.1 -0.1 0\n    CHANNELS 3 Zrotation Xrotation Yrotation\n"
+       "    End Site\n    {\n      OFFSET 0 -0.4 0\n    }\n  }\n")
+
+
+def _bvh(frames: int = 3, frame_time: str = "0.0333333", joints: str = LEG,
+         root: tuple[int, str] = (6, SIX), row: str | None = None) -> str:
+    """A small BVH: Hips (6 channels) and a LeftHip with an End Site, `frames` rows."""
+    columns = root[0] + 3 * joints.count("CHANNELS 3")
+    row = row if row is not None else " ".join(["0.5"] * columns)
+    return (BVH_HEAD % root + joints + "}\nMOTION\n" f"Frames: {frames}\n"
+            f"Frame Time: {frame_time}\n" + (row + "\n") * frames)
+
+
+def _chain(n: int, frames: int) -> str:
+    """A hierarchy n joints deep (Hips, then LeftHip and n - 2 joints below it)."""
+    joints = "".join(f"JOINT j{i}\n{{\nOFFSET 0 -0.01 0\nCHANNELS 3 Zrotation Xrotation "
+                     "Yrotation\n" for i in range(n - 2))
+    joints = "JOINT LeftHip\n{\nOFFSET 0.1 -0.1 0\nCHANNELS 0\n" + joints + \
+        "End Site\n{\nOFFSET 0 -0.1 0\n}\n" + "}\n" * (n - 1)
+    return _bvh(frames, joints=joints, row=" ".join(["0"] * (6 + 3 * (n - 2))))
+
+
+def _wide(n: int, frames: int) -> str:
+    """Hips with n - 1 joints without channels under it: a file of 223 KB, and n x frames
+    joint rotations to work out (5,000 x 2,000 used to ask for 687 MB to 2.7 GB)."""
+    joints = "".join(f"  JOINT j{i} {{ OFFSET 0 1 0 CHANNELS 0 }}\n" for i in range(n - 2))
+    return _bvh(frames, joints=LEG + joints)
+
+
+def _tiled_walk(target: int) -> str | None:
+    """cmu_walk's motion repeated to `target` bytes: a long real take."""
+    path = SHARED / "bvh" / "cmu_walk.bvh"
+    if not path.exists():
+        return None
+    head, _, motion = path.read_text().partition("MOTION")
+    rows = motion.strip().splitlines()[2:]
+    block = "\n".join(rows) + "\n"
+    times = target // len(block) + 1
+    return (head + f"MOTION\nFrames: {len(rows) * times}\nFrame Time: 0.00833333\n"
+            + block * times)
+
+
+def _bap_at(fps: str) -> str:
+    """A two-frame .bap (one masked BAP) at the header's frame rate `fps`."""
+    mask = " ".join(["1"] + ["0"] * 185)
+    return f"3.1 odd {fps} 2\n{mask}\n0 100\n{mask}\n1 200\n"
+
+
+def _hd_video(path: Path, frames: int) -> Path | None:
+    """A real webcam clip scaled to 1920x1080 (MJPG), or None without OpenCV or the data."""
+    try:
+        import cv2
+    except ImportError:
+        return None
+    source = SHARED / "video" / "headtrackr" / "capture4.mp4"
+    if not source.exists():
+        return None
+    cap = cv2.VideoCapture(str(source))
+    out = cv2.VideoWriter(str(path), cv2.VideoWriter_fourcc(*"MJPG"), 20.0, (1920, 1080))
+    for _ in range(frames):
+        ok, frame = cap.read()
+        out.write(cv2.resize(frame, (1920, 1080)))
+    out.release()
+    cap.release()
+    return path
+
+
+def _name_of(path: Path) -> str:
+    from snhc.content.bap import read_bap
+
+    return read_bap(path).name
+
+
+def build_motion(d: Path) -> dict[str, Case]:
+    """The motion cases, their files made in `d` (the tracker's last: it imports torch)."""
+    cases: dict[str, Case] = {}
+    m = d / "motion"
+    m.mkdir()
+
+    def export(name: str, text: str, refused: str | None = None, where: str = "",
+               **more) -> None:
+        path = m / name
+        path.write_text(text)
+        cases[f"BVH: {name}"] = Case(["export", str(path), "-o", str(m / (name + ".bap"))],
+                                     refused, where.replace("FILE", str(path)), **more)
+
+    # -- valid input accepted ----------------------------------------------------------------
+    export("bom.bvh", "\ufeff" + _bvh(), warned="wrote")
+    export("tabs.bvh", _bvh().replace("Frame Time: ", "Frame\tTime:\t\t"), warned="wrote")
+    export("crlf.bvh", _bvh().replace("\n", "\r\n"), warned="wrote")
+    export("my walk.bvh", _bvh(), warned="wrote",
+           check=lambda: _name_of(m / "my walk.bvh.bap") == "my_walk")
+    export("#take1.bvh", _bvh(), warned="wrote",
+           check=lambda: _name_of(m / "#take1.bvh.bap") == "take1")
+    export("deep.bvh", _chain(10_000, 2), warned="wrote")  # was a RecursionError
+    export("wide.bvh", _wide(5_000, 2_000), warned="wrote")
+    walk = _tiled_walk(6_000_000)
+    if walk is not None:
+        export("walk6mb.bvh", walk, warned="wrote")
+    # -- unbounded work refused in one line -----------------------------------------------
+    export("deeper.bvh", _chain(10_001, 2), "more than 10,000 joints (MAX_JOINTS)", "FILE:")
+    export("rows.bvh", _bvh(1_500_000, joints="", root=(1, "Zrotation"), row="0"),
+           "more than 250,000 (MAX_FRAMES)", "FILE")  # 6 MB of one-value rows: 20 s before
+    for time in ("1e-300", "1e300", "0", "nan"):
+        export(f"time{time}.bvh", _bvh(frame_time=time), "frame time", "FILE:")
+    export("cut.bvh", _bvh()[:-20], "frame has", "FILE:")
+    (m / "zero.bvh").symlink_to("/dev/zero")
+    cases["BVH: /dev/zero through a link"] = Case(
+        ["export", str(m / "zero.bvh"), "-o", str(m / "zero.bap")], "not a regular file",
+        str(m / "zero.bvh"))
+    cases["BVH: /dev/zero"] = Case(["export", "/dev/zero", "-o", str(m / "z.bap")],
+                                   "not a regular file", "/dev/zero")
+    os.mkfifo(m / "fifo.bvh")
+    cases["BVH: a FIFO"] = Case(["export", str(m / "fifo.bvh"), "-o", str(m / "f.bap")],
+                                "not a regular file", str(m / "fifo.bvh"))
+    os.mkfifo(m / "fifo.bap")
+    for command in (["bap-info"], ["export", "-o", str(m / "f.bvh")],
+                    ["stream", "--vmc", "127.0.0.1:9"]):
+        cases[f".bap: a FIFO to {command[0]}"] = Case(
+            [command[0], str(m / "fifo.bap"), *command[1:]], "not a regular file",
+            str(m / "fifo.bap"))
+    # -- no raw escape reaches the terminal -------------------------------------------------
+    export("names.bvh", _bvh().replace("LeftHip", "Left\x1b]0;owned\x07Hip"), warned="\\x1b]0")
+    escaped = m / "out\x1b[2J.bap"
+    cases["BVH: an escape in the output name"] = Case(
+        ["export", str(m / "bom.bvh"), "-o", str(escaped)], warned="out\\x1b[2J.bap")
+    # -- VMC ----------------------------------------------------------------------------------
+    (m / "slow.bap").write_text(_bap_at("1e-300"))
+    (m / "fast.bap").write_text(_bap_at("1e300"))
+    for name in ("slow", "fast"):
+        cases[f"VMC: a clip at {name} rates"] = Case(
+            ["stream", str(m / f"{name}.bap"), "--vmc", "127.0.0.1:9"], "VMC sends in real time")
+    cases["VMC: a 5,000-character host"] = Case(
+        ["stream", str(m / "slow.bap"), "--vmc", "h" * 5000 + ":9"], "the host name is 5000")
+    cases["VMC: an escape in the host"] = Case(
+        ["stream", str(m / "slow.bap"), "--vmc", "ho\x1b[2Jst:9"], "control character")
+    # -- a 1080p video ------------------------------------------------------------------------
+    video = _hd_video(m / "hd.avi", 38)
+    if video is not None:
+        cases["track: 1080p, its reference frames held smaller"] = Case(
+            ["track", str(video), "--reference-frames", "36", "-o", str(m / "hd.bap"), "-q"],
+            check=lambda: (m / "hd.bap").is_file())
+        cases["track: 1080p at --size 1920x1080"] = Case(
+            ["track", str(video), "--size", "1920x1080", "-o", str(m / "hd2.bap")],
+            "use --reference-frames 32 or fewer", check=lambda: not (m / "hd2.bap").exists())
+    return cases
+
+
 @pytest.fixture(scope="module")
 def hostile(tmp_path_factory) -> dict[str, Case]:
     d = tmp_path_factory.mktemp("hostile")
-    cases = build(d)
+    cases = build(d) | build_motion(d)
     env = {**os.environ, "OMP_NUM_THREADS": "1"}
     argv = json.dumps([c.argv for c in cases.values()])
     proc = subprocess.run([sys.executable, "-c", WORKER, str(LIMIT_BYTES), str(SECONDS)],
