@@ -100,3 +100,13 @@ def test_comments_cannot_break_the_records(tmp_path):
     text = path.read_text()
     assert text.startswith("# two lines\n# tracked from cam 0\n")
     assert read_bap(path).warnings == []
+
+
+def test_a_sequence_name_is_made_from_any_file_name():
+    from snhc.content.bap import sequence_name
+    from snhc.content.bap.writer import _check_name
+
+    assert sequence_name("my walk") == "my_walk" and sequence_name("#take1") == "take1"
+    assert sequence_name(" a \t b\x1b[2J ") == "a_b_[2J" and sequence_name("##") == "bap"
+    for text in ("my walk", "#take1", "\x00", ""):  # the writer takes what it makes
+        assert _check_name(sequence_name(text)) == sequence_name(text)

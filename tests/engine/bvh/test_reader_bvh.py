@@ -3,6 +3,9 @@ the file's own FK, and one-line errors for malformed files."""
 
 from __future__ import annotations
 
+import os
+import re
+
 import numpy as np
 import pytest
 
@@ -88,3 +91,54 @@ def test_karate_as_its_provenance_describes(data_file):
     assert len(bvh.joints) == 19 and bvh.num_frames == 215 and bvh.fps == 30.0
     assert sum(j.end is not None for j in bvh.joints) == 5
     assert bvh.joints[bvh.names.index("LeftElbow")].offset[1] < 0  # arms hang down at rest
+
+
+def test_a_byte_order_mark_line_ends_and_tabs_are_accepted():
+    text = _file("Zrotation", "0 0 0 45")
+    for variant in ("\ufeff" + text, text.replace("\n", "\r\n"), text.replace("\n", "\r"),
+                    text.replace("Frame Time: 0.04", "Frame\tTime\t:\t\t0.04"),
+                    text.replace("Frames: 1", "FRAMES:\t1")):
+        bvh = parse_bvh(variant, "v.bvh")
+        assert bvh.fps == 25.0 and bvh.motion.tolist() == [[0, 0, 0, 45]]
+
+
+def test_a_deep_hierarchy_parses_without_recursion_and_a_deeper_one_is_one_line():
+    def chain(n: int) -> str:
+        return ("HIERARCHY\nROOT r\n{\nOFFSET 0 0 0\nCHANNELS 1 Zrotation\n"
+                + "JOINT j\n{\nOFFSET 0 1 0\n" * (n - 1) + "}\n" * n
+                + "MOTION\nFrames: 1\nFrame Time: 0.04\n0\n")
+
+    bvh = parse_bvh(chain(10_000), "deep.bvh")
+    assert len(bvh.joints) == 10_000 and bvh.joints[-1].parent == 9_998
+    assert len(bvh.levels()) == 10_000
+    np.testing.assert_allclose(bvh.forward_kinematics()[1][0, -1], [0, 9_999, 0])
+    with pytest.raises(ParseError, match=r"deep.bvh:30003:1: more than 10,000 joints"):
+        parse_bvh(chain(10_001), "deep.bvh")
+
+
+@pytest.mark.parametrize(("edit", "words"), [
+    (("Frame Time: 0.04", "Frame Time: 1e-300"), "frame time 1e-300 s is outside 0.0001 to 100"),
+    (("Frame Time: 0.04", "Frame Time: 1e300"), "frame time 1e+300 s is outside"),
+    (("OFFSET 1 2 3", "OFFSET 1 2 3e300"), "3e+300 is beyond ±1e+09 (MAX_VALUE)"),
+    (("0 0 0 1\n", "0 0 1e10 1\n"), "frame has a value beyond ±1e+09"),
+])
+def test_numbers_out_of_bounds_are_one_located_line(edit, words):
+    with pytest.raises(ParseError, match=re.escape(words)):
+        parse_bvh(_file("Zrotation", "0 0 0 1").replace(*edit), "bad.bvh")
+
+
+def test_fifos_devices_and_folders_are_refused_before_reading(tmp_path):
+    from snhc.content.bap import read_bap
+    from snhc.content.errors import SourceError
+
+    os.mkfifo(tmp_path / "fifo")
+    for path, words in [(tmp_path / "fifo", "not a regular file"), ("/dev/zero", "not a "
+                        "regular file"), (tmp_path, "a folder"), (tmp_path / "no", "cannot read")]:
+        for read in (read_bvh, read_bap):
+            with pytest.raises(SourceError, match=words):
+                read(path)
+
+
+def test_joint_names_with_control_characters_are_kept_escaped():
+    bvh = parse_bvh(_file("Zrotation", "0 0 0 1").replace("JOINT Arm", "JOINT A\x1b[2Jrm"))
+    assert bvh.names == ["Hips", "A\\x1b[2Jrm"]
