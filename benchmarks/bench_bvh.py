@@ -57,7 +57,8 @@ def main() -> None:
         parse = best(lambda text=text, label=label: parse_bvh(text, label), args.runs)
         rows = text.split("Frame Time:", 1)[1].split("\n")[1:]
         columns = bvh.motion.shape[1]
-        by_line = best(lambda rows=rows, c=columns: _motion_rows(rows, 0, c, label), args.runs)
+        by_line = best(lambda rows=rows, c=columns, n=label: _motion_rows(rows, 0, c, n),
+                       args.runs)
         print(f"{label:22} {len(text):10,d} {bvh.num_frames:9,d} {parse:8.2f}s {by_line:8.2f}s "
               f"{by_line / parse:5.1f}x")
 
