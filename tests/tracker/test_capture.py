@@ -90,6 +90,7 @@ def _hd_clip(data_file, path, frames: int) -> Path:
     return path
 
 
+@pytest.mark.slow
 def test_a_large_video_is_held_small_enough_while_it_is_looked_at(data_file, tmp_path):
     # 40 frames of 1080p decoded are 249 MB: held at most PEEK_BYTES (192 MiB), scaled, and
     # delivered at the analysis size all the same, then the rest as they come

@@ -35,6 +35,7 @@ def _body(data_file, name: str):
         return load_body(data_file(f"vrml/freewrl_hanim/decompressed/{name}"))
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("model", SKULL_AT_ORIGIN)
 def test_a_body_with_its_skull_base_at_the_origin_comes_back_upright(data_file, tmp_path,
                                                                      model):
@@ -77,12 +78,14 @@ def walks(shared_data):
     return walk, body, retarget(walk, body).clip, retarget(copy, body).clip
 
 
+@pytest.mark.slow
 def test_the_blender_copy_of_a_walk_imports_as_the_walk_every_frame(walks):
     _, body, direct, through = walks
     gap = np.linalg.norm(joint_positions(direct, body) - joint_positions(through, body), axis=-1)
     assert gap.max() < 1e-3  # metres, frame 0 included
 
 
+@pytest.mark.slow
 def test_the_first_frame_of_a_walk_continues_into_the_next(walks):
     _, _, clip, _ = walks
     degrees = np.degrees(clip.values * 1e-5)
@@ -92,6 +95,7 @@ def test_the_first_frame_of_a_walk_continues_into_the_next(walks):
             assert abs(degrees[0, k] - degrees[1, k]) < 5.0, (side, joint, degrees[:3, k])
 
 
+@pytest.mark.slow
 def test_the_first_frame_puts_the_foot_where_the_files_foot_points(walks):
     walk, body, clip, _ = walks
     rot, pos = walk.forward_kinematics()

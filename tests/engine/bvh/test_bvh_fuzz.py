@@ -128,6 +128,7 @@ def sources(shared_data) -> list[str]:
     return [short((shared_data / s).read_text(), 4) for s in SOURCES]
 
 
+@pytest.mark.slow
 def test_seeded_mutations_of_real_files(sources):
     rng = random.Random(20261222)
     body = load_body(None)
@@ -162,6 +163,7 @@ def test_every_truncation_of_the_hierarchy(sources):
 
 @settings(max_examples=300, deadline=None, derandomize=True,
           suppress_health_check=[HealthCheck.too_slow])
+@pytest.mark.slow
 @given(st.lists(st.sampled_from(TOKENS), max_size=80))
 def test_random_token_soup(tokens):
     check("HIERARCHY\n" + " ".join(tokens))

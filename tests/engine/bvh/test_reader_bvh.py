@@ -102,6 +102,7 @@ def test_a_byte_order_mark_line_ends_and_tabs_are_accepted():
         assert bvh.fps == 25.0 and bvh.motion.tolist() == [[0, 0, 0, 45]]
 
 
+@pytest.mark.slow
 def test_a_deep_hierarchy_parses_without_recursion_and_a_deeper_one_is_one_line():
     def chain(n: int) -> str:
         return ("HIERARCHY\nROOT r\n{\nOFFSET 0 0 0\nCHANNELS 1 Zrotation\n"
