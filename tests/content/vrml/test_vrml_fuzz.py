@@ -5,13 +5,13 @@ from __future__ import annotations
 
 import random
 import re
-import signal
 import warnings
-from contextlib import contextmanager
 
+import mutations
 import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
+from mutations import deadline
 
 from snhc.content.errors import ParseError
 from snhc.content.vrml import Scene, parse_file, parse_string
@@ -27,24 +27,6 @@ TOKENS = ["{", "}", "[", "]", '"', "DEF", "USE", "PROTO", "EXTERNPROTO", "IS", "
           "<![CDATA[", "&amp;", "USE='", "DEF='", "containerField='", "<ProtoInstance>",
           "<IS>", "<connect", "<node>", "<field>", "<Scene>", "</X3D>", "\u00e9", "\ud7ff",
           "\U0001f600"]
-
-
-class Hang(Exception):
-    pass
-
-
-@contextmanager
-def deadline(seconds: float):
-    def expire(signum, frame):
-        raise Hang(f"no answer after {seconds} s")
-
-    old = signal.signal(signal.SIGALRM, expire)
-    signal.setitimer(signal.ITIMER_REAL, seconds)
-    try:
-        yield
-    finally:
-        signal.setitimer(signal.ITIMER_REAL, 0)
-        signal.signal(signal.SIGALRM, old)
 
 
 def check(text: str, filename: str) -> str:
@@ -63,26 +45,7 @@ def check(text: str, filename: str) -> str:
 
 
 def mutate(rng: random.Random, text: str) -> str:
-    for _ in range(rng.randint(1, 3)):
-        i = rng.randrange(len(text) + 1)
-        j = min(len(text), i + rng.randint(0, 40))
-        op = rng.randrange(6)
-        if op == 0:
-            text = text[:i]  # truncate
-        elif op == 1:
-            text = text[:i] + text[j:]  # delete a span
-        elif op == 2:
-            text = text[:i] + rng.choice(TOKENS) + text[i:]  # insert a token
-        elif op == 3:
-            text = text[:i] + text[i:j] * rng.randint(2, 4) + text[j:]  # repeat a span
-        elif op == 4:
-            text = text[:i] + chr(rng.randrange(1, 0x3000)) + text[i + 1:]  # replace a char
-        else:
-            k = rng.randrange(len(text) + 1)  # move a span elsewhere
-            piece = text[i:j]
-            rest = text[:i] + text[j:]
-            text = rest[:k] + piece + rest[k:]
-    return text
+    return mutations.mutate(rng, text, TOKENS)
 
 
 def balanced_end(text: str, open_at: int) -> int | None:

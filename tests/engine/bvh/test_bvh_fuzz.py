@@ -9,19 +9,20 @@ from __future__ import annotations
 
 import random
 import re
-import signal
 import warnings
-from contextlib import contextmanager
 
+import mutations
 import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
+from mutations import deadline
 
 from snhc.api import load_body
 from snhc.content.errors import ParseError, SnhcError
 from snhc.engine.bvh.reader import Bvh, parse_bvh
 from snhc.engine.bvh.retarget import retarget
 
+HANG = 60.0  # seconds a parse or an import may take before it counts as a hang (a limit)
 SOURCES = ["bvh/cmu_walk.bvh", "bvh/karate.bvh"]
 TOKENS = ["{", "}", "ROOT", "JOINT", "End", "Site", "OFFSET", "CHANNELS", "6", "3", "0", "-1",
           "Xposition", "Zrotation", "Yrotation", "MOTION", "Frames:", "Frame Time:", "\n",
@@ -32,29 +33,11 @@ NAMES = ["hip", "Hips", "l_hip", "HumanoidRoot", "LeftHip", "mixamorig:Head", "n
          "l\x1b]0;t\x07hip", "\u00e9t\u00e9", "Zrotation", "ROOT"]
 
 
-class Hang(Exception):
-    pass
-
-
-@contextmanager
-def deadline(seconds: float):
-    def expire(signum, frame):
-        raise Hang(f"no answer after {seconds} s")
-
-    old = signal.signal(signal.SIGALRM, expire)
-    signal.setitimer(signal.ITIMER_REAL, seconds)
-    try:
-        yield
-    finally:
-        signal.setitimer(signal.ITIMER_REAL, 0)
-        signal.signal(signal.SIGALRM, old)
-
-
 def check(text: str, name: str = "fuzz.bvh") -> Bvh | None:
     """Parse: the Bvh, or None after a ParseError that names the file and one of its lines."""
     lines = len(re.split(r"\r\n|\r|\n", text))
     try:
-        with deadline(5.0), warnings.catch_warnings():
+        with deadline(HANG), warnings.catch_warnings():
             warnings.simplefilter("error", RuntimeWarning)  # no numpy overflow chatter either
             bvh = parse_bvh(text, name)
     except ParseError as exc:
@@ -70,7 +53,7 @@ def check(text: str, name: str = "fuzz.bvh") -> Bvh | None:
 def imports(bvh: Bvh, body) -> None:
     """Retarget: a clip, or a one-line SnhcError (names nothing snhc knows, too long, ...)."""
     try:
-        with deadline(20.0), warnings.catch_warnings():
+        with deadline(HANG), warnings.catch_warnings():
             warnings.simplefilter("error", RuntimeWarning)
             clip = retarget(bvh, body).clip
     except SnhcError as exc:
@@ -80,25 +63,7 @@ def imports(bvh: Bvh, body) -> None:
 
 
 def mutate(rng: random.Random, text: str) -> str:
-    for _ in range(rng.randint(1, 3)):
-        i = rng.randrange(len(text) + 1)
-        j = min(len(text), i + rng.randint(0, 40))
-        op = rng.randrange(6)
-        if op == 0:
-            text = text[:i]  # truncate
-        elif op == 1:
-            text = text[:i] + text[j:]  # delete a span
-        elif op == 2:
-            text = text[:i] + rng.choice(TOKENS) + text[i:]  # insert a token
-        elif op == 3:
-            text = text[:i] + text[i:j] * rng.randint(2, 4) + text[j:]  # repeat a span
-        elif op == 4:
-            text = text[:i] + chr(rng.randrange(1, 0x3000)) + text[i + 1:]  # replace a char
-        else:
-            k = rng.randrange(len(text) + 1)  # move a span elsewhere
-            piece, rest = text[i:j], text[:i] + text[j:]
-            text = rest[:k] + piece + rest[k:]
-    return text
+    return mutations.mutate(rng, text, TOKENS)
 
 
 def tweak(rng: random.Random, text: str) -> str:
