@@ -12,13 +12,11 @@ writes after importing a file): the motion comes back where it was.
 
 from __future__ import annotations
 
-import warnings
-
 import numpy as np
 import pytest
 from blender_bvh import Z_UP, blender_export
 
-from snhc.api import joint_positions, load_body, read_bap
+from snhc import joint_positions, load_body, read_bap
 from snhc.content.bap import BAPS
 from snhc.engine.bvh.reader import parse_bvh, read_bvh
 from snhc.engine.bvh.retarget import retarget
@@ -30,9 +28,7 @@ NUMBER = {b.name: b.number - 1 for b in BAPS}
 
 
 def _body(data_file, name: str):
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")  # joe, nana, surprise: their BParts are not there
-        return load_body(data_file(f"vrml/freewrl_hanim/decompressed/{name}"))
+    return load_body(data_file(f"vrml/freewrl_hanim/decompressed/{name}"))  # a skeleton will do
 
 
 @pytest.mark.slow

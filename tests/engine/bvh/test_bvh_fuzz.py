@@ -17,7 +17,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from mutations import deadline
 
-from snhc.api import load_body
+from snhc import load_body
 from snhc.content.errors import ParseError, SnhcError
 from snhc.engine.bvh.reader import Bvh, parse_bvh
 from snhc.engine.bvh.retarget import retarget
