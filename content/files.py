@@ -26,7 +26,8 @@ def read_input(path: str | Path, max_bytes: int | None = None, what: str = "file
     try:
         info = os.fstat(fd)
         if not stat.S_ISREG(info.st_mode):
-            kind = "a folder" if stat.S_ISDIR(info.st_mode) else "not a regular file"
+            kind = "a folder, not a regular file" if stat.S_ISDIR(info.st_mode) else (
+                "not a regular file")
             raise SourceError(f"{name}: {kind}; give a {what}")
         if max_bytes is not None and info.st_size > max_bytes:
             raise SourceError(f"{name}: {info.st_size:,} bytes, over the {max_bytes:,} a "
