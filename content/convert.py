@@ -70,7 +70,8 @@ def convert(path: str | Path, progress: Callable[[str], None] | None = None, *,
     )
     # our findings first: the parser may add one line per missing Inline or EXTERNPROTO
     diagnostics = result.diagnostics + found + list(scene.diagnostics)
-    return Conversion(body, result.mapped, diagnostics, stats, result.sites, source=path)
+    return Conversion(body, result.mapped, diagnostics, stats, result.sites, result.missing,
+                      source=path)
 
 
 # --- provenance --------------------------------------------------------------------------------

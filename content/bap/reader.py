@@ -26,7 +26,8 @@ from snhc.content.bap.clip import BapClip, BapFrame, BapHeader
 from snhc.content.bap.layouts import LAYOUTS
 from snhc.content.bap.table import BAPS, NUM_BAPS, NUM_STANDARD
 from snhc.content.diagnostics import Diagnostic
-from snhc.content.errors import ConfigError, ParseError, SourceError
+from snhc.content.errors import ConfigError, ParseError
+from snhc.content.files import read_input
 
 MASK_LENGTHS = (NUM_STANDARD, NUM_BAPS)
 MAX_DIGITS = 10  # 32-bit values (Visage reads them with %d) have at most 10 digits
@@ -428,12 +429,8 @@ def read_bap(path: str | Path, *, lenient: bool = False, unit: str = "standard",
     """
     _check_options(unit, layout)
     path = path_argument(path, "path")
-    if path.exists() and not path.is_file():  # a folder, or a FIFO that would block forever
-        raise SourceError(f"{path}: not a regular file")
-    try:
-        text = _without_bom(path.read_text(encoding="latin-1"))
-    except OSError as exc:
-        raise SourceError(f"{path}: cannot read the file: {exc.strerror or exc}") from None
+    # a folder, a FIFO or a device is refused in one line: it would block or never end
+    text = _without_bom(read_input(path, what=".bap file").decode("latin-1"))
     file = str(path)
     warnings: list[Diagnostic] = []
     try:

@@ -46,11 +46,11 @@ class VrmaMotion(Bvh):
     rotations: np.ndarray = field(default_factory=lambda: np.zeros((0, 0, 3, 3)))
     translations: np.ndarray = field(default_factory=lambda: np.zeros((0, 0, 3)))
 
-    def local_rotations(self) -> np.ndarray:
-        return self.rotations
+    def local_rotations(self, frames: np.ndarray | None = None) -> np.ndarray:
+        return self.rotations if frames is None else self.rotations[frames]
 
-    def local_translations(self) -> np.ndarray:
-        return self.translations
+    def local_translations(self, frames: np.ndarray | None = None) -> np.ndarray:
+        return self.translations if frames is None else self.translations[frames]
 
 
 def read_vrma(path: str | Path, fps: float | None = None) -> VrmaMotion:

@@ -13,6 +13,7 @@ import sys
 from pathlib import Path
 from typing import TYPE_CHECKING
 
+from snhc.content.printable import printable
 from snhc.tools.commands import inputs
 from snhc.tools.commands.options import add_scene_arguments
 
@@ -74,9 +75,9 @@ def render_demo(args: argparse.Namespace) -> int:
     frames = range(engine.frames or 0)
     render_frames(engine, frames, out, "mp4", sheet, quiet=args.quiet)
     if not args.quiet:
-        print(f"wrote {out} ({plural(len(frames), 'frame')}, {args.size[0]}x{args.size[1]}, "
-              f"{engine.fps:g} fps)")
-        print(f"wrote {sheet} (contact sheet)")
+        print(printable(f"wrote {out} ({plural(len(frames), 'frame')}, {args.size[0]}x"
+                        f"{args.size[1]}, {engine.fps:g} fps)"))
+        print(f"wrote {printable(str(sheet))} (contact sheet)")
     return 0
 
 

@@ -24,6 +24,7 @@ import argparse
 from pathlib import Path
 
 from snhc.content.errors import ConfigError, SnhcError
+from snhc.content.printable import printable
 from snhc.tools.commands import inputs
 from snhc.tools.commands.options import add_reading_arguments
 
@@ -51,8 +52,9 @@ def suffix(path: Path) -> str:
 
 def run(args: argparse.Namespace) -> int:
     source, target = suffix(args.motion), suffix(args.out)
-    if not args.motion.is_file():
-        raise SnhcError(f"{args.motion}: no such file")
+    if not args.motion.is_file():  # a FIFO or a device would block the reader or never end
+        what = "not a regular file" if args.motion.exists() else "no such file"
+        raise SnhcError(f"{args.motion}: {what}")
     if source == BAP and (target in GLTF or target in (BVH, VRMA)):
         _check_out(args, target)
         return _from_bap(args, target)
@@ -99,9 +101,9 @@ def _from_bap(args: argparse.Namespace, target: str) -> int:
     what = {VRMA: "VRM Animation, T-pose, metres", BVH: "BVH, metres and degrees"}.get(
         target, "glTF 2.0, metres")
     if not args.quiet:
-        print(f"wrote {', '.join(map(str, written))} ({clip.num_frames} frames at "
-              f"{clip.fps:g} fps on {body.name or 'the body'}, {len(body.joints)} joints; "
-              f"{what})")
+        print(printable(f"wrote {', '.join(map(str, written))} ({clip.num_frames} frames at "
+                        f"{clip.fps:g} fps on {body.name or 'the body'}, {len(body.joints)} "
+                        f"joints; {what})"))
     return 0
 
 
@@ -113,6 +115,6 @@ def _from_bvh(args: argparse.Namespace) -> int:
     clip = inputs.motion(args, args.motion, body)
     write_bap(clip, args.out)  # staged: an existing file is replaced only by a whole one
     if not args.quiet:
-        print(f"wrote {args.out} ({clip.num_frames} frames at {clip.fps:g} fps, retargeted "
-              f"onto {body.name or 'the body'})")
+        print(printable(f"wrote {args.out} ({clip.num_frames} frames at {clip.fps:g} fps, "
+                        f"retargeted onto {body.name or 'the body'})"))
     return 0

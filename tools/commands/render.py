@@ -22,6 +22,7 @@ import argparse
 from pathlib import Path
 
 from snhc.content.errors import SnhcError
+from snhc.content.printable import printable
 from snhc.engine.headless import first_frame_number, frame_positions
 from snhc.engine.loop.headless import render_frames, scene_engine
 from snhc.engine.loop.headless.sheet import check_sheet
@@ -85,10 +86,10 @@ def run(args: argparse.Namespace) -> int:
     written = render_frames(engine, frames, out, kind, sheet, quiet=args.quiet, first=first)
     if not args.quiet:
         numbers = f"{first + frames.start}..{first + frames.stop - 1}"
-        print(f"wrote {written} ({plural(len(frames), 'frame')} {numbers}, "
+        print(f"wrote {printable(str(written))} ({plural(len(frames), 'frame')} {numbers}, "
               f"{args.size[0]}x{args.size[1]}, {engine.fps:g} fps)")
         if sheet is not None:
-            print(f"wrote {sheet} (contact sheet)")
+            print(f"wrote {printable(str(sheet))} (contact sheet)")
     return 0
 
 

@@ -18,6 +18,7 @@ from __future__ import annotations
 import argparse
 import time
 
+from snhc.content.printable import printable
 from snhc.tools.commands import inputs
 from snhc.tools.commands.options import add_reading_arguments
 
@@ -37,15 +38,16 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 def run(args: argparse.Namespace) -> int:
     from snhc.engine.loop.nosurface import stream
     from snhc.engine.sources.bapfile import BapFileSource
-    from snhc.engine.vmc import VmcSender, VmcSystem, parse_target
+    from snhc.engine.vmc import VmcSender, VmcSystem, check_rate, parse_target
 
     host, port = parse_target(args.vmc)
     body = inputs.body(args, drawn=False)
     clip = inputs.motion(args, args.motion, body)
+    check_rate(clip.fps)
     sender = VmcSender(host, port)
     if not args.quiet:
-        print(f"streaming {args.motion} to {host}:{port}: {clip.num_frames} frames at "
-              f"{clip.fps:g} fps ({clip.num_frames / clip.fps:.1f} s)"
+        print(f"streaming {printable(args.motion)} to {printable(host)}:{port}: "
+              f"{clip.num_frames} frames at {clip.fps:g} fps ({clip.num_frames / clip.fps:.1f} s)"
               f"{', looping' if args.loop else ''}; Ctrl-C stops", flush=True)
     start = time.perf_counter()
     # the engine loop without a surface, at the clip's rate; its VMC system sends each frame
