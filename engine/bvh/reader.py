@@ -129,6 +129,7 @@ class Bvh:
         trans = self.local_translations() if trans is None else trans
         rot = np.empty_like(local)
         pos = np.empty_like(trans)
+        turning = self.turning()
         for level in self.levels():
             if len(level) == 1:  # a chain: plain indexing is several times cheaper
                 b = int(level[0])
@@ -144,13 +145,18 @@ class Bvh:
                 rot[:, level], pos[:, level] = local[:, level], trans[:, level]
                 continue
             above = rot[:, parents]
-            turns = np.array([any(c.endswith("rotation") for c in self.joints[b].channels)
-                              for b in level])
+            turns = turning[level]
             rot[:, level] = above
             if turns.any():  # a joint without rotation channels turns with its parent
                 rot[:, level[turns]] = above[:, turns] @ local[:, level[turns]]
             pos[:, level] = pos[:, parents] + np.einsum("fnij,fnj->fni", above, trans[:, level])
         return rot, pos
+
+    def turning(self) -> np.ndarray:
+        """(B,) bool: the joints whose local rotation can differ from the identity (those with
+        rotation channels); FK lets the others turn with their parent."""
+        return np.array([any(c.endswith("rotation") for c in j.channels) for j in self.joints],
+                        dtype=bool)
 
     def levels(self) -> list[np.ndarray]:
         """Joint indices by depth in the tree, the root's first (parents come before children

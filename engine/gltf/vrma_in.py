@@ -52,6 +52,9 @@ class VrmaMotion(Bvh):
     def local_translations(self, frames: np.ndarray | None = None) -> np.ndarray:
         return self.translations if frames is None else self.translations[frames]
 
+    def turning(self) -> np.ndarray:
+        return np.ones(len(self.joints), dtype=bool)  # every bone has its rotation track
+
 
 def read_vrma(path: str | Path, fps: float | None = None) -> VrmaMotion:
     """The humanoid motion of a .vrma file, sampled at `fps` (default: module docstring)."""
