@@ -35,8 +35,13 @@ def first_frame_number(engine: Engine) -> int:
 
 
 def check_body(body: Body) -> None:
+    """SnhcError unless the body has triangles; where loading found Inline files missing (the
+    usual reason: joe's BParts/*.wrl), the error says which."""
     if not any(len(s.triangles) for s in body.segments):
-        raise SnhcError(f"{body.name or 'the body'}: has no triangles to draw")
+        missing = [d.message for d in getattr(body, "diagnostics", ())
+                   if d.code == "hanim/inline-missing"]
+        why = f": {missing[0]}" if missing else ""
+        raise SnhcError(f"{body.name or 'the body'}: has no triangles to draw{why}")
 
 
 def drawable_body(spec: str | Path | Body | None) -> LoadedBody:

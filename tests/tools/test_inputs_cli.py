@@ -77,3 +77,15 @@ def test_export_takes_q(tmp_path, walk, applause, capsys):
     assert main(["export", walk, "-o", str(tmp_path / "again.bap")]) == 0
     out = capsys.readouterr().out
     assert out.startswith(f"note: {walk}: CMU/Daz names") and "wrote " in out
+
+
+def test_a_body_with_nothing_to_draw_names_its_missing_inline_files(tmp_path, data_file,
+                                                                    applause, capsys):
+    # joe Inlines its geometry from BParts/*.wrl files that are not beside it (issue 20): the
+    # render says which, as convert does, even with -q
+    joe = str(data_file("vrml/freewrl_hanim/joe_1.1.wrl"))
+    assert main(["render", applause, "--body", joe, "-q", "-o", str(tmp_path / "j.mp4")]) == 1
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "has no triangles to draw" in err
+    assert "47 Inline file(s) not found" in err and "BParts/lod0/joe_hip.wrl" in err
+    assert not list(tmp_path.iterdir())
