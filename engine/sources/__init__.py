@@ -60,7 +60,7 @@ def open_source(spec: str | Path, *, body: Body | str | Path | None = None,
         make = cast(Callable[..., AnimationSource], source_class(name))  # NAME:ARG -> cls(ARG)
         return make(arg) if arg else make()
     path = Path(arg if sep and name == "bap" else text)
-    if not path.is_file():
+    if not path.exists():  # a FIFO or a device is open_motion's to refuse, by what it is
         hint = ""
         if sep and name != "bap" and len(name) > 1:  # a plugin name, not a drive letter
             hint = (f" (nor a source plugin {name!r}; registered: "

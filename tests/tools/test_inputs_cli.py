@@ -89,3 +89,15 @@ def test_a_body_with_nothing_to_draw_names_its_missing_inline_files(tmp_path, da
     assert err.count("\n") == 1 and "has no triangles to draw" in err
     assert "47 Inline file(s) not found" in err and "BParts/lod0/joe_hip.wrl" in err
     assert not list(tmp_path.iterdir())
+
+
+def test_a_motion_that_is_not_a_regular_file_is_called_that(tmp_path, capsys):
+    import os
+
+    fifo = tmp_path / "pipe.bap"
+    os.mkfifo(fifo)
+    assert main(["render", str(fifo), "-o", str(tmp_path / "p.mp4")]) == 1
+    err = capsys.readouterr().err
+    assert f"{fifo}: not a regular file" in err and "no such" not in err
+    assert main(["render", str(tmp_path / "gone.bap"), "-o", str(tmp_path / "p.mp4")]) == 1
+    assert "gone.bap: no such animation file" in capsys.readouterr().err
