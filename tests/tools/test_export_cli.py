@@ -129,7 +129,7 @@ def test_a_truncated_bvh_is_one_line(tmp_path, capsys):
 
 @pytest.mark.parametrize("out, message", [
     ("clip.obj", "cannot export .bap to .obj"),
-    ("clip.bap", "cannot export .bap to .bap"),
+    ("clip", "cannot export .bap to a file without suffix"),
 ])
 def test_unsupported_pairs_are_one_line(tmp_path, applause, capsys, out, message):
     assert main(["export", applause, "-o", str(tmp_path / out)]) == 1
@@ -149,3 +149,27 @@ def test_bad_input_is_one_line(tmp_path, applause, capsys):
     blocker.write_text("")
     assert main(["export", applause, "-o", str(blocker / "x.bvh")]) == 1
     assert "file is a file, not a folder" in one_error_line(capsys)
+
+
+def test_any_motion_goes_to_any_output(tmp_path, data_file, capsys):
+    # one motion opener everywhere (issue 17): what `snhc render` plays, export writes in every
+    # format; a .bap -> .bap turns VREng's units and numbering into the standard ones
+    walk, idle = str(data_file("bvh/cmu_walk.bvh")), str(data_file("avatars/vrma/idle_loop.vrma"))
+    assert main(["export", walk, "--fps", "30", "-q", "-o", str(tmp_path / "walk.glb")]) == 0
+    assert (tmp_path / "walk.glb").read_bytes()[:4] == b"glTF"
+    assert main(["export", idle, "-q", "-o", str(tmp_path / "idle.bvh")]) == 0
+    assert main(["export", walk, "-q", "-o", str(tmp_path / "walk.vrma")]) == 0
+    back = snhc.open_motion(tmp_path / "idle.bvh")
+    assert back.num_frames == snhc.open_motion(idle).num_frames
+    sit = str(data_file("bap/vreng_2020/sit.bap"))
+    out = tmp_path / "sit.bap"
+    assert main(["export", sit, "--unit", "vreng", "--layout", "vreng-old", "-o", str(out)]) == 0
+    assert capsys.readouterr().out == f"wrote {out} ({snhc.read_bap(out).num_frames} frames " \
+        f"at {snhc.read_bap(out).fps:g} fps)\n"
+    want = snhc.read_bap(sit, unit="vreng", layout="vreng-old")
+    assert np.array_equal(snhc.read_bap(out).values, want.values)
+    text = tmp_path / "notes.txt"
+    text.write_text("hello\n")
+    assert main(["export", str(text), "-o", str(tmp_path / "n.glb")]) == 1
+    assert "cannot export .txt to .glb: give a .bap, .bvh or .vrma motion" in \
+        one_error_line(capsys)

@@ -7,6 +7,11 @@
   snhc export applause.bap --body Michelle.glb -o out/m.glb     # an avatar, its textures kept
   snhc export walk.bvh --body nancy.wrl -o out/walk.bap         # BVH retargeted onto H-Anim
   snhc export idle_loop.vrma -o out/idle.bap                    # VRM Animation, the same way
+  snhc export walk.bvh --body Michelle.glb -o out/walk.glb      # mocap on an avatar, as glTF
+  snhc export sit.bap --unit vreng --layout vreng-old -o sit.bap   # a VREng file, standard
+
+Any motion (.bap, .bvh, .vrma: read as `snhc play` reads it, a .bvh or .vrma retargeted onto
+--body) goes to any of the outputs; the output's suffix decides the format.
 
 glTF: the body as one skinned mesh, joints as nodes, one animation (a rotation channel per
 moving joint, the root translation), in metres (model units x the body's metres_per_unit),
@@ -29,15 +34,15 @@ from snhc.tools.commands import inputs
 from snhc.tools.commands.options import add_reading_arguments
 
 GLTF, BVH, BAP, VRMA = (".glb", ".gltf"), ".bvh", ".bap", ".vrma"
+OUTPUTS = (*GLTF, BVH, VRMA, BAP)
 LONG_CLIP = 2048  # frames: show a progress bar from here on
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("motion", type=Path,
-                        help="the motion: a .bap file, or a .bvh or .vrma to import")
+                        help="the motion: a .bap, .bvh or .vrma file")
     parser.add_argument("-o", "--out", type=Path, required=True,
-                        help="OUT.glb, OUT.gltf, OUT.bvh or OUT.vrma (from a .bap); OUT.bap "
-                             "(from a .bvh or .vrma)")
+                        help="OUT.glb, OUT.gltf, OUT.bvh, OUT.vrma or OUT.bap")
     parser.add_argument("--body", default=None,
                         help="content pack, .wrl/.x3d model or .glb/.gltf/.vrm avatar "
                              "(default: the built-in avatar)")
@@ -51,19 +56,18 @@ def suffix(path: Path) -> str:
 
 
 def run(args: argparse.Namespace) -> int:
+    from snhc.engine.motion import MOTION_READERS
+
     source, target = suffix(args.motion), suffix(args.out)
     if not args.motion.is_file():  # a FIFO or a device would block the reader or never end
         what = "not a regular file" if args.motion.exists() else "no such file"
         raise SnhcError(f"{args.motion}: {what}")
-    if source == BAP and (target in GLTF or target in (BVH, VRMA)):
-        _check_out(args, target)
-        return _from_bap(args, target)
-    if source in (BVH, VRMA) and target == BAP:
-        _check_out(args, target)
-        return _from_bvh(args)
-    raise ConfigError(f"cannot export {source or 'a file without suffix'} to "
-                      f"{target or 'a file without suffix'}: give .bap -> .glb/.gltf/.bvh/.vrma "
-                      "or .bvh/.vrma -> .bap")
+    if source not in MOTION_READERS or target not in OUTPUTS:
+        raise ConfigError(f"cannot export {source or 'a file without suffix'} to "
+                          f"{target or 'a file without suffix'}: give a .bap, .bvh or .vrma "
+                          "motion and OUT.glb, OUT.gltf, OUT.bvh, OUT.vrma or OUT.bap")
+    _check_out(args, target)
+    return _write_bap(args) if target == BAP else _export(args, target)
 
 
 def _check_out(args: argparse.Namespace, target: str) -> None:
@@ -80,7 +84,8 @@ def _check_out(args: argparse.Namespace, target: str) -> None:
         check_file(args.out, inputs=given)
 
 
-def _from_bap(args: argparse.Namespace, target: str) -> int:
+def _export(args: argparse.Namespace, target: str) -> int:
+    """Any motion on the body as glTF, BVH or VRM Animation."""
     import snhc
     from snhc.engine.video import Progress
 
@@ -107,14 +112,16 @@ def _from_bap(args: argparse.Namespace, target: str) -> int:
     return 0
 
 
-def _from_bvh(args: argparse.Namespace) -> int:
-    """A .bvh or .vrma retargeted onto the body, written as .bap."""
+def _write_bap(args: argparse.Namespace) -> int:
+    """Any motion as .bap: a .bvh or .vrma retargeted onto the body, a .bap as read (its
+    --unit/--layout turned into the standard ones)."""
     from snhc.content.bap import write_bap
 
     body = inputs.body(args, drawn=False)
     clip = inputs.motion(args, args.motion, body)
     write_bap(clip, args.out)  # staged: an existing file is replaced only by a whole one
+    onto = "" if suffix(args.motion) == BAP else f", retargeted onto {body.name or 'the body'}"
     if not args.quiet:
-        print(printable(f"wrote {args.out} ({clip.num_frames} frames at {clip.fps:g} fps, "
-                        f"retargeted onto {body.name or 'the body'})"))
+        print(printable(f"wrote {args.out} ({clip.num_frames} frames at {clip.fps:g} fps"
+                        f"{onto})"))
     return 0
