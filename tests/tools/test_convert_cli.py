@@ -71,8 +71,9 @@ def test_a_model_whose_inline_geometry_is_missing_is_an_error_naming_it(data_fil
          "file.txt is a file, not a folder"),
         (["convert", "root.wrl", "-o", "root.wrl", "--skeleton-only"],
          "a content pack is a folder"),
-        (["info", "nowhere"], "nowhere: no such pack folder or file"),
-        (["info", "box.wrl"], "not a valid manifest"),
+        (["info", "nowhere"], "nowhere: no such body"),
+        (["info", "box.wrl"], "no H-Anim humanoid"),  # a model, converted as --body would be
+        (["info", "clip.bap"], "clip.bap: not a body snhc reads"),
     ],
 )
 def test_user_errors_are_one_line(args, words, tmp_path, capsys, monkeypatch):
@@ -80,6 +81,7 @@ def test_user_errors_are_one_line(args, words, tmp_path, capsys, monkeypatch):
     (tmp_path / "cut.wrl").write_text("#VRML V2.0 utf8\nTransform { children [ Shape {")
     (tmp_path / "box.wrl").write_text("#VRML V2.0 utf8\nShape { geometry Box {} }\n")
     (tmp_path / "file.txt").write_text("not a folder")
+    (tmp_path / "clip.bap").write_text("3.1 clip 30 1\n")
     (tmp_path / "root.wrl").write_text(
         '#VRML V2.0 utf8\nPROTO Joint [ exposedField SFString name "" ] { Group {} }\n'
         'Joint { name "HumanoidRoot" }\n'
@@ -88,3 +90,12 @@ def test_user_errors_are_one_line(args, words, tmp_path, capsys, monkeypatch):
     err = capsys.readouterr().err
     assert err.startswith(f"snhc {args[0]}: error:") and "Traceback" not in err
     assert words in err and err.count("\n") == 1
+
+
+def test_info_takes_a_model_as_body_does(data_file, capsys):
+    # one body loader (issue 17): what --body takes, info describes; a model's warnings go to
+    # stderr as every command prints them
+    assert main(["info", str(data_file("vrml/nancy_3name3d_v1.2b.wrl"))]) == 0
+    printed = capsys.readouterr()
+    assert "humanoid   Nancy V1.2b" in printed.out and "joints     17" in printed.out
+    assert printed.err.startswith("warning: ") and "hanim_c7" in printed.err

@@ -1,6 +1,7 @@
 """Describe a content pack or an avatar: its humanoid, counts, joints, segments, provenance.
 
-PACK is a pack folder, its manifest.json, a .bdp file, or a rigged .glb/.gltf/.vrm avatar; for
+PACK is anything --body takes: a pack folder, its manifest.json, a .bdp file, a .wrl/.x3d model
+(converted on the fly, as `snhc convert` would) or a rigged .glb/.gltf/.vrm avatar; for
 an avatar it also says which rig names were mapped onto which H-Anim joints, which joints were
 merged into their parents, how the file's frame was turned and how far each limb was swung
 from the bind pose onto the H-Anim default pose (docs/avatars.md).
@@ -8,6 +9,7 @@ from the bind pose onto the H-Anim default pose (docs/avatars.md).
 examples:
   snhc info packs/nancy
   snhc info ../shared/data/avatars/Michelle.glb
+  snhc info ../shared/data/vrml/nancy_3name3d_v1.2b.wrl
 """
 
 from __future__ import annotations
@@ -21,7 +23,8 @@ from snhc.content.printable import printable
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("pack", type=Path,
-                        help="pack folder, manifest.json, .bdp file or .glb/.gltf/.vrm avatar")
+                        help="pack folder, manifest.json, .bdp file, .wrl/.x3d model or "
+                             ".glb/.gltf/.vrm avatar")
     parser.add_argument("--joints", action="store_true", help="list every joint and its centre")
     parser.add_argument("--segments", action="store_true", help="list every segment")
 
@@ -73,16 +76,18 @@ def describe(body, *, joints: bool = False, segments: bool = False) -> list[str]
 
 def run(args: argparse.Namespace) -> int:
     from snhc.content.gltf import is_avatar_file, load_avatar
-    from snhc.content.pack import load_pack
+    from snhc.content.load import load_body
+    from snhc.tools.commands.inputs import report
 
-    if is_avatar_file(args.pack):
+    if is_avatar_file(args.pack):  # the avatar reader, for its report of the rig mapping
         avatar = load_avatar(args.pack)
-        body = avatar.body
+        body, found = avatar.body, avatar.diagnostics
         lines = describe(body, joints=args.joints, segments=args.segments)
         lines[1:1] = avatar.report()
-        lines += [f"warning: {d}" for d in avatar.diagnostics]
-    else:
-        body = load_pack(args.pack)
+    else:  # what --body takes: a pack, or a model converted on the fly
+        body = load_body(args.pack)
+        found = body.diagnostics
         lines = describe(body, joints=args.joints, segments=args.segments)
     print("\n".join(printable(line) for line in lines))  # a pack's text may hold escapes
+    report(found, args)  # warnings on stderr, as every command prints them
     return 0
