@@ -101,3 +101,25 @@ def test_a_motion_that_is_not_a_regular_file_is_called_that(tmp_path, capsys):
     assert f"{fifo}: not a regular file" in err and "no such" not in err
     assert main(["render", str(tmp_path / "gone.bap"), "-o", str(tmp_path / "p.mp4")]) == 1
     assert "gone.bap: no such animation file" in capsys.readouterr().err
+
+
+def test_bap_info_describes_a_bvh_or_vrma_as_the_baps_it_becomes(tmp_path, walk, data_file,
+                                                                 applause, nancy, capsys):
+    # a .bvh was read as a .bap ("the header must be 'version name fps nframes'")
+    assert main(["bap-info", walk]) == 0
+    out = capsys.readouterr().out
+    assert out.startswith(f"{walk}\n") and "120 fps, 344 frames, 2.87 s" in out
+    assert "l_hip_flexion" in out and "problems: none" in out
+    assert "note: CMU/Daz names: 19 joints mapped" in out  # on the built-in avatar
+    assert main(["bap-info", walk, "--body", nancy]) == 0
+    assert "note: CMU/Daz names: 16 joints mapped" in capsys.readouterr().out
+    idle = str(data_file("avatars/vrma/idle_loop.vrma"))
+    assert main(["bap-info", idle, "--unit", "vreng"]) == 1
+    assert "unit='vreng' does not apply to a .vrma file" in capsys.readouterr().err
+    assert main(["bap-info", applause, "--body", nancy]) == 1
+    assert "--body applies to a .bvh or .vrma" in capsys.readouterr().err
+    odd = tmp_path / "odd.bvh"  # a joint name with a terminal escape is printed escaped
+    odd.write_text(open(walk).read().replace("lFoot", "lF\x1b[2Joot"))
+    assert main(["bap-info", str(odd)]) == 0
+    out = capsys.readouterr().out
+    assert "\x1b" not in out and "lF\\x1b[2Joot" in out
