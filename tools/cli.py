@@ -19,14 +19,14 @@ from snhc.content.printable import printable
 # Modules are under snhc.tools.commands.
 COMMANDS: dict[str, tuple[str, str]] = {
     "convert": ("convert", "convert a VRML/X3D H-Anim model into a content pack"),
-    "info": ("info", "describe a content pack"),
-    "bap-info": ("bap_info", "describe a .bap animation file"),
-    "play": ("play", "play a .bap file in a window"),
-    "render": ("render", "render a .bap file to video, GIF or PNG frames"),
+    "info": ("info", "describe a body: a content pack, a model or an avatar"),
+    "bap-info": ("bap_info", "describe a .bap file (or the BAPs a .bvh or .vrma becomes)"),
+    "play": ("play", "play a motion (.bap, .bvh, .vrma) in a window"),
+    "render": ("render", "render a motion (.bap, .bvh, .vrma) to video, GIF or PNG frames"),
     "track": ("track", "track a head in a video or camera and emit head BAPs"),
     "demo": ("demo", "the main job: the built-in animation on the built-in avatar"),
-    "export": ("export", "export a .bap to glTF 2.0 or BVH, or import a .bvh as a .bap"),
-    "stream": ("stream", "send a .bap or .bvh to a VMC receiver (OSC/UDP) in real time"),
+    "export": ("export", "export a motion (.bap, .bvh, .vrma) as glTF, BVH, .vrma or .bap"),
+    "stream": ("stream", "stream a motion (.bap, .bvh, .vrma) to a VMC receiver (OSC/UDP)"),
 }
 
 

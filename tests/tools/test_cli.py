@@ -70,3 +70,25 @@ def test_test_file_names_are_unique() -> None:
 
     names = [p.name for p in Path(__file__).resolve().parents[1].rglob("test_*.py")]
     assert len(names) == len(set(names)), sorted(n for n in names if names.count(n) > 1)
+
+
+MOTION_COMMANDS = ("play", "render", "export", "stream", "bap-info")
+
+
+@pytest.mark.parametrize("name", MOTION_COMMANDS)
+def test_the_help_of_every_command_that_takes_a_motion_names_its_formats(name, capsys):
+    # one motion opener (issue 17): .bap, .bvh and .vrma wherever a motion is taken; the help
+    # says so on the command's own page and in `snhc --help`
+    with pytest.raises(SystemExit):
+        main([name, "--help"])
+    own = capsys.readouterr().out
+    assert main([]) == 0
+    line = next(t for t in capsys.readouterr().out.splitlines() if t.strip().startswith(name))
+    for words in (own, line):
+        assert ".bvh" in words and ".vrma" in words, (name, words[:200])
+
+
+def test_info_says_it_takes_models_and_avatars(capsys):
+    assert main([]) == 0
+    line = next(t for t in capsys.readouterr().out.splitlines() if t.strip().startswith("info"))
+    assert "avatar" in line and "model" in line

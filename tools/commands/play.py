@@ -1,5 +1,5 @@
-"""Play a motion (.bap, or .bvh retargeted onto the body) in a window, in real time at the
-file's frame rate.
+"""Play a motion (.bap, or .bvh or .vrma retargeted onto the body) in a window, in real time
+at the file's frame rate.
 
   snhc play applause.bap [--body PACK|model.wrl] [--speed 0.5] [--loop]
   snhc play sit.bap --unit vreng --layout vreng-old     # a VREng file, in VREng's units
@@ -26,8 +26,8 @@ KEYS_HELP = ("keys: space pause, left/right step, [ ] speed, Home restart, L loo
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("file", help="the motion: a .bap or .bvh file (or NAME:ARG for a source "
-                                     "plugin)")
+    parser.add_argument("file", help="the motion: a .bap, .bvh or .vrma file (or NAME:ARG for a "
+                                     "source plugin)")
     add_scene_arguments(parser, size="960x720")
     parser.add_argument("--speed", type=float, default=1.0,
                         help="playback speed factor, 1/8 to 8 (default 1)")

@@ -1,5 +1,5 @@
-"""Render a motion (.bap, or .bvh retargeted onto the body) to a video, a GIF or PNG frames,
-headless (no display needed).
+"""Render a motion (.bap, or .bvh or .vrma retargeted onto the body) to a video, a GIF or PNG
+frames, headless (no display needed).
 
   snhc render applause.bap --out out/applause.mp4
   snhc render applause.bap --body nancy.wrl --out out/frames/ --frames 0:30 --camera side
@@ -32,8 +32,8 @@ from snhc.tools.commands.options import add_scene_arguments
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("file", help="the motion: a .bap or .bvh file (or NAME:ARG for a source "
-                                     "plugin)")
+    parser.add_argument("file", help="the motion: a .bap, .bvh or .vrma file (or NAME:ARG for a "
+                                     "source plugin)")
     add_scene_arguments(parser)
     parser.add_argument("-o", "--out", required=True,
                         help="OUT.mp4, OUT.gif or DIR/ for PNG frames")
