@@ -8,7 +8,8 @@ all go through here, so they refuse the same mistakes in the same words and lose
   file is meant (or a file where a folder is), a device or FIFO (`/dev/full`), a symbolic link
   (never written through: it may point at anyone's file), the input itself under its own name,
   a link or another path, a path under a regular file, a folder that cannot be written, a
-  read-only file, the same file given twice, and a name whose suffix is not the format's
+  read-only file (by its mode bits too, so that root leaves it alone), the same file given
+  twice, and a name whose suffix is not the format's
   (`check_suffix`: the suffix decides the format, or the call is refused).
 * **Staged, then renamed.** New content goes to a hidden temporary in the target's own folder,
   `.STEM.RANDOM.partial.SUFFIX` (a folder: `.NAME.RANDOM.partial/`), made with an ordinary new
@@ -66,7 +67,7 @@ def check_file(path: PathLike, *, inputs: Sequence[PathLike] = (),
         if path.is_symlink():
             raise OutputError(f"{path}: is a symbolic link to {os.readlink(path)}; not written "
                               "through: give the file itself or a new name")
-        if not os.access(path, os.W_OK):
+        if not _writable(path):
             raise OutputError(f"{path}: is read-only")
     _writable_folder(path, path.parent)
     if suffixes:
@@ -112,6 +113,15 @@ def _writable_folder(path: Path, folder: Path) -> None:
         raise OutputError(f"{path}: {existing} is a file, not a folder")
     if not os.access(existing, os.W_OK | os.X_OK):
         raise OutputError(f"{path}: cannot write in {existing} (permission denied)")
+    if not _writable(existing):
+        raise OutputError(f"{path}: cannot write in {existing} (read-only)")
+
+
+def _writable(path: Path) -> bool:
+    """Writable by access(2) and by its mode bits: root passes access(2) for any file, and a
+    file or folder whose modes say no one writes it (the shared data: 0444 in 0555) is meant
+    to stay as it is."""
+    return os.access(path, os.W_OK) and bool(path.stat().st_mode & 0o222)
 
 
 def _either(suffixes: Sequence[str]) -> str:

@@ -48,10 +48,23 @@ def test_a_file_output_is_refused_in_one_line(place, name, message):
     assert "\n" not in str(refused.value)
 
 
-@pytest.mark.skipif(os.geteuid() == 0, reason="root writes read-only files")
 def test_a_read_only_file_is_refused(place):
+    # by its mode bits too: root passes access(2), and the project's sessions run as root
     with pytest.raises(OutputError, match="is read-only"):
         check_file(place / "ro.bvh")
+
+
+def test_a_read_only_folder_is_refused_even_for_root(tmp_path):
+    shelf = tmp_path / "shelf"
+    shelf.mkdir()
+    shelf.chmod(0o555)
+    try:
+        with pytest.raises(OutputError, match="cannot write in .*shelf \\(read-only\\)"):
+            check_file(shelf / "new.bvh")
+        with pytest.raises(OutputError, match="cannot write in .*shelf \\(read-only\\)"):
+            check_folder(shelf / "frames")
+    finally:
+        shelf.chmod(0o755)
 
 
 def test_devices_folders_and_twice_the_same_file(place):

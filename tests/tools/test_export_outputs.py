@@ -148,3 +148,30 @@ def test_a_gltf_export_replaces_its_own_earlier_pair(tmp_path, applause, capsys)
     assert main(["export", applause, "-o", str(out)]) == 0  # its own .bin: replaced
     assert json.loads(out.read_text()) == first and names(tmp_path) == ["scene.bin",
                                                                         "scene.gltf"]
+
+
+def test_a_read_only_shelf_of_real_clips_is_never_written(tmp_path, data_file, capsys):
+    # ../shared/data is read-only by its modes (files 0444, folders 0555) and every session
+    # runs as root, which access(2) lets write anything: `snhc.write_bap(clip, that_file)` and
+    # `snhc export walk.bvh -o that_file` rewrote a shared .bap in place
+    import shutil
+
+    import snhc
+
+    shelf = tmp_path / "epfl_1998"
+    shelf.mkdir()
+    sad = shelf / "sad.bap"
+    shutil.copyfile(data_file("bap/epfl_1998/sad.bap"), sad)
+    before = sad.read_bytes()
+    sad.chmod(0o444)
+    shelf.chmod(0o555)
+    try:
+        with pytest.raises(snhc.OutputError, match="is read-only"):
+            snhc.write_bap(snhc.read_bap(sad), sad)
+        assert main(["export", str(data_file("bvh/cmu_walk.bvh")), "-o", str(sad)]) == 1
+        assert "sad.bap: is read-only" in capsys.readouterr().err
+        assert main(["export", str(sad), "-o", str(shelf / "sad.bvh")]) == 1
+        assert "(read-only)" in capsys.readouterr().err
+    finally:
+        shelf.chmod(0o755)
+    assert sad.read_bytes() == before and sorted(shelf.iterdir()) == [sad]
