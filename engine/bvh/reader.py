@@ -340,7 +340,7 @@ def parse_bvh(text: str, source: str = "<bvh>") -> Bvh:
         raise ParseError(f"bad frame count or frame time: {printable(frames_text)!r}, "
                          f"{printable(time_text)!r}", source, motion_at + 2, 1) from None
     if not (np.isfinite(frame_time) and frame_time > 0):
-        raise ParseError(f"frame time {printable(time_text)} is not positive", source,
+        raise ParseError(f"frame time {printable(time_text)} is not a positive number", source,
                          motion_at + 3, 1)
     if not FRAME_TIMES[0] <= frame_time <= FRAME_TIMES[1]:
         raise ParseError(f"frame time {frame_time:g} s is outside {FRAME_TIMES[0]:g} to "

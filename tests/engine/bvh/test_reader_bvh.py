@@ -122,6 +122,8 @@ def test_a_deep_hierarchy_parses_without_recursion_and_a_deeper_one_is_one_line(
     (("Frame Time: 0.04", "Frame Time: 1e300"), "frame time 1e+300 s is outside"),
     (("OFFSET 1 2 3", "OFFSET 1 2 3e300"), "3e+300 is beyond ±1e+09 (MAX_VALUE)"),
     (("0 0 0 1\n", "0 0 1e10 1\n"), "frame has a value beyond ±1e+09"),
+    (("Frame Time: 0.04", "Frame Time: inf"), "frame time inf is not a positive number"),
+    (("Frame Time: 0.04", "Frame Time: nan"), "frame time nan is not a positive number"),
 ])
 def test_numbers_out_of_bounds_are_one_located_line(edit, words):
     with pytest.raises(ParseError, match=re.escape(words)):
