@@ -15,6 +15,7 @@ from functools import cache
 import numpy as np
 
 from snhc.content.gltf.document import Document
+from snhc.content.gltf.rig import ancestors
 from snhc.content.rigs import FAMILIES, NECK, SPINE, VRM0_BONES, VRM1_BONES, map_names, normalise
 
 ROOT = "HumanoidRoot"
@@ -77,16 +78,8 @@ def infer_root(mapping: Mapping, parents: np.ndarray, candidates: list[int]) -> 
     hips = [n for n, r in mapping.joints.items() if r in ("l_hip", "r_hip")]
     if len(hips) != 2:
         return
-
-    def above(n: int) -> list[int]:
-        out = []
-        n = int(parents[n])
-        while n >= 0:
-            out.append(n)
-            n = int(parents[n])
-        return out
-
-    common = [a for a in above(hips[0]) if a in above(hips[1]) and a in candidates]
+    common = [a for a in ancestors(parents, hips[0])
+              if a in ancestors(parents, hips[1]) and a in candidates]
     if common:
         mapping.joints[common[0]] = ROOT
         if common[0] in mapping.left_out:

@@ -75,12 +75,17 @@ class Nodes:
 
     def ancestors(self, index: int) -> list[int]:
         """The node's parent, grandparent, ... up to its root."""
-        out = []
-        index = int(self.parents[index])
-        while index >= 0:
-            out.append(index)
-            index = int(self.parents[index])
-        return out
+        return ancestors(self.parents, index)
+
+
+def ancestors(parents: np.ndarray, index: int) -> list[int]:
+    """Node `index`'s parent, grandparent, ... up to its root, in a tree of `parents`."""
+    out = []
+    index = int(parents[index])
+    while index >= 0:
+        out.append(index)
+        index = int(parents[index])
+    return out
 
 
 def _topological(parents: np.ndarray, doc: Document) -> list[int]:

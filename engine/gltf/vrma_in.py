@@ -25,7 +25,7 @@ import numpy as np
 from snhc.content.bap import BapClip
 from snhc.content.diagnostics import Diagnostic
 from snhc.content.gltf import Document
-from snhc.content.gltf.rig import Nodes
+from snhc.content.gltf.rig import Nodes, ancestors
 from snhc.content.load import LoadedBody, load_body
 from snhc.content.model import Body
 from snhc.content.rigs import FAMILIES
@@ -189,17 +189,8 @@ def _world(nodes: Nodes, tracks: list[_Track], times: np.ndarray) -> np.ndarray:
 
 
 def _order(parents: np.ndarray) -> list[int]:
-    depth = [len(_ancestors(parents, n)) for n in range(len(parents))]
+    depth = [len(ancestors(parents, n)) for n in range(len(parents))]
     return sorted(range(len(parents)), key=lambda n: depth[n])
-
-
-def _ancestors(parents: np.ndarray, n: int) -> list[int]:
-    out = []
-    n = int(parents[n])
-    while n >= 0:
-        out.append(n)
-        n = int(parents[n])
-    return out
 
 
 def _rotation(m: np.ndarray) -> np.ndarray:
@@ -211,9 +202,9 @@ def _motion(doc: Document, nodes: Nodes, joints: dict[str, int], world: np.ndarr
             rate: float) -> VrmaMotion:
     """The humanoid bones as a BVH-like skeleton (parents first) with relative rotations."""
     members = set(joints.values())
-    order = sorted(joints, key=lambda b: len(_ancestors(nodes.parents, joints[b])))
+    order = sorted(joints, key=lambda b: len(ancestors(nodes.parents, joints[b])))
     index = {joints[b]: i for i, b in enumerate(order)}
-    parent = [next((index[a] for a in _ancestors(nodes.parents, joints[b]) if a in members), -1)
+    parent = [next((index[a] for a in ancestors(nodes.parents, joints[b]) if a in members), -1)
               for b in order]
     if parent.count(-1) != 1:
         raise doc.error("the humanoid bones do not form one tree under the hips")
