@@ -56,19 +56,36 @@ def add_animation(buffer: BufferBuilder, clip: BapClip, graph: JointGraph, scale
         moves.append(translation)
     rotations = continuous(np.concatenate(blocks))  # (F, J, 4)
     translation = np.concatenate(moves)  # (F, 3)
-    times = buffer.add((np.arange(clip.num_frames) / clip.fps).astype(np.float32), bounds=True)
-    samplers: list[dict[str, Any]] = []
-    channels: list[dict[str, Any]] = []
-
-    def channel(node: int, path: str, values: np.ndarray) -> None:
-        samplers.append({"input": times, "interpolation": "LINEAR",
-                         "output": buffer.add(values.astype(np.float32))})
-        channels.append({"sampler": len(samplers) - 1, "target": {"node": node, "path": path}})
-
+    channels = Channels(buffer, clip)
     for root in graph.roots:
         # the root node's translation is its rest centre plus the BAP translation, in metres
-        channel(int(root), "translation", (graph.centers[root] + translation) * scale)
+        channels.add(int(root), "translation", (graph.centers[root] + translation) * scale)
     for joint in np.flatnonzero(moving):
-        xyzw = rotations[:, joint][:, [1, 2, 3, 0]].astype(np.float64)
-        channel(int(joint), "rotation", xyzw / np.linalg.norm(xyzw, axis=1, keepdims=True))
-    return {"name": clip.name or "clip", "samplers": samplers, "channels": channels}
+        channels.add_rotation(int(joint), rotations[:, joint].astype(np.float64))
+    return channels.animation(clip.name or "clip")
+
+
+class Channels:
+    """One glTF animation being built: a LINEAR sampler and a channel per (node, path), all at
+    the clip's frame times; the arrays go into `buffer`."""
+
+    def __init__(self, buffer: BufferBuilder, clip: BapClip) -> None:
+        self.buffer = buffer
+        self.times = buffer.add((np.arange(clip.num_frames) / clip.fps).astype(np.float32),
+                                bounds=True)
+        self.samplers: list[dict[str, Any]] = []
+        self.channels: list[dict[str, Any]] = []
+
+    def add(self, node: int, path: str, values: np.ndarray) -> None:
+        self.samplers.append({"input": self.times, "interpolation": "LINEAR",
+                              "output": self.buffer.add(values.astype(np.float32))})
+        self.channels.append({"sampler": len(self.samplers) - 1,
+                              "target": {"node": node, "path": path}})
+
+    def add_rotation(self, node: int, wxyz: np.ndarray) -> None:
+        """(F, 4) w-first quaternions, stored as glTF's unit x, y, z, w."""
+        xyzw = wxyz[:, [1, 2, 3, 0]]
+        self.add(node, "rotation", xyzw / np.linalg.norm(xyzw, axis=1, keepdims=True))
+
+    def animation(self, name: str) -> dict[str, Any]:
+        return {"name": name, "samplers": self.samplers, "channels": self.channels}

@@ -29,7 +29,7 @@ from snhc.content.errors import OutputError, SnhcError
 from snhc.content.gltf.repose import repose
 from snhc.content.model import Body
 from snhc.content.rigs import NECK, SPINE, VRM1_HUMANOID
-from snhc.engine.gltf.animation import CHUNK, continuous
+from snhc.engine.gltf.animation import CHUNK, Channels, continuous
 from snhc.engine.gltf.buffer import BufferBuilder, write_gltf
 from snhc.engine.gltf.export import asset
 from snhc.engine.pose import JointGraph, forward_kinematics, pose_from_values, quat
@@ -123,26 +123,16 @@ def export_vrma(clip: BapClip, body: Body, out: str | Path,
     buffer = BufferBuilder()
     rotations, hips = _tracks(clip, body, bones, parents, rest, progress)
     hips[:, 1] -= ground
-    times = buffer.add((np.arange(clip.num_frames) / clip.fps).astype(np.float32), bounds=True)
-    samplers: list[dict[str, Any]] = []
-    channels: list[dict[str, Any]] = []
-
-    def channel(node: int, path: str, values: np.ndarray) -> None:
-        samplers.append({"input": times, "interpolation": "LINEAR",
-                         "output": buffer.add(values.astype(np.float32))})
-        channels.append({"sampler": len(samplers) - 1, "target": {"node": node, "path": path}})
-
-    channel(0, "translation", hips * scale)
+    channels = Channels(buffer, clip)
+    channels.add(0, "translation", hips * scale)
     for k in range(len(names)):
-        xyzw = rotations[:, k][:, [1, 2, 3, 0]]
-        channel(k, "rotation", xyzw / np.linalg.norm(xyzw, axis=1, keepdims=True))
+        channels.add_rotation(k, rotations[:, k])
     document: dict[str, Any] = {
         "asset": asset(body), "extensionsUsed": [EXTENSION],
         "extensions": {EXTENSION: {"specVersion": "1.0", "humanoid": {
             "humanBones": {bone: {"node": k} for k, bone in enumerate(names)}}}},
         "scene": 0, "scenes": [{"nodes": [0]}], "nodes": nodes,
-        "animations": [{"name": clip.name or "clip", "samplers": samplers,
-                        "channels": channels}],
+        "animations": [channels.animation(clip.name or "clip")],
     }
     (path,) = write_gltf(document, buffer, Path(out))
     return path
