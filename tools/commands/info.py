@@ -81,8 +81,8 @@ def run(args: argparse.Namespace) -> int:
 
     if is_avatar_file(args.pack):  # the avatar reader, for its report of the rig mapping
         avatar = load_avatar(args.pack)
-        body, found = avatar.body, avatar.diagnostics
-        lines = describe(body, joints=args.joints, segments=args.segments)
+        found = tuple(avatar.diagnostics)
+        lines = describe(avatar.body, joints=args.joints, segments=args.segments)
         lines[1:1] = avatar.report()
     else:  # what --body takes: a pack, or a model converted on the fly
         body = load_body(args.pack)
