@@ -10,7 +10,9 @@ from __future__ import annotations
 import argparse
 import importlib
 import os
+import signal
 import sys
+import threading
 
 from snhc.content.errors import SnhcError
 from snhc.content.printable import printable
@@ -58,18 +60,36 @@ def main(argv: list[str] | None = None) -> int:
     if not getattr(args, "_run", None):
         parser.print_help()
         return 0 if not argv else 2
+    # SIGTERM stops a command as Ctrl-C does (the main thread alone can take signals)
+    main_thread = threading.current_thread() is threading.main_thread()
+    previous = signal.signal(signal.SIGTERM, _terminate) if main_thread else None
     try:
         return int(args._run(args) or 0)
     except SnhcError as exc:
         # the message may quote a file's text: no terminal escape of it reaches the terminal
         print(f"snhc {args.command}: error: {printable(str(exc))}", file=sys.stderr)
         return 1
+    except Terminated:
+        print(f"snhc {args.command}: terminated", file=sys.stderr)
+        return 128 + signal.SIGTERM
     except KeyboardInterrupt:
         print(f"snhc {args.command}: interrupted", file=sys.stderr)
         return 130
     except BrokenPipeError:  # `snhc bap-info x.bap | head`: the reader left, nothing is wrong
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
         return 0
+    finally:
+        if main_thread:
+            signal.signal(signal.SIGTERM, previous)
+
+
+class Terminated(KeyboardInterrupt):
+    """SIGTERM (`timeout`, `kill`, a service manager) stops a command as Ctrl-C does: what
+    cleans up after Ctrl-C (staged outputs dropped, the tracker's partials kept) runs."""
+
+
+def _terminate(signum: int, frame: object) -> None:
+    raise Terminated
 
 
 if __name__ == "__main__":

@@ -161,6 +161,30 @@ def test_a_real_sigint_exits_130_and_leaves_nothing(tmp_path, applause):
     assert list(tmp_path.iterdir()) == []
 
 
+
+@pytest.mark.slow
+def test_a_sigterm_is_a_ctrl_c_exit_143_and_leaves_nothing(tmp_path, applause):
+    # `timeout`, `kill` and service managers stop a run with SIGTERM: it left the hidden
+    # .clip.XXXX.partial.gif behind (the staging's cleanup ran only for Ctrl-C)
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    cmd = [sys.executable, "-m", "snhc.tools.cli", "render", applause, "--out",
+           str(tmp_path / "clip.gif"), "--size", "64x48"]
+    run = subprocess.Popen(cmd, stderr=subprocess.PIPE, text=True,
+                           env={**os.environ, "OMP_NUM_THREADS": "1"})
+    deadline = time.monotonic() + 60
+    while not any(p.name.startswith(".clip.") for p in tmp_path.iterdir()):  # frames coming
+        assert run.poll() is None and time.monotonic() < deadline, run.stderr.read()
+        time.sleep(0.01)
+    run.send_signal(signal.SIGTERM)
+    err = run.communicate(timeout=60)[1]
+    assert run.returncode == 143, err
+    assert "terminated" in err and "Traceback" not in err
+    assert list(tmp_path.iterdir()) == []
+
 # -- bounded memory on long clips ------------------------------------------------------------
 @pytest.mark.slow
 def test_two_frames_of_a_300000_frame_clip_pose_only_what_they_need(tmp_path, applause, nancy,
