@@ -36,6 +36,7 @@ import numpy as np
 
 from snhc.content.errors import OutputError
 from snhc.content.outputs import StagedWriter, cannot_write, check_file, check_folder
+from snhc.content.printable import printable
 
 KINDS = ("mp4", "gif", "png")
 MP4_FPS = (0.001, 480.0)  # what ffmpeg's rate and the mp4 time base store faithfully
@@ -297,6 +298,7 @@ class Progress:
         from tqdm import tqdm
 
         self.stream = stream if stream is not None else sys.stderr
+        label = printable(label)  # a file name may hold terminal escapes
         self.label, self.unit, self.total, self.quiet = label, unit, total, quiet
         self.done = 0
         self._start = time.perf_counter()

@@ -248,3 +248,12 @@ def test_frames_and_png_names_are_the_files_frame_numbers(tmp_path, applause, na
            frames=range(639, 641))
     assert sorted(p.name for p in (tmp_path / "api").iterdir()) == ["frame_00639.png",
                                                                    "frame_00640.png"]
+
+
+def test_an_output_name_with_a_terminal_escape_is_printed_escaped(tmp_path, applause, capsys):
+    # issue 20: raw escapes reached the terminal through output file names (the progress line)
+    out = tmp_path / "e\x1b[31mred.gif"
+    assert main(["render", applause, "--size", "64x48", "--frames", "0:2", "-o", str(out)]) == 0
+    printed = capsys.readouterr()
+    assert "\x1b" not in printed.out + printed.err
+    assert "e\\x1b[31mred.gif: 2/2 frames in " in printed.err and out.is_file()
