@@ -33,8 +33,11 @@ DEMO_BAP = REPO / "content" / "default" / "demo.bap"
 FIRST_FRAME = """
 import time, sys
 t0 = time.perf_counter()
-from snhc.engine.headless import build_engine
-engine, _ = build_engine({bap!r}, {body!r}, (640, 480), "front")
+from snhc.content.load import load_body
+from snhc.engine.loop.headless import scene_engine
+from snhc.engine.sources import open_source
+body = load_body({body!r})
+engine = scene_engine(body, [(open_source({bap!r}, body=body), 0.0)], (640, 480), "front")
 rgb = engine.render_frame(0)
 t1 = time.perf_counter()
 assert rgb.std() > 0, "frame 0 is empty"

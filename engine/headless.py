@@ -1,8 +1,8 @@
-"""Building a scene to render headless: the body it plays (`drawable_body`), the engine for it
-(`build_engine`: its sources opened by `engine.sources.open_source`, framed by
-`engine.loop.headless.scene_engine`), what to render (`frame_positions`) and its frame
-numbering. Rendering it to files is the engine loop's file backend (`snhc.engine.loop.headless`:
-`render_frames`, `render_clip`).
+"""What a headless render plays and which frames: the body (`drawable_body`: `load_body`
+checked to have something to draw), what to render (`frame_positions`) and its frame
+numbering. The scene itself is built and rendered to files by the engine loop's file backend
+(`snhc.engine.loop.headless`: `scene_engine` from a body and sources opened by
+`engine.sources.open_source`, `render_frames`, `render_clip`).
 
 Frame numbers: the scene's frame k (shown at k / fps) carries the number `first + k`, where
 `first` is the number the main clip's file gives its first frame (`first_frame_number`): a
@@ -13,7 +13,7 @@ its first two. PNG names and contact-sheet labels carry that number.
 from __future__ import annotations
 
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
 
 from snhc.content.errors import ConfigError, SnhcError
 from snhc.content.load import LoadedBody, load_body
@@ -21,7 +21,6 @@ from snhc.content.load import LoadedBody, load_body
 if TYPE_CHECKING:
     from snhc.content.model import Body
     from snhc.engine.engine import Engine
-    from snhc.engine.sources.base import AnimationSource
 
 
 def first_frame_number(engine: Engine) -> int:
@@ -51,25 +50,6 @@ def drawable_body(spec: str | Path | Body | None) -> LoadedBody:
     body = load_body(spec)
     check_body(body)
     return body
-
-
-def build_engine(file: str | Path | AnimationSource, body: str | Path | Body | None,
-                 size: tuple[int, int], camera: str, ctx=None, framebuffer=None,
-                 also: list[tuple[str, float]] | tuple = (),
-                 **reading: Any) -> tuple[Engine, AnimationSource]:
-    """Engine + renderer with a character playing `file` (a spec for
-    `engine.sources.open_source`, or an open source) on `body` (loaded by `drawable_body`),
-    and one more per (spec, start) in `also`, side by side; `reading` are open_source's
-    reading options for the files named."""
-    from snhc.engine.loop.headless import scene_engine
-    from snhc.engine.sources import open_source
-
-    loaded = drawable_body(body)
-    main = open_source(file, body=loaded, **reading) if isinstance(file, str | Path) else file
-    entries = [(main, 0.0),
-               *((open_source(f, body=loaded, **reading), start) for f, start in also)]
-    engine = scene_engine(loaded, entries, size, camera, ctx, framebuffer)
-    return engine, main
 
 
 def frame_positions(frames: range | slice | None, total: int | None, first: int = 0) -> range:

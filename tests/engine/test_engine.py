@@ -144,15 +144,16 @@ def test_report_names_folded_and_dropped_baps(skeleton, applause):
 
 
 @pytest.mark.slow
-def test_the_player_path_never_imports_torch(data_file):
-    # a fresh process: load the commands, convert Nancy, render frame 0 headless
+def test_the_player_path_never_imports_torch(data_file, tmp_path):
+    # a fresh process: load the commands, convert Nancy, render frame 0 headless, as
+    # `snhc render` does
     code = (
         "import sys\n"
         "import snhc.tools.commands.play, snhc.tools.commands.demo\n"
-        "from snhc.engine.headless import build_engine\n"
-        f"engine, _ = build_engine({str(data_file('bap/epfl_1998/applause.bap'))!r}, "
-        f"{str(data_file('vrml/nancy_3name3d_v1.2b.wrl'))!r}, (64, 48), 'front')\n"
-        "assert engine.render_frame(0).std() > 0\n"
+        "from snhc.tools.cli import main\n"
+        f"assert main(['render', {str(data_file('bap/epfl_1998/applause.bap'))!r}, '--body', "
+        f"{str(data_file('vrml/nancy_3name3d_v1.2b.wrl'))!r}, '--size', '64x48', '-q', "
+        f"'--frames', '0:1', '-o', {str(tmp_path / 'frames')!r} + '/']) == 0\n"
         "assert 'torch' not in sys.modules, 'torch imported'\n"
         "assert 'pyglet' not in sys.modules, 'pyglet imported without --audio'\n"
         "print('ok')\n"

@@ -214,10 +214,12 @@ def test_two_frames_of_a_300000_frame_clip_pose_only_what_they_need(tmp_path, ap
 RENDER_3000 = """
 import resource, sys
 from pathlib import Path
-from snhc.engine.headless import build_engine
-from snhc.engine.loop.headless import render_frames
+from snhc.content.load import load_body
+from snhc.engine.loop.headless import render_frames, scene_engine
+from snhc.engine.sources import open_source
 long, body, out = sys.argv[1:4]
-engine, _ = build_engine(long, body, (96, 72), "front")
+body = load_body(body)
+engine = scene_engine(body, [(open_source(long, body=body), 0.0)], (96, 72), "front")
 engine.render_frame(20)
 engine.update = lambda t: None  # frame 20 read back 3,000 times: the loop and writer measured
 before = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
