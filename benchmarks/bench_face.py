@@ -1,24 +1,26 @@
 """The face method's speed beside MediaPipe FaceMesh, on the same real frames, in one run.
 
   OMP_NUM_THREADS=1 .venv/bin/python benchmarks/bench_face.py [--frames 128] [--repeat 3]
-      [--rounds 1] [--video ../shared/data/video/headtrackr/capture4.mp4] [--size 320x240]
-      [--mediapipe-python .venv-mediapipe/bin/python]
+      [--rounds 1] [--video ../shared/data/video/people/openface_default.wmv] [--size 320x240]
+      [--mediapipe-python ../venv-mediapipe/bin/python]
 
-Prints milliseconds per frame, one thread each: the face method (tracker.face.FaceTracker) fed
-one frame at a time (live) and in batches of 32 (offline), with its stages, and MediaPipe's
-legacy FaceMesh (the reference CSVs' own model, video mode, one face). MediaPipe 0.10.21 needs
-numpy<2 (and opencv-contrib-python), which cannot live beside snhc's pins, so it runs in its
-own environment, made once by
+Prints milliseconds per frame, one thread each, one frame at a time (live), both from the same
+decoded 640x480 frames (openface_default.wmv is a 640x480 webcam clip): the face method
+(tracker.face.FaceTracker) with the scaling to its analysis size (`--size`: the long side;
+what `VideoSource` does for it), with its stages, and MediaPipe's legacy FaceMesh (the
+reference CSVs' own model, video mode, one face) with its colour conversion. MediaPipe
+0.10.21 needs numpy<2 (and opencv-contrib-python), which cannot live beside snhc's pins, so it
+runs in its own environment, made once outside the repository by
 
-  python3.11 -m venv .venv-mediapipe
-  .venv-mediapipe/bin/pip install -r benchmarks/requirements-mediapipe.txt
+  python3.11 -m venv ../venv-mediapipe
+  ../venv-mediapipe/bin/pip install -r benchmarks/requirements-mediapipe.txt
 
 and is given here with --mediapipe-python: this script writes the frames to a temporary .npy,
 runs itself there as the worker (pinned to one CPU), and reads its timing back. Without it,
 MediaPipe is tried in this interpreter and skipped with the reason when it cannot be imported.
 Each figure is the best of --repeat runs over the same frames (the machine is shared); with
 --rounds both peers are measured again in turn, each round's ratio against its own MediaPipe
-figure. Both run pinned to the same CPU.
+figure, and the last line compares the best round of each. Both run pinned to the same CPU.
 """
 
 from __future__ import annotations
@@ -37,36 +39,47 @@ os.environ.setdefault("OMP_NUM_THREADS", "1")
 import numpy as np  # noqa: E402
 
 REPO = Path(__file__).resolve().parent.parent
-VIDEO = REPO.parent / "shared" / "data" / "video" / "headtrackr" / "capture4.mp4"
+VIDEO = REPO.parent / "shared" / "data" / "video" / "people" / "openface_default.wmv"
 
 
-def read_frames(video: Path, n: int, size: tuple[int, int]) -> list:
-    from snhc.tracker.capture import VideoSource
+def read_frames(video: Path, n: int) -> list:
+    """The first n frames as decoded (the input's own size): (index, t, BGR image)."""
+    import cv2
 
-    src = VideoSource(video, size)
-    frames = src.read_batch(n)
-    src.close()
+    cap = cv2.VideoCapture(str(video))
+    frames = []
+    while len(frames) < n and (got := cap.read())[0]:
+        frames.append((len(frames), cap.get(cv2.CAP_PROP_POS_MSEC) / 1e3, got[1]))
+    cap.release()
     if len(frames) < n:
         raise SystemExit(f"{video}: only {len(frames)} frames, asked for {n}")
     return frames
 
 
-def time_face(frames: list, batch: int, repeat: int) -> tuple[float, dict[str, float]]:
-    """Best ms/frame over `repeat` runs of a fresh tracker (its first detection included),
-    and that run's stages."""
+def time_face(frames: list, size: tuple[int, int], repeat: int) -> tuple[float, dict[str, float]]:
+    """Best ms/frame over `repeat` runs of a fresh tracker fed one frame at a time, each
+    scaled to the analysis size first (its first detection included), and that run's stages
+    ("scale" is the scaling)."""
+    from snhc.tracker.capture import Frame, analysis_size, resize
     from snhc.tracker.face import FaceTracker
     from snhc.tracker.pipeline import TrackerConfig
 
-    h, w = frames[0].image.shape[:2]
+    h, w = frames[0][2].shape[:2]
+    size = analysis_size((w, h), size)
     best, stages = float("inf"), {}
     for _ in range(repeat):
-        tracker = FaceTracker(TrackerConfig(size=(w, h)))
+        tracker = FaceTracker(TrackerConfig(size=size))
+        scale = 0.0
         t0 = time.perf_counter()
-        for i in range(0, len(frames), batch):
-            tracker.process(frames[i : i + batch])
+        for index, t, image in frames:
+            t1 = time.perf_counter()
+            frame = Frame(index, t, resize(image, size))
+            scale += time.perf_counter() - t1
+            tracker.process([frame])
         ms = 1e3 * (time.perf_counter() - t0) / len(frames)
         if ms < best:
-            best, stages = ms, tracker.stage_ms()
+            best = ms
+            stages = {"scale": 1e3 * scale / len(frames), **tracker.stage_ms()}
     return best, stages
 
 
@@ -127,7 +140,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--rounds", type=int, default=1,
                     help="measure both peers this many times in turn (the machine's load moves)")
     ap.add_argument("--video", type=Path, default=VIDEO)
-    ap.add_argument("--size", default="320x240")
+    ap.add_argument("--size", default="320x240", help="the analysis size (its long side)")
     ap.add_argument("--mediapipe-python", help="an interpreter with mediapipe 0.10.21")
     ap.add_argument("--mediapipe-worker", help=argparse.SUPPRESS)
     args = ap.parse_args(argv)
@@ -137,30 +150,35 @@ def main(argv: list[str] | None = None) -> int:
         ms = mediapipe_ms(np.load(args.mediapipe_worker), args.repeat)
         print(json.dumps({"ms": ms, "version": mediapipe.__version__}))
         return 0
-    import torch
-
     from snhc.tracker.capture import parse_size
 
-    torch.set_num_threads(1)
     _one_cpu()
-    frames = read_frames(args.video, args.frames, parse_size(args.size))
-    images = np.stack([f.image for f in frames])
-    print(f"{args.frames} frames of {args.video.name} at {args.size}, one thread on one CPU, "
-          f"best of {args.repeat}, {args.rounds} round(s) in turn")
+    frames = read_frames(args.video, args.frames)
+    images = np.stack([image for _, _, image in frames])
+    h, w = images.shape[1:3]
+    print(f"{args.frames} frames of {args.video.name} ({w}x{h}), the face method at {args.size} "
+          f"(long side), one frame at a time, one thread on one CPU, best of {args.repeat}, "
+          f"{args.rounds} round(s) in turn")
     print("| round | method | ms/frame | fps | / MediaPipe | stages (ms/frame) |\n"
           "|---|---|---|---|---|---|")
+    best: list[float] = []
+    best_mp: list[float] = []
     for r in range(1, args.rounds + 1):
-        rows = [(label, *time_face(frames, batch, args.repeat)) for label, batch in
-                (("face method, 1 frame at a time", 1), ("face method, batch 32", 32))]
+        ms, stages = time_face(frames, parse_size(args.size), args.repeat)
         ms_mp, note = time_mediapipe(args.mediapipe_python, images, args.repeat)
-        for label, ms, stages in rows:
-            parts = ", ".join(f"{k} {v:.2f}" for k, v in stages.items())
-            ratio = f"{ms / ms_mp:.2f}" if ms_mp else ""
-            print(f"| {r} | {label} | {ms:.2f} | {1e3 / ms:.0f} | {ratio} | {parts} |")
+        best.append(ms)
+        if ms_mp is not None:
+            best_mp.append(ms_mp)
+        parts = ", ".join(f"{k} {v:.2f}" for k, v in stages.items())
+        ratio = f"{ms / ms_mp:.2f}" if ms_mp else ""
+        print(f"| {r} | face method | {ms:.2f} | {1e3 / ms:.0f} | {ratio} | {parts} |")
         if ms_mp is None:
             print(f"| {r} | MediaPipe FaceMesh | skipped: {note} | | | |")
         else:
             print(f"| {r} | MediaPipe FaceMesh ({note}) | {ms_mp:.2f} | {1e3 / ms_mp:.0f} | 1 | |")
+    if best_mp:  # the least disturbed figure of each peer (the machine is shared)
+        print(f"best of the rounds: face method {min(best):.2f} ms, MediaPipe {min(best_mp):.2f} "
+              f"ms: {min(best) / min(best_mp):.2f}x MediaPipe's time")
     return 0
 
 

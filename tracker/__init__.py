@@ -1,4 +1,5 @@
-"""Camera/video head tracker: background model → person region → moments → head BAPs.
+"""Camera/video head tracker: background model → person region → moments → head BAPs, or
+facial landmarks → head BAPs (the face method, tracker.face).
 
 Importing the package imports nothing heavy; torch comes with `tracker.pipeline` and the
 modules it uses. `tracker.live.TrackerSource` (the `snhc.sources` plugin) imports torch only

@@ -61,7 +61,6 @@ def draw(frame: Frame, obs: Observation | None, scale: int, phase: str = "") -> 
         img[obs.person] = 0.5 * img[obs.person] + (0, 110, 0)
     big = cv2.resize(img.astype(np.uint8), None, fx=scale, fy=scale,
                      interpolation=cv2.INTER_NEAREST)
-    text = f"{frame.index} {phase}"
     if obs is not None and obs.found:
         if _finite(obs.cx, obs.cy, obs.theta):  # the face method has no silhouette
             _axis(big, obs.cx, obs.cy, obs.theta, 40, (0, 255, 255), scale)
@@ -69,15 +68,30 @@ def draw(frame: Frame, obs: Observation | None, scale: int, phase: str = "") -> 
         if _finite(obs.neck_x, obs.neck_y, obs.head_cx, obs.head_cy):
             p, q = _pt(obs.neck_x, obs.neck_y, scale), _pt(obs.head_cx, obs.head_cy, scale)
             cv2.line(big, p, q, (255, 255, 0), 2)
-        if _finite(obs.head_cx, obs.head_cy):
+        if obs.points is not None:  # the face method: the eye line and the nose
+            (lx, ly), (rx, ry), (nx, ny) = obs.points.tolist()
+            cv2.line(big, _pt(lx, ly, scale), _pt(rx, ry, scale), (255, 255, 0), 2)
+            _cross(big, nx, ny, (0, 255, 255), scale)
+        elif _finite(obs.head_cx, obs.head_cy):
             _cross(big, obs.head_cx, obs.head_cy, (255, 255, 0), scale)
-        turn = math.degrees(obs.turn) if obs.calibrated else float("nan")
-        text += f" roll {math.degrees(obs.roll):+.1f} turn {turn:+.1f}"
-    elif obs is not None:
-        text += " no person"
-    cv2.putText(big, text, (4, 14), cv2.FONT_HERSHEY_SIMPLEX, 0.45, (255, 255, 255), 1,
-                cv2.LINE_AA)
+    cv2.putText(big, label(frame.index, obs, phase), (4, 14), cv2.FONT_HERSHEY_SIMPLEX, 0.45,
+                (255, 255, 255), 1, cv2.LINE_AA)
     return big
+
+
+def label(index: int, obs: Observation | None, phase: str = "") -> str:
+    """The status line: '45 roll -13.0 turn +19.9 nod -0.7', '3 calibrating roll ...', '100
+    holding: lost' (a frame without the face after it was found: the live status's words, not
+    'calibrating no person'), '12 no person'."""
+    if obs is None:
+        return f"{index} {phase}"
+    if not obs.found:
+        return f"{index} holding: {obs.held_reason}" if obs.held_reason else f"{index} no person"
+    turn = math.degrees(obs.turn) if obs.calibrated else float("nan")
+    text = f"{index} {phase}".rstrip() + f" roll {math.degrees(obs.roll):+.1f} turn {turn:+.1f}"
+    if obs.points is not None and obs.calibrated:
+        text += f" nod {math.degrees(obs.nod):+.1f}"
+    return text + (f" holding: {obs.held_reason}" if obs.held_reason else "")
 
 
 def _finite(*values: float) -> bool:

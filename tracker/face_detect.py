@@ -1,14 +1,12 @@
-"""Find a face once: dlib's built-in HOG frontal-face detector (it ships inside the `dlib-bin`
+"""Find a face: dlib's built-in HOG frontal-face detector (it ships inside the `dlib-bin`
 wheel; nothing is downloaded at run time).
 
-The face method runs it on the whole first frame and again whenever it has lost the face;
-between those the face is followed by its colour (tracker.face), and the detector only looks
-in a small upright crop around the tracked face (`locate_face`): where it puts the box tells
-where the eyes, nose and mouth are, which the turn and nod measures compare with the colour
-moments, and in the same crop the image moments of the mouth's dark pixels say where the mouth
-sits below the box's centre. dlib's detector looks for faces of at least 80x80 pixels, so small
-frames are enlarged to `DETECT_WIDTH` first, and crops are scaled so the face is `CROP_FACE`
-pixels wide.
+Two uses. `detect_face` searches a whole frame: when the face method starts, and again once
+it has lost the face. The frame's border is replicated by a quarter of its width first, so a
+face cut by the frame's edge (a close-up, someone leaning in) is still found, and a frame
+whose face is smaller than the detector's 80-pixel window is searched again enlarged.
+`face_in_crop` looks in the upright, scaled crop of a tracked face (tracker.face_landmarks):
+it says whether a face is still there, every frame, for the price of one pyramid level.
 """
 
 from __future__ import annotations
@@ -18,19 +16,15 @@ import tempfile
 from dataclasses import dataclass
 from functools import cache
 from pathlib import Path
-from typing import NamedTuple
 
 import cv2
 import numpy as np
 
-DETECT_WIDTH = 320  # frames narrower than this are enlarged before detection
-MIN_SCORE = 0.0  # dlib's detection threshold (its default)
-CROP_FACE = 76  # face width in the crop, pixels: about the detector's boxes (73 px)
-CROP_SIDE = 1.6  # crop side in face widths
-CROP_SCORE = -0.5  # a lower threshold inside the crop: a face is known to be there
-# the mouth band below the box's centre: v from, v to, |u| up to (face widths); lower, it takes
-# in the chin, which a talking jaw moves (franck's nod r 0.67 -> 0.60 reaching to 0.7)
-MOUTH_BAND = (0.2, 0.6, 0.3)
+MIN_SCORE = 0.0  # dlib's detection threshold (its default) for a whole frame
+PAD = 0.25  # replicated border around a searched frame, in frame widths
+ENLARGE = 2  # a frame with no face found is searched again this much larger (small faces)
+CROP_SCORE = -0.5  # a lower threshold in a tracked face's crop: a face is expected there
+CROP_REACH = 0.4  # a box in the crop further than this (in boxes) from its centre is not it
 
 
 @dataclass(frozen=True)
@@ -53,7 +47,7 @@ class Box:
 
 
 def available() -> bool:
-    """Whether the detector's wheel (dlib-bin, the `face` extra) is installed."""
+    """Whether the detector's wheel (dlib-bin, the `tracker` extra) is installed."""
     try:
         _detector()
     except ImportError:
@@ -78,13 +72,13 @@ _ALL_LEVELS, _ONE_LEVEL = bytes.fromhex("02e803"), bytes.fromhex("0101")
 
 @cache
 def _crop_detector():
-    """The same detector scanning the image's own scale only. Around a tracked face its size is
-    known (the crop is scaled to it), so the smaller levels of dlib's image pyramid (5/6 each,
-    for bigger faces) are most of the run (on a 122 px crop: 1.7 ms, one level 0.45) for boxes
-    that are not wanted. dlib's Python API cannot set the scanner's pyramid depth, its saved
-    form can: the built-in detector is saved, that one number changed, and the copy loaded. A
-    dlib whose saved form starts otherwise, or no writable temporary folder, keeps the whole
-    pyramid (the same boxes at this scale, only slower)."""
+    """The same detector scanning the image's own scale only. In a tracked face's crop the
+    face's size is known (the crop is scaled to it), so the smaller levels of dlib's image
+    pyramid (5/6 each, for bigger faces) are most of the run for boxes that are not wanted.
+    dlib's Python API cannot set the scanner's pyramid depth, its saved form can: the built-in
+    detector is saved, that one number changed, and the copy loaded. A dlib whose saved form
+    starts otherwise, or no writable temporary folder, keeps the whole pyramid (the same boxes
+    at this scale, only slower)."""
     import dlib
 
     full = _detector()
@@ -102,69 +96,47 @@ def _crop_detector():
         return full
 
 
-def detect_face(image: np.ndarray) -> Box | None:
-    """The most confident frontal face in a (H, W, 3) uint8 BGR image, or None."""
-    grey = cv2.cvtColor(image, cv2.COLOR_BGR2GRAY)
-    zoom = max(1.0, DETECT_WIDTH / grey.shape[1])
-    if zoom > 1.0:
-        grey = cv2.resize(grey, None, fx=zoom, fy=zoom, interpolation=cv2.INTER_LINEAR)
-    boxes, scores, _ = _detector().run(grey, 0, MIN_SCORE)
+def grey(image: np.ndarray) -> np.ndarray:
+    """(H, W) uint8 grey of a (H, W, 3) BGR frame (a grey frame is returned as it is)."""
+    return image if image.ndim == 2 else cv2.cvtColor(image, cv2.COLOR_BGR2GRAY)
+
+
+def detect_face(image: np.ndarray, enlarge: bool = True) -> Box | None:
+    """The most confident frontal face in a BGR or grey frame, or None. The frame's border
+    is replicated by `PAD` of its width (a face cut by the edge is found); with `enlarge`, a
+    frame without a face is searched again `ENLARGE` times larger (faces under 80 px)."""
+    g = grey(image)
+    pad = math.ceil(PAD * g.shape[1])
+    padded = cv2.copyMakeBorder(g, pad, pad, pad, pad, cv2.BORDER_REPLICATE)
+    for zoom in (1, ENLARGE) if enlarge else (1,):
+        scan = padded if zoom == 1 else cv2.resize(padded, None, fx=zoom, fy=zoom,
+                                                   interpolation=cv2.INTER_LINEAR)
+        boxes, scores, _ = _detector().run(scan, 0, MIN_SCORE)
+        if boxes:
+            best = int(np.argmax(scores))
+            r = boxes[best]
+            return Box(r.left() / zoom - pad, r.top() / zoom - pad, (r.right() + 1) / zoom - pad,
+                       (r.bottom() + 1) / zoom - pad, float(scores[best]))
+    return None
+
+
+def face_near(crop: np.ndarray) -> tuple[float, float, float, float] | None:
+    """The most confident face in a crop where one is expected, at any of the detector's
+    scales (its whole pyramid): (x0, y0, x1, y1) in crop pixels, or None."""
+    boxes, scores, _ = _detector().run(crop, 0, CROP_SCORE)
     if not boxes:
         return None
-    best = int(np.argmax(scores))
-    r = boxes[best]
-    return Box(r.left() / zoom, r.top() / zoom, (r.right() + 1) / zoom, (r.bottom() + 1) / zoom,
-               float(scores[best]))
+    r = boxes[int(np.argmax(scores))]
+    return float(r.left()), float(r.top()), float(r.right() + 1), float(r.bottom() + 1)
 
 
-class Located(NamedTuple):
-    """Where the detector puts a tracked face (`locate_face`)."""
-
-    x: float  # the box's centre, in the frame's pixels
-    y: float
-    mouth: float  # the mouth's dark pixels' centroid under the box's centre (face widths; or NaN)
-
-
-def locate_face(grey: np.ndarray, cx: float, cy: float, roll: float, width: float,
-                shift: tuple[float, float] = (0.0, 0.0)) -> Located | None:
-    """The detector's face box near a tracked face: centre (cx, cy), clockwise roll (rad) and
-    width (px). The detector runs on a crop around it turned upright (a frontal detector misses
-    tilted faces); None when it finds no face there."""
-    zoom = CROP_FACE / width
-    side = round(CROP_SIDE * CROP_FACE)
-    m = cv2.getRotationMatrix2D((cx, cy), math.degrees(roll), zoom)
-    m[:, 2] += np.array([side / 2 - cx + shift[0], side / 2 - cy + shift[1]])
-    crop = cv2.warpAffine(grey, m, (side, side), flags=cv2.INTER_LINEAR,
-                          borderMode=cv2.BORDER_REPLICATE)
+def face_in_crop(crop: np.ndarray, box: float) -> tuple[float, tuple[float, float]] | None:
+    """The detector's best face near the centre of a (side, side) crop cut for a face box of
+    `box` pixels: (score, box centre in crop pixels), or None when it sees no face there."""
     boxes, scores, _ = _crop_detector().run(crop, 0, CROP_SCORE)
-    best, best_d = None, 0.5 * CROP_FACE  # the box nearest the crop's centre, if near
-    for r, _score in zip(boxes, scores, strict=True):
-        bx, by = (r.left() + r.right() + 1) / 2, (r.top() + r.bottom() + 1) / 2
-        d = math.hypot(bx - side / 2, by - side / 2)
-        if d < best_d:
-            best, best_d = (bx, by), d
-    if best is None:
-        return None
-    back = cv2.invertAffineTransform(m)
-    x, y = back @ np.array([best[0], best[1], 1.0])
-    return Located(float(x), float(y), _mouth(crop, best[0], best[1]))
-
-
-def _mouth(crop: np.ndarray, bx: float, by: float) -> float:
-    """How far below the box's centre (bx, by) in the upright crop the mouth lies, in face
-    widths: the centroid of the `MOUTH_BAND`'s dark pixels, each weighted by how much darker
-    than the band's mean it is (the lips' line, an open mouth, the nostrils' shadow). When
-    the head nods down, the mouth rises towards the nose in the image; NaN if nothing is dark
-    or the band does not fit in the crop (a cut band would pull the centroid up)."""
-    v0, v1, half = MOUTH_BAND
-    side = crop.shape[0]
-    r0, r1 = round(by + v0 * CROP_FACE), round(by + v1 * CROP_FACE)
-    c0, c1 = max(0, round(bx - half * CROP_FACE)), min(side, round(bx + half * CROP_FACE))
-    if r0 < 0 or r1 > side:
-        return math.nan
-    band = crop[r0:r1, c0:c1].astype(np.float32)
-    rows = np.maximum(band.mean() - band, 0.0).sum(axis=1)
-    total = float(rows.sum())
-    if not total > 0.0:
-        return math.nan
-    return (float(rows @ np.arange(r0, r1)) / total - by) / CROP_FACE
+    c, best = crop.shape[0] / 2, None
+    for r, score in zip(boxes, scores, strict=True):
+        x, y = (r.left() + r.right() + 1) / 2, (r.top() + r.bottom() + 1) / 2
+        if math.hypot(x - c, y - c) <= CROP_REACH * box and (best is None or score > best[0]):
+            best = (float(score), (x, y))
+    return best

@@ -51,21 +51,27 @@ def method_size(method: str) -> tuple[int, int]:
     return DEFAULT_SIZE
 
 
-def sized_for(choice: Choice, config: TrackerConfig, source: VideoSource) -> TrackerConfig:
-    """`config` at the chosen method's own size (when none was asked for); `source` delivers
-    the frames it holds and those still to come at that size."""
-    config = dataclasses.replace(config, size=method_size(choice.method))
-    source.size = config.size
-    return config
+def sized_for(choice: Choice, config: TrackerConfig, source: VideoSource,
+              own_size: bool = True) -> TrackerConfig:
+    """`config` at the size `source` delivers its frames (those it holds and those still to
+    come): the long side of the chosen method's own size (`own_size`: none was asked for) or
+    of `config.size`, the aspect ratio the input's (capture.analysis_size)."""
+    source.size = method_size(choice.method) if own_size else config.size
+    return dataclasses.replace(config, size=source.frame_size)
 
 
 def face_tracker_class() -> type | None:
-    """The face method's tracker, or None where it is not installed."""
+    """The face method's tracker, or None where it is not installed (dlib-bin and the
+    landmark model's face_recognition_models: the `tracker` extra)."""
     try:
         from snhc.tracker.face import FaceTracker
+        from snhc.tracker.face_detect import available
+        from snhc.tracker.face_landmarks import model_path
+
+        model_path()
     except ImportError:
         return None
-    return FaceTracker
+    return FaceTracker if available() else None
 
 
 def choose_method(source: VideoSource, config: TrackerConfig, method: str = "auto") -> Choice:
@@ -103,25 +109,33 @@ def choose_method(source: VideoSource, config: TrackerConfig, method: str = "aut
                   f"{report.seen()}", report)
 
 
-def face_frames(frames: Iterable[Frame], config: TrackerConfig, batch: int = 16) -> list[int]:
-    """The frames among `frames` in which the face method finds a face, looked for on
-    thumbnails (`reference.thumbnail`): the check's cost does not grow with --size."""
-    cls = face_tracker_class()
-    if cls is None:
+FACE_FIRST = 15  # frames (half a second at 30 fps) live `auto` looks for a face in first
+FACE_FIRST_STEP = 3
+
+
+def face_first(source: VideoSource, config: TrackerConfig) -> Choice | None:
+    """Live `auto`: the face method at once when a face is in view in the first FACE_FIRST
+    frames (every FACE_FIRST_STEP-th looked at, a face in at least two of them); None when
+    there is none (or the face method is not installed): then the empty scene is learned and
+    `choose_method` decides. The frames looked at are held, and tracked."""
+    held = source.peek(FACE_FIRST)
+    if held == 0 or face_tracker_class() is None:
+        return None
+    looked = itertools.islice(source.peeked(held), 0, None, FACE_FIRST_STEP)
+    found = face_frames(looked, config)
+    if len(found) < min(2, len(range(0, held, FACE_FIRST_STEP))):
+        return None
+    return Choice("face", f"a face is in view from the start: frames {found[0]}-{found[-1]}")
+
+
+def face_frames(frames: Iterable[Frame], config: TrackerConfig) -> list[int]:
+    """The frames among `frames` in which the face method's detector finds a face, looked for
+    on thumbnails (`reference.thumbnail`): the check's cost does not grow with --size."""
+    try:
+        from snhc.tracker.face_detect import detect_face
+    except ImportError:
         return []
-    tracker, found, chunk = None, [], []
-    for frame in frames:
-        small = thumbnail(frame.image)
-        if tracker is None:
-            h, w = small.shape[:2]
-            tracker = cls(dataclasses.replace(config, size=(w, h)))
-        chunk.append(Frame(frame.index, frame.t, small))
-        if len(chunk) == batch:
-            found += [obs.frame for obs in tracker.process(chunk) if obs.found]
-            chunk = []
-    if tracker is not None and chunk:
-        found += [obs.frame for obs in tracker.process(chunk) if obs.found]
-    return found
+    return [frame.index for frame in frames if detect_face(thumbnail(frame.image)) is not None]
 
 
 def make_tracker(choice: Choice, config: TrackerConfig, keep_masks: bool = False) -> Tracker:
@@ -129,8 +143,9 @@ def make_tracker(choice: Choice, config: TrackerConfig, keep_masks: bool = False
     if choice.method == "face":
         cls = face_tracker_class()
         if cls is None:
-            raise ConfigError("the face method is not installed in this snhc (snhc.tracker.face "
-                              "is missing); use --method background on an empty scene")
+            raise ConfigError("the face method is not installed in this snhc (it needs dlib-bin "
+                              "and face_recognition_models: pip install -e '.[tracker]'); use "
+                              "--method background on an empty scene")
         tracker = cls(config)
         if keep_masks:
             tracker.keep_masks = True

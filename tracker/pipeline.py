@@ -32,10 +32,12 @@ from snhc.tracker.moments import moments_from_rows, power_table, row_table, shap
 from snhc.tracker.regions import DEFAULT_MIN_AREA, person_region
 from snhc.tracker.smoothing import DEFAULT_BETA, DEFAULT_MIN_CUTOFF, OneEuroFilter
 
-STAGES = ("capture", "mask", "cleanup", "moments", "bap")
+STAGES = ("capture", "mask", "cleanup", "moments", "eyes", "bap")
 STILL = 0.01  # calibration frames: the silhouette centroid moves under 1% of the width
 ADAPT_EVERY = 32  # frames between refreshes of the adapted background (a batch's worth)
 TURN_FULL = 0.028  # head width asymmetry (Eq. 8) of a 90° turn: fitted on the composite
+FACE_AT = 0.42  # the face's centre: this share of the way from the head centroid to the neck
+FACE_SIZE = 1.45  # the face box's side in head centroid - neck distances (composite: 1.35-1.5)
 
 
 @dataclass
@@ -51,6 +53,7 @@ class TrackerConfig:
     min_cutoff: float = DEFAULT_MIN_CUTOFF  # One-Euro
     beta: float = DEFAULT_BETA
     adapt: float = DEFAULT_ADAPT  # selective running average: background update per frame
+    eye_line: bool = True  # background method: roll from the eye line where the face shows
 
     def __post_init__(self) -> None:
         self.validate()
@@ -123,11 +126,22 @@ class Observation:
     roll_held: bool = False  # face method: roll not trusted on this frame, the last trusted
     turn_held: bool = False  # value is given instead (likewise turn and nod)
     nod_held: bool = False
+    held_reason: str = ""  # face method: why a measure is held ("lost", "cut by the frame", ...)
     raw: np.ndarray | None = None  # (296,) int64 BAP values from the raw angles
     values: np.ndarray | None = None  # (296,) int64 BAP values after the One-Euro filter
     mask: np.ndarray = field(default_factory=head_mask)
     fg: np.ndarray | None = None  # (H, W) bool foreground mask, when the tracker keeps masks
     person: np.ndarray | None = None  # (H, W) bool chosen region, when the tracker keeps masks
+    points: np.ndarray | None = None  # face method, kept with the masks: (3, 2) eyes and nose
+
+
+def _eye_tracker(config: TrackerConfig, keep_masks: bool):
+    """The face method's tracker measuring the eye line's own angle (no neutral roll), or None
+    where it is not installed."""
+    from snhc.tracker.method import face_tracker_class
+
+    cls = face_tracker_class()
+    return None if cls is None else cls(config, keep_masks=keep_masks, neutral_roll=False)
 
 
 def turn_angle(ratio: float, default_ratio: float, turn_full: float = TURN_FULL) -> float:
@@ -143,6 +157,9 @@ def turn_angle(ratio: float, default_ratio: float, turn_full: float = TURN_FULL)
 class Tracker:
     """Stateful head tracker: feed frames in order (`process`), read `Observation`s."""
 
+    subject = "person"  # what it looks for (the run's summary and errors say it)
+    measures = ("roll", "turn")
+
     def __init__(self, config: TrackerConfig | None = None, keep_masks: bool = False) -> None:
         self.config = config or TrackerConfig()
         self.keep_masks = keep_masks  # attach the masks to each Observation (debug video)
@@ -156,6 +173,7 @@ class Tracker:
         self._filter = OneEuroFilter(self.config.min_cutoff, self.config.beta)
         self.roll_zero = 0.0  # measured roll that counts as upright
         self.tracked = 0  # frames analysed after the reference phase (the adaptation's clock)
+        self._eyes = _eye_tracker(self.config, keep_masks) if self.config.eye_line else None
         self.recalibrate(roll=False)
 
     def relearn(self) -> None:
@@ -164,6 +182,8 @@ class Tracker:
         self.background.reset()
         self._bounds = None
         self.tracked = 0
+        if self._eyes is not None:
+            self._eyes.relearn()
         self.recalibrate(roll=True)
 
     @property
@@ -239,19 +259,55 @@ class Tracker:
             "found": regions.found, "area": regions.area, "cx": whole.cx, "cy": whole.cy,
             "theta": whole.theta, "head_cx": head.cx, "head_cy": head.cy, "neck_x": head.neck_x,
             "neck_y": head.neck_y, "roll": head.roll, "ratio": head.ratio}.items()}
-        out = [self._finish(f, {k: v[i] for k, v in cols.items()}) for i, f in enumerate(frames)]
+        eyes = self._eye_line(frames, cols, regions) if self._eyes is not None else None
+        t4 = clock()
+        out = []
+        for i, f in enumerate(frames):
+            m = {k: v[i] for k, v in cols.items()}
+            eye = eyes[i] if eyes is not None else None
+            if eye is not None:  # the eye line, where the face shows (see _eye_line)
+                m["roll"] = eye.roll
+            out.append(self._finish(f, m, eye))
+            if eye is not None and out[-1].found:
+                out[-1].points = eye.points
         if self.keep_masks:
             fg = fg.clone()  # the scratch buffer is overwritten by the next batch
             for obs, fg_i, person_i in zip(out, fg.numpy(), regions.person.numpy(), strict=True):
                 obs.fg, obs.person = fg_i, person_i
-        t4 = clock()
-        for stage, dt in zip(STAGES[1:], (t1 - t0, t2 - t1, t3 - t2, t4 - t3), strict=True):
+        t5 = clock()
+        for stage, dt in zip(STAGES[1:], (t1 - t0, t2 - t1, t3 - t2, t4 - t3, t5 - t4),
+                             strict=True):
             self.timings[stage] += dt
         self.frames_timed += len(frames)
         return out
 
-    def _finish(self, frame: Frame, m: dict) -> Observation:
-        """Calibration, Eq. 8, the filter and BAP values for one frame's measurements."""
+    def _eye_line(self, frames: list[Frame], cols: dict, regions) -> list[Observation | None]:
+        """Per frame, the face method's measurement of the person's face (tracker.face), where
+        its roll is trusted and its eyes lie on the person's region; else None. The face is
+        looked for where the silhouette's head says (`FACE_AT`, `FACE_SIZE`): the silhouette
+        finds the person, the eye line measures the roll (it follows the face's own tilt, which
+        the outline of head and hair follows only in part; docs/tracker.md)."""
+        from snhc.tracker.face import Hint
+
+        assert self._eyes is not None
+        self._eyes.keep_masks = self.keep_masks  # the debug video draws the eye line
+        hints: list[Hint | None] = []
+        for k in range(len(frames)):
+            hx, hy, nx, ny, roll = (cols[c][k] for c in ("head_cx", "head_cy", "neck_x",
+                                                         "neck_y", "roll"))
+            ok = cols["found"][k] and all(map(math.isfinite, (hx, hy, nx, ny, roll)))
+            reach = math.hypot(nx - hx, ny - hy) if ok else 0.0
+            hints.append(Hint(hx + FACE_AT * (nx - hx), hy + FACE_AT * (ny - hy), roll,
+                              FACE_SIZE * reach) if reach > 0 else None)
+        out: list[Observation | None] = []
+        for k, obs in enumerate(self._eyes.process(frames, hints)):
+            seen = obs.found and not obs.roll_held and hints[k] is not None
+            out.append(obs if seen and regions.covers(k, obs.head_cx, obs.head_cy) else None)
+        return out
+
+    def _finish(self, frame: Frame, m: dict, eye: Observation | None = None) -> Observation:
+        """Calibration, Eq. 8, the filter and BAP values for one frame's measurements (the
+        turn the face's, `eye`, where it shows and has its neutral)."""
         if not m["found"] or not math.isfinite(m["roll"]) or not math.isfinite(m["ratio"]):
             return Observation(frame.index, frame.t, False, area=int(m["area"]))
         obs = Observation(frame.index, frame.t, True, **{k: v for k, v in m.items()
@@ -268,6 +324,8 @@ class Tracker:
         if self.default_ratio is not None:
             obs.calibrated = True
             obs.turn = turn_angle(obs.ratio, self.default_ratio, self.config.turn_full)
+            if eye is not None and eye.calibrated and not eye.turn_held:
+                obs.turn = eye.turn
         turn = obs.turn if obs.calibrated else 0.0
         obs.raw = head_values(obs.roll, turn, self.config.mirrored)
         roll_f, turn_f = self._filter(frame.t, [obs.roll, turn])
@@ -284,6 +342,6 @@ class Tracker:
         return math.hypot(obs.cx - last[1], obs.cy - last[2]) <= limit
 
     def stage_ms(self) -> dict[str, float]:
-        """Mean milliseconds per tracked frame and stage."""
+        """Mean milliseconds per tracked frame and stage ("eyes": the eye line)."""
         n = max(self.frames_timed, 1)
         return {s: 1e3 * self.timings[s] / n for s in STAGES if s in self.timings}

@@ -50,6 +50,13 @@ class Regions:
         full[:, y0:y1, x0:x1] = self.crop
         return full
 
+    def covers(self, k: int, x: float, y: float) -> bool:
+        """Whether frame k's chosen region (its grown blocks) covers the pixel (x, y)."""
+        b = block_size(self.shape[1])
+        i, j = math.floor(y) // b, math.floor(x) // b
+        inside = 0 <= i < self.blocks.shape[1] and 0 <= j < self.blocks.shape[2]
+        return inside and bool(self.blocks[k, i, j])
+
     @property
     def covered(self) -> torch.Tensor:
         """(B, H, W) bool: every pixel of the chosen region's grown blocks, foreground or not

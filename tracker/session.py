@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import threading
 import time
+from collections import Counter
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -25,6 +26,14 @@ from snhc.tracker.outputs import TrackOutputs
 from snhc.tracker.pipeline import Observation, Tracker
 
 BATCH_PIXELS = 32 * 640 * 480  # pixels analysed at once: bounds a batch's memory at any size
+MEASURED_SHARE = 0.5  # fewer of the frames with a face (person) measured: the run failed
+# what to try, by the reason most frames were held for (the face method's held_reason)
+ADVICE = {
+    "face too close": "sit further from the camera, so the whole face is in view",
+    "cut by the frame": "keep the whole face inside the frame, turning the camera to it",
+    "lost": "face the camera in good light, with nothing covering the face",
+    "jump": "hold the camera still",
+}
 
 
 @dataclass
@@ -35,6 +44,14 @@ class TrackReport:
     reference_frames: int = 0
     tracked: int = 0  # frames with a person (each one written)
     missing: int = 0  # frames after the reference phase without a person
+    measured: int = 0  # frames with every measure measured (none held)
+    held: int = 0  # frames since the first find with a measure held or no person: the
+    #                 output holds the last trusted pose there
+    reasons: Counter[str] = field(default_factory=Counter)  # held frames by why ("lost": none)
+    held_measures: Counter[str] = field(default_factory=Counter)  # frames held, per measure
+    subject: str = "person"  # what the tracker looks for ("face" for the face method)
+    measure_names: tuple[str, ...] = ("roll", "turn")  # what it measures
+    dropped: int = 0  # frames never analysed: the tracker was slower than the camera
     first_found: int | None = None  # index of the first frame with a person
     ended: str = ""
     broken: bool = False  # the source failed (truncated file, lost camera)
@@ -53,14 +70,36 @@ class TrackReport:
             return (f"{self.source} ended during the reference phase ({self.frames_read} frames;"
                     " the background model needs them all without the person)")
         if self.tracked == 0:
-            return (f"no person was found in {self.source} in {self.missing} frames after the "
-                    f"reference phase (frames {self.reference_frames} on)")
+            return (f"no {self.subject} was found in {self.source} in {self.missing} frames "
+                    f"after the reference phase (frames {self.reference_frames} on)")
+        seen = self.measured + self.held
+        if self.measured < MEASURED_SHARE * seen:
+            why, n = self.reasons.most_common(1)[0]
+            return (f"only {self.measured:,} of the {seen:,} frames since the {self.subject} "
+                    f"was found could be measured ({why} in {n:,}); "
+                    f"{ADVICE.get(why, 'check the input')}")
         return None
 
     def summary(self) -> str:
-        return (f"{self.frames_read} frames read, {self.reference_frames} "
-                f"reference, {self.tracked} tracked, {self.missing} without a person; "
-                f"{self.ended}")
+        """'1,008 frames read, 0 reference; measured 1,004 of 1,008 frames, held 4 (cut by
+        the frame 4); ENDED' (and the frames dropped while the tracker was behind a camera)."""
+        analysed = self.frames_read - self.reference_frames
+        line = (f"{self.frames_read:,} frames read, {self.reference_frames:,} reference; "
+                f"measured {self.measured:,} of {analysed:,} frames, held {self.held:,}")
+        if self.reasons:
+            line += " (" + ", ".join(f"{k} {v:,}" for k, v in self.reasons.most_common()) + ")"
+        before = analysed - self.measured - self.held
+        if before:
+            line += f", {before:,} before the {self.subject} was found"
+        if self.dropped:
+            line += f", {self.dropped:,} dropped while the tracker was behind the camera"
+        return f"{line}; {self.ended}"
+
+    def measures(self) -> str:
+        """Per measure: 'roll held 2, turn held 4, nod held 4 of 1,008 frames'."""
+        analysed = self.frames_read - self.reference_frames
+        held = ", ".join(f"{m} held {n:,}" for m, n in self.held_measures.items())
+        return f"{held or 'nothing held'} of {analysed:,} frames"
 
 
 def batch_size(batch: int, size: tuple[int, int]) -> int:
@@ -88,15 +127,16 @@ def run_tracking(
     `tracker` is a `Tracker` or any tracker with its interface (the face method's).
 
     `batch` frames are analysed at once (use 1 for a camera: lowest latency; lowered for
-    large frames, `batch_size`). `realtime` paces a file at its own frame rate (for the live
-    player). `progress(n)` is called with the number of frames read by each step.
+    large frames, `batch_size`). `realtime` analyses one frame at a time as well (the live
+    player; a file keeps its own rate when its `VideoSource` is `realtime`). `progress(n)` is
+    called with the number of frames read by each step.
     """
-    report = TrackReport(source.name, source.fps)
+    report = TrackReport(source.name, source.fps, subject=getattr(tracker, "subject", "person"),
+                         measure_names=getattr(tracker, "measures", ("roll", "turn")))
     outputs = TrackOutputs(source.name, source.fps, tracker.config.size, out, debug_video, csv)
     if outputs.debug is not None and hasattr(tracker, "keep_masks"):
         tracker.keep_masks = True  # the debug video draws the masks
     batch = 1 if source.is_camera or realtime else batch_size(batch, tracker.config.size)
-    pace = _Pacer()
     capture_s = 0.0
     try:
         while not (stop is not None and stop.is_set()):
@@ -105,8 +145,6 @@ def run_tracking(
             capture_s += time.perf_counter() - t0
             if not frames:
                 break
-            if realtime and not source.is_camera:
-                pace(frames[-1].t)
             t0 = _track_batch(tracker, frames, report, outputs, on_observation)
             _add_time(tracker, "bap", time.perf_counter() - t0)
             if progress is not None:
@@ -126,6 +164,7 @@ def run_tracking(
         report.stopped, report.ended = True, report.ended or "stopped"
     elif not report.ended:
         report.ended, report.broken = source.ended or "", source.broken
+    report.dropped = source.dropped
     _add_time(tracker, "capture", capture_s)
     stage_ms = getattr(tracker, "stage_ms", None)
     report.stage_ms = stage_ms() if stage_ms is not None else {}
@@ -148,10 +187,10 @@ def _track_batch(tracker: Any, frames: list[Frame], report: TrackReport,
         if obs is None:
             outputs.write(frame, None, "reference" if k < reference else "")
             continue
+        if on_observation is not None:  # first: the live pose does not wait for the files
+            on_observation(obs)
         _record(report, obs)
         outputs.write(frame, obs, "" if obs.calibrated else "calibrating")
-        if on_observation is not None:
-            on_observation(obs)
     return t0
 
 
@@ -172,23 +211,16 @@ def _record(report: TrackReport, obs: Observation) -> None:
             report.first_found = obs.frame
     else:
         report.missing += 1
+    if report.first_found is None:
+        return  # nothing to hold yet
+    flags = {"roll": obs.roll_held, "turn": obs.turn_held, "nod": obs.nod_held}
+    held = {m: flags[m] for m in report.measure_names}
+    if obs.found and not any(held.values()):
+        report.measured += 1
+        return
+    report.held += 1
+    report.reasons[obs.held_reason or "lost"] += 1
+    for measure, was in held.items():
+        if was or not obs.found:
+            report.held_measures[measure] += 1
 
-
-class _Pacer:
-    """Sleeps until a frame's timestamp has come (a file played at its own speed). Time lost
-    (start-up, frames already read ahead) is not caught up: a late frame sets a new anchor."""
-
-    LATE = 0.1  # seconds
-
-    def __init__(self) -> None:
-        self._anchor: tuple[float, float] | None = None  # (wall clock, frame time)
-
-    def __call__(self, t: float) -> None:
-        now = time.perf_counter()
-        if self._anchor is None:
-            self._anchor = (now, t)
-        due = self._anchor[0] + (t - self._anchor[1])
-        if due < now - self.LATE:
-            self._anchor = (now, t)
-        elif due > now:
-            time.sleep(due - now)

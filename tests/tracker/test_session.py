@@ -62,6 +62,7 @@ def test_a_finished_run_replaces_the_file_at_the_end(wallflower_clip, tmp_path):
     assert len(read_bap(keep).frame_numbers) == report.tracked > 0
 
 
+@pytest.mark.slow
 def test_an_output_that_cannot_be_opened_leaves_nothing(wallflower_clip, tmp_path):
     keep = tmp_path / "h.bap"
     keep.write_text("old")
@@ -146,3 +147,15 @@ def test_a_full_disk_keeps_the_old_file_and_the_partial_one(wallflower_clip, tmp
     assert report.broken and "writing failed (No space left on device)" in report.problem()
     assert keep.read_text() == "old" and report.written == [tmp_path / "h.partial.bap"]
     assert read_bap(report.written[0], lenient=True).frame_numbers.tolist() == written
+
+
+@pytest.mark.slow
+def test_the_summary_counts_what_was_measured_and_what_was_held(wallflower_clip, tmp_path):
+    # 150 reference frames of the empty room, then John walks in (clip frame 150 = 637)
+    report = _run(wallflower_clip(487, 700), tmp_path / "h.bap")
+    assert report.frames_read == 213 and report.reference_frames == 150
+    assert report.first_found == 152 and report.measured == report.tracked == 61
+    assert report.held == 0 and report.problem() is None
+    assert report.summary().startswith("213 frames read, 150 reference; measured 61 of 63 "
+                                       "frames, held 0, 2 before the person was found; ")
+    assert report.measures() == "nothing held of 63 frames"
