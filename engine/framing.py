@@ -65,6 +65,39 @@ def live_view_points(bounds: np.ndarray) -> np.ndarray:
     return box_corners(bounds + np.array([[-0.1, -0.02, -0.1], [0.1, 0.18, 0.1]]) * height)
 
 
+HEAD = "skullbase"  # the H-Anim joint whose subtree is the head
+
+
+def head_view_points(body: Body) -> np.ndarray:
+    """(8, 3) corners of a head-and-shoulders box in the body frame: the head's vertices (the
+    skull base's joints), the shoulders, and down to a third of a head below them, grown so that a
+    turned, tilted or nodding head stays in view. A body without a head joint: the top fifth
+    of its rest box."""
+    names = [j.name for j in body.joints]
+    if HEAD not in names:
+        lo, hi = body.bounds()
+        return box_corners(np.stack([np.r_[lo[0], hi[1] - 0.2 * (hi[1] - lo[1]), lo[2]], hi]))
+    head, grown = {names.index(HEAD)}, True
+    while grown:  # the subtree (a body's joints need not follow their parents)
+        more = {i for i, j in enumerate(body.joints) if j.parent in head} - head
+        head |= more
+        grown = bool(more)
+    corners, owner = joint_box_corners(body)
+    points = corners[np.isin(owner, sorted(head)), :3]
+    if len(points) == 0:
+        points = np.array([body.joints[i].center for i in head], dtype=np.float64)
+    lo, hi = points.min(axis=0), points.max(axis=0)
+    size = float(hi[1] - lo[1]) or 0.1 * float(np.ptp(body.bounds()[:, 1]))
+    shoulders = [body.joints[names.index(n)].center for n in ("l_shoulder", "r_shoulder")
+                 if n in names]
+    if shoulders:
+        at = np.asarray(shoulders, dtype=np.float64)
+        lo = np.minimum(lo, at.min(axis=0) - [0.15 * size, 0.3 * size, 0.0])
+        hi = np.maximum(hi, at.max(axis=0) + [0.15 * size, 0.0, 0.0])
+    grow = np.array([0.2, 0.1, 0.3]) * size  # room for the head's turns and nods
+    return box_corners(np.stack([lo - grow, hi + grow]))
+
+
 def view_times(frames: int, fps: float, samples: int = VIEW_SAMPLES) -> np.ndarray:
     """Up to `samples` evenly spaced frame times over `frames` frames (all of them if fewer)."""
     return np.linspace(0.0, (frames - 1) / fps, min(frames, samples))

@@ -21,7 +21,9 @@ sends a clip without a window.
 
 from __future__ import annotations
 
+import struct
 from dataclasses import dataclass
+from typing import Any, cast
 
 import numpy as np
 
@@ -31,7 +33,7 @@ from snhc.engine.cache import IdentityCache
 from snhc.engine.ecs import World
 from snhc.engine.pose import JointGraph
 from snhc.engine.pose.quat import from_matrix
-from snhc.engine.scene import Skeleton
+from snhc.engine.scene import Animation, Skeleton
 
 DEFAULT_PORT = 39539  # the VMC protocol's usual receiver port
 RATES = (0.01, 1000.0)  # frames per second `snhc stream` sends a clip at
@@ -173,6 +175,42 @@ class BoneMap:
         return inverse @ rot, np.einsum("bij,bj->bi", inverse, pos - parent_pos)
 
 
+def _osc_string(text: str) -> bytes:
+    """An OSC string: UTF-8, NUL-terminated, padded with NULs to a multiple of 4 bytes."""
+    data = text.encode() + b"\0"
+    return data + b"\0" * (-len(data) % 4)
+
+
+class VmcPacket:
+    """One body's VMC bundle as bytes, from a template made once for its bones: per frame only
+    the time and the bones' 7 floats change, written in one numpy assignment. The same bytes
+    as python-osc's builder gives (tested), about 50 times faster (a live frame's VMC packet
+    is on its way in tens of microseconds, not 2.8 ms of Python objects)."""
+
+    def __init__(self, names: tuple[str, ...]) -> None:
+        bone = _osc_string("/VMC/Ext/Bone/Pos") + _osc_string(",sfffffff")
+        elements = [_osc_string("/VMC/Ext/OK") + _osc_string(",i") + struct.pack(">i", 1),
+                    _osc_string("/VMC/Ext/T") + _osc_string(",f") + bytes(4),
+                    _osc_string("/VMC/Ext/Root/Pos") + _osc_string(",sfffffff")
+                    + _osc_string("root") + struct.pack(">7f", 0, 0, 0, 0, 0, 0, 1)]
+        elements += [bone + _osc_string(name) + bytes(28) for name in names]
+        data, floats = bytearray(b"#bundle\0" + b"\0" * 7 + b"\1"), []  # timetag: at once
+        for element in elements:
+            data += struct.pack(">i", len(element)) + element
+            floats.append(len(data) - 28)  # where an element's last 28 bytes begin
+        self._template = np.frombuffer(bytes(data), dtype=np.uint8)
+        self._time = floats[1] + 24  # the T message's one float, its last 4 bytes
+        self._bones = (np.asarray(floats[3:])[:, None] + np.arange(28)).ravel()
+
+    def pack(self, t: float, places: np.ndarray, quats: np.ndarray) -> bytes:
+        """The bundle for time t, (B, 3) positions and (B, 4) quaternions (x, y, z, w)."""
+        out = self._template.copy()
+        out[self._time:self._time + 4] = np.frombuffer(struct.pack(">f", t), dtype=np.uint8)
+        values = np.concatenate([places, quats], axis=1).astype(">f4")
+        out[self._bones] = values.view(np.uint8).ravel()
+        return out.tobytes()
+
+
 class VmcSender:
     """Sends VMC bundles over UDP to one receiver."""
 
@@ -187,6 +225,7 @@ class VmcSender:
         except UnicodeError:  # a host name the IDNA codec refuses (an empty label, ...)
             raise ConfigError(f"VMC {printable(self.target)}: not a host name") from None
         self._maps: IdentityCache[JointGraph, BoneMap] = IdentityCache()
+        self._packets: IdentityCache[BoneMap, VmcPacket] = IdentityCache()
         self.sent = 0
 
     def bones(self, graph: JointGraph) -> BoneMap:
@@ -215,13 +254,27 @@ class VmcSender:
             builder.add_content(message("/VMC/Ext/Bone/Pos", name, *p, *q))
         return builder.build()
 
+    def packet(self, graph: JointGraph, world: np.ndarray, t: float) -> bytes:
+        """`bundle`'s bytes, from the bones' template (`VmcPacket`)."""
+        bones = self.bones(graph)
+        rot, pos = bones.local(graph, world)
+        quats, places = to_unity(rot, pos * graph.metres_per_unit)
+        return self._packets.get(bones, lambda b: VmcPacket(b.names)).pack(t, places, quats)
+
     def send(self, graph: JointGraph, world: np.ndarray, t: float) -> None:
         """Send one frame; a receiver that is not there is not an error (UDP)."""
         try:
-            self.client.send(self.bundle(graph, world, t))
+            self.client.send(cast(Any, _Datagram(self.packet(graph, world, t))))
         except OSError as exc:
             raise OutputError(f"VMC {self.target}: cannot send: {exc.strerror or exc}") from None
         self.sent += 1
+
+
+@dataclass(frozen=True)
+class _Datagram:
+    """Bytes as python-osc's client sends them (it sends the `dgram` of what it is given)."""
+
+    dgram: bytes
 
 
 class VmcSystem:
@@ -231,9 +284,13 @@ class VmcSystem:
         self.sender = sender
 
     def update(self, world: World, t: float) -> None:
-        for _, skel in world.query(Skeleton):
+        for entity, skel in world.query(Skeleton):
             if skel.world is not None:
                 self.sender.send(skel.graph, skel.world, t)
+                if world.has(entity, Animation):  # a live frame's latency: its packet is out
+                    mark = getattr(world.get(entity, Animation).sampler, "mark", None)
+                    if mark is not None:
+                        mark("vmc")
                 return
 
 

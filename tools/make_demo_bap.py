@@ -22,12 +22,12 @@ pose layer composes a joint as R = Rz·Rx·Ry, twisting first):
 
 from __future__ import annotations
 
-import argparse
 from pathlib import Path
 
 import numpy as np
 
-from snhc.content.bap import NUM_BAPS, NUM_STANDARD, BapClip, by_name, read_bap, write_bap
+from snhc.content.bap import NUM_BAPS, NUM_STANDARD, BapClip, by_name
+from snhc.tools.authored_bap import changed_masks, generator_main
 
 FPS = 25
 SECONDS = 8.0
@@ -93,27 +93,15 @@ def build() -> BapClip:
     values = np.zeros((frames, NUM_BAPS), dtype=np.int64)
     for name, degrees in curves(t).items():
         values[:, by_name(name).number - 1] = np.rint(np.radians(degrees) * 1e5)
-    masks = np.zeros_like(values, dtype=bool)
-    masks[0] = values[0] != 0
-    masks[1:] = values[1:] != values[:-1]  # send only what changed; the rest holds
+    masks = changed_masks(values)  # send only what changed; the rest holds
     return BapClip("3.1", "snhc_demo_wave", float(FPS), values, masks,
                    np.arange(frames, dtype=np.int64), NUM_STANDARD, source="make_demo_bap")
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(description=str(__doc__).splitlines()[0])
-    parser.add_argument("--out", type=Path, default=OUT)
-    args = parser.parse_args(argv)
-    clip = build()
-    write_bap(clip, args.out, comments=(
+    return generator_main(str(__doc__), OUT, build, (
         "snhc demo: a friendly wave with the right arm, a head turn and two nods, a little "
         "torso sway", "authored by tools/make_demo_bap.py (cosine-eased keyframes)"))
-    back = read_bap(args.out)
-    assert np.array_equal(back.values, clip.values) and not back.diagnostics
-    print(f"wrote {args.out}: {back.num_frames} frames at {back.fps:g} fps "
-          f"({back.duration:.1f} s), {len(back.moving())} BAPs move, "
-          f"{args.out.stat().st_size} bytes")
-    return 0
 
 
 if __name__ == "__main__":

@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Sets snhc up on a fresh Debian/Ubuntu machine, then runs one job.
 #   bash tools/setup.sh run    # install everything, then play the built-in demo
+#   bash tools/setup.sh live   # install with the tracker, then your head drives the avatar
 #   bash tools/setup.sh test   # install everything, then run the test suite
 # System packages (Mesa EGL for headless GL, Xvfb for window tests) come from apt; the
 # Python side goes into .venv in the repository.
@@ -17,9 +18,10 @@ fi
 sudo_cmd=""; [ "$(id -u)" -eq 0 ] || sudo_cmd="sudo"
 need_apt=()
 "$python" -c 'import ensurepip, venv' 2>/dev/null || need_apt+=(python3-venv)
-# libopenal1: pyglet's audio output for `play --audio` (without it the soundtrack plays silent)
+# libopenal1: pyglet's audio output for `play --audio` (without it the soundtrack plays silent);
+# g++: meshoptimizer (levels of detail) comes from PyPI as source and is compiled at install
 for pkg in libegl1 libegl-mesa0 libgl1 libgl1-mesa-dri libglx-mesa0 libopenal1 \
-           xvfb xauth xdotool; do
+           xvfb xauth xdotool g++; do
   dpkg -s "$pkg" >/dev/null 2>&1 || need_apt+=("$pkg")
 done
 # OSMesa is only the headless fallback, and newer Mesa releases dropped it: take it if offered.
@@ -44,8 +46,9 @@ fi
 # the egg-info at the top (which `python` run from here would take for snhc's metadata).
 rm -rf build/typecheck build/mypy-cache build/lib build/bdist.* snhc.egg-info
 rmdir build 2>/dev/null || true
-# `run` needs only the player; `test` adds the tracker (torch) and the test tools.
-extras=""; [ "$job" = test ] && extras="[tracker,dev]"
+# `run` needs only the player; `live` adds the tracker (torch, OpenCV, dlib); `test` the
+# tracker and the test tools.
+extras=""; [ "$job" = live ] && extras="[tracker]"; [ "$job" = test ] && extras="[tracker,dev]"
 stamp=".venv/.snhc-installed-${job}"
 # The editable install is the path entry src/ (pyproject.toml): snhc must import from there,
 # from any folder; an install of another layout or another checkout is redone.
@@ -65,6 +68,16 @@ case "$job" in
   run)
     shift || true
     exec .venv/bin/snhc demo "$@" ;;
+  live)
+    shift || true
+    # camera 0; more arguments go to `snhc track` (--device /dev/video2, --body-clip walk.bvh,
+    # --vmc HOST:PORT), and a first one that is not an option is the input instead of the
+    # camera (a video standing in for it). No camera or no display: one line says so and what
+    # to do instead.
+    if [ $# -gt 0 ] && [ "${1#-}" = "$1" ]; then
+      exec .venv/bin/snhc track "$@" --play
+    fi
+    exec .venv/bin/snhc track --device 0 --play "$@" ;;
   test)
     shift || true
     # npm tools, exact versions, into .node/ (both run offline once there): the Khronos
@@ -87,5 +100,5 @@ case "$job" in
     bash tools/typecheck.sh  # mypy, then pyright, on the whole package
     exec .venv/bin/python -m pytest -q "$@" ;;
   *)
-    echo "usage: bash tools/setup.sh run|test" >&2; exit 2 ;;
+    echo "usage: bash tools/setup.sh run|live|test" >&2; exit 2 ;;
 esac

@@ -12,6 +12,7 @@ docs/engine.md, "The engine loop and its backends".
 """
 
 from snhc.engine.loop.base import Backend, Frame, Timer, run
-from snhc.engine.loop.timers import DisplayTimer, FrameTimer, Pacer, RealTime
+from snhc.engine.loop.timers import DisplayTimer, FrameTimer, LiveTimer, Pacer, RealTime
 
-__all__ = ["Backend", "DisplayTimer", "Frame", "FrameTimer", "Pacer", "RealTime", "Timer", "run"]
+__all__ = ["Backend", "DisplayTimer", "Frame", "FrameTimer", "LiveTimer", "Pacer", "RealTime",
+           "Timer", "run"]

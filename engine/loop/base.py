@@ -56,13 +56,14 @@ class Backend(ABC):
 
     renderer: Renderer | None = None
     camera = "front"  # the preset `attach` frames with
+    view = "body"  # what it keeps in view: every character over the scene, or "head"
     reason = ""  # why `closing` became True
 
     def attach(self, engine: Engine) -> None:
         """Before the first frame: frame the scene for this backend's renderer."""
         if self.renderer is not None and engine.camera is None:
             w, h = self.renderer.size
-            engine.frame_camera(self.camera, aspect=w / max(h, 1))
+            engine.frame_camera(self.camera, aspect=w / max(h, 1), view=self.view)
 
     @property
     def closing(self) -> bool:

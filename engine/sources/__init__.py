@@ -12,7 +12,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, cast
 
 from snhc.content.errors import SourceError
-from snhc.engine.sources.base import AnimationSource, Sampler
+from snhc.engine.sources.base import AnimationSource, Sampler, ValueSampler
 from snhc.engine.sources.live import LiveFrame, LiveSampler, LiveSource
 
 if TYPE_CHECKING:
@@ -21,8 +21,8 @@ if TYPE_CHECKING:
 GROUP = "snhc.sources"
 
 __all__ = [
-    "GROUP", "AnimationSource", "Sampler", "LiveFrame", "LiveSampler", "LiveSource",
-    "available_sources", "source_class", "open_source",
+    "GROUP", "AnimationSource", "Sampler", "ValueSampler", "LiveFrame", "LiveSampler",
+    "LiveSource", "available_sources", "source_class", "open_source",
 ]
 
 

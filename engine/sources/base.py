@@ -38,6 +38,16 @@ class Sampler(Protocol):
         ...
 
 
+@runtime_checkable
+class ValueSampler(Sampler, Protocol):
+    """A sampler that gives BAP values rather than poses (a mixer of layers): the engine's
+    batch poses the values of every character that shares it at once (`PoseBatch.set_values`)."""
+
+    def values(self, t: Times, loop: bool = False) -> npt.NDArray[np.floating]:
+        """(N, 296) BAP values in SI units (radians; metres for 181-183) at clip times t."""
+        ...
+
+
 class AnimationSource(ABC):
     """Base class of every animation source (file, live stream, plugin)."""
 
@@ -67,3 +77,30 @@ class AnimationSource(ABC):
         """What the source needs or sees, for the status line ('' for nothing): the tracker's
         'learning the empty scene: step out of view - 3 s', 'person found', ..."""
         return ""
+
+
+class SourceGroup:
+    """Something that holds sources (a scene, a mixer's layers) and passes the source hooks on
+    to each of them once: start, close, recalibrate (N), relearn (B)."""
+
+    def sources(self) -> list[AnimationSource]:
+        raise NotImplementedError
+
+    def start(self) -> None:
+        """Start every source (a live source starts its producer here)."""
+        for source in self.sources():
+            source.start()
+
+    def close(self) -> None:
+        for source in self.sources():
+            source.close()
+
+    def recalibrate(self) -> None:
+        """Ask every source for a neutral pose (the live tracker takes the next frames)."""
+        for source in self.sources():
+            source.recalibrate()
+
+    def relearn(self) -> None:
+        """Ask every source to learn its scene again (the live tracker's empty background)."""
+        for source in self.sources():
+            source.relearn()

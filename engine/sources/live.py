@@ -17,6 +17,8 @@ in `close()` and may take a neutral pose in `recalibrate()` (the `AnimationSourc
 from __future__ import annotations
 
 import threading
+import time
+from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
@@ -25,6 +27,7 @@ import numpy as np
 from snhc.engine.sources.base import AnimationSource, Times
 
 if TYPE_CHECKING:
+    from snhc.engine.latency import LatencyLog
     from snhc.engine.pose import JointGraph, Pose
 
 NUM_BAPS = 296  # mirrors content.bap.NUM_BAPS; kept local so a producer needs no content import
@@ -45,30 +48,72 @@ class LiveSource(AnimationSource):
 
     duration: float | None = None
 
-    def __init__(self, fps: float = 30.0, name: str = "live") -> None:
+    def __init__(self, fps: float = 30.0, name: str = "live",
+                 channels: np.ndarray | None = None) -> None:
         self.fps = float(fps)
         self.name = name
+        # (296,) bool: the BAPs this stream may ever set (a head tracker: 48-50); None: any.
+        # What a pose plan computes and what a layer of a mixer can cover (engine/mixer).
+        self.channels = None if channels is None else np.asarray(channels, dtype=bool).copy()
         self._lock = threading.Lock()  # serialises producers only; the reader never takes it
         self._held = np.zeros(NUM_BAPS, dtype=np.int64)
         self._seen = np.zeros(NUM_BAPS, dtype=bool)
         self._newest: LiveFrame | None = None
         self._last_read = 0
-        self.superseded = 0  # pushes overwritten before the engine read them
+        self.superseded = 0  # pushes overwritten before any reader read them
+        self._pushed = threading.Condition()  # `wait_newer` waits on it (a timer, never a draw)
+        self.latency: LatencyLog | None = None  # stage times per frame, when asked for
+        self.mailbox_stage = "mailbox"  # what a push is, in `latency` (engine/latency.py)
 
     # -- producer side -------------------------------------------------------------------
-    def push(self, frame_number: int, values: np.ndarray, mask: np.ndarray) -> None:
-        """Publish one BAP frame: values (296,) in BAP file units, mask (296,) bool."""
+    def push(self, frame_number: int, values: np.ndarray, mask: np.ndarray,
+             stamps: Mapping[str, float] | None = None) -> None:
+        """Publish one BAP frame: values (296,) in BAP file units, mask (296,) bool. `stamps`
+        (the producer's stage times: capture, measured) go to `latency` when it is on."""
         values = np.asarray(values)
         mask = np.asarray(mask, dtype=bool)
         if values.shape != (NUM_BAPS,) or mask.shape != (NUM_BAPS,):
             raise ValueError(f"push wants (296,) values and mask, got {values.shape}, {mask.shape}")
+        if self.channels is not None and np.any(mask & ~self.channels):
+            extra = np.flatnonzero(mask & ~self.channels) + 1
+            raise ValueError(f"{self.name} pushed BAP {extra.tolist()} outside its channels")
         with self._lock:
             self._held[mask] = np.rint(values[mask]).astype(np.int64)
             self._seen |= mask
             serial = 1 if self._newest is None else self._newest.serial + 1
             held, seen = self._held.copy(), self._seen.copy()
             held.flags.writeable = seen.flags.writeable = False
+            published = time.perf_counter()  # before any reader can see it
             self._newest = LiveFrame(serial, int(frame_number), held, seen)
+        log = self.latency
+        if log is not None:
+            for stage, at in (stamps or {}).items():
+                log.record(serial, stage, at)
+            log.record(serial, self.mailbox_stage, published)
+        with self._pushed:
+            self._pushed.notify_all()
+
+    def wait_newer(self, serial: int, timeout: float) -> LiveFrame | None:
+        """Wait up to `timeout` seconds for a frame newer than `serial` (0: any); the newest
+        then, or None. For a timer that runs at the stream's pace; the engine's reads never
+        wait (`newest`)."""
+        with self._pushed:
+            self._pushed.wait_for(lambda: (self._newest is not None
+                                           and self._newest.serial > serial) or self.ended,
+                                  timeout)
+        frame = self._newest
+        return frame if frame is not None and frame.serial > serial else None
+
+    @property
+    def ended(self) -> bool:
+        """True once the stream will push no more (a tracker whose input ended)."""
+        return False
+
+    def mark(self, serial: int, stage: str) -> None:
+        """Record that frame `serial` passed `stage` (drawn, swapped, vmc), when `latency` is on."""
+        log = self.latency
+        if log is not None and serial > 0:
+            log.record(serial, stage)
 
     # -- engine side ---------------------------------------------------------------------
     def newest(self) -> LiveFrame | None:
@@ -78,6 +123,12 @@ class LiveSource(AnimationSource):
             self.superseded += max(0, frame.serial - self._last_read - 1)
             self._last_read = frame.serial
         return frame
+
+    @property
+    def pushed(self) -> int:
+        """Frames pushed so far."""
+        frame = self._newest
+        return 0 if frame is None else frame.serial
 
     def bind(self, graph: JointGraph) -> LiveSampler:
         return LiveSampler(self, graph)
@@ -94,6 +145,11 @@ class LiveSampler:
         self._unit = np.asarray(UNIT_SI, dtype=np.float64)
         self._serial = -1
         self._pose: Pose | None = None
+        self.shown = 0
+
+    def mark(self, stage: str) -> None:
+        """The frame it last sampled passed `stage` (engine/latency.py)."""
+        self.source.mark(self.shown, stage)
 
     def sample(self, t: Times | float, loop: bool = False) -> Pose:
         """The newest pose, one row for every time: `t` and `loop` are ignored, a live stream
@@ -102,6 +158,7 @@ class LiveSampler:
 
         frame = self.source.newest()
         serial = 0 if frame is None else frame.serial
+        self.shown = serial  # the frame this reader last used (what `mark` stamps)
         if self._pose is None or serial != self._serial:
             values = np.zeros(NUM_BAPS) if frame is None else frame.values * self._unit
             self._pose = pose_from_values(self.graph, values[None, :])
@@ -110,8 +167,10 @@ class LiveSampler:
 
     @property
     def turning(self) -> np.ndarray:
-        """(J,) bool: every joint a BAP can turn (a stream may send any)."""
-        return self.graph.turnable
+        """(J,) bool: the joints the stream's BAPs can turn (every one a BAP can turn, unless
+        the source names its `channels`)."""
+        channels = self.source.channels
+        return self.graph.turnable if channels is None else self.graph.turning(channels)
 
     def report(self) -> str:
         """A stream may send any BAP: the whole table's fate on this body."""

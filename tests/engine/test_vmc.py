@@ -5,6 +5,7 @@ the documented conversion, at the clip's frame rate."""
 from __future__ import annotations
 
 import os
+import re
 import shutil
 import subprocess
 import sys
@@ -55,6 +56,21 @@ def test_the_rest_pose_is_sent_as_arms_down_from_the_t_pose():
         np.testing.assert_allclose(lower, np.eye(3), atol=1e-12)  # straight on the upper arm
     np.testing.assert_allclose(unity_matrix(*q[bones.names.index("Head")]), np.eye(3),
                                atol=1e-12)
+
+
+def test_the_packet_template_gives_python_oscs_bytes(data_file):
+    """`VmcSender.packet` (a template, floats written in one go) against python-osc's own
+    builder, byte for byte, on the avatar and on Nancy (other bones), clip frames and times."""
+    from snhc.engine.vmc import VmcSender
+
+    sender = VmcSender("127.0.0.1", 9)
+    clip = read_bap(data_file("bap/epfl_1998/applause.bap"))
+    for body in (load_body(None), load_body(data_file("vrml/nancy_3name3d_v1.2b.wrl"))):
+        graph = JointGraph.from_body(body)
+        binding = ClipBinding(clip, graph)
+        for k, t in ((0, 0.0), (31, 1.0333), (58, 12345.678)):
+            world = forward_kinematics(graph, binding.frame_pose(k))[0]
+            assert sender.packet(graph, world, t) == sender.bundle(graph, world, t).dgram
 
 
 def test_targets():
@@ -173,7 +189,7 @@ def test_the_tracked_head_drives_the_receiver(data_file, receiver, tmp_path):
     cmd = ["xvfb-run", "-a", "-s", "-screen 0 800x600x24", sys.executable, "-m",
            "snhc.tools.cli", "track", str(clip), "--play", "--reference-frames", "15",
            "--out", str(tmp_path / "live.bap"), "--vmc", f"127.0.0.1:{port}",
-           "--quit-after", "10", "-q"]
+           "--quit-after", "20", "-q"]  # the tracker's process starts in a few s
     done = subprocess.run(cmd, capture_output=True, text=True, timeout=120, cwd=tmp_path,
                           env={**os.environ, "OMP_NUM_THREADS": "1"})
     assert done.returncode == 0, done.stdout + done.stderr
@@ -182,3 +198,34 @@ def test_the_tracked_head_drives_the_receiver(data_file, receiver, tmp_path):
              if address == "/VMC/Ext/Bone/Pos" and args[0] == "Head"]
     assert len(heads) > 20
     assert min(abs(q[3]) for q in heads) < 1.0 - 1e-6  # the head turned at some frame
+
+
+@pytest.mark.slow
+def test_track_streams_vmc_at_the_cameras_rate_without_a_window(data_file, receiver, tmp_path,
+                                                                 capsys, monkeypatch):
+    """`snhc track VIDEO --vmc` (no --play, no display): headless, each tracked head pose out
+    as it is measured, the idle's body between them; the stream ends with the video."""
+    cv2 = pytest.importorskip("cv2")
+    monkeypatch.delenv("DISPLAY", raising=False)
+    port, got = receiver
+    cap = cv2.VideoCapture(str(data_file("video/headtrackr/capture4.mp4")))
+    clip = tmp_path / "clip.avi"
+    out = cv2.VideoWriter(str(clip), cv2.VideoWriter_fourcc(*"MJPG"), 20, (320, 240))
+    for _ in range(60):  # three seconds at 20 fps, a face in view
+        out.write(cap.read()[1])
+    out.release()
+    assert main(["track", str(clip), "--vmc", f"127.0.0.1:{port}"]) == 0
+    printed = capsys.readouterr().out
+    assert "no window; Ctrl-C stops" in printed
+    said = re.search(r"quit: the input ended; (\d+) head poses tracked, (\d+) VMC frames sent",
+                     printed)
+    assert said, printed
+    poses, sent = int(said[1]), int(said[2])
+    assert poses > 20 and sent >= poses
+    time.sleep(0.2)
+    heads = [args[4:] for _, address, args in got
+             if address == "/VMC/Ext/Bone/Pos" and args[0] == "Head"]
+    assert len(heads) == sent  # one Head bone a packet: every packet arrived
+    hips = [args[1] for _, address, args in got
+            if address == "/VMC/Ext/Bone/Pos" and args[0] == "Hips"]
+    assert max(hips) - min(hips) > 0.001  # the idle shifts the weight under the head (m)

@@ -5,6 +5,7 @@ import re
 import subprocess
 import sys
 
+import numpy as np
 import pytest
 
 from snhc.content.bap import read_bap
@@ -103,7 +104,10 @@ def test_a_broken_video_ends_with_a_message_and_a_valid_file(data_file, tmp_path
     (["x.mp4", "--device", "0"], "give a VIDEO file or --device N"),
     (["--camera", "0"], "--camera N is now --device N"),
     (["missing.mp4"], "no such video file"),
-    (["--device", "57"], "camera could not be opened"),
+    (["--device", "57"], "camera 57: no such device (/dev/video57)"),
+    (["--device", "/dev/video57"], "camera /dev/video57: no such device (/dev/video57)"),
+    (["--device", "/dev/null"], "camera /dev/null: /dev/null gives no pictures"),
+    (["--device", "cam"], "--device 'cam': give a camera number (0, 1, ...) or its device path"),
     (["v.mp4", "--size", "160"], "bad size"),
     (["v.mp4", "--size", "0x0"], "bad size"),
     (["v.mp4", "--size", "4096x4096"], "the tracker analyses at most 2.1 (1920x1080)"),
@@ -223,8 +227,53 @@ def test_quiet_prints_nothing(data_file, tmp_path, capsys):
 def test_an_absent_camera_writes_nothing(tmp_path, capsys):
     out = tmp_path / "cam.bap"
     assert main(["track", "--device", "57", "--out", str(out)]) == 1
-    assert "camera could not be opened" in capsys.readouterr().err
+    assert "camera 57: no such device" in capsys.readouterr().err
     assert not out.exists()
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("args", [["--device", "0"], ["--device", "/dev/video3", "--play"]])
+def test_a_missing_camera_is_one_line_of_ours_before_torch_loads(args, tmp_path):
+    """In a fresh process (OpenCV logs to the C stderr, torch takes seconds to load): one line,
+    none of OpenCV's, and torch never imported (the answer does not wait for it)."""
+    code = ("import sys; from snhc.tools.cli import main; code = main(sys.argv[1:]); "
+            "print('torch' in sys.modules); sys.exit(code)")
+    done = subprocess.run([sys.executable, "-c", code, "track", *args], capture_output=True,
+                          text=True, cwd=tmp_path, timeout=60,
+                          env={**os.environ, "DISPLAY": ":0", "OMP_NUM_THREADS": "1"})
+    assert done.returncode == 1 and done.stdout == "False\n"
+    assert len(done.stderr.splitlines()) == 1 and "no such device" in done.stderr, done.stderr
+    assert "WARN" not in done.stderr and "VIDEOIO" not in done.stderr
+    assert "a video stands in for one: snhc track VIDEO --play" in done.stderr
+
+
+def test_list_devices_says_what_there_is(capsys):
+    from snhc.tracker.devices import list_devices
+
+    assert main(["track", "--list-devices"]) == 0
+    out = capsys.readouterr().out
+    devices = list_devices()
+    if not devices:
+        assert out.startswith("no camera found (no /dev/video* device on this machine)")
+    else:
+        assert all(d.path in out for d in devices)
+
+
+def test_without_the_tracker_extra_each_command_says_how_to_install_it(capsys, monkeypatch):
+    """torch (or OpenCV) missing, as in a player-only install: one line, no traceback."""
+    import importlib.util
+
+    monkeypatch.setenv("DISPLAY", ":0")  # play and track --play get as far as the tracker
+    find = importlib.util.find_spec
+    monkeypatch.setattr(importlib.util, "find_spec",
+                        lambda name, *a: None if name == "torch" else find(name, *a))
+    for argv in (["track", "--device", "0", "--play"], ["track", "clip.mp4"],
+                 ["play", "tracker:0"]):
+        assert main(argv) == 1, argv
+        err = capsys.readouterr().err
+        assert len(err.splitlines()) == 1 and "Traceback" not in err, err
+        assert "needs the tracker extra, which is not installed (no torch)" in err
+        assert "bash tools/setup.sh live" in err and "pip install 'snhc[tracker]'" in err
 
 
 def test_play_without_a_display_says_so(data_file, capsys, monkeypatch):
@@ -260,8 +309,12 @@ def test_play_drives_the_avatar_live_in_a_window(data_file, tmp_path):
     # the status line told the user what the tracker needed, then what it saw
     statuses = next(line for line in done.stdout.splitlines() if line.startswith("status: "))
     steps = statuses[len("status: "):].split(" | ")
-    assert steps[0] == "learning the empty scene: step out of view - 1 s", steps
-    assert "person found" in steps and steps.index("person found") > 0
+    assert steps[:2] == ["looking for your face", "no face in view: learning the empty "
+                         "scene, stay out of view - 1 s"], steps  # no face: the empty scene
+    assert "person found" in steps and steps.index("person found") > 1
+    # the body plays the built-in idle under the head (its channels bound, -v's report)
+    assert "l_hip <- BAP 4, 6" in done.stdout and "skullbase <- BAP 48-50" in done.stdout
+    assert re.search(r"quit: time limit; \d+ head poses tracked, \d+ frames drawn", done.stdout)
     clip_read = read_bap(bap, lenient=True)
     assert len(clip_read.frame_numbers) > 10  # tracked live while the window ran
     assert clip_read.frame_numbers[0] >= 637 - 622
@@ -291,9 +344,11 @@ def test_the_largest_size_tracks_within_a_bounded_memory(data_file, tmp_path):
     budget; the whole process (Python, torch, the model, the batch) stays under 1.5 GB."""
     # 20 empty frames, then John from 637
     clip = _cut(data_file(WALLFLOWER), 600, 50, tmp_path / "clip.avi")
-    code = ("import resource, sys; from snhc.tools.cli import main; "
-            "rc = main(sys.argv[1:]); "
-            "print('peak', resource.getrusage(resource.RUSAGE_SELF).ru_maxrss); sys.exit(rc)")
+    # the peak from /proc (VmHWM): ru_maxrss carries the parent's peak (pytest's, grown by the
+    # tests before) into a child across fork and exec
+    code = ("import sys; from snhc.tools.cli import main; rc = main(sys.argv[1:]); "
+            "status = open('/proc/self/status').read(); "
+            "print('peak', int(status.split('VmHWM:')[1].split()[0])); sys.exit(rc)")
     done = subprocess.run(
         [sys.executable, "-c", code, "track", str(clip), "--size", "1920x1080",
          "--reference-frames", "20", "--out", str(tmp_path / "h.bap"), "-q"],
@@ -306,8 +361,8 @@ def test_the_largest_size_tracks_within_a_bounded_memory(data_file, tmp_path):
 @pytest.mark.slow
 @pytest.mark.window
 def test_play_shows_the_face_method_live_in_a_window(data_file, tmp_path):
-    """Under Xvfb, a webcam clip standing in for the camera: auto counts down, picks the face
-    method (the person is in view), and the status line says the face was found."""
+    """Under Xvfb, a webcam clip standing in for the camera: auto sees the seated person's
+    face and tracks at once (no empty-scene countdown), and the status line says so."""
     from snhc.tracker.method import face_tracker_class
 
     if face_tracker_class() is None:
@@ -317,11 +372,11 @@ def test_play_shows_the_face_method_live_in_a_window(data_file, tmp_path):
                              "--reference-frames", "30", "--out", str(bap), "--quit-after", "10",
                              "-v", "--debug-video", str(tmp_path / "live.mp4"))
     assert done.returncode == 0, done.stdout + done.stderr
-    assert "method: face (the reference frames 0-29 are not an empty scene" in done.stdout
+    assert "method: face (a face is in view from the start: frames 0-" in done.stdout
     statuses = next(line for line in done.stdout.splitlines() if line.startswith("status: "))
     steps = statuses[len("status: "):].split(" | ")
-    assert steps[0] == "learning the empty scene: step out of view - 2 s", steps
-    assert "face found" in steps
+    assert steps[0] == "looking for your face", steps
+    assert "face found" in steps and not any("empty scene" in step for step in steps)
     assert len(read_bap(bap, lenient=True).frame_numbers) > 10
     assert _frame_width(tmp_path / "live.mp4") == 640  # the face method's own 320x240, drawn x2
 
@@ -356,6 +411,67 @@ def test_the_analysis_size_is_the_chosen_methods_own(data_file, tmp_path, capsys
         assert len(read_bap(tmp_path / f"h{width}.bap").frame_numbers) > 30
 
 
+def _openface_cut(data_file, path, frames: int = 60):
+    """openface_default with his face moved a third past the frame's left edge from frame 10
+    on (an eye out of the frame): a run that can measure almost nothing."""
+    import cv2
+    import numpy as np
+
+    from snhc.tools.clip_variants import face_centre, write_variant
+    from snhc.tracker.face_detect import detect_face
+
+    video = data_file("video/people/openface_default.wmv")
+    face = detect_face(cv2.VideoCapture(str(video)).read()[1])
+    centre = face_centre(data_file("video/reference/openface_default.ref.csv"))
+
+    def cut(index, t, image):
+        dx = 0.0 if index < 10 else 0.2 * face.width - centre[0]
+        m = np.array([[1.0, 0.0, dx], [0.0, 1.0, 0.0]], np.float32)
+        return cv2.warpAffine(image, m, (image.shape[1], image.shape[0]))
+
+    return write_variant(video, path, cut, frames)
+
+
+@pytest.mark.slow
+def test_a_run_that_could_not_measure_the_face_fails_and_says_why(data_file, tmp_path, capsys):
+    from snhc.tracker.method import face_tracker_class
+
+    if face_tracker_class() is None:
+        pytest.skip("the face method is not installed")
+    clip = _openface_cut(data_file, tmp_path / "cut.avi")
+    out = tmp_path / "h.bap"
+    done = _snhc(capsys, str(clip), "--method", "face", "--out", str(out))
+    assert done.returncode == 1
+    assert re.search(r"measured \d+ of 60 frames, held \d+ \(cut by the frame \d+", done.stdout)
+    err = [x for x in done.stderr.splitlines() if not x.startswith("tracking ")]  # progress
+    assert len(err) == 1, err  # one line: why, and what to try
+    assert re.match(r"snhc track: error: only \d+ of the 60 frames since the face was found "
+                    r"could be measured \(cut by the frame in \d+\); keep the whole face inside "
+                    r"the frame", err[0]), err[0]
+    assert f"({out} holds what was written)" in err[0]
+    assert read_bap(out).frame_numbers[0] == 0  # the held head is there, and said to be held
+
+
+@pytest.mark.slow
+def test_the_summary_says_how_many_frames_were_measured_and_held(data_file, capsys, tmp_path):
+    from snhc.tracker.method import face_tracker_class
+
+    if face_tracker_class() is None:
+        pytest.skip("the face method is not installed")
+    # the issue's frozen head: liveportrait_d3 (a face filling a square frame) gave 0 on
+    # every BAP, every measure held, exit 0 and "tracked 354/354"
+    out = tmp_path / "d3.bap"
+    done = _snhc(capsys, str(data_file("video/people/liveportrait_d3.mp4")), "--out", str(out))
+    assert done.returncode == 0, done.stderr
+    line = next(x for x in done.stdout.splitlines() if x.startswith("354 frames read"))
+    measured = int(re.search(r"measured (\d+) of 354 frames, held (\d+)", line)[1])
+    assert measured >= 0.95 * 354, line
+    clip = read_bap(out)
+    assert len(clip.frame_numbers) == 354
+    for bap in (48, 49, 50):  # roll, turn and nod all move: not a frozen head
+        assert np.ptp(clip.values[:, bap - 1]) > 0.05 / 1e-5, bap
+
+
 def _still(path, size: tuple[int, int], level: int, fourcc: str = "FFV1"):
     """200 frames of one grey `level` at `size`: a scene in which nobody ever appears."""
     import cv2
@@ -385,3 +501,54 @@ def test_a_run_that_tracks_nothing_leaves_an_existing_bap(scene, data_file, tmp_
     assert f"no .bap written; {keep} is as it was" in done.stderr
     assert keep.read_text() == "my old head"
     assert sorted(p.name for p in tmp_path.iterdir()) == ["keep.bap", "t.csv", "v.avi"]
+
+
+def test_a_missing_body_clip_is_one_line_before_anything_starts(data_file, capsys,
+                                                                monkeypatch, tmp_path):
+    monkeypatch.setenv("DISPLAY", ":0")  # as far as the window: the clip is checked first
+    assert main(["track", str(data_file(WALLFLOWER)), "--play", "--body-clip",
+                 str(tmp_path / "nope.bap")]) == 1
+    err = capsys.readouterr().err
+    assert len(err.splitlines()) == 1 and "nope.bap: no such animation file" in err, err
+
+
+@pytest.mark.parametrize("option", ["--body-clip", "--body"])
+def test_a_live_avatar_option_without_the_live_avatar_is_one_line(data_file, capsys, tmp_path,
+                                                                 option):
+    # `snhc track VIDEO --body-clip walk.bvh` tracked to out/VIDEO_head.bap and said nothing
+    # of the clip (which did not even exist): the option was silently ignored
+    out = tmp_path / "h.bap"
+    assert main(["track", str(data_file(WALLFLOWER)), option, "walk.bvh", "--out",
+                 str(out)]) == 1
+    err = capsys.readouterr().err
+    assert err.splitlines() == [f"snhc track: error: {option} is the live avatar's (with --play "
+                                "or --vmc); a run into a .bap writes only the head's BAPs"], err
+    assert not out.exists()
+
+
+def test_a_live_run_that_could_not_measure_the_face_says_where_its_bap_is(tmp_path, capsys):
+    """The live end (`--play`, `--vmc`) fails as a file run does: one line, why, what to try
+    and which .bap holds what was written (it said only why and what to try)."""
+    import argparse
+    from collections import Counter
+    from types import SimpleNamespace
+
+    from snhc.content.errors import SnhcError
+    from snhc.tools.commands.track import _finish
+    from snhc.tracker.session import TrackReport
+
+    out = tmp_path / "live.bap"
+    report = TrackReport("cut.avi", 30.0, frames_read=150, tracked=17, measured=15, held=135,
+                         reasons=Counter({"lost": 135}), subject="face", first_found=0,
+                         ended="cut.avi: end of video after 200 frames", written=[out])
+    source = SimpleNamespace(report=report, error=report.problem(), choice=None, statuses=[])
+    args = argparse.Namespace(quiet=True, verbose=False)
+    with pytest.raises(SnhcError) as raised:
+        _finish(args, source, "time limit", None, out)
+    assert str(raised.value) == (
+        "only 15 of the 150 frames since the face was found could be measured (lost in 135); "
+        f"face the camera in good light, with nothing covering the face ({out} holds what was "
+        "written)")
+    source.error = "tracker stopped: the camera vanished"  # any other failure: as it is
+    with pytest.raises(SnhcError, match="^tracker stopped: the camera vanished$"):
+        _finish(args, source, "time limit", None, out)

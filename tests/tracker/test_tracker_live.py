@@ -47,6 +47,7 @@ def test_tracker_thread_pushes_head_baps(wallflower_clip, tmp_path):
     assert (newest.values[47:49] == clip.values[-1, 47:49]).all()
 
 
+@pytest.mark.slow
 def test_closing_stops_the_thread_early(wallflower_clip):
     source = TrackerSource(str(wallflower_clip(487, 690)), realtime=True)  # 13 s at 15 fps
     source.start()
@@ -67,9 +68,11 @@ def test_the_status_says_what_the_tracker_needs_then_what_it_sees(wallflower_cli
     _run(source)
     assert source.choice.method == "background"
     steps = source.statuses
-    assert steps[0] == "learning the empty scene: step out of view - 1 s"
-    assert steps[steps.index("person found") - 1] in ("looking for a person", steps[0])
-    assert steps[-1] == "person found"
+    assert steps[:2] == ["looking for your face",  # auto looks for a seated person first
+                         "no face in view: learning the empty scene, stay out of view - 1 s"]
+    assert steps[steps.index("person found") - 1] in ("scene learned: come into view", steps[1])
+    assert steps[-2:] == ["person found", "wf_622_700.avi: end of video after 78 frames - the "
+                          "avatar holds its last pose"]  # the end said, not a frozen "found"
 
 
 @pytest.mark.slow
@@ -96,9 +99,12 @@ def test_b_learns_the_empty_scene_again_and_n_takes_a_neutral(wallflower_clip):
     assert source.report.reference_frames == 100  # the first phase and the new one
     assert neutral == [None]  # the Default Ratio is being measured again
     assert source.tracker.default_ratio is not None
-    countdown = [f"learning the empty scene: step out of view - {n} s" for n in (4, 3, 2, 1)]
-    assert source.statuses == [*countdown, "looking for a person", *countdown,
-                               "looking for a person", "person found"]
+    first, again = ([f"{why}learning the empty scene, stay out of view - {n} s"
+                     for n in (4, 3, 2, 1)] for why in ("no face in view: ", ""))
+    assert source.statuses == ["looking for your face", *first, "scene learned: come into view",
+                               *again, "scene learned: come into view", "person found",
+                               "wf_400_760.avi: end of video after 360 frames - the avatar "
+                               "holds its last pose"]
 
 
 def test_the_player_passes_b_and_the_status_to_its_sources():
@@ -139,8 +145,131 @@ def test_a_webcam_user_gets_the_face_method_live(data_file):
     source = TrackerSource(str(data_file("video/headtrackr/capture4.mp4")), realtime=False)
     _run(source)
     assert source.choice.method == "face"
+    assert source.choice.reason.startswith("a face is in view from the start: frames 0-")
     steps = source.statuses
-    assert steps[0].startswith("learning the empty scene")  # auto looks before it chooses
-    assert steps[-1] == "face found" and set(steps[steps.index("face found"):]) <= {
-        "face found", "looking for a face"}
+    assert steps[0] == "looking for your face"  # and at once the face method: no countdown
+    assert not any("empty scene" in step for step in steps)
+    assert steps[-2] == "face found" and set(steps[1:-1]) <= {
+        "face found", "looking for a face", "holding: lost", "holding: cut by the frame",
+        "holding: face too close", "holding: jump"}
+    assert steps[-1].startswith("capture4.mp4: end of video after ")
     assert source.newest() is not None and source.newest().mask[47]
+    assert source.report.first_found == 0  # the frames looked at first are tracked too
+
+
+@pytest.mark.slow
+def test_the_live_status_says_why_the_head_is_held(data_file, tmp_path):
+    """A face that leaves the frame sideways and comes back: the status line says "holding:
+    cut by the frame" while it is out, not "face found"."""
+    from snhc.tracker.method import face_tracker_class
+
+    if face_tracker_class() is None:
+        pytest.skip("the face method is not installed")
+    import cv2
+
+    from snhc.tools.clip_variants import face_centre, leave, write_variant
+    from snhc.tracker.face_detect import detect_face
+
+    video = data_file("video/people/openface_default.wmv")
+    box = detect_face(cv2.VideoCapture(str(video)).read()[1])
+    centre = face_centre(data_file("video/reference/openface_default.ref.csv"))
+    clip = write_variant(video, tmp_path / "leave.avi", leave(centre, box.width), 90)
+    source = TrackerSource(str(clip), realtime=False, method="face")
+    _run(source)
+    steps = source.statuses
+    assert "holding: cut by the frame" in steps, steps
+    assert steps[-2] == "face found"  # back in the frame
+    assert steps[-1].startswith("leave.avi: end of video after ")
+    assert source.report.held > 0 and source.report.reasons["cut by the frame"] > 0
+
+
+@pytest.mark.slow
+def test_a_video_standing_in_for_a_camera_drops_the_frames_a_slow_tracker_misses(data_file):
+    """At its own rate, as a camera: the tracker slowed to ~8 frames a second (a sleep per
+    frame) tracks about a third of capture4's 20 and says it is behind, with the rates."""
+    import time
+
+    source = TrackerSource(str(data_file("video/headtrackr/capture4.mp4")), realtime=True,
+                           method="face")
+    push, behind = source._push, []
+
+    def slow(obs):
+        time.sleep(0.12)
+        push(obs)
+        behind.append(source.behind)
+
+    source._push = slow
+    source.start()
+    time.sleep(4.0)
+    source.close()
+    assert source.report is not None and source.report.stopped
+    assert source._source.dropped > 20  # a camera would have dropped them too
+    assert source.report.dropped == source._source.dropped
+    said = [b for b in behind if b]
+    assert said and said[-1].startswith("tracker behind: ") and said[-1].endswith(
+        f" of {source.fps:.0f} frames a second")
+    assert int(said[-1].split()[2]) <= 9
+    assert "tracker behind" in source.statuses[-1]
+
+
+def test_the_burst_after_the_first_look_is_not_the_tracker_falling_behind(data_file,
+                                                                          monkeypatch):
+    """Live auto reads 15 frames ahead to look for a face; tracking them is a burst, and the
+    camera's frames of that time are dropped once when it catches up. Neither is the tracker's
+    rate: seen as "tracker behind: 32 of 20 frames a second" on every live start. Then a
+    tracker that keeps one frame in two is behind, at half the camera's rate."""
+    from types import SimpleNamespace
+
+    import snhc.tracker.live as live
+
+    now = [1.0]
+    monkeypatch.setattr(live, "time", SimpleNamespace(perf_counter=lambda: now[0]))
+    source = TrackerSource(str(data_file("video/headtrackr/capture4.mp4")), realtime=True)
+    source._live_from = 15  # as `_run` sets it: frames 0-14 were read ahead by the look
+    source.tracker = SimpleNamespace(status="face found", reference_needed=0)
+    said = []
+
+    def observe(frame: int, at: float, dropped: int) -> None:
+        now[0], source._source.dropped = at, dropped
+        source._push(SimpleNamespace(frame=frame, found=True, values=None, mask=None))
+        said.append(source.behind)
+
+    for k in range(15):  # the held frames, tracked in a tenth of a second
+        observe(k, 1.0 + k / 150, 0)
+    period = 1 / source.fps
+    frame, at = 35, 1.15  # the catch-up: 20 frames dropped once
+    for _ in range(60):  # three seconds keeping up
+        observe(frame, at, 20)
+        frame, at = frame + 1, at + period
+    assert not any(said), set(said)
+    for k in range(60):  # then one frame in two dropped
+        observe(frame, at, 20 + k)
+        frame, at = frame + 2, at + 2 * period
+    assert said[-1] == f"tracker behind: {source.fps / 2:.0f} of {source.fps:.0f} frames a second"
+    assert source.statuses[-1] == "face found  tracker behind"
+    source.error = "only 15 of the 150 frames since the face was found could be measured"
+    source._note()  # the run's end: its failure alone, not "... tracker behind" after it
+    assert source.statuses[-1] == source.error
+
+
+@pytest.mark.slow
+def test_the_body_breathes_under_the_live_head(data_file):
+    """The tracked head over the built-in idle: the head's channels are the tracker's newest,
+    the idle moves the rest (the hips shift, the chest breathes) whatever the head does."""
+    import numpy as np
+
+    from snhc.content.bap import UNIT_SI
+    from snhc.engine.mixer import layered
+    from snhc.engine.sources import open_source
+    from snhc.tools.commands.track import IDLE_BAP
+
+    source = TrackerSource(str(data_file("video/headtrackr/capture4.mp4")), realtime=False)
+    mixer = layered(open_source(IDLE_BAP), source)
+    _run(source)
+    head = source.newest()
+    times = np.arange(0.0, 8.0, 0.5)
+    values = mixer.values(times)
+    np.testing.assert_allclose(values[:, 47:50], np.broadcast_to(head.values[47:50] * UNIT_SI[
+        47:50], (len(times), 3)))
+    assert np.ptp(values[:, 181]) > 0.03  # the pelvis goes 18 mm each way (metres)
+    assert np.ptp(values[:, 88]) > np.radians(1.0)  # vt6_tilt: the chest lifts

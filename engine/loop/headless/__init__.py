@@ -107,10 +107,12 @@ class FileBackend(Backend):
 
 
 def scene_engine(body: Body, entries: list[tuple[AnimationSource, float]],
-                 size: tuple[int, int], camera: str, ctx=None, framebuffer=None) -> Engine:
+                 size: tuple[int, int], camera: str, ctx=None, framebuffer=None,
+                 crowd: int = 0) -> Engine:
     """An engine drawing into `ctx` (a new headless context if None) with the characters of
     `entries` ((source, start seconds), side by side) on `body`, framed by the `camera` preset
-    (the one framing rule, `Engine.frame_camera`)."""
+    (the one framing rule, `Engine.frame_camera`); or, with `crowd` > 0, that many characters
+    spread over the floor playing the entries in turn (`engine.crowd`), framed as a crowd."""
     from snhc.engine.engine import Engine
     from snhc.engine.headless import check_body
     from snhc.engine.render.renderer import Renderer
@@ -121,8 +123,14 @@ def scene_engine(body: Body, entries: list[tuple[AnimationSource, float]],
 
         ctx = headless_context(size)
     engine = Engine(Renderer(ctx, size, framebuffer=framebuffer))
-    engine.add_lineup(body, entries)
-    engine.frame_camera(camera, aspect=size[0] / size[1])
+    if crowd:
+        from snhc.engine.crowd import add_crowd, frame_crowd
+
+        add_crowd(engine, body, entries, crowd)
+        frame_crowd(engine, camera, aspect=size[0] / size[1])
+    else:
+        engine.add_lineup(body, entries)
+        engine.frame_camera(camera, aspect=size[0] / size[1])
     return engine
 
 

@@ -24,6 +24,7 @@ from snhc.engine.sources.base import AnimationSource
 if TYPE_CHECKING:
     from snhc.content.model import Body
     from snhc.engine.loop.window.glfw_window import Window
+    from snhc.engine.soundtrack import Soundtrack
 
 NO_DISPLAY = ("no display to open a window on ($DISPLAY is not set); render to a file instead: "
               "snhc render FILE.bap --out out/clip.mp4")
@@ -41,7 +42,7 @@ class WindowBackend(Backend):
 
     def __init__(self, size: tuple[int, int], title: str, *, camera: str = "front",
                  screenshot: Path | None = None, screenshot_frame: int = 10,
-                 quit_after: float | None = None) -> None:
+                 quit_after: float | None = None, view: str = "body") -> None:
         from snhc.engine.loop.window.glfw_window import Window
 
         if not has_display():
@@ -49,15 +50,18 @@ class WindowBackend(Backend):
         self.window: Window = Window(size, title)
         self.renderer = self.window.renderer
         self.camera = camera
+        self.view = view
         self.overlay: Callable[[], str] | None = None
         self.screenshot, self.screenshot_frame = screenshot, screenshot_frame
         self.quit_after = quit_after
         self.drawn = 0
+        self.engine: Engine | None = None
         self._started: float | None = None
 
     def attach(self, engine: Engine) -> None:
         super().attach(engine)  # the one framing rule, at the window's aspect
         self.window.camera = engine.camera  # the mouse moves the scene's camera
+        self.engine = engine
 
     def on_key(self, handler: Callable[[str], None]) -> None:
         """Send each key the player knows (by name) to `handler`."""
@@ -90,9 +94,14 @@ class WindowBackend(Backend):
         if self.overlay is not None:
             self.window.renderer.draw_text(self.overlay(), (8, 8))
         self.drawn += 1
+        engine = self.engine
+        if engine is not None:
+            engine.mark("drawn")  # a live pose's latency (engine/latency.py), when asked for
         if self.screenshot is not None and self.drawn == self.screenshot_frame:
             save_png(self.window.screenshot(), self.screenshot)
         self.window.swap()
+        if engine is not None:
+            engine.mark("swapped")
 
     def close(self) -> None:
         self.window.close()
@@ -111,8 +120,9 @@ def play_window(
     quit_after: float | None = None,
     report: bool = True,
     also: Sequence[tuple[AnimationSource, float]] = (),
-    audio: str | Path | None = None,
+    soundtrack: Soundtrack | None = None,
     systems: Sequence[System] = (),
+    view: str = "body",
 ) -> Player:
     """Play `source` on `body` in a glfw window until Esc or close; returns the player.
 
@@ -122,26 +132,22 @@ def play_window(
     `screenshot` saves the drawn frame number `screenshot_frame` (status line included) as a
     PNG; `quit_after` stops after that many wall seconds. Both are test hooks. `report` prints
     what the body does with the BAPs (driven, folded, dropped) first. `also` adds more
-    characters beside the first, each a (source, start time in seconds). `audio` is a sound
-    file played in step with the clock (`snhc.engine.soundtrack`; silent without a device).
+    characters beside the first, each a (source, start time in seconds). `soundtrack` (from
+    `snhc.engine.soundtrack.open_soundtrack`) plays in step with the clock, and is closed here.
     `systems` run after the built-in ones each frame (`snhc.engine.vmc.VmcSystem` sends VMC).
+    `view` "head" frames the first character's head and shoulders (`Engine.frame_camera`).
     """
     from snhc.engine.headless import first_frame_number
     from snhc.engine.loop.timers import DisplayTimer
     from snhc.engine.loop.window.glfw_window import refresh_rate
 
-    if not has_display():
-        raise NoDisplayError(NO_DISPLAY)
-    soundtrack = None
-    if audio is not None:
-        from snhc.engine.soundtrack import open_soundtrack
-
-        soundtrack = open_soundtrack(audio)  # a bad file fails before the window opens
     try:
+        if not has_display():
+            raise NoDisplayError(NO_DISPLAY)
         try:
             backend = WindowBackend(size, f"snhc play - {source.name}", camera=camera,
                                     screenshot=screenshot, screenshot_frame=screenshot_frame,
-                                    quit_after=quit_after)
+                                    quit_after=quit_after, view=view)
         except (NoDisplayError, NoContextError) as exc:
             raise type(exc)(f"{exc}; to render to a file instead: snhc render FILE.bap --out "
                             "out/clip.mp4") from exc
@@ -160,7 +166,8 @@ def play_window(
             raise
         backend.on_key(player.on_key)
         backend.overlay = player.status
-        reason = run(engine, backend, DisplayTimer(player, refresh or 60.0))
+        timer = DisplayTimer(player, refresh or 60.0, live=engine.live_source())
+        reason = run(engine, backend, timer)
         player.quit_reason = player.quit_reason or reason
         return player
     finally:
