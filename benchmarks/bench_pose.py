@@ -167,8 +167,10 @@ def main() -> None:
             values = PoseBatch(graph, count, graph.turning(np.any(si != 0, axis=0)))
             new_v = ms(lambda b=values, v=si: (b.set_values(v), b.solve()))
             target = TARGET_MS.get((kind, count))
-            if target:
-                goal = f"target <= {target:g} ms: {'met' if new <= target else 'NOT met'}"
+            if target:  # the whole frame's pose, by either path (issue 19: values included)
+                said = [f"{path} {'met' if t <= target else 'NOT met'}"
+                        for path, t in (("sample", new), ("values", new_v))]
+                goal = f"target <= {target:g} ms: {', '.join(said)}"
             else:
                 met = new <= today and new_v <= today_v
                 goal = f"target not slower than today: {'met' if met else 'NOT met'}"

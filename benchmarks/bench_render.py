@@ -2,12 +2,17 @@
 skinning (the same mesh drawn skinned and unskinned in the same run), shadows, crowds, and the
 cost of base-colour textures (a textured avatar against the same mesh untextured, in turns).
 
-    OMP_NUM_THREADS=1 .venv/bin/python benchmarks/bench_render.py [--seconds 1.5] [--crowd 100]
-        [--file-frames 60] [--rounds 5] [--only-file] [--only-textures]
+    OMP_NUM_THREADS=1 .venv/bin/python benchmarks/bench_render.py [--seconds 1.5]
+        [--crowd 100,1000] [--file-frames 60] [--rounds 5] [--only-file] [--only-textures]
+        [--only-crowd]
 
 Palettes come from EPFL's applause.bap through engine.pose (computed before timing), so the
 vertices move as they do in the player. Each frame is render + read_rgb (which waits for the
-GPU). llvmpipe's thread count is LP_NUM_THREADS (default: all cores). Last, `snhc render`'s
+GPU). llvmpipe's thread count is LP_NUM_THREADS (default: all cores). The crowds are
+`snhc render --crowd N`'s scene, drawn by the new path (levels of detail, culling, coarse
+shadows) and by today's (every character at full detail), as one instanced draw per level and
+as one draw per character, beside llvmpipe's floor measured in the same run (a plain mesh's
+fixed cost, the cost of a skinned triangle) and issue 19's targets. Last, `snhc render`'s
 whole loop to .gif, PNG frames and .mp4 with the synchronous readback it used to have against
 the readback ring it has now (`engine.render.readback`), interleaved in the same run.
 """
@@ -81,16 +86,17 @@ def spread(palettes: np.ndarray, spacing: float) -> np.ndarray:
 
 
 def time_frames(renderer: Renderer, items_per_frame, camera: Camera, seconds: float,
-                skinning: bool = True) -> tuple[float, float, int]:
-    """Mean wall and process-CPU ms per frame (render + read_rgb) over at least `seconds`.
+                skinning: bool = True, least: int = 5) -> tuple[float, float, int]:
+    """Mean wall and process-CPU ms per frame (render + read_rgb) over at least `seconds` and
+    `least` frames.
 
     CPU time covers llvmpipe's threads too: on a shared machine it is steadier than wall time.
     """
-    for items in items_per_frame[:3]:  # warm-up: shader compile, first uploads
+    for items in items_per_frame[:3 if least >= 5 else 1]:  # warm-up: shaders, first uploads
         renderer.render(items, camera, skinning=skinning)
         renderer.read_rgb()
     n, start, cpu = 0, time.perf_counter(), time.process_time()
-    while time.perf_counter() - start < seconds or n < 5:
+    while time.perf_counter() - start < seconds or n < least:
         renderer.render(items_per_frame[n % len(items_per_frame)], camera, skinning=skinning)
         renderer.read_rgb()
         n += 1
@@ -127,25 +133,117 @@ def bench_body(ctx, name: str, body: Body, seconds: float) -> None:
     print(f"{name}: skinned / unskinned (no shadow): wall {w1 / w0:.2f}, CPU {c1 / c0:.2f}")
 
 
-def bench_crowd(ctx, name: str, body: Body, count: int, seconds: float) -> None:
-    print(f"\n## crowd: {count} x {name}, one instanced draw")
-    palettes, offsets = spread(animated_palettes(body, 20, count), spacing=0.9 / body.fit_scale())
-    lo, hi = body.bounds()
-    bounds = [lo + offsets.min(axis=0), hi + offsets.max(axis=0)]
-    cam = Camera.preset("three-quarter", bounds, SIZE[0] / SIZE[1])
-    for shadows in (False, True):
-        renderer = Renderer(ctx, SIZE, shadows=shadows)
-        mesh = renderer.add_body(body)
-        frames = [[(mesh, p)] for p in palettes]
-        row(f"crowd {count}: shadow {'on' if shadows else 'off'}",
-            time_frames(renderer, frames, cam, seconds), f"  draw calls {renderer.draw_calls}")
-        renderer.release()
-    # The same crowd as `count` separate draw calls (what instancing saves)
-    renderer = Renderer(ctx, SIZE, shadows=False)
-    meshes = [renderer.add_body(body)] * count
-    frames = [[(m, p[i:i + 1]) for i, m in enumerate(meshes)] for p in palettes]
-    row(f"crowd {count}: one draw per character, shadow off",
-        time_frames(renderer, frames, cam, seconds), f"  draw calls {renderer.draw_calls}")
+def crowd_scene(ctx, body: Body, count: int, frames: int):
+    """`snhc render --crowd` 's scene (engine.crowd: demo.bap, looping from different phases,
+    spread over the floor and framed as a crowd) and its palettes at `frames` frames, posed by
+    the engine's own systems; the pose systems' mean ms a frame."""
+    from snhc.engine.loop.headless import scene_engine
+    from snhc.engine.scene import Skeleton
+    from snhc.engine.sources.bapfile import BapFileSource
+
+    demo = REPO / "content" / "default" / "demo.bap"
+    engine = scene_engine(body, [(BapFileSource(demo), 0.0)], SIZE, "three-quarter", ctx=ctx,
+                          crowd=count)
+    systems = engine.world.systems
+    engine.world.systems = systems[:2]  # animation and skeleton: the pose side alone
+    palettes, took = [], 0.0
+    for k in range(frames):
+        start = time.process_time()
+        engine.update(k / engine.fps)
+        took += time.process_time() - start
+        palettes.append(np.stack([s.palette for _, s in engine.world.query(Skeleton)]))
+    pose_ms = took / frames * 1e3  # CPU time: the pose is numpy on this thread
+    engine.world.systems = systems
+    return engine, palettes, pose_ms
+
+
+def bench_floor(ctx, body: Body, seconds: float) -> tuple[float, float]:
+    """llvmpipe's floor in this run: the fixed cost of a 640x480 frame (floor, clears, read
+    back) with a plain mesh (one unskinned quad), and the cost of a skinned triangle (the slope
+    from that to 10 default avatars at full detail, shadow off). Returns (fixed, per triangle)
+    CPU ms."""
+    from snhc.content.model import Joint, Material, Segment
+
+    quad = Body("quad", [Joint("HumanoidRoot", -1, np.zeros(3))], [Segment(
+        "quad", 0, 0, np.array([[-0.1, 0, 0], [0.1, 0, 0], [0.1, 0.2, 0], [-0.1, 0.2, 0]],
+                                np.float32),
+        np.tile(np.array([0, 0, 1], np.float32), (4, 1)), np.array([[0, 1, 2], [0, 2, 3]],
+                                                                   np.uint32),
+        np.tile(np.array([0, 0, 1], np.float32), (2, 1)))], [Material()])
+    print("\n## llvmpipe's floor (this run): a plain mesh, then skinned triangles")
+    renderer = Renderer(ctx, SIZE, shadows=False, culling=False)
+    plain = renderer.add_body(quad)
+    cam = Camera.preset("three-quarter", body.bounds(), SIZE[0] / SIZE[1])
+    fixed = time_frames(renderer, [[(plain, np.eye(4, dtype=np.float32)[None])]], cam, seconds,
+                        skinning=False)
+    row("plain mesh (2 triangles, unskinned): fixed cost", fixed)
+    renderer.release()
+    engine, palettes, _ = crowd_scene(ctx, body, 10, 10)
+    renderer = engine.renderer
+    renderer.lod = renderer.culling = renderer.shadows = False
+    mesh = renderer.add_body(body)
+    camera = engine.camera
+    assert camera is not None
+    skinned = time_frames(renderer, [[(mesh, p)] for p in palettes], camera, seconds)
+    triangles = 10 * mesh.num_triangles
+    per = (skinned[1] - fixed[1]) / triangles
+    row(f"10 default avatars, full detail ({triangles} triangles)", skinned,
+        f"  -> {per * 1e3:.3f} us CPU a skinned triangle")
+    renderer.release()
+    return fixed[1], per
+
+
+CROWD_TARGETS = {100: 25.0, 1000: 10.0}  # fps, issue 19
+
+
+def bench_crowd(ctx, body: Body, count: int, seconds: float, floor: tuple[float, float]) -> None:
+    """The crowd of `snhc render --crowd`, drawn by the new path (levels of detail, culling,
+    coarse shadows) and by today's (the full mesh for every character, no culling), each as one
+    instanced draw per level and as one draw per character, in the same run. The new path's
+    figures are the best of three turns of `seconds` / 3 (a shared machine's load comes and
+    goes); today's take seconds a frame and are timed once, over a few frames."""
+    print(f"\n## crowd: {count} x default avatar over the floor (snhc render --crowd {count}), "
+          "shadow on")
+    engine, palettes, pose_ms = crowd_scene(ctx, body, count, 12)
+    renderer, camera = engine.renderer, engine.camera
+    assert renderer is not None and camera is not None
+    mesh = renderer.add_body(body)  # lod on (the crowd turned it on): with its levels
+    print(f"levels: {[mesh.num_triangles] + [d.num_triangles for d in mesh.lods]} triangles")
+    heavy = count * mesh.num_triangles > 2_000_000  # today's path: seconds a frame
+    results, drawn = {}, {}
+    for path in ("new", "today"):
+        renderer.lod = renderer.culling = path == "new"
+        for kind in ("instanced", "one draw per character"):
+            frames = ([[(mesh, p)] for p in palettes] if kind == "instanced" else
+                      [[(mesh, p[i:i + 1]) for i in range(len(p))] for p in palettes])
+            if path == "new":  # the best of three turns (benchmarks/timing.py's rule)
+                timing = min((time_frames(renderer, frames, camera, seconds / 3)
+                              for _ in range(3)), key=lambda t: t[0])
+            else:  # seconds a frame: a few frames, once
+                timing = time_frames(renderer, frames, camera, 0, least=2 if heavy else 5)
+            results[(path, kind)] = timing
+            stats = drawn[(path, kind)] = renderer.stats
+            row(f"crowd {count}, {path} path, {kind}", timing,
+                f"  draws {renderer.draw_calls}, characters by level {stats.characters}, "
+                f"{stats.triangles} + {stats.shadow_triangles} shadow triangles")
+    print(f"crowd {count}: pose (animation + skeleton systems, batched) {pose_ms:.2f} ms CPU a "
+          "frame")
+    new_wall, new_cpu, _ = results[("new", "instanced")]
+    old_wall, old_cpu, _ = results[("today", "instanced")]
+    one_wall, one_cpu, _ = results[("new", "one draw per character")]
+    fps = 1000 / (new_wall + pose_ms)
+    target = CROWD_TARGETS.get(count)
+    verdict = "" if target is None else (f"; target >= {target:g} fps: "
+                                         f"{'met' if fps >= target else 'NOT met'}")
+    print(f"crowd {count}: new path {fps:.1f} fps (pose + draw, wall){verdict}; today's "
+          f"{1000 / (old_wall + pose_ms):.2f} fps; new / today: wall {new_wall / old_wall:.3f},"
+          f" CPU {new_cpu / old_cpu:.3f}; instanced / one draw per character (new path): wall "
+          f"{new_wall / one_wall:.2f}, CPU {new_cpu / one_cpu:.2f}")
+    fixed, per = floor
+    stats = drawn[("new", "instanced")]
+    work = (stats.triangles + stats.shadow_triangles) * per
+    print(f"crowd {count}: llvmpipe's floor for the new path's triangles: {fixed:.1f} ms fixed + "
+          f"{work:.1f} ms = {fixed + work:.1f} ms CPU (measured: {new_cpu:.1f})")
     renderer.release()
 
 
@@ -243,7 +341,8 @@ def bench_textures(ctx, seconds: float, rounds: int) -> None:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--seconds", type=float, default=1.5, help="timing per figure")
-    parser.add_argument("--crowd", type=int, default=100, help="characters in the crowd")
+    parser.add_argument("--crowd", default="100,1000",
+                        help="crowd sizes, comma-separated (default 100,1000; 0: none)")
     parser.add_argument("--file-frames", type=int, default=60,
                         help="frames rendered to each file kind (0: skip that figure)")
     parser.add_argument("--rounds", type=int, default=5,
@@ -253,6 +352,8 @@ def main() -> None:
                         help="only the render-to-file figure")
     parser.add_argument("--only-textures", action="store_true",
                         help="only the textured / untextured comparison")
+    parser.add_argument("--only-crowd", action="store_true",
+                        help="only llvmpipe's floor and the crowds")
     args = parser.parse_args()
     ctx = headless_context()
     print(f"# {ctx.info['GL_RENDERER']} | GL {ctx.version_code} | {SIZE[0]}x{SIZE[1]} | "
@@ -263,12 +364,18 @@ def main() -> None:
         bench_textures(ctx, args.seconds * 2, args.rounds)
         return
     bodies = load_bodies()
+    crowds = [int(n) for n in args.crowd.split(",") if int(n) > 0]
     if not args.only_file:
-        for name, body in bodies.items():
-            bench_body(ctx, name, body, args.seconds)
-        if bodies:
-            name = "default avatar" if "default avatar" in bodies else next(iter(bodies))
-            bench_crowd(ctx, name, bodies[name], args.crowd, args.seconds)
+        if not args.only_crowd:
+            for name, body in bodies.items():
+                bench_body(ctx, name, body, args.seconds)
+        if crowds and "default avatar" in bodies:
+            avatar = bodies["default avatar"]
+            floor = bench_floor(ctx, avatar, args.seconds)
+            for count in crowds:
+                bench_crowd(ctx, avatar, count, args.seconds, floor)
+        if args.only_crowd:
+            return
         bench_textures(ctx, args.seconds * 2, args.rounds)
     if args.file_frames and "default avatar" in bodies:
         bench_render_to_file(ctx, bodies["default avatar"], args.file_frames, args.rounds)

@@ -30,3 +30,14 @@ def positive_number(value: object, name: str, *, most: float = math.inf) -> floa
         limit = "" if math.isinf(most) else f" up to {most:g}"
         raise ConfigError(f"{name} {number:g} is not a positive number{limit}")
     return number
+
+
+def finite_number(value: object, name: str, *, least: float = -math.inf) -> float:
+    """A finite number, at least `least`: a TypeError for a non-number, a ConfigError else."""
+    if isinstance(value, bool) or not isinstance(value, numbers.Real):
+        raise TypeError(f"{name} must be a number, not {type(value).__name__}")
+    number = float(value)
+    if not (math.isfinite(number) and number >= least):
+        limit = "" if math.isinf(least) else f" at least {least:g}"
+        raise ConfigError(f"{name} {number:g} is not a finite number{limit}")
+    return number

@@ -13,6 +13,9 @@ Bodies read from glTF/VRM avatars (content/gltf) also carry what those files hav
 bodies do not: texture coordinates on a segment, a base-colour image on a material, colours
 in linear light (`Material.linear`), an alpha mode, and morph targets (kept, not yet used).
 These all default to "absent", so VRML bodies and their packs are unchanged.
+
+`Body.lods` are its levels of detail (content/lod.py): coarser triangle lists over the same
+vertices, for characters small on screen; empty until made (at pack time, or when first asked).
 """
 
 from __future__ import annotations
@@ -71,6 +74,14 @@ class Segment:
     morph_targets: dict[str, np.ndarray] = field(default_factory=dict)  # name -> (V, 3) deltas
 
 
+@dataclass
+class Lod:
+    """A level of detail: fewer triangles over the body's own vertices (content/lod.py)."""
+
+    error: float  # model units: how far the level's surface may stray from the full mesh
+    triangles: list[np.ndarray]  # per segment, (T', 3) uint32 into that segment's vertices
+
+
 @dataclass(repr=False)
 class Body:
     name: str
@@ -79,6 +90,7 @@ class Body:
     materials: list[Material]
     metres_per_unit: float = 1.0
     provenance: dict[str, str] = field(default_factory=dict)
+    lods: list[Lod] = field(default_factory=list)  # coarser levels, finest first
 
     def __repr__(self) -> str:
         """One line (the mesh is thousands): name, joints, triangles, height in metres."""

@@ -1,8 +1,11 @@
 """The content pack: what the player loads (layout: docs/content-pack.md).
 
-A pack is a folder holding `manifest.json` and the BDP file it names. The manifest says what
-the pack is (format, version, name, units, counts, provenance) so a tool can describe a pack
-without parsing its geometry, and so a loader can tell a stale or mismatched BDP file.
+A pack is a folder holding `manifest.json`, the BDP file it names and, from packs made since
+levels of detail exist, the body's levels (`body.lod`, content/lod.py), made at pack time so
+the player never simplifies a pack's mesh. The manifest says what the pack is (format, version,
+name, units, counts, provenance) so a tool can describe a pack without parsing its geometry,
+and so a loader can tell a stale or mismatched BDP file. A pack without levels (made before
+them) loads as it always did; a version-1 loader ignores the levels file and the key naming it.
 """
 
 from __future__ import annotations
@@ -14,6 +17,7 @@ from pathlib import Path
 
 from snhc.content.bdp import dumps, read_bdp
 from snhc.content.errors import OutputError, SnhcError
+from snhc.content.lod import dumps_lods, fits, make_lods, read_lods
 from snhc.content.model import Body
 from snhc.content.outputs import check_folder, staged_files
 
@@ -21,6 +25,7 @@ FORMAT = "snhc-pack"
 VERSION = 1
 MANIFEST = "manifest.json"
 BODY_FILE = "body.bdp"
+LOD_FILE = "body.lod"  # the levels of detail (optional: packs made before them have none)
 MAX_MANIFEST_BYTES = 1 << 20  # a manifest is a page of JSON; anything bigger is not one
 
 # packaged data, found the way an installed package finds its files
@@ -65,7 +70,8 @@ def save_pack(body: Body, path: str | Path, *, force: bool = False) -> Path:
     An existing pack is replaced; a non-empty folder that is not a pack is refused (its
     files may be anything, such as another program's manifest.json) unless `force`. The pack's
     two files are staged (`snhc.content.outputs`): a failure or Ctrl-C leaves the earlier pack as
-    it was.
+    it was. The body's levels of detail are written too (`body.lod`: its own `body.lods`, or
+    made here).
     """
     folder = Path(path)
     check_output(folder, force=force)
@@ -77,15 +83,19 @@ def save_pack(body: Body, path: str | Path, *, force: bool = False) -> Path:
         "version": VERSION,
         "name": body.name,
         "body": BODY_FILE,
+        "lod": LOD_FILE,
         "metres_per_unit": body.metres_per_unit,
         **summary(body),
         "provenance": dict(body.provenance),
     }
     text = json.dumps(manifest, indent=2, ensure_ascii=False) + "\n"
+    lods = body.lods if body.lods and fits(body, body.lods) else make_lods(body)
     new = not folder.exists()
-    try:  # both staged, the BDP file put in place first: a failure leaves the old pack whole
-        with staged_files(folder / BODY_FILE, folder / MANIFEST) as (bdp, manifest_file):
+    try:  # all staged, the manifest put in place last: a failure leaves the old pack whole
+        with staged_files(folder / BODY_FILE, folder / LOD_FILE, folder / MANIFEST) as (
+                bdp, lod, manifest_file):
             bdp.write_text(dumps(body), encoding="utf-8", newline="\n")
+            lod.write_text(dumps_lods(body, lods), encoding="utf-8", newline="\n")
             manifest_file.write_text(text, encoding="utf-8")
     except BaseException:
         if new and folder.is_dir() and not any(folder.iterdir()):
@@ -154,4 +164,11 @@ def load_pack(path: str | Path) -> Body:
     if stale:
         detail = ", ".join(f"{k} {a} (manifest: {b})" for k, (a, b) in stale.items())
         raise SnhcError(f"{folder}: the manifest does not match its BDP file ({detail})")
+    if manifest.get("lod") is not None:  # packs made before levels of detail have none
+        if not isinstance(manifest["lod"], str):
+            raise SnhcError(f"{folder / MANIFEST}: 'lod' must name the levels file")
+        lod_file = _inside(folder, manifest["lod"], "levels file")
+        if not lod_file.is_file():
+            raise SnhcError(f"{lod_file}: the levels file named by the pack manifest is missing")
+        body.lods = read_lods(lod_file, body)
     return body

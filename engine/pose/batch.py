@@ -25,6 +25,7 @@ character that asks (VMC, tests).
 from __future__ import annotations
 
 from collections.abc import Sequence
+from dataclasses import dataclass
 from math import factorial
 from typing import TYPE_CHECKING
 
@@ -34,6 +35,7 @@ from snhc.content.bap import BAPS, NUM_BAPS
 from snhc.engine.cache import IdentityCache
 from snhc.engine.pose.binding import _active_slots, pose_from_values
 from snhc.engine.pose.graph import IDENTITY_SLOT, JointGraph
+from snhc.engine.pose.quat import multiply as quat_multiply
 
 if TYPE_CHECKING:
     from snhc.engine.pose.binding import ClipBinding, Pose
@@ -48,7 +50,27 @@ for _b in BAPS:
         _AXIS[_b.number - 1] = 1 + int(np.argmax(np.abs(_b.axis)))
         _SIGN[_b.number - 1] = float(np.sum(_b.axis))
 
-ClipGroup = tuple["ClipBinding", np.ndarray, bool]  # binding, clip times (n,), loop
+ClipGroup = tuple["ClipBinding", np.ndarray, bool]
+
+
+@dataclass(frozen=True)
+class _Products:
+    """`set_values`' tables for one set of active BAPs, and its buffers for n rows.
+
+    A joint's rotation is f_0 · f_1 · ... with f_k = cos h_k + sin h_k · (±axis_k): a linear
+    map (`table`, (M, 4, 2^S)) of the 2^S products of one cos or sin per slot (`terms`, two
+    (M, 2^S, n) buffers; term b takes slot k's sin where bit S-1-k of b is set). `used`: the
+    BAP columns read; `where` (M, S): each slot's row among them (len(used): the identity,
+    angle 0)."""
+
+    used: np.ndarray
+    where: np.ndarray
+    table: np.ndarray
+    half: np.ndarray
+    cos_sin: np.ndarray
+    pair: np.ndarray
+    terms: tuple[np.ndarray, np.ndarray]
+    rotated: np.ndarray  # binding, clip times (n,), loop
 
 
 class PoseBatch:
@@ -60,6 +82,7 @@ class PoseBatch:
     """
 
     FEW = 8  # set_values for at most this many rows goes through pose_from_values
+    PRODUCTS_KEPT = 8  # set_values' tables and buffers kept: per group of rows, per BAP set
     PAIR_TABLE = 1 << 21  # numbers (16 MB) of a clip's pair table kept per batch: 2,600 frames
     # of 89 joints, 6,600 of applause's 35
 
@@ -85,6 +108,12 @@ class PoseBatch:
         self._alpha = np.empty(n)
         self._pairs: IdentityCache[ClipBinding, tuple[np.ndarray, np.ndarray] | None] = (
             IdentityCache())
+        self._products_for: dict[tuple[bytes, int], _Products] = {}  # one per mixed group
+        self._spare = np.empty((4, m, n))
+        read = graph.slots[self.plan.joints]
+        self._columns = np.unique(read[read != IDENTITY_SLOT])  # the BAPs the plan's joints read
+        self._parents: list[np.ndarray | None] = [None if isinstance(level.parents, slice) else
+                         np.empty((12, len(level.parents), n)) for level in self.plan.levels]
 
     # -- inputs ---------------------------------------------------------------------------
     def set_pose(self, rows: slice, pose: Pose) -> None:
@@ -101,27 +130,59 @@ class PoseBatch:
         if n <= self.FEW:  # a live character or two: fewer numpy calls the reference way
             self.set_pose(rows, pose_from_values(graph, si))
             return
-        slots = _active_slots(graph.slots[joints], np.any(si != 0.0, axis=0))  # (M, S)
-        used, where = np.unique(slots, return_inverse=True)
-        where = where.reshape(slots.shape)
-        half = np.zeros((len(used), n))  # the identity slot, if used, sorts last: angle 0
-        real = used != IDENTITY_SLOT
-        half[real] = 0.5 * si[:, used[real]].T
-        factors = np.zeros((4, *slots.shape, n))  # (4, M, S, n): cos, then ±sin on the axis
-        factors[0] = np.cos(half)[where]
-        m, k = np.indices(slots.shape)
-        factors[_AXIS[slots], m, k] = _SIGN[slots][..., None] * np.sin(half)[where]
-        q, spare = self.rotations[:, :, rows], np.empty((4, len(joints), n))
-        q[...] = factors[:, :, 0]
-        for s in range(1, slots.shape[1]):
-            _qmul(q, factors[:, :, s], spare, self._scratch[0, :, rows])
-            q[...] = spare
+        active = np.zeros(NUM_BAPS, dtype=bool)  # a BAP zero in every row is the identity
+        active[self._columns] = si[:, self._columns].any(axis=0)  # of those the plan reads
+        products = self._products(active, n)
+        half, cos_sin, terms, spare_terms = products.half, products.cos_sin, *products.terms
+        np.multiply(si[:, products.used].T, 0.5, out=half[:-1])  # the last row stays 0
+        np.cos(half, out=cos_sin[0])
+        np.sin(half, out=cos_sin[1])
+        where, width = products.where, products.where.shape[1]
+        np.take(cos_sin, where[:, 0], axis=1, out=products.pair, mode="clip")  # (2, M, n)
+        terms[:, :2] = products.pair.transpose(1, 0, 2)
+        for k in range(1, width):  # every product of one factor per slot: (M, 2^S, n)
+            np.take(cos_sin, where[:, k], axis=1, out=products.pair, mode="clip")
+            count = 1 << k
+            np.multiply(terms[:, :count, None], products.pair.transpose(1, 0, 2)[:, None],
+                        out=spare_terms[:, : 2 * count].reshape(len(joints), count, 2, n))
+            terms, spare_terms = spare_terms, terms
+        np.matmul(products.table, terms, out=products.rotated)  # (M, 4, n): Hamilton products
+        q, spare = self.rotations[:, :, rows], self._spare[:, :, : n]
+        q[...] = products.rotated.transpose(1, 0, 2)
         pre_post = graph.rest_factors
         if pre_post is not None:  # D_parent⁻¹ · R · D_j, as pose_from_values
             pre, post = (f[joints].T[:, :, None] for f in pre_post)
             _qmul(pre, q, spare, self._scratch[0, :, rows])
             _qmul(spare, post, q, self._scratch[0, :, rows])
         self.translation[:, rows] = (si[:, graph.translation_index] @ graph.translation_axes).T
+
+    def _products(self, active: np.ndarray, n: int) -> _Products:
+        """The tables and buffers `set_values` uses for n rows of the BAPs `active` (296,)
+        bool, kept for each (BAP set, n) met, up to PRODUCTS_KEPT (several mixed groups of
+        rows share a batch; the buffers are scratch, read out before `set_values` returns)."""
+        key = (active.tobytes(), n)
+        if key in self._products_for:
+            return self._products_for[key]
+        slots = _active_slots(self.graph.slots[self.plan.joints], active)  # (M, S)
+        used = np.unique(slots[slots != IDENTITY_SLOT])
+        m, width = slots.shape
+        basis = np.zeros((m, width, 2, 4))  # slot k's cos part (1) and sin part (±axis)
+        basis[:, :, 0, 0] = 1.0
+        rows, cols = np.indices(slots.shape)
+        basis[rows, cols, 1, _AXIS[slots]] = _SIGN[slots]
+        table = basis[:, 0]  # (M, 2, 4)
+        for k in range(1, width):
+            table = quat_multiply(table[:, :, None], basis[:, k][:, None]).reshape(m, -1, 4)
+        products = _Products(
+            used=used, where=np.searchsorted(used, slots),  # IDENTITY_SLOT sorts past them all
+            table=np.ascontiguousarray(table.transpose(0, 2, 1)), half=np.zeros((len(used) + 1, n)),
+            cos_sin=np.empty((2, len(used) + 1, n)), pair=np.empty((2, m, n)),
+            terms=(np.empty((m, 1 << width, n)), np.empty((m, 1 << width, n))),
+            rotated=np.empty((m, 4, n)))
+        if len(self._products_for) >= self.PRODUCTS_KEPT:  # the BAPs a mixer sets moved on
+            self._products_for.clear()
+        self._products_for[key] = products
+        return products
 
     def sample(self, clips: Sequence[ClipGroup], start: int = 0) -> None:
         """Rows start, start+1, ...: each clip's characters in turn, at their clip times (the
@@ -135,8 +196,8 @@ class PoseBatch:
                 table, move, at = *cached, i0
             else:
                 table, move, at = _pair_table(binding, self.plan.joints, i0, i1)
-            np.take(table, at, axis=2, out=self._pair[:, :, rows])
-            np.take(move, at, axis=1, out=self._move[:, rows])
+            np.take(table, at, axis=2, out=self._pair[:, :, rows], mode="clip")
+            np.take(move, at, axis=1, out=self._move[:, rows], mode="clip")
             self._alpha[rows] = a
             row = rows.stop
         if row == start:
@@ -182,9 +243,12 @@ class PoseBatch:
             place = np.asarray(self.placement, dtype=np.float64)[:, :3, :]  # (N, 3, 4)
             _compose(place.transpose(1, 2, 0)[:, :, None, :], _rows(local, 0, roots),
                      _rows(world, 0, roots))
-        for level in plan.levels:
-            parents = world[:, level.parents]  # a view for a chain, a copy where it branches
+        for level, copy in zip(plan.levels, self._parents, strict=True):
             k = level.stop - level.start
+            if isinstance(level.parents, slice) or copy is None:  # a chain: a view
+                parents = world[:, level.parents]
+            else:  # where it branches, gathered into a kept buffer
+                parents = np.take(world, level.parents, axis=1, out=copy, mode="clip")
             _compose(parents.reshape(3, 4, k, n), _rows(local, level.start, level.stop),
                      _rows(world, level.start, level.stop))
         # characters first, in float32, for the computed joints only (16 rows at a time: each
@@ -192,7 +256,8 @@ class PoseBatch:
         for start in range(0, plan.size, 16):
             rows = slice(start, start + 16)
             self._by_character[:, rows, :12] = world[:, rows].transpose(2, 1, 0)
-        np.take(self._by_character, plan.rows, axis=1, out=self.palettes.reshape(n, -1, 16))
+        np.take(self._by_character, plan.rows, axis=1, out=self.palettes.reshape(n, -1, 16),
+                mode="clip")  # the rows are valid: "clip" skips the checks and a buffer
         return self.palettes
 
     def body_world(self, i: int) -> np.ndarray:

@@ -74,6 +74,24 @@ def pose_from_values(graph: JointGraph, si_values: np.ndarray) -> Pose:
     return Pose(rotations, translation)
 
 
+def frames_at(t: np.ndarray, fps: float, frames: int,
+              loop: bool) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """For each time (N,) of a clip of `frames` frames at `fps`: the frame pair (i0, i1) it
+    lies between and the blend weight alpha in [0, 1] (the module docstring's rules: held at
+    the ends, or wrapped with the final period blending back to frame 0)."""
+    last = frames - 1
+    position = np.asarray(t, dtype=np.float64) * fps
+    if loop:
+        position = np.mod(position, frames)
+        i0 = np.floor(position).astype(np.intp)
+        i1 = np.where(i0 >= last, 0, i0 + 1)  # the final period blends back to frame 0
+    else:
+        position = np.clip(position, 0.0, last)
+        i0 = np.minimum(np.floor(position).astype(np.intp), max(last - 1, 0))
+        i1 = np.minimum(i0 + 1, last)
+    return i0, i1, position - i0
+
+
 class ClipBinding:
     """A clip bound to one body's graph: per-frame local rotations, sampled at any time.
 
@@ -141,17 +159,7 @@ class ClipBinding:
 
     def frames_at(self, t: np.ndarray, loop: bool) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Frame pair (i0, i1) and blend weight alpha in [0, 1] for each time (N,)."""
-        last = self.num_frames - 1
-        position = t * self.fps
-        if loop:
-            position = np.mod(position, self.num_frames)
-            i0 = np.floor(position).astype(np.intp)
-            i1 = np.where(i0 >= last, 0, i0 + 1)  # the final period blends back to frame 0
-        else:
-            position = np.clip(position, 0.0, last)
-            i0 = np.minimum(np.floor(position).astype(np.intp), max(last - 1, 0))
-            i1 = np.minimum(i0 + 1, last)
-        return i0, i1, position - i0
+        return frames_at(t, self.fps, self.num_frames, loop)
 
     def sample(self, t: float | np.ndarray, loop: bool = False) -> Pose:
         """Pose at time t seconds; an array of N times gives N characters (one per time)."""

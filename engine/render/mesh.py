@@ -3,17 +3,18 @@
 Every vertex carries its skinning influences: a rigid segment becomes vertices with weight 1
 on the segment's joint, so one shader path draws rigid and seamless-skin bodies alike; and its
 texture coordinates (zero where the segment has none). Indices are grouped by base-colour
-texture so that each texture is one draw (`MeshData.ranges`). The layout is documented in
-docs/rendering.md.
+texture so that each texture is one draw (`MeshData.ranges`); each level of detail is one more
+index array over the same vertices, grouped the same way (`MeshData.lods`). The layout is
+documented in docs/rendering.md.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
-from snhc.content.model import Body, Material, Segment, Texture
+from snhc.content.model import Body, Lod, Material, Segment, Texture
 
 VERTEX_DTYPE = np.dtype([
     ("position", np.float32, 3),
@@ -32,6 +33,17 @@ ALPHA_MODES = {"OPAQUE": 0.0, "MASK": 1.0, "BLEND": 2.0}
 
 
 @dataclass
+class LodDraws:
+    """One level's index array over the mesh's vertices and its draws (as `MeshData`'s)."""
+
+    indices: np.ndarray  # (T * 3,) uint32
+    ranges: list[tuple[int, int, int]]  # (first index, end index, texture slot or -1)
+    opaque_indices: int
+    error: float = 0.0  # model units (the level's `Lod.error`; 0 for the full mesh)
+    closed: bool = False  # every opaque segment a closed, consistently wound surface
+
+
+@dataclass
 class MeshData:
     vertices: np.ndarray  # (V,) VERTEX_DTYPE
     indices: np.ndarray  # (T * 3,) uint32
@@ -42,14 +54,20 @@ class MeshData:
     textures: list[Texture] = field(default_factory=list)  # the distinct base-colour images
     # (first index, end index, texture slot or -1): one draw each, opaque ones first
     ranges: list[tuple[int, int, int]] = field(default_factory=list)
+    closed: bool = False  # the full mesh's LodDraws.closed
+    lods: list[LodDraws] = field(default_factory=list)  # coarser levels, finest first
+    joint_boxes: np.ndarray = field(default_factory=lambda: np.zeros((0, 2, 3)))  # joint_boxes
+    joint_used: np.ndarray = field(default_factory=lambda: np.zeros(0, bool))  # (J,)
 
 
 def _see_through(material: Material) -> bool:
     return material.transparency > 0 or material.alpha_mode == "BLEND"
 
 
-def mesh_data(body: Body) -> MeshData:
-    """Concatenate the segments of `body` into one vertex and one index array.
+def mesh_data(body: Body, lods: list[Lod] | None = None) -> MeshData:
+    """Concatenate the segments of `body` into one vertex and one index array, and, given
+    `lods` (levels of detail drawn: the renderer's `lod` mode), an index array over the same
+    vertices for each, and whether each level can have its back faces culled.
 
     Opaque segments come first so that see-through ones can be drawn after them, blended;
     within each, segments are grouped by texture (one draw per group).
@@ -69,38 +87,103 @@ def mesh_data(body: Body) -> MeshData:
                    for s in body.segments]
     slots = [slot_of.get(id(body.materials[s.material].texture), -1) if body.materials else -1
              for s in body.segments]
-    order = sorted(range(len(body.segments)), key=lambda i: (see_through[i], slots[i]))
-    parts, indices, base, opaque, count = [], [], 0, 0, 0
-    ranges: list[tuple[int, int, int]] = []
-    last: tuple[bool, int] | None = None  # (see-through, slot) of the last range
+    order = [i for i in sorted(range(len(body.segments)),
+                               key=lambda i: (see_through[i], slots[i]))
+             if len(body.segments[i].positions) and len(body.segments[i].triangles)]
+    parts, bases, base = [], {}, 0
     for i in order:
-        seg = body.segments[i]
-        if len(seg.positions) == 0 or len(seg.triangles) == 0:
-            continue
-        if not see_through[i]:
-            opaque += seg.triangles.size
-        parts.append(_segment_vertices(seg))
-        indices.append(np.asarray(seg.triangles, dtype=np.uint32).reshape(-1) + base)
-        base += len(seg.positions)
-        if last == (see_through[i], slots[i]):
-            ranges[-1] = (ranges[-1][0], count + seg.triangles.size, slots[i])
-        else:
-            ranges.append((count, count + seg.triangles.size, slots[i]))
-            last = (see_through[i], slots[i])
-        count += seg.triangles.size
+        parts.append(_segment_vertices(body.segments[i]))
+        bases[i] = base
+        base += len(body.segments[i].positions)
     vertices = np.concatenate(parts) if parts else np.zeros(0, VERTEX_DTYPE)
     if len(vertices) and int(vertices["joints"].max()) >= len(body.joints):
         raise ValueError(f"body {body.name!r}: a vertex is bound to a joint that does not exist")
+
+    def draws(triangles: list[np.ndarray]) -> LodDraws:
+        """One index array over `vertices` for a triangle list per segment, and its ranges."""
+        level = _draws([(triangles[i], bases[i], see_through[i], slots[i]) for i in order])
+        level.closed = lods is not None and all(
+            see_through[i] or closed_surface(body.segments[i].positions, triangles[i])
+            for i in order)
+        return level
+
+    full = draws([s.triangles for s in body.segments])
+    boxes, used = joint_boxes(vertices, len(body.joints))
     return MeshData(
         vertices=vertices,
-        indices=np.concatenate(indices) if indices else np.zeros(0, np.uint32),
+        indices=full.indices,
         materials=material_table(body.materials),
         num_joints=len(body.joints),
         bounds=body.bounds(),
-        opaque_indices=opaque,
+        opaque_indices=full.opaque_indices,
         textures=textures,
-        ranges=ranges,
+        ranges=full.ranges,
+        closed=full.closed,
+        lods=[replace(draws(lod.triangles), error=lod.error) for lod in lods or ()],
+        joint_boxes=boxes,
+        joint_used=used,
     )
+
+
+def _draws(parts: list[tuple[np.ndarray, int, bool, int]]) -> LodDraws:
+    """The index array of (triangles, vertex base, see-through, texture slot) parts in draw
+    order, with one range per run of parts that share see-through and slot."""
+    indices: list[np.ndarray] = []
+    ranges: list[tuple[int, int, int]] = []
+    opaque = count = 0
+    last: tuple[bool, int] | None = None  # (see-through, slot) of the last range
+    for triangles, base, see_through, slot in parts:
+        size = triangles.size
+        if size == 0:
+            continue
+        if not see_through:
+            opaque += size
+        indices.append(np.asarray(triangles, dtype=np.uint32).reshape(-1) + base)
+        if last == (see_through, slot):
+            ranges[-1] = (ranges[-1][0], count + size, slot)
+        else:
+            ranges.append((count, count + size, slot))
+            last = (see_through, slot)
+        count += size
+    return LodDraws(np.concatenate(indices) if indices else np.zeros(0, np.uint32), ranges,
+                    opaque)
+
+
+def closed_surface(positions: np.ndarray, triangles: np.ndarray) -> bool:
+    """True if the triangles (vertices welded where positions are equal) make closed surfaces
+    wound one way: every edge is met once in each direction. Such a surface seen from outside
+    shows only its front faces, so back faces can be culled without changing the picture."""
+    if len(triangles) == 0:
+        return True
+    _, weld = np.unique(np.asarray(positions), axis=0, return_inverse=True)
+    t = weld.reshape(-1)[np.asarray(triangles, dtype=np.int64)]
+    edges = np.concatenate([t[:, [0, 1]], t[:, [1, 2]], t[:, [2, 0]]])
+    edges = edges[edges[:, 0] != edges[:, 1]]  # a welded sliver has no edge there
+    forward = edges[:, 0] * len(positions) + edges[:, 1]
+    backward = edges[:, 1] * len(positions) + edges[:, 0]
+    unique = np.unique(forward)
+    return len(unique) == len(forward) and bool(np.isin(backward, unique).all())
+
+
+def joint_boxes(vertices: np.ndarray, joints: int) -> tuple[np.ndarray, np.ndarray]:
+    """(J, 2, 3) the rest-pose box around the vertices each joint moves (any weight), and (J,)
+    whether it moves any. A skinned vertex is a blend of its joints' rigid motions of it, each
+    inside that joint's box carried by the joint's matrix, so a posed character lies inside the
+    box around its joints' carried boxes (the culling bounds, engine/render/lod.py)."""
+    boxes = np.zeros((joints, 2, 3))
+    boxes[:, 0], boxes[:, 1] = np.inf, -np.inf
+    used = np.zeros(joints, dtype=bool)
+    if len(vertices) == 0:
+        return np.zeros((joints, 2, 3)), used
+    position = vertices["position"].astype(np.float64)
+    for k in range(4):
+        mine = vertices["weights"][:, k] > 0
+        j = vertices["joints"][mine, k].astype(np.int64)
+        np.minimum.at(boxes[:, 0], j, position[mine])
+        np.maximum.at(boxes[:, 1], j, position[mine])
+        used[j] = True
+    boxes[~used] = 0.0
+    return boxes, used
 
 
 def _segment_vertices(seg: Segment) -> np.ndarray:

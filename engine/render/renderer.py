@@ -11,14 +11,21 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, NamedTuple
 
 import moderngl
 import numpy as np
 
 from snhc.content.model import Body, Texture
+from snhc.engine.render import lod
 from snhc.engine.render.camera import Camera
-from snhc.engine.render.mesh import MATERIAL_TEXELS, VERTEX_ATTRIBUTES, VERTEX_FORMAT, mesh_data
+from snhc.engine.render.mesh import (
+    MATERIAL_TEXELS,
+    VERTEX_ATTRIBUTES,
+    VERTEX_FORMAT,
+    LodDraws,
+    mesh_data,
+)
 from snhc.engine.render.shaders import program, uniform
 from snhc.engine.render.size import check_size
 
@@ -43,6 +50,34 @@ FLOOR_TILE = 0.25  # checker square, in body heights
 
 
 @dataclass
+class LodHandle:
+    """One level of detail of a mesh: an index buffer over the mesh's vertices, its draws."""
+
+    error: float  # model units (content.lod)
+    num_triangles: int
+    opaque_indices: int
+    ranges: tuple
+    vao: moderngl.VertexArray = field(repr=False)
+    shadow_vao: moderngl.VertexArray = field(repr=False)
+    index_buffer: moderngl.Buffer = field(repr=False)
+    closed: bool = False  # back faces never show (mesh.closed_surface): culled with `lod`
+
+    def release(self) -> None:
+        for obj in (self.vao, self.shadow_vao, self.index_buffer):
+            obj.release()
+
+
+@dataclass
+class FrameStats:
+    """What the last `render` drew: characters by level (0 = full), culled ones, triangles."""
+
+    characters: list[int] = field(default_factory=list)  # drawn, per level
+    culled: int = 0  # neither the character nor its shadow in view
+    triangles: int = 0  # in the lit pass
+    shadow_triangles: int = 0
+
+
+@dataclass
 class MeshHandle:
     """A body's GPU buffers; made by `Renderer.add_body`."""
 
@@ -60,11 +95,20 @@ class MeshHandle:
     textures: tuple = field(repr=False, default=())  # base-colour images, by slot
     # (first index, end index, texture slot or -1): one draw each (mesh.MeshData.ranges)
     ranges: tuple = ()
+    lods: tuple[LodHandle, ...] = ()  # coarser levels, finest first (with Renderer.lod)
+    closed: bool = False  # as LodHandle.closed, for the full mesh (known with Renderer.lod)
+    # culling bounds (engine.render.lod): each joint's rest box (J, 2, 3), and used (J,)
+    joint_boxes: np.ndarray = field(repr=False, default_factory=lambda: np.zeros((0, 2, 3)))
+    joint_used: np.ndarray = field(repr=False, default_factory=lambda: np.zeros(0, bool))
+
+    def level(self, k: int) -> MeshHandle | LodHandle:
+        """Level k's draws (`vao`, `shadow_vao`, `ranges`, `opaque_indices`); 0: the mesh."""
+        return self if k == 0 else self.lods[k - 1]
 
     def release(self) -> None:
         """Free the GPU objects (e.g. when the app loads another model)."""
         for obj in (self.vao, self.shadow_vao, self.flat_vao, self.materials, *self.buffers,
-                    *self.textures):
+                    *self.textures, *self.lods):
             obj.release()
 
 
@@ -100,21 +144,35 @@ class Renderer:
         shadows: bool = True,
         background: tuple[float, float, float] = BACKGROUND,
         samples: int = 0,
+        lod: bool = False,
+        culling: bool = True,
     ) -> None:
         """`samples` > 0 renders offscreen with that many MSAA samples (smooth edges, for
-        videos and stills; it costs fragment work on llvmpipe). A window asks glfw instead."""
+        videos and stills; it costs fragment work on llvmpipe). A window asks glfw instead.
+
+        `lod`: draw each character at the level of detail its size on screen needs and the
+        shadow pass at the lowest (crowds; bodies added while it is on get their levels).
+        `culling`: skip characters that neither they nor their shadow are in view (no pixel
+        changes). docs/rendering.md, "Levels of detail and culling"."""
         self.ctx = ctx
         self.samples = samples
         self.shadows = shadows
+        self.lod = lod
+        self.culling = culling
+        self.stats = FrameStats()
         self.background = background
         self.floor: Floor | None = None  # set from the first body added, or by the caller
         self.draw_calls = 0  # draw calls made by the last `render`, floor included
         self._screen = framebuffer
-        self._lit = program(ctx, "skin.vert.glsl", "lit.frag.glsl", SKINNING=1, SHADOW=0,
-                            MAX_LIGHTS=MAX_LIGHTS)
-        self._flat = program(ctx, "skin.vert.glsl", "lit.frag.glsl", SKINNING=0, SHADOW=0,
+        lit = ("skin.vert.glsl", "lit.frag.glsl", ("light.glsl",))
+        self._lit = program(ctx, *lit, SKINNING=1, SHADOW=0, PER_VERTEX=0, MAX_LIGHTS=MAX_LIGHTS)
+        # the coarser levels of detail, lit per vertex (far characters: fewer fragments' work)
+        self._lit_far = program(ctx, *lit, SKINNING=1, SHADOW=0, PER_VERTEX=1,
+                                MAX_LIGHTS=MAX_LIGHTS)
+        self._flat = program(ctx, *lit, SKINNING=0, SHADOW=0, PER_VERTEX=0,
                              MAX_LIGHTS=MAX_LIGHTS)
-        self._shadow = program(ctx, "skin.vert.glsl", "shadow.frag.glsl", SKINNING=1, SHADOW=1)
+        self._shadow = program(ctx, "skin.vert.glsl", "shadow.frag.glsl", SKINNING=1, SHADOW=1,
+                               PER_VERTEX=0)
         self._floor_prog = program(ctx, "floor.vert.glsl", "floor.frag.glsl")
         corners = np.array([-1, -1, 1, -1, -1, 1, 1, 1], np.float32)
         self._floor_vbo = ctx.buffer(corners.tobytes())
@@ -153,8 +211,9 @@ class Renderer:
         self._mask_fbo = self.ctx.framebuffer([self._mask])
 
     def add_body(self, body: Body) -> MeshHandle:
-        """Upload `body` as one vertex buffer; the first body added also places the floor."""
-        data = mesh_data(body)
+        """Upload `body` as one vertex buffer; the first body added also places the floor.
+        With `lod` on, its levels of detail come too (`lod.lods_of`: a pack's, or made now)."""
+        data = mesh_data(body, lod.lods_of(body) if self.lod else None)
         if len(data.vertices) == 0:
             raise ValueError(f"body {body.name!r} has no triangles to draw")
         vbo = self.ctx.buffer(data.vertices.tobytes())
@@ -175,10 +234,23 @@ class Renderer:
             flat_vao=self.ctx.vertex_array(self._flat, flat_content, ibo, 4),
             materials=materials, buffers=(vbo, ibo),
             textures=tuple(self._texture(t) for t in data.textures), ranges=tuple(data.ranges),
+            lods=tuple(self._lod(level, content, shadow_content) for level in data.lods
+                       if len(level.indices)),
+            joint_boxes=data.joint_boxes, joint_used=data.joint_used,
+            closed=data.closed,
         )
         if self.floor is None:
             self.floor = Floor.under(data.bounds)
         return handle
+
+    def _lod(self, level: LodDraws, content: list, shadow_content: list) -> LodHandle:
+        ibo = self.ctx.buffer(level.indices.tobytes())
+        return LodHandle(
+            error=level.error, num_triangles=len(level.indices) // 3,
+            opaque_indices=level.opaque_indices, ranges=tuple(level.ranges),
+            vao=self.ctx.vertex_array(self._lit_far, content, ibo, 4),
+            shadow_vao=self.ctx.vertex_array(self._shadow, shadow_content, ibo, 4),
+            index_buffer=ibo, closed=level.closed)
 
     def _texture(self, image: Texture) -> moderngl.Texture:
         """An sRGB texture with mipmaps from a body's image bytes (capped at the GL limit)."""
@@ -228,56 +300,61 @@ class Renderer:
         *,
         skinning: bool = True,
     ) -> None:
-        """Draw every (mesh, palettes (N, J, 4, 4)) item: N instances of the mesh, one draw each.
+        """Draw every (mesh, palettes (N, J, 4, 4)) item: N instances of the mesh, one instanced
+        draw per level of detail in use (one without `lod`) and per texture range.
 
         `skinning=False` draws the meshes in the rest pose without reading the palettes (one
         instance each); it exists to measure what skinning costs.
         """
-        batches = self._upload_palettes(items)
+        vp = camera.view_projection()
+        shadow = self._casts_shadow() and skinning
+        draws, shadows = self._upload_palettes(items, camera, vp, shadow, skinning)
         self.draw_calls = 0
-        vp = _mat(camera.view_projection())
-        self._set_uniforms(vp, camera)
+        self._set_uniforms(_mat(vp), camera)
         ctx = self.ctx
-        if self._casts_shadow() and skinning:
+        self._mask_fbo.clear(0.0, 0.0, 0.0, 0.0)
+        if shadow:
             self._mask_fbo.use()
-            self._mask_fbo.clear(0.0, 0.0, 0.0, 0.0)
             ctx.disable(moderngl.DEPTH_TEST | moderngl.CULL_FACE | moderngl.BLEND)
-            for handle, first, count in batches:
+            for handle, level, first, count, _ in shadows:
                 self._shadow["u_first_instance"] = first
-                handle.shadow_vao.render(instances=count)
+                handle.level(level).shadow_vao.render(instances=count)
                 self.draw_calls += 1
-        else:
-            self._mask_fbo.clear(0.0, 0.0, 0.0, 0.0)
         self._fbo.use()
         ctx.viewport = (0, 0, *self.size)
         self._fbo.clear(*self.background, 1.0, depth=1.0)
         ctx.enable(moderngl.DEPTH_TEST)
         ctx.disable(moderngl.CULL_FACE | moderngl.BLEND)
-        self._draw_bodies(batches, skinning, see_through=False)
-        self._draw_floor(vp)
-        if any(h.opaque_indices < 3 * h.num_triangles for h, _, _ in batches):
+        self._draw_bodies(draws, skinning, see_through=False)
+        self._draw_floor(_mat(vp))
+        if any(d.opaque_indices < 3 * d.num_triangles
+               for d in (h.level(k) for h, k, _, _, _ in draws)):
             # See-through segments last, blended over everything, without writing depth.
             ctx.enable(moderngl.BLEND)
             ctx.blend_func = moderngl.SRC_ALPHA, moderngl.ONE_MINUS_SRC_ALPHA
             self._fbo.depth_mask = False
-            self._draw_bodies(batches, skinning, see_through=True)
+            self._draw_bodies(draws, skinning, see_through=True)
             self._fbo.depth_mask = True
             ctx.disable(moderngl.BLEND)
 
-    def _draw_bodies(self, batches, skinning: bool, see_through: bool) -> None:
-        for handle, first, count in batches:
+    def _draw_bodies(self, draws: list[_Draw], skinning: bool, see_through: bool) -> None:
+        for handle, level, first, count, cull in draws:
             handle.materials.use(1)
-            if skinning:
-                self._lit["u_first_instance"] = first
-            for start, end, slot in handle.ranges:
-                if (start >= handle.opaque_indices) != see_through or end == start:
+            if skinning:  # the full mesh is lit per pixel, the coarser levels per vertex
+                (self._lit_far if level else self._lit)["u_first_instance"] = first
+            d = handle.level(level)
+            if cull and not see_through:  # a closed surface: its back faces never show
+                self.ctx.enable(moderngl.CULL_FACE)
+            for start, end, slot in d.ranges:
+                if (start >= d.opaque_indices) != see_through or end == start:
                     continue
                 (handle.textures[slot] if slot >= 0 else self._white).use(TEXTURE_UNIT)
                 if skinning:
-                    handle.vao.render(vertices=end - start, first=start, instances=count)
+                    d.vao.render(vertices=end - start, first=start, instances=count)
                 else:
                     handle.flat_vao.render(vertices=end - start, first=start)
                 self.draw_calls += 1
+            self.ctx.disable(moderngl.CULL_FACE)
 
     def draw_text(self, text: str, pos: tuple[int, int] = (8, 8), scale: int = 1) -> None:
         """Draw one line of text over the last frame; `pos` = top-left corner in pixels."""
@@ -317,9 +394,23 @@ class Renderer:
                 obj.release()
 
     # -- internals ---------------------------------------------------------------------------
-    def _upload_palettes(self, items) -> list[tuple[MeshHandle, int, int]]:
-        """Write all palettes into one RGBA32F texture: a row per instance, 4 texels per joint."""
-        arrays, batches, row = [], [], 0
+    def _upload_palettes(self, items, camera: Camera, vp: np.ndarray, shadow: bool,
+                         skinning: bool) -> tuple[list[_Draw], list[_Draw]]:
+        """Write the palettes of the characters to draw into one RGBA32F texture (a row per
+        instance, 4 texels per joint) and return the lit pass's draws and the shadow pass's,
+        each (mesh, level, first row, count).
+
+        Per item the rows are: the characters in view grouped by level (finest first, each
+        group nearest first with `lod`, in the item's order without), then those of which only
+        the shadow is in view. The lit pass draws each group; the shadow pass draws each group
+        at its shadow level (`_select`) and the shadow-only ones at the lowest, consecutive rows
+        of one level in one draw."""
+        self.stats = FrameStats()
+        arrays: list[np.ndarray] = []
+        draws: list[_Draw] = []
+        shadows: list[_Draw] = []
+        row = 0
+        planes = lod.frustum_planes(vp) if self.culling and skinning else None
         for handle, palettes in items:
             p = np.asarray(palettes, dtype=np.float32)
             if p.ndim == 3:
@@ -327,11 +418,30 @@ class Renderer:
             if p.shape[1:] != (handle.num_joints, 4, 4):
                 raise ValueError(f"palettes for {handle.name!r} must be (N, {handle.num_joints},"
                                  f" 4, 4), got {p.shape}")
-            arrays.append(p)
-            batches.append((handle, row, len(p)))
-            row += len(p)
-        if not arrays:
-            return []
+            if not skinning:  # the rest pose, once: nothing to cull or choose
+                p = p[:1]
+            groups, shadow_levels, casters = (
+                self._select(handle, p, camera, planes, shadow) if skinning
+                else ([np.arange(1)], [0], np.arange(0)))
+            order = np.concatenate([*groups, casters])
+            # texel c of joint j = row c of its matrix: numpy's (4, 4) blocks as they are, the
+            # characters in draw order
+            in_order = len(order) == len(p) and bool((order == np.arange(len(p))).all())
+            arrays.append(np.ascontiguousarray(p if in_order else p[order]))
+            lowest = len(handle.lods) if self.lod else 0
+            shadowed = [*zip(groups, shadow_levels, strict=True), (casters, lowest)]
+            for k, rows in enumerate(groups):
+                if len(rows):
+                    cull = self.lod and handle.level(k).closed and _unmirrored(p[rows])
+                    draws.append(_Draw(handle, k, row, len(rows), cull))
+                    self._count(handle.level(k).num_triangles, len(rows), k)
+                row += len(rows)
+            row += len(casters)
+            if shadow:
+                self._shadow_draws(shadows, handle, row - len(order), shadowed)
+            self.stats.culled += len(p) - len(order)
+        if row == 0:
+            return draws, shadows
         width = 4 * max(p.shape[1] for p in arrays)
         limit = self.ctx.info["GL_MAX_TEXTURE_SIZE"]
         if width > limit or row > limit:
@@ -347,13 +457,70 @@ class Renderer:
                                              dtype="f4")
             self._palette.filter = (moderngl.NEAREST, moderngl.NEAREST)
         row = 0
-        for p in arrays:
-            # Texel c of joint j = column c of its matrix: transpose each (4, 4) row-major block.
-            texels = np.ascontiguousarray(p.transpose(0, 1, 3, 2))
-            self._palette.write(texels.tobytes(), viewport=(0, row, 4 * p.shape[1], len(p)))
-            row += len(p)
+        for texels in arrays:
+            if len(texels):
+                self._palette.write(texels, viewport=(0, row, 4 * texels.shape[1], len(texels)))
+            row += len(texels)
         self._palette.use(0)
-        return batches
+        return draws, shadows
+
+    def _shadow_draws(self, shadows: list[_Draw], handle: MeshHandle, row: int,
+                      groups: list[tuple[np.ndarray, int]]) -> None:
+        """Append the shadow pass's draws of (rows, level) groups lying from palette row `row`
+        on: one draw for consecutive groups of one level."""
+        for rows, level in groups:
+            if len(rows) == 0:
+                continue
+            last = shadows[-1] if shadows and shadows[-1].handle is handle else None
+            if last and last.level == level and last.first + last.instances == row:
+                shadows[-1] = last._replace(instances=last.instances + len(rows))
+            else:
+                shadows.append(_Draw(handle, level, row, len(rows)))
+            self.stats.shadow_triangles += handle.level(level).num_triangles * len(rows)
+            row += len(rows)
+
+    def _select(self, handle: MeshHandle, p: np.ndarray, camera: Camera,
+                planes: np.ndarray | None, shadow: bool
+                ) -> tuple[list[np.ndarray], list[int], np.ndarray]:
+        """The instances of `p` to draw, one array of indices per level (0 = full); the level
+        each group's shadow is drawn at; and the instances whose shadow alone is in view (their
+        shadow is drawn at the lowest level).
+
+        With `lod` a group's shadow takes the coarsest level whose error stays within
+        `lod.SHADOW_PIXELS` for its nearest member, and never a finer one than the group's:
+        the lowest level for all but the nearest characters."""
+        everyone = np.arange(len(p))
+        levels = handle.lods if self.lod else ()
+        low = len(levels)
+        if planes is None and not levels:
+            return [everyone], [0], everyone[:0]
+        boxes = lod.character_boxes(p, handle.joint_boxes, handle.joint_used)
+        seen = np.ones(len(p), dtype=bool) if planes is None else lod.in_view(boxes, planes)
+        casters = everyone[:0]
+        if shadow and planes is not None and not seen.all():
+            floor_y = self.floor.y if self.floor else 0.0
+            shade = lod.shadow_boxes(boxes[~seen], self.lights[0][0], floor_y)
+            casters = everyone[~seen][lod.in_view(shade, planes)]
+        if not levels:
+            return [everyone[seen]], [0], casters
+        errors = np.array([d.error for d in levels])
+        scale = lod.pixels_per_unit(boxes, camera, self.size[1])
+        chosen = lod.choose_levels(errors, scale)
+        # nearest first within a level (and the finer levels are the nearer): what lies behind
+        # fails the depth test before it is shaded
+        near_first = np.argsort(-scale, kind="stable")
+        groups = [near_first[seen[near_first] & (chosen[near_first] == k)]
+                  for k in range(low + 1)]
+        shadow_levels = [max(k, int(lod.choose_levels(errors, scale[g[:1]],
+                                                      lod.SHADOW_PIXELS)[0]))
+                         if len(g) else k for k, g in enumerate(groups)]
+        return groups, shadow_levels, casters
+
+    def _count(self, triangles: int, characters: int, level: int) -> None:
+        stats = self.stats
+        stats.characters += [0] * (level + 1 - len(stats.characters))
+        stats.characters[level] += characters
+        stats.triangles += triangles * characters
 
     def _casts_shadow(self) -> bool:
         """Shadows on, a visible floor, and a key light that travels downward onto it."""
@@ -368,7 +535,7 @@ class Renderer:
         for i, (d, c) in enumerate(self.lights):
             dirs[i], colors[i] = d, c
         key = tuple(dirs[0]) if self.lights else (0.0, -1.0, 0.0)
-        for prog in (self._lit, self._flat, self._shadow):
+        for prog in (self._lit, self._lit_far, self._flat, self._shadow):
             _set(prog, "u_view_projection", vp)
             _set(prog, "u_palette", 0)
             _set(prog, "u_materials", 1)
@@ -403,6 +570,22 @@ class Renderer:
             for obj in (self._fbo, self._color, self._depth, self._resolved):
                 if obj is not None:
                     obj.release()
+
+
+class _Draw(NamedTuple):
+    """One instanced draw of a frame: `instances` characters from palette row `first`, at level
+    `level` of `handle`, with back faces culled if `cull`."""
+
+    handle: MeshHandle
+    level: int
+    first: int
+    instances: int
+    cull: bool = False
+
+
+def _unmirrored(palettes: np.ndarray) -> bool:
+    """No palette mirrors the mesh (a negative determinant would turn its front faces back)."""
+    return bool((np.linalg.det(palettes[:, 0, :3, :3]) > 0).all())
 
 
 def rgb_image(raw: bytes, size: tuple[int, int]) -> np.ndarray:

@@ -25,10 +25,13 @@ def uniform(prog: moderngl.Program, name: str) -> moderngl.Uniform:
 
 
 def program(
-    ctx: moderngl.Context, vertex: str, fragment: str, **defines: int
+    ctx: moderngl.Context, vertex: str, fragment: str, include: tuple[str, ...] = (),
+    **defines: int
 ) -> moderngl.Program:
-    """Compile `vertex` and `fragment` (file names) with `#define NAME VALUE` lines prepended."""
-    header = "#version 330 core\n" + "".join(f"#define {k} {v}\n" for k, v in defines.items())
+    """Compile `vertex` and `fragment` (file names) with `#define NAME VALUE` lines and the
+    `include` files (functions both stages share) prepended."""
+    header = ("#version 330 core\n" + "".join(f"#define {k} {v}\n" for k, v in defines.items())
+              + "".join(source(name) for name in include))
     return ctx.program(
         vertex_shader=header + source(vertex), fragment_shader=header + source(fragment)
     )

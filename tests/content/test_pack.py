@@ -12,14 +12,22 @@ from test_bdp import assert_same_body, sample_body
 import snhc.content.pack
 from snhc.content.bdp import write_bdp
 from snhc.content.errors import SnhcError
-from snhc.content.pack import BODY_FILE, DEFAULT_PACK, MANIFEST, load_pack, read_manifest, save_pack
+from snhc.content.pack import (
+    BODY_FILE,
+    DEFAULT_PACK,
+    LOD_FILE,
+    MANIFEST,
+    load_pack,
+    read_manifest,
+    save_pack,
+)
 
 
 def test_save_and_load_a_pack(tmp_path):
     body = sample_body()
     folder = save_pack(body, tmp_path / "nancy")
     assert folder == tmp_path / "nancy"
-    assert sorted(p.name for p in folder.iterdir()) == [BODY_FILE, MANIFEST]
+    assert sorted(p.name for p in folder.iterdir()) == [BODY_FILE, LOD_FILE, MANIFEST]
     for where in (folder, folder / MANIFEST, folder / BODY_FILE):  # all three ways in
         assert_same_body(body, load_pack(where))
 
@@ -30,6 +38,7 @@ def test_manifest_describes_the_body(tmp_path):
     assert manifest == read_manifest(folder)
     assert manifest["format"] == "snhc-pack" and manifest["version"] == 1
     assert manifest["body"] == BODY_FILE and manifest["name"] == "Nancy — test"
+    assert manifest["lod"] == LOD_FILE
     assert (manifest["joints"], manifest["segments"], manifest["materials"]) == (3, 3, 2)
     assert (manifest["vertices"], manifest["triangles"], manifest["skinned"]) == (9, 5, True)
     assert manifest["metres_per_unit"] == 0.001

@@ -160,12 +160,15 @@ def test_readme_images_keep_third_party_renders_apart(tmp_path, ctx, nancy, appl
 
     own, third = tmp_path / "images", tmp_path / "third"
     written = list(render_all(ctx, (160, 120), own, third))
-    assert sorted(p.name for p in own.iterdir()) == ["demo-sheet.png", "lineup.png", "player.png"]
+    assert sorted(p.name for p in own.iterdir()) == ["crowd-sheet.png", "demo-sheet.png",
+                                                     "lineup.png", "player.png"]
     assert sorted(p.name for p in third.iterdir()) == ["applause-nancy-sheet.png",
                                                        "applause-nancy.png"]
     assert sum("third-party" in str(w) for w in written) == 2
     sheet = np.asarray(Image.open(own / "demo-sheet.png").convert("RGB"))
     assert sheet.shape == (3 * 60, 4 * 80, 3)  # 12 half-size frames, 4 a row
+    crowd = np.asarray(Image.open(own / "crowd-sheet.png").convert("RGB"))
+    assert crowd.shape == (2 * 60, 2 * 80, 3) and not_empty(crowd)  # 4 frames, 2 a row
     player = np.asarray(Image.open(own / "player.png").convert("RGB")).astype(int)
     assert not_empty(player.astype(np.uint8))
     top = player[:20, :100]  # the status line's box and glyphs
@@ -257,3 +260,46 @@ def test_an_output_name_with_a_terminal_escape_is_printed_escaped(tmp_path, appl
     printed = capsys.readouterr()
     assert "\x1b" not in printed.out + printed.err
     assert "e\\x1b[31mred.gif: 2/2 frames in " in printed.err and out.is_file()
+
+
+@pytest.mark.slow
+def test_several_files_play_one_after_another_crossfading(tmp_path, data_file, capsys, ctx):
+    """applause.bap then cmu_walk.bvh, crossfading over 0.5 s: the scene lasts both less the
+    fade, and a frame in the fade is neither clip's own."""
+    from PIL import Image
+
+    applause = data_file("bap/epfl_1998/applause.bap")
+    walk = data_file("bvh/cmu_walk.bvh")
+    folder = tmp_path / "seq"
+    fade_mid = round((59 / 30 - 0.25) * 30)  # frame 52: half way through the crossfade
+    code = main(["render", str(applause), str(walk), "--crossfade", "0.5", "--out",
+                 f"{folder}/", "--size", "96x72", "--frames", f"{fade_mid}", "-q"])
+    assert code == 0, capsys.readouterr().err
+    frames = round((59 / 30 + 344 / 120 - 0.5) * 30)  # 130
+    assert main(["render", str(applause), str(walk), "--crossfade", "0.5", "--out",
+                 str(tmp_path / "x.gif"), "--size", "64x48"]) == 0
+    assert f"({frames} frames 0..{frames - 1}, 64x48, 30 fps)" in capsys.readouterr().out
+    mixed = np.asarray(Image.open(folder / f"frame_{fade_mid:05d}.png").convert("RGB"))
+    assert not_empty(mixed)
+    for one, frame in ((applause, fade_mid), (walk, round(0.25 * 30))):
+        alone = tmp_path / f"alone_{frame}"
+        assert main(["render", str(one), "--out", f"{alone}/", "--size", "96x72", "--fps",
+                     "30", "--frames", str(frame), "-q"] if one == walk else
+                    ["render", str(one), "--out", f"{alone}/", "--size", "96x72", "--frames",
+                     str(frame), "-q"]) == 0
+        other = np.asarray(Image.open(alone / f"frame_{frame:05d}.png").convert("RGB"))
+        assert np.abs(other.astype(int) - mixed).max() > 60
+
+
+@pytest.mark.parametrize("args, message", [
+    (["{a}", "--crossfade", "0.5"], "--crossfade needs two FILEs or more"),
+    (["{a}", "{a}", "--crossfade", "1.5"], "a crossfade of 1.5 s is more than half of "
+                                          "applause.bap (1.96667 s)"),
+    (["{a}", "{a}", "--crossfade", "-1"], "crossfade -1 is not a finite number at least 0"),
+])
+def test_a_crossfade_that_cannot_be_is_one_line(args, message, tmp_path, applause, capsys):
+    argv = [a.format(a=applause) for a in args]
+    assert main(["render", *argv, "--out", str(tmp_path / "x.gif")]) == 1
+    err = capsys.readouterr().err
+    assert message in err and len(err.splitlines()) == 1
+    assert not (tmp_path / "x.gif").exists()

@@ -140,31 +140,10 @@ def test_ctrl_c_leaves_the_old_output_and_no_partial_one(tmp_path, applause, cap
 
 
 @pytest.mark.slow
-def test_a_real_sigint_exits_130_and_leaves_nothing(tmp_path, applause):
-    import signal
-    import subprocess
-    import sys
-    import time
-
-    cmd = [sys.executable, "-m", "snhc.tools.cli", "render", applause, "--out",
-           str(tmp_path / "clip.gif"), "--size", "64x48"]
-    run = subprocess.Popen(cmd, stderr=subprocess.PIPE, text=True,
-                           env={**os.environ, "OMP_NUM_THREADS": "1"})
-    deadline = time.monotonic() + 60
-    while not any(p.name.startswith(".clip.") for p in tmp_path.iterdir()):  # frames coming
-        assert run.poll() is None and time.monotonic() < deadline, run.stderr.read()
-        time.sleep(0.01)
-    run.send_signal(signal.SIGINT)
-    err = run.communicate(timeout=60)[1]
-    assert run.returncode == 130, err
-    assert "interrupted" in err and "Traceback" not in err
-    assert list(tmp_path.iterdir()) == []
-
-
-
-@pytest.mark.slow
-def test_a_sigterm_is_a_ctrl_c_exit_143_and_leaves_nothing(tmp_path, applause):
-    # `timeout`, `kill` and service managers stop a run with SIGTERM: it left the hidden
+@pytest.mark.parametrize("name, code, said", [("SIGINT", 130, "interrupted"),
+                                              ("SIGTERM", 143, "terminated")])
+def test_a_real_signal_stops_the_render_and_leaves_nothing(tmp_path, applause, name, code, said):
+    # SIGTERM is how `timeout`, `kill` and service managers stop a run: it left the hidden
     # .clip.XXXX.partial.gif behind (the staging's cleanup ran only for Ctrl-C)
     import signal
     import subprocess
@@ -179,11 +158,12 @@ def test_a_sigterm_is_a_ctrl_c_exit_143_and_leaves_nothing(tmp_path, applause):
     while not any(p.name.startswith(".clip.") for p in tmp_path.iterdir()):  # frames coming
         assert run.poll() is None and time.monotonic() < deadline, run.stderr.read()
         time.sleep(0.01)
-    run.send_signal(signal.SIGTERM)
+    run.send_signal(getattr(signal, name))
     err = run.communicate(timeout=60)[1]
-    assert run.returncode == 143, err
-    assert "terminated" in err and "Traceback" not in err
+    assert run.returncode == code, err
+    assert said in err and "Traceback" not in err
     assert list(tmp_path.iterdir()) == []
+
 
 # -- bounded memory on long clips ------------------------------------------------------------
 @pytest.mark.slow
@@ -212,7 +192,7 @@ def test_two_frames_of_a_300000_frame_clip_pose_only_what_they_need(tmp_path, ap
 
 
 RENDER_3000 = """
-import resource, sys
+import sys
 from pathlib import Path
 from snhc.content.load import load_body
 from snhc.engine.loop.headless import render_frames, scene_engine
@@ -222,9 +202,9 @@ body = load_body(body)
 engine = scene_engine(body, [(open_source(long, body=body), 0.0)], (96, 72), "front")
 engine.render_frame(20)
 engine.update = lambda t: None  # frame 20 read back 3,000 times: the loop and writer measured
-before = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+before = int(open('/proc/self/status').read().split('VmHWM:')[1].split()[0])
 render_frames(engine, range(3000), Path(out), "gif", quiet=True)
-print((resource.getrusage(resource.RUSAGE_SELF).ru_maxrss - before) / 1024)
+print((int(open('/proc/self/status').read().split('VmHWM:')[1].split()[0]) - before) / 1024)
 """
 
 
