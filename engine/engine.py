@@ -14,13 +14,13 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from snhc.content.errors import SnhcError
+from snhc.content.errors import ConfigError, SnhcError
 from snhc.engine import framing
 from snhc.engine.cache import IdentityCache
 from snhc.engine.clock import Clock
 from snhc.engine.ecs import Entity, World
 from snhc.engine.scene import Animation, CameraView, Character, Light, Placement, Skeleton
-from snhc.engine.sources.base import AnimationSource, Sampler
+from snhc.engine.sources.base import AnimationSource, Sampler, SourceGroup
 from snhc.engine.systems import AnimationSystem, RenderSystem, SkeletonSystem
 
 if TYPE_CHECKING:
@@ -28,11 +28,13 @@ if TYPE_CHECKING:
     from snhc.engine.pose import JointGraph
     from snhc.engine.render.camera import Camera
     from snhc.engine.render.renderer import Renderer
+    from snhc.engine.sources.live import LiveSource
 
 Vec3 = tuple[float, float, float]
+VIEWS = ("body", "head")  # what `frame_camera` keeps in view
 
 
-class Engine:
+class Engine(SourceGroup):  # start, close, N and B reach every character's source
     """A scene and its systems. Without a renderer it animates only (benchmarks, tests)."""
 
     def __init__(self, renderer: Renderer | None = None) -> None:
@@ -114,13 +116,17 @@ class Engine:
     def lights(self) -> list[tuple[Entity, Light]]:
         return list(self.world.query(Light))
 
-    def frame_camera(self, preset: str = "front", aspect: float = 4 / 3) -> Camera:
+    def frame_camera(self, preset: str = "front", aspect: float = 4 / 3,
+                     view: str = "body") -> Camera:
         """A preset camera that keeps every character in view over the whole animation
-        (`view_points`), made the scene's camera."""
+        (`view_points`), made the scene's camera; `view` "head": the first character's head
+        and shoulders instead (`head_view_points`: a live head's close-up)."""
         from snhc.engine.render.camera import Camera
 
+        if view not in VIEWS:
+            raise ConfigError(f"view must be one of {', '.join(VIEWS)}, not {view!r}")
         bounds = self.bounds()
-        points = self.view_points()
+        points = self.head_view_points() if view == "head" else self.view_points()
         camera = Camera.preset(preset, framing.box(points), aspect=aspect, points=points)
         self.set_camera(camera)
         if self.renderer is not None:  # the floor goes under every character, not the first
@@ -181,6 +187,14 @@ class Engine:
         times = self._view_times(max(samples // len(entities), framing.MIN_VIEW_SAMPLES))
         return np.concatenate([self._posed_points(entity, times) for entity in entities])
 
+    def head_view_points(self) -> np.ndarray:
+        """(8, 3) scene points of a head-and-shoulders view of the first character
+        (`framing.head_view_points`, placed)."""
+        for _, char, place in self.world.query(Character, Placement):
+            points = framing.head_view_points(char.body)
+            return (np.c_[points, np.ones(len(points))] @ place.as_matrix().T)[:, :3]
+        raise SnhcError("the scene has no characters")
+
     def _view_times(self, samples: int = framing.VIEW_SAMPLES) -> np.ndarray:
         return framing.view_times(self.frames or 1, self.fps, samples)
 
@@ -236,24 +250,25 @@ class Engine:
             found.setdefault(id(anim.source), anim.source)
         return list(found.values())
 
-    def start(self) -> None:
-        """Start every source (a live source starts its producer here)."""
-        for source in self.sources():
-            source.start()
+    def live_source(self) -> LiveSource | None:
+        """The scene's first live stream (a character's source, or a layer of its mixer)."""
+        from snhc.engine.mixer import Mixer
+        from snhc.engine.sources.live import LiveSource
 
-    def close(self) -> None:
         for source in self.sources():
-            source.close()
+            for s in [source, *(source.sources() if isinstance(source, Mixer) else [])]:
+                if isinstance(s, LiveSource):
+                    return s
+        return None
 
-    def recalibrate(self) -> None:
-        """Ask every source for a neutral pose (the live tracker takes the next frames)."""
-        for source in self.sources():
-            source.recalibrate()
-
-    def relearn(self) -> None:
-        """Ask every source to learn its scene again (the live tracker's empty background)."""
-        for source in self.sources():
-            source.relearn()
+    def mark(self, stage: str) -> None:
+        """The live frames this frame showed passed `stage` ("drawn", "swapped", "vmc"): each
+        sampler that reads a live stream records it (engine/latency.py; nothing unless a
+        source's `latency` log is on)."""
+        for _, _, anim in self.characters():
+            mark = getattr(anim.sampler, "mark", None)
+            if mark is not None:
+                mark(stage)
 
     def status(self) -> str:
         """The sources' own status, for the status line ('' when none says anything)."""

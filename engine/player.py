@@ -20,17 +20,20 @@ if TYPE_CHECKING:
 
 
 def status_line(name: str, clock: Clock, display_fps: float, first: int = 0) -> str:
-    """The on-screen line: file, frame, time, speed, fps and the clock's state. Frames carry
-    the file's own numbers (`first`: its first frame's), as `snhc render --frames` and the
-    PNG names do: "frame 12/59" for a file counting from 0, "frame 651 of 639-697" else."""
+    """The on-screen line: file, frame, time, speed, fps and the clock's state ("skipped N":
+    clip frames that passed between two draws, when the window draws slower than the clip's
+    rate). Frames carry the file's own numbers (`first`: its first frame's), as `snhc render
+    --frames` and the PNG names do: "frame 12/59" for a file counting from 0, "frame 651 of
+    639-697" else. A live scene has no frames: its time and the window's rate."""
+    if clock.frames is None:  # live: no frames to count, and no clip frames to skip
+        return f"{name}  {clock.time:.1f}s  window {display_fps:.0f} fps"
     if first == 0:
-        frames = f"frame {clock.frame}" + (f"/{clock.frames}" if clock.frames is not None else "")
+        frames = f"frame {clock.frame}/{clock.frames}"
     else:
-        last = f" of {first}-{first + clock.frames - 1}" if clock.frames is not None else ""
-        frames = f"frame {first + clock.frame}{last}"
+        frames = f"frame {first + clock.frame} of {first}-{first + clock.frames - 1}"
     state = " paused" if clock.paused else ""
     state += " loop" if clock.loop else ""
-    state += f" dropped {clock.dropped}" if clock.dropped else ""
+    state += f" skipped {clock.dropped}" if clock.dropped else ""  # frames between draws
     return (f"{name}  {frames}  {clock.time:.2f}s  "
             f"{clock.speed:g}x  {display_fps:.0f} fps{state}")
 

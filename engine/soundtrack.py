@@ -7,8 +7,8 @@ it, as on a tape), and sought to the clock's time at every start (pyglet would r
 its read-ahead, up to a second late) and whenever the two differ by more than `TOLERANCE` (a
 step, a restart, a loop wrap). Nothing here ever moves the clock.
 
-Where pyglet finds no audio output it offers a silent driver; `open_soundtrack` then says so in
-one line and returns None, and the animation plays silent.
+Where pyglet finds no audio output it offers a silent driver; `open_soundtrack` then returns
+None (the caller says so: `snhc play` prints one line), and the animation plays silent.
 """
 
 from __future__ import annotations
@@ -96,8 +96,8 @@ def audio_driver_name() -> str | None:
 
 def open_soundtrack(path: str | Path,
                     now: Callable[[], float] = time.perf_counter) -> Soundtrack | None:
-    """The sound file at `path` ready to follow a clock; None (after one printed line) where
-    there is no audio output. A missing or undecodable file is a SourceError."""
+    """The sound file at `path` ready to follow a clock; None where there is no audio output
+    (the caller says so). A missing or undecodable file is a SourceError."""
     path = Path(path)
     if not path.is_file():
         raise SourceError(f"{path}: no such sound file")
@@ -107,7 +107,6 @@ def open_soundtrack(path: str | Path,
     except Exception as exc:  # pyglet raises its own decode errors (and OSError) per codec
         raise SourceError(f"{path}: cannot decode the sound ({exc})") from exc
     if audio_driver_name() is None:
-        print(f"no audio device: playing {path.name} silent", flush=True)
         return None
     player = media.Player()
     player.queue(sound)

@@ -23,7 +23,7 @@ from snhc.engine.ecs import World
 from snhc.engine.pose import ClipBinding
 from snhc.engine.pose.batch import PoseBatch
 from snhc.engine.scene import Animation, CameraView, Character, Light, Placement, Skeleton
-from snhc.engine.sources.base import Sampler
+from snhc.engine.sources.base import Sampler, ValueSampler
 
 if TYPE_CHECKING:
     from snhc.content.model import Body
@@ -55,12 +55,13 @@ class _Crowd:
         for anim, skel in members:
             by_sampler.setdefault((id(anim.sampler), anim.loop), []).append((anim, skel))
         lists = sorted(by_sampler.values(),
-                       key=lambda m: not isinstance(m[0][0].sampler, ClipBinding))
+                       key=lambda m: not isinstance(m[0][0].sampler, ClipBinding))  # clips first
         turning = np.zeros(len(graph.names), dtype=bool)
         for group in lists:
             turning |= _turning(group[0][0].sampler, graph)
         self.batch = PoseBatch(graph, len(members), turning)
         self.clips: list[tuple[ClipBinding, _Group]] = []
+        self.mixed: list[tuple[ValueSampler, _Group]] = []  # BAP values, posed by the batch
         self.others: list[_Group] = []
         row = 0
         for group in lists:
@@ -68,6 +69,8 @@ class _Crowd:
             entry = _Group(anim.sampler, anim.loop, row, [a for a, _ in group])
             if isinstance(anim.sampler, ClipBinding):
                 self.clips.append((anim.sampler, entry))
+            elif isinstance(anim.sampler, ValueSampler):
+                self.mixed.append((anim.sampler, entry))
             else:
                 self.others.append(entry)
             for _, skel in group:
@@ -76,6 +79,9 @@ class _Crowd:
 
     def sample(self, t: float) -> None:
         self.batch.sample([(binding, g.times(t), g.loop) for binding, g in self.clips])
+        for sampler, g in self.mixed:  # a mixer's values, one row per character
+            rows = slice(g.start, g.start + len(g.animations))
+            self.batch.set_values(sampler.values(g.times(t), loop=g.loop), rows)
         for g in self.others:  # a live sampler has one pose for everyone: it broadcasts
             pose = g.sampler.sample(g.times(t), loop=g.loop)
             self.batch.set_pose(slice(g.start, g.start + len(g.animations)), pose)

@@ -38,7 +38,7 @@ RUN_FOR_REAL = {"README.md", "api.md"}
 PARTS = ("content", "engine", "tracker", "tools")
 FILE_SUFFIXES = {"py", "bap", "glsl", "md", "toml", "wrl", "bdp", "json", "csv", "x3d", "gz",
                  "mp4", "gif", "png", "bvh", "glb", "gltf", "txt", "sh", "avi", "wav", "xml",
-                 "yml", "yaml", "cfg", "wrz", "jpg", "npz", "npy", "log", "ini", "html"}
+                 "yml", "yaml", "cfg", "wrz", "jpg", "npz", "npy", "log", "ini", "html", "lod"}
 # lower-case names the docs use for an instance of a class
 INSTANCES = {"engine": "Engine", "clock": "Clock", "graph": "JointGraph", "renderer": "Renderer",
              "body": "Body", "clip": "BapClip", "window": "Window", "binding": "ClipBinding",

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+import re
 import shutil
 import subprocess
 import sys
@@ -99,3 +100,40 @@ def test_a_player_only_install_has_no_torch_and_plays_the_demo(tmp_path):
                           cwd=tmp_path, env=env, timeout=300)
     assert demo.returncode == 0, demo.stderr[-2000:]
     assert (tmp_path / "out" / "demo.mp4").stat().st_size > 10_000
+    # what needs the tracker extra says how to install it, in one line, without a traceback
+    for argv in (["track", "--device", "0", "--play"], ["track", "clip.mp4"],
+                 ["play", "tracker:0"]):
+        done = subprocess.run([env_dir / "bin" / "snhc", *argv], capture_output=True,
+                              text=True, cwd=tmp_path, env={**env, "DISPLAY": ":0"},
+                              timeout=120)
+        assert done.returncode == 1 and len(done.stderr.splitlines()) == 1, done.stderr
+        assert "needs the tracker extra, which is not installed (no torch, " in done.stderr
+        assert "bash tools/setup.sh live" in done.stderr
+
+
+@pytest.mark.slow
+@pytest.mark.window
+@pytest.mark.skipif(os.environ.get("SNHC_SKIP_VENV") == "1", reason="SNHC_SKIP_VENV=1")
+def test_the_live_command_from_a_fresh_clone_drives_the_avatar(tmp_path, shared_data):
+    """The README's `bash tools/setup.sh live` in a clean copy of the checkout (its own .venv,
+    the tracker extra installed), a webcam clip standing in for the camera, under Xvfb: the
+    avatar is driven live (the face found, head poses drawn), then the window's time limit
+    (40 s: a fresh venv's first start of the tracker's process compiles torch's modules)."""
+    if shutil.which("xvfb-run") is None:
+        pytest.skip("xvfb-run not found (apt-get install -y xvfb xauth)")
+    video = shared_data / "video" / "headtrackr" / "capture4.mp4"
+    if not video.is_file():
+        pytest.skip(f"real data not found: {video}")
+    clone = _clean_copy(tmp_path / "snhc")
+    env = {k: v for k, v in os.environ.items() if k not in ("DISPLAY", "PYTHONPATH")}
+    done = subprocess.run(["xvfb-run", "-a", "-s", "-screen 0 800x600x24", "bash",
+                           "tools/setup.sh", "live", str(video), "--quit-after", "40", "-v"],
+                          cwd=clone, env={**env, "PYTHON": sys.executable}, capture_output=True,
+                          text=True, timeout=1200)
+    assert done.returncode == 0, (done.stdout + done.stderr)[-3000:]
+    assert "setup: installing snhc[tracker]" in done.stdout
+    assert "method: face (a face is in view from the start" in done.stdout
+    said = re.search(r"quit: time limit; (\d+) head poses tracked, (\d+) frames drawn",
+                     done.stdout)
+    assert "face found" in done.stdout and said, done.stdout
+    assert int(said[1]) > 5 and int(said[2]) > 5

@@ -8,7 +8,9 @@ Into --out (committed: only the project's own avatar and its own demo animation)
 * `player.png`: one frame of it as `snhc play` draws it, status line included: the same
   `Player` loop, driven by a simulated 60 Hz display clock so that the picture is the same on
   every run;
-* `lineup.png`: three avatars playing the demo from 0, 0.8 and 1.6 s (`--with demo.bap@0.8`).
+* `lineup.png`: three avatars playing the demo from 0, 0.8 and 1.6 s (`--with demo.bap@0.8`);
+* `crowd-sheet.png`: four frames of `snhc render demo.bap --crowd 100 --camera three-quarter`
+  (each character from its own point of the clip, at its level of detail), half size.
 
 Into --third-party (never committed: renders of third-party data, ../shared/data): EPFL's
 applause.bap on Nancy, a contact sheet and one frame; the tool prints where it wrote them.
@@ -46,6 +48,28 @@ def scene(ctx, bap: Path, body, size, camera: str, starts=(0.0,)):
     engine.add_lineup(body, [(source, start) for start in starts])
     engine.frame_camera(camera, aspect=size[0] / size[1])
     return engine, source
+
+
+def crowd_sheet(ctx, body, size, path: Path, count: int = 100) -> Path:
+    """Four evenly spaced frames of a crowd of `count` playing the demo, half size, 2 x 2."""
+    from snhc.engine.crowd import add_crowd, frame_crowd
+    from snhc.engine.engine import Engine
+    from snhc.engine.loop.headless.sheet import sheet_frames, write_contact_sheet
+    from snhc.engine.render.renderer import Renderer
+    from snhc.engine.sources.bapfile import BapFileSource
+
+    engine = Engine(Renderer(ctx, size, samples=4))
+    add_crowd(engine, body, [(BapFileSource(DEMO), 0.0)], count)
+    frame_crowd(engine, "three-quarter", aspect=size[0] / size[1])
+    frames = sheet_frames(range(engine.frames or 1), count=4)
+    written = write_contact_sheet([(k, engine.render_frame(k)) for k in frames], path, columns=2)
+    release(engine)
+    from PIL import Image
+
+    with Image.open(written) as sheet:  # 256 colours: a third of the bytes, no visible change
+        small = sheet.quantize(256)
+    small.save(written, optimize=True)
+    return written
 
 
 def release(engine) -> None:
@@ -104,6 +128,8 @@ def render_all(ctx, size: tuple[int, int], out: Path, third_party: Path) -> Iter
     engine, _ = scene(ctx, DEMO, avatar, size, "front", starts=(0.0, 0.8, 1.6))
     yield str(save(engine.render_frame(int(round(3.0 * engine.fps))), out / "lineup.png"))
     release(engine)
+
+    yield str(crowd_sheet(ctx, avatar, size, out / "crowd-sheet.png"))
 
     if not (NANCY.is_file() and APPLAUSE.is_file()):
         print(f"skipped Nancy: {NANCY} or {APPLAUSE} is missing", file=sys.stderr)

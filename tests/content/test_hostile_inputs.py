@@ -80,7 +80,7 @@ for argv in json.load(sys.stdin):
         signal.alarm(0)
     out.append({"rc": rc, "out": stdout.getvalue(), "err": stderr.getvalue(),
                 "seconds": time.perf_counter() - start})
-peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024
+peak = int(open('/proc/self/status').read().split('VmHWM:')[1].split()[0]) * 1024
 print(json.dumps({"cases": out, "peak_bytes": peak}))
 """
 

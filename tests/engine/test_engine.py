@@ -310,3 +310,42 @@ def test_one_bap_l_shoulder_abduct_plus_90_lifts_the_left_arm_to_the_image_right
     # the humanoid's right side (the image's left) has not moved
     np.testing.assert_array_equal(rest[:, : int(right_shoulder)], lifted[:, : int(right_shoulder)])
     renderer.release()
+
+
+def test_the_head_view_frames_head_and_shoulders_and_keeps_a_turned_head_in():
+    """`--view head`: the head and the shoulders fill the picture, several times as large as
+    the whole-body view shows them, and a head turned 60 deg and nodding 30 deg stays in."""
+    from snhc.content.pack import DEFAULT_PACK, load_pack
+    from snhc.engine import framing
+    from snhc.engine.pose import forward_kinematics, pose_from_values
+    from snhc.engine.render.camera import Camera
+
+    body = load_pack(DEFAULT_PACK)
+    engine = Engine()
+    live = LiveSource(fps=30.0)
+    engine.add_character(body, live)
+    size = (640, 480)
+    cams = {view: Camera.preset("front", framing.box(points), 4 / 3, points=points)
+            for view, points in (("head", engine.head_view_points()),
+                                 ("body", engine.view_points()))}
+    corners, owner = framing.joint_box_corners(body)
+    graph = engine.graph_for(body)
+    head = corners[owner == graph.index("skullbase"), :3]
+
+    def height(cam, points):
+        y = cam.project(points, size)[:, 1]
+        return y.max() - y.min()
+
+    assert height(cams["head"], head) > 3 * height(cams["body"], head)
+    assert height(cams["head"], head) > 0.35 * size[1]
+    shoulders = np.array([body.joints[graph.index(n)].center for n in ("l_shoulder",
+                                                                        "r_shoulder")])
+    xy = cams["head"].project(shoulders, size)
+    assert (xy[:, 0] > 0).all() and (xy[:, 0] < size[0]).all() and (xy[:, 1] < size[1]).all()
+    for turn, nod in ((60, 0), (-60, -30), (0, 30)):
+        si = np.zeros(296)
+        si[48], si[49] = np.radians(turn), np.radians(nod)
+        world = forward_kinematics(graph, pose_from_values(graph, si[None]))[0]
+        moved = (np.c_[head, np.ones(len(head))] @ world[graph.index("skullbase")].T)[:, :3]
+        xy = cams["head"].project(moved, size)
+        assert (xy >= 0).all() and (xy[:, 0] < size[0]).all() and (xy[:, 1] < size[1]).all()

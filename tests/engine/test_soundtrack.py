@@ -133,14 +133,14 @@ def write_chirp(path: Path, seconds: float = 2.0, rate: int = 22050) -> None:
         w.writeframes((x * 32767).astype("<i2").tobytes())
 
 
-def test_no_audio_device_says_so_in_one_line_and_plays_silent(tmp_path, capsys, monkeypatch):
+def test_no_audio_device_gives_no_soundtrack_and_no_output(tmp_path, capsys, monkeypatch):
     monkeypatch.setenv("ALSOFT_DRIVERS", "none")  # hide any real device
     sound = tmp_path / "tone.wav"
     write_chirp(sound, 0.2)
     if audio_driver_name() is not None:
         pytest.skip(f"this machine has an audio output: {audio_driver_name()}")
     assert open_soundtrack(sound) is None
-    assert capsys.readouterr().out == "no audio device: playing tone.wav silent\n"
+    assert capsys.readouterr().out == ""  # the library prints nothing: snhc play says it
 
 
 PLAY = r"""

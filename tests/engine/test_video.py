@@ -64,7 +64,7 @@ def test_identical_frames_are_not_merged(tmp_path):
 
 
 STREAM_CHECK = """
-import resource, sys
+import sys
 from pathlib import Path
 import numpy as np
 from snhc.engine.video import GifWriter
@@ -76,11 +76,11 @@ for i, f in enumerate(frames):
     f[:, i * 10] = 255
 writer = GifWriter(Path(sys.argv[1]), 30, (w, h))
 writer.write(frames[0])
-before = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+before = int(open('/proc/self/status').read().split('VmHWM:')[1].split()[0])
 for i in range(1, n):
     writer.write(frames[i % 8])
 writer.close()
-print((resource.getrusage(resource.RUSAGE_SELF).ru_maxrss - before) / 1024)
+print((int(open('/proc/self/status').read().split('VmHWM:')[1].split()[0]) - before) / 1024)
 """
 
 

@@ -33,6 +33,7 @@ def test_render_draws_a_textured_vrm(tmp_path, data_file, capsys, ctx):
     assert blue_hair[: rgb.shape[0] // 3].sum() > 200
 
 
+@pytest.mark.slow
 def test_stream_sends_a_vrma_on_an_avatar_to_vmc(data_file, receiver, capsys):
     port, got = receiver
     motion = str(data_file("avatars/vrma/test.vrma"))  # 3 s, streamed in real time
@@ -53,6 +54,7 @@ def test_convert_points_an_avatar_to_body(data_file, tmp_path, capsys):
     assert len(err.splitlines()) == 1 and not (tmp_path / "pack").exists()
 
 
+@pytest.mark.slow
 @pytest.mark.window
 def test_play_shows_an_avatar_in_a_real_window(tmp_path, data_file):
     from PIL import Image

@@ -88,6 +88,16 @@ def test_the_help_of_every_command_that_takes_a_motion_names_its_formats(name, c
         assert ".bvh" in words and ".vrma" in words, (name, words[:200])
 
 
+def test_track_help_names_every_motion_its_body_clip_takes(capsys):
+    # --body-clip opens its file with the same motion opener: a .vrma plays under the live
+    # head (tried with idle_loop.vrma on Godette), and its help said ".bap or .bvh"
+    with pytest.raises(SystemExit):
+        main(["track", "--help"])
+    text = " ".join(capsys.readouterr().out.split())
+    clip = text[text.index("--body-clip FILE|none with --play"):][:120]
+    assert ".bap" in clip and ".bvh" in clip and ".vrma" in clip, clip
+
+
 def test_info_says_it_takes_models_and_avatars(capsys):
     assert main([]) == 0
     line = next(t for t in capsys.readouterr().out.splitlines() if t.strip().startswith("info"))

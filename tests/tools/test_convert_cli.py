@@ -34,6 +34,7 @@ def test_convert_reports_mapped_names(data_file, tmp_path, capsys):
     assert "l_thigh" in capsys.readouterr().out
 
 
+@pytest.mark.slow
 def test_gzipped_x3d_and_skinned_models_convert(data_file, tmp_path, capsys):
     for rel in ("vrml/freewrl_hanim/SphereMan_1.1.wrl", "x3d/BoxMan.x3d"):
         assert main(["convert", str(data_file(rel)), "-o", str(tmp_path / "p"), "-q"]) == 0

@@ -151,6 +151,7 @@ def test_bad_input_is_one_line(tmp_path, applause, capsys):
     assert "file is a file, not a folder" in one_error_line(capsys)
 
 
+@pytest.mark.slow
 def test_any_motion_goes_to_any_output(tmp_path, data_file, capsys):
     # one motion opener everywhere (issue 17): what `snhc render` plays, export writes in every
     # format; a .bap -> .bap turns VREng's units and numbering into the standard ones

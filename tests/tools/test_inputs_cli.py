@@ -15,6 +15,7 @@ def walk(data_file) -> str:
     return str(data_file("bvh/cmu_walk.bvh"))
 
 
+@pytest.mark.slow
 def test_render_takes_a_bvh_at_its_own_rate_or_resampled(tmp_path, walk, capsys):
     assert main(["render", walk, "--size", "64x48", "--frames", "0:3", "-o",
                  f"{tmp_path / 'own'}/"]) == 0

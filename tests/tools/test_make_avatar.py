@@ -9,7 +9,8 @@ import numpy as np
 import pytest
 
 from snhc.content.bdp import dumps
-from snhc.content.pack import BODY_FILE, DEFAULT_PACK, load_pack
+from snhc.content.lod import dumps_lods, make_lods
+from snhc.content.pack import BODY_FILE, DEFAULT_PACK, LOD_FILE, load_pack
 from snhc.tools import make_avatar as ma
 
 
@@ -131,6 +132,9 @@ def test_committed_files_are_up_to_date(pieces):
     body.provenance.setdefault("license", ma.LICENCE)
     # BDP text is exact, so equal text means a bit-identical body
     assert dumps(body) == (DEFAULT_PACK / BODY_FILE).read_text(encoding="utf-8")
+    # and the levels of detail are the ones made from it at pack time
+    assert dumps_lods(body, make_lods(body)) == (DEFAULT_PACK / LOD_FILE).read_text(
+        encoding="utf-8")
 
 
 def test_pipeline_keeps_the_authored_geometry(pieces):

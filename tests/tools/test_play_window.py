@@ -100,6 +100,24 @@ def test_play_takes_a_bvh_and_a_bap_beside_it(tmp_path, data_file):
     assert rgb.shape == (240, 320, 3) and rgb.reshape(-1, 3).std(axis=0).max() > 10
 
 
+@pytest.mark.slow
+@pytest.mark.window
+def test_play_crossfades_a_bap_into_a_bvh_in_a_loop(tmp_path, data_file):
+    """`snhc play a.bap b.bvh --crossfade 0.5 --loop`: one scene, the sequence's length."""
+    from PIL import Image
+
+    need_tools()
+    applause = data_file("bap/epfl_1998/applause.bap")
+    walk = data_file("bvh/cmu_walk.bvh")
+    done, shot = play_under_xvfb(tmp_path, "Escape", str(applause), str(walk), "--crossfade",
+                                 "0.5", "--loop", "--size", "320x240")
+    assert done.returncode == 0, done.stdout + done.stderr
+    assert "quit: escape at frame" in done.stdout and "loop on" in done.stdout, done.stdout
+    rgb = np.asarray(Image.open(shot).convert("RGB"))
+    assert rgb.shape == (240, 320, 3) and rgb.reshape(-1, 3).std(axis=0).max() > 10
+
+
+@pytest.mark.slow
 @pytest.mark.window
 def test_mouse_drag_orbits_and_the_wheel_zooms_in_the_real_window(tmp_path, data_file):
     """Real X pointer events: a left-drag of 100 px right and 50 px down, two wheel notches."""

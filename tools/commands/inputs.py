@@ -68,3 +68,35 @@ def sources(args: argparse.Namespace, specs: Sequence[tuple[str | Path, float]],
         report(source.diagnostics, args)
         opened.append((source, start))
     return opened
+
+
+def add_sequence_arguments(parser: argparse.ArgumentParser) -> None:
+    """FILE... (one motion, or several played one after another) and --crossfade."""
+    parser.add_argument("file", nargs="+", metavar="FILE",
+                        help="the motion: a .bap, .bvh or .vrma file (or NAME:ARG for a "
+                             "source plugin); several play one after another, crossfading")
+    parser.add_argument("--crossfade", type=float, default=None, metavar="S",
+                        help="with several FILEs: seconds each crossfades into the next "
+                             f"(default {CROSSFADE:g}, or half the shortest clip if shorter)")
+
+
+CROSSFADE = 0.5  # seconds, between the clips of a sequence when --crossfade is not given
+
+
+def main_source(args: argparse.Namespace, body: LoadedBody) -> AnimationSource:
+    """The FILE (or the FILEs one after another, each crossfading into the next; with --loop
+    the last into the first) as one source."""
+    opened = [source for source, _ in sources(args, [(f, 0.0) for f in args.file], body)]
+    if len(opened) == 1:
+        if args.crossfade is not None:
+            from snhc.content.errors import ConfigError
+
+            raise ConfigError("--crossfade needs two FILEs or more (it blends one into the next)")
+        return opened[0]
+    from snhc.engine.mixer import sequence
+
+    fade = args.crossfade
+    if fade is None:  # the default fits every clip; a value asked for is checked as given
+        shortest = min(s.duration or 0.0 for s in opened)
+        fade = min(CROSSFADE, shortest / 2)
+    return sequence(opened, fade, loop=bool(getattr(args, "loop", False)))

@@ -4,6 +4,7 @@ at the file's frame rate.
   snhc play applause.bap [--body PACK|model.wrl] [--speed 0.5] [--loop]
   snhc play sit.bap --unit vreng --layout vreng-old     # a VREng file, in VREng's units
   snhc play walk.bvh --body nancy.wrl                   # mocap, retargeted onto Nancy
+  snhc play applause.bap walk.bvh --crossfade 0.5       # one after the other, blended
 
 Keys: space pause/resume, left/right step one frame, [ and ] halve/double the speed,
 Home restart, L loop on/off, N neutral (a live tracker recalibrates), Esc quit.
@@ -26,8 +27,7 @@ KEYS_HELP = ("keys: space pause, left/right step, [ ] speed, Home restart, L loo
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("file", help="the motion: a .bap, .bvh or .vrma file (or NAME:ARG for a "
-                                     "source plugin)")
+    inputs.add_sequence_arguments(parser)
     add_scene_arguments(parser, size="960x720")
     parser.add_argument("--speed", type=float, default=1.0,
                         help="playback speed factor, 1/8 to 8 (default 1)")
@@ -54,13 +54,21 @@ def run(args: argparse.Namespace) -> int:
         raise SnhcError(NO_DISPLAY)
     check_speed(args.speed)
     body = inputs.body(args)
-    (source, _), *also = inputs.sources(args, [(args.file, 0.0), *args.also], body)
+    source = inputs.main_source(args, body)
+    also = inputs.sources(args, args.also, body)
+    soundtrack = None
+    if args.audio is not None:  # a bad file fails before the window opens
+        from snhc.engine.soundtrack import open_soundtrack
+
+        soundtrack = open_soundtrack(args.audio)
+        if soundtrack is None:
+            print(f"no audio device: playing {args.audio.name} silent", flush=True)
     if not args.quiet:
         print(KEYS_HELP, flush=True)
     player = play_window(source, body, size=args.size, camera=args.camera, speed=args.speed,
                          loop=args.loop, screenshot=args.screenshot,
                          screenshot_frame=args.screenshot_frame, quit_after=args.quit_after,
-                         also=also, report=args.verbose, audio=args.audio,
+                         also=also, report=args.verbose, soundtrack=soundtrack,
                          systems=vmc_systems(args.vmc))
     if args.quiet:
         return 0
@@ -68,10 +76,18 @@ def run(args: argparse.Namespace) -> int:
     paused = " (paused)" if clock.paused else ""
     print(f"quit: {player.quit_reason} at frame {player.first + clock.frame}{paused}, "
           f"speed {clock.speed:g}x, "
-          f"loop {'on' if clock.loop else 'off'}; {clock.ticks} frames drawn, "
-          f"{clock.dropped} BAP frames dropped, {clock.late} late")
+          f"loop {'on' if clock.loop else 'off'}; {clock.ticks} frames drawn"
+          f"{skipped(clock)}, {clock.late} late")
     view = player.engine.camera
     assert view is not None, "a played scene has a camera"
     print(f"view: yaw {math.degrees(view.yaw):.1f} deg, pitch {math.degrees(view.pitch):.1f} "
           f"deg, distance {view.distance:.4g} (model units)")
     return 0
+
+
+def skipped(clock) -> str:
+    """', 12 clip frames not shown (the window drew slower than the clip's rate)' or ''."""
+    if not clock.dropped:
+        return ""
+    return (f", {clock.dropped} clip frames not shown (the window drew slower than the clip's "
+            f"{clock.fps:g} fps)")

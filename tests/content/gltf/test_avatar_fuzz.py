@@ -9,6 +9,7 @@ import random
 import shutil
 
 import numpy as np
+import pytest
 
 from snhc.content.errors import SnhcError
 from snhc.content.gltf import load_avatar
@@ -45,6 +46,7 @@ def mutate(rng: random.Random, doc: dict) -> dict:
     return doc
 
 
+@pytest.mark.slow
 def test_mutated_documents_load_or_fail_in_one_line(data_file, tmp_path):
     folder = data_file("avatars/kaykit_manny")
     for name in ("manny_med_mod.bin", "mannequin_texture.png"):
