@@ -17,6 +17,11 @@ q⊥ (the unit quaternion orthogonal to q0 in the plane of q0 and q1) and θ (th
 not per character: that is `quat.slerp`'s formula, rearranged. sin(αθ) is a Taylor polynomial
 (αθ in [0, π/2]: error below 7e-12), cos(αθ) = √(1 − sin²).
 
+BAP values (`set_values`) turn each joint by the product of its BAPs' axis rotations: the
+cos and sin of the half angles by Taylor polynomials where every turn is within ±π (every real
+clip: twice as fast as numpy's float64 cos and sin here), numpy's otherwise; then per group
+of joints of one width (1, 2, ... active BAPs) the products as one batched matmul.
+
 A placement (body → scene) enters at the roots, W_root = P · T(t) · L_root, so it costs one
 product per character, not one per joint; `body_world(i)` takes it off again for the one
 character that asks (VMC, tests).
@@ -40,8 +45,11 @@ from snhc.engine.pose.quat import multiply as quat_multiply
 if TYPE_CHECKING:
     from snhc.engine.pose.binding import ClipBinding, Pose
 
-# sin x = x · (1 − x²/3! + x⁴/5! − ...) to x¹⁵: on [0, π/2] the error is below (π/2)¹⁷/17!
+# sin x = x · (1 − x²/3! + x⁴/5! − ...) to x¹⁵: for |x| ≤ π/2 the error is below (π/2)¹⁷/17!
+# (6e-12); cos x = 1 − x²/2! + x⁴/4! − ... to x¹⁶: below (π/2)¹⁸/18! (5e-13)
 _SIN = tuple((-1) ** k / factorial(2 * k + 1) for k in range(8))
+_COS = tuple((-1) ** k / factorial(2 * k) for k in range(9))
+_HALF_TURN = np.pi / 2  # the largest half angle the polynomials take: a turn of ±π
 # BAP k's rotation axis as (component 1..3 of the quaternion, sign); sign 0 pads (IDENTITY_SLOT)
 _AXIS = np.ones(NUM_BAPS + 1, dtype=np.intp)
 _SIGN = np.zeros(NUM_BAPS + 1)
@@ -54,23 +62,62 @@ ClipGroup = tuple["ClipBinding", np.ndarray, bool]
 
 
 @dataclass(frozen=True)
-class _Products:
-    """`set_values`' tables for one set of active BAPs, and its buffers for n rows.
+class _Group:
+    """The joints of one width S (active BAPs) for `set_values`, and their buffers for n rows.
 
     A joint's rotation is f_0 · f_1 · ... with f_k = cos h_k + sin h_k · (±axis_k): a linear
-    map (`table`, (M, 4, 2^S)) of the 2^S products of one cos or sin per slot (`terms`, two
-    (M, 2^S, n) buffers; term b takes slot k's sin where bit S-1-k of b is set). `used`: the
-    BAP columns read; `where` (M, S): each slot's row among them (len(used): the identity,
-    angle 0)."""
+    map (`table`, (k, 4, 2^S)) of the 2^S products of one cos or sin per slot (`terms`, two
+    (k, 2^S, n) buffers; term b takes slot i's sin where bit S-1-i of b is set). `rows`: the
+    joints' places in the plan; `where` (k, S): each slot's row of the cos/sin table."""
 
-    used: np.ndarray
+    rows: np.ndarray
     where: np.ndarray
     table: np.ndarray
-    half: np.ndarray
-    cos_sin: np.ndarray
     pair: np.ndarray
     terms: tuple[np.ndarray, np.ndarray]
-    rotated: np.ndarray  # binding, clip times (n,), loop
+    rotated: np.ndarray
+
+    @classmethod
+    def of(cls, rows: np.ndarray, slots: np.ndarray, where: np.ndarray, n: int) -> _Group:
+        k, width = slots.shape
+        basis = np.zeros((k, width, 2, 4))  # slot i's cos part (1) and sin part (±axis)
+        basis[:, :, 0, 0] = 1.0
+        joint, slot = np.indices(slots.shape)
+        basis[joint, slot, 1, _AXIS[slots]] = _SIGN[slots]
+        table = basis[:, 0]  # (k, 2, 4)
+        for i in range(1, width):
+            table = quat_multiply(table[:, :, None], basis[:, i][:, None]).reshape(k, -1, 4)
+        return cls(rows=rows, where=where, table=np.ascontiguousarray(table.transpose(0, 2, 1)),
+                   pair=np.empty((2, k, n)),
+                   terms=(np.empty((k, 1 << width, n)), np.empty((k, 1 << width, n))),
+                   rotated=np.empty((k, 4, n)))
+
+    def turn(self, cos_sin: np.ndarray) -> np.ndarray:
+        """The joints' rotations (k, 4, n) from the (2, U, n) cos and sin of the half angles."""
+        where, pair, (terms, spare) = self.where, self.pair, self.terms
+        k, width = where.shape
+        np.take(cos_sin, where[:, 0], axis=1, out=pair, mode="clip")  # (2, k, n)
+        terms[:, :2] = pair.transpose(1, 0, 2)
+        for i in range(1, width):  # every product of one factor per slot: (k, 2^S, n)
+            np.take(cos_sin, where[:, i], axis=1, out=pair, mode="clip")
+            count = 1 << i
+            np.multiply(terms[:, :count, None], pair.transpose(1, 0, 2)[:, None],
+                        out=spare[:, : 2 * count].reshape(k, count, 2, -1))
+            terms, spare = spare, terms
+        return np.matmul(self.table, terms, out=self.rotated)  # (k, 4, n): Hamilton products
+
+
+@dataclass(frozen=True)
+class _Products:
+    """`set_values`' tables for one set of active BAPs and n rows: `used`, the BAP columns
+    read (their half angles, squares and cos/sin with one more row, the identity: angle 0),
+    and the joints grouped by width (most joints of a real clip turn by one BAP)."""
+
+    used: np.ndarray
+    half: np.ndarray
+    square: np.ndarray
+    cos_sin: np.ndarray
+    groups: tuple[_Group, ...]
 
 
 class PoseBatch:
@@ -82,6 +129,9 @@ class PoseBatch:
     """
 
     FEW = 8  # set_values for at most this many rows goes through pose_from_values
+    # set_values' product table takes joints of at most this many active BAPs: 2^6 terms, as
+    # the EPFL welcome.bap on Nancy (her spine folds up to 60 BAPs into one joint)
+    WIDEST = 6
     PRODUCTS_KEPT = 8  # set_values' tables and buffers kept: per group of rows, per BAP set
     PAIR_TABLE = 1 << 21  # numbers (16 MB) of a clip's pair table kept per batch: 2,600 frames
     # of 89 joints, 6,600 of applause's 35
@@ -133,22 +183,20 @@ class PoseBatch:
         active = np.zeros(NUM_BAPS, dtype=bool)  # a BAP zero in every row is the identity
         active[self._columns] = si[:, self._columns].any(axis=0)  # of those the plan reads
         products = self._products(active, n)
-        half, cos_sin, terms, spare_terms = products.half, products.cos_sin, *products.terms
+        if products is None:  # a joint with too many BAPs for the product table
+            self.set_pose(rows, pose_from_values(graph, si))
+            return
+        half, cos_sin = products.half, products.cos_sin
         np.multiply(si[:, products.used].T, 0.5, out=half[:-1])  # the last row stays 0
-        np.cos(half, out=cos_sin[0])
-        np.sin(half, out=cos_sin[1])
-        where, width = products.where, products.where.shape[1]
-        np.take(cos_sin, where[:, 0], axis=1, out=products.pair, mode="clip")  # (2, M, n)
-        terms[:, :2] = products.pair.transpose(1, 0, 2)
-        for k in range(1, width):  # every product of one factor per slot: (M, 2^S, n)
-            np.take(cos_sin, where[:, k], axis=1, out=products.pair, mode="clip")
-            count = 1 << k
-            np.multiply(terms[:, :count, None], products.pair.transpose(1, 0, 2)[:, None],
-                        out=spare_terms[:, : 2 * count].reshape(len(joints), count, 2, n))
-            terms, spare_terms = spare_terms, terms
-        np.matmul(products.table, terms, out=products.rotated)  # (M, 4, n): Hamilton products
+        if -_HALF_TURN <= half.min() and half.max() <= _HALF_TURN:  # every real clip's turns
+            _sin(half, cos_sin[1], products.square)  # twice as fast as np.cos and np.sin here
+            _cos(products.square, cos_sin[0])
+        else:
+            np.cos(half, out=cos_sin[0])
+            np.sin(half, out=cos_sin[1])
         q, spare = self.rotations[:, :, rows], self._spare[:, :, : n]
-        q[...] = products.rotated.transpose(1, 0, 2)
+        for group in products.groups:
+            q[:, group.rows] = group.turn(cos_sin).transpose(1, 0, 2)
         pre_post = graph.rest_factors
         if pre_post is not None:  # D_parent⁻¹ · R · D_j, as pose_from_values
             pre, post = (f[joints].T[:, :, None] for f in pre_post)
@@ -156,29 +204,25 @@ class PoseBatch:
             _qmul(spare, post, q, self._scratch[0, :, rows])
         self.translation[:, rows] = (si[:, graph.translation_index] @ graph.translation_axes).T
 
-    def _products(self, active: np.ndarray, n: int) -> _Products:
+    def _products(self, active: np.ndarray, n: int) -> _Products | None:
         """The tables and buffers `set_values` uses for n rows of the BAPs `active` (296,)
         bool, kept for each (BAP set, n) met, up to PRODUCTS_KEPT (several mixed groups of
-        rows share a batch; the buffers are scratch, read out before `set_values` returns)."""
+        rows share a batch; the buffers are scratch, read out before `set_values` returns).
+        None where a joint has more than WIDEST active BAPs (2^S terms would not pay)."""
         key = (active.tobytes(), n)
         if key in self._products_for:
             return self._products_for[key]
         slots = _active_slots(self.graph.slots[self.plan.joints], active)  # (M, S)
+        if slots.shape[1] > self.WIDEST:
+            return None
         used = np.unique(slots[slots != IDENTITY_SLOT])
-        m, width = slots.shape
-        basis = np.zeros((m, width, 2, 4))  # slot k's cos part (1) and sin part (±axis)
-        basis[:, :, 0, 0] = 1.0
-        rows, cols = np.indices(slots.shape)
-        basis[rows, cols, 1, _AXIS[slots]] = _SIGN[slots]
-        table = basis[:, 0]  # (M, 2, 4)
-        for k in range(1, width):
-            table = quat_multiply(table[:, :, None], basis[:, k][:, None]).reshape(m, -1, 4)
-        products = _Products(
-            used=used, where=np.searchsorted(used, slots),  # IDENTITY_SLOT sorts past them all
-            table=np.ascontiguousarray(table.transpose(0, 2, 1)), half=np.zeros((len(used) + 1, n)),
-            cos_sin=np.empty((2, len(used) + 1, n)), pair=np.empty((2, m, n)),
-            terms=(np.empty((m, 1 << width, n)), np.empty((m, 1 << width, n))),
-            rotated=np.empty((m, 4, n)))
+        where = np.searchsorted(used, slots)  # IDENTITY_SLOT sorts past them all
+        widths = np.maximum(1, np.sum(slots != IDENTITY_SLOT, axis=1))  # none: the identity
+        groups = tuple(_Group.of(rows, slots[rows, :w], where[rows, :w], n)
+                       for w in np.unique(widths) for rows in [np.flatnonzero(widths == w)])
+        products = _Products(used=used, half=np.zeros((len(used) + 1, n)),
+                             square=np.empty((len(used) + 1, n)),
+                             cos_sin=np.empty((2, len(used) + 1, n)), groups=groups)
         if len(self._products_for) >= self.PRODUCTS_KEPT:  # the BAPs a mixer sets moved on
             self._products_for.clear()
         self._products_for[key] = products
@@ -327,7 +371,8 @@ def _local_affines(q: np.ndarray, centers: np.ndarray, out: np.ndarray,
 
 
 def _sin(x: np.ndarray, out: np.ndarray, square: np.ndarray) -> np.ndarray:
-    """sin x for x in [0, π/2] by its Taylor polynomial (Horner in x²), into `out`."""
+    """sin x for |x| ≤ π/2 by its Taylor polynomial (Horner in x²), into `out`; x² is left in
+    `square`."""
     np.multiply(x, x, out=square)
     np.multiply(square, _SIN[-1], out=out)
     for c in _SIN[-2:0:-1]:
@@ -335,6 +380,16 @@ def _sin(x: np.ndarray, out: np.ndarray, square: np.ndarray) -> np.ndarray:
         out *= square
     out += _SIN[0]
     out *= x
+    return out
+
+
+def _cos(square: np.ndarray, out: np.ndarray) -> np.ndarray:
+    """cos x for |x| ≤ π/2 from x² by its Taylor polynomial (Horner), into `out`."""
+    np.multiply(square, _COS[-1], out=out)
+    for c in _COS[-2:0:-1]:
+        out += c
+        out *= square
+    out += _COS[0]
     return out
 
 

@@ -8,7 +8,7 @@ import os
 import numpy as np
 import pytest
 
-from snhc.content.bap import read_bap
+from snhc.content.bap import NUM_BAPS, read_bap
 from snhc.content.model import Body
 from snhc.engine.pose import (
     ClipBinding,
@@ -116,6 +116,19 @@ def test_values_to_pose_matches_pose_from_values(graph, data_file, name):
     few.set_values(si[:3])
     few.solve()
     _assert_matches(few, *_reference(graph, pose_from_values(graph, si[:3])))
+
+
+@pytest.mark.parametrize("reach", [np.pi, 3 * np.pi])
+def test_values_any_angle_match_pose_from_values(graph, reach):
+    # turns within ±π take the polynomial cos and sin (the ends included), wider ones numpy's
+    rng = np.random.default_rng(7)
+    si = rng.uniform(-reach, reach, (40, NUM_BAPS))
+    si[0], si[1] = reach, -reach
+    si[:, 180:183] = rng.uniform(-1.0, 1.0, (40, 3))  # BAPs 181-183 are translations (m)
+    batch = PoseBatch(graph, len(si), graph.turnable)
+    batch.set_values(si)
+    batch.solve()
+    _assert_matches(batch, *_reference(graph, pose_from_values(graph, si)))
 
 
 def test_a_placement_moves_the_palettes_not_the_body_frame(data_file, graph):
