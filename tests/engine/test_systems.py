@@ -8,8 +8,7 @@ import pytest
 
 from snhc.content.model import Body
 from snhc.engine.engine import Engine
-from snhc.engine.pose import forward_kinematics, skinning_matrices
-from snhc.engine.scene import Animation, Placement, Skeleton
+from snhc.engine.scene import Placement, Skeleton
 from snhc.engine.sources.bapfile import BapFileSource
 from snhc.engine.sources.live import LiveSource
 
@@ -26,17 +25,8 @@ def nancy(converted) -> Body:
     return converted("vrml/nancy_3name3d_v1.2b.wrl").body
 
 
-def _alone(engine: Engine, entity: int, t: float) -> tuple[np.ndarray, np.ndarray]:
-    """One character through the reference path: its sampler, FK, palette, placement."""
-    anim = engine.world.get(entity, Animation)
-    skel = engine.world.get(entity, Skeleton)
-    place = engine.world.get(entity, Placement)
-    pose = anim.sampler.sample(np.array([anim.local_time(t)]), loop=anim.loop)
-    world = forward_kinematics(skel.graph, pose)[0]
-    return world, (place.as_matrix() @ skinning_matrices(skel.graph, world[None])[0])
-
-
-def test_a_mixed_crowd_shows_each_character_as_the_reference_path(avatar, nancy, data_file):
+def test_a_mixed_crowd_shows_each_character_as_the_reference_path(avatar, nancy, data_file,
+                                                                   each_as_alone):
     """Two bodies, three clips (looping or not, their own start times), a live stream, and
     placements: every palette and world matrix as each character alone would have it."""
     clips = [BapFileSource(data_file(f"bap/epfl_1998/{n}.bap"))
@@ -54,19 +44,13 @@ def test_a_mixed_crowd_shows_each_character_as_the_reference_path(avatar, nancy,
         place = None if i % 4 == 0 else Placement.at(x=float(i), z=-0.3 * i)
         ids.append(engine.add_character(body, source, start=float(rng.uniform(-0.5, 2.0)),
                                         loop=i % 2 == 0, placement=place))
-    for t in (0.0, 0.77, 3.3):
-        engine.update(t)
-        for e in ids:
-            world, palette = _alone(engine, e, t)
-            skel = engine.world.get(e, Skeleton)
-            np.testing.assert_allclose(skel.palette, palette, rtol=0, atol=1e-5)
-            np.testing.assert_allclose(skel.world, world, rtol=0, atol=1e-9)
+    each_as_alone(engine, ids, (0.0, 0.77, 3.3))
     # one batch per body, rows in groups: the 40 characters are two batches, not 40
     batches = {id(engine.world.get(e, Skeleton).batch) for e in ids}
     assert len(batches) == 2
 
 
-def test_the_grouping_follows_the_scene(avatar, data_file):
+def test_the_grouping_follows_the_scene(avatar, data_file, alone):
     applause = BapFileSource(data_file("bap/epfl_1998/applause.bap"))
     engine = Engine()
     a = engine.add_character(avatar, applause)
@@ -78,13 +62,13 @@ def test_the_grouping_follows_the_scene(avatar, data_file):
     engine.update(0.6)
     sa, sb = engine.world.get(a, Skeleton), engine.world.get(b, Skeleton)
     assert sa.batch is sb.batch is not first and sb.batch.count == 2
-    np.testing.assert_allclose(sb.palette, _alone(engine, b, 0.6)[1], atol=1e-5)
+    np.testing.assert_allclose(sb.palette, alone(engine, b, 0.6)[1], atol=1e-5)
     # a placement changed in place counts from the next frame, with no regrouping
     engine.world.get(b, Placement).matrix[:3, 3] = (-1.0, 0.0, 4.0)
     engine.update(0.6)
     assert engine.world.get(b, Skeleton).batch is sb.batch
-    np.testing.assert_allclose(sb.palette, _alone(engine, b, 0.6)[1], atol=1e-5)
+    np.testing.assert_allclose(sb.palette, alone(engine, b, 0.6)[1], atol=1e-5)
     engine.world.destroy(a)
     engine.update(0.7)
     assert sb.batch.count == 1 and sb.index == 0
-    np.testing.assert_allclose(sb.palette, _alone(engine, b, 0.7)[1], atol=1e-5)
+    np.testing.assert_allclose(sb.palette, alone(engine, b, 0.7)[1], atol=1e-5)

@@ -58,11 +58,20 @@ def play_under_xvfb(tmp_path: Path, keys: str, *args: str,
     return done, shot
 
 
+def picture(shot: Path, size: tuple[int, int] | None = None) -> np.ndarray:
+    """The screenshot as (H, W, 3) RGB, checked to be of `size` (W, H) and not empty."""
+    from PIL import Image
+
+    rgb = np.asarray(Image.open(shot).convert("RGB"))
+    if size is not None:
+        assert rgb.shape == (size[1], size[0], 3)
+    assert rgb.reshape(-1, 3).std(axis=0).max() > 10, "the screenshot is empty"
+    return rgb
+
+
 @pytest.mark.slow
 @pytest.mark.window
 def test_play_opens_a_window_draws_and_quits_on_escape(tmp_path, data_file):
-    from PIL import Image
-
     need_tools()
     applause = data_file("bap/epfl_1998/applause.bap")
     nancy = data_file("vrml/nancy_3name3d_v1.2b.wrl")
@@ -76,9 +85,7 @@ def test_play_opens_a_window_draws_and_quits_on_escape(tmp_path, data_file):
     # frame 0, from where the two steps land on frame 2
     assert "quit: escape at frame 2 (paused), speed 2x, loop on" in done.stdout, done.stdout
     assert "dropped 32 BAPs" in done.stdout  # the fold/drop report for Nancy
-    rgb = np.asarray(Image.open(shot).convert("RGB"))
-    assert rgb.shape == (360, 480, 3)
-    assert rgb.reshape(-1, 3).std(axis=0).max() > 10, "the screenshot is empty"
+    rgb = picture(shot, (480, 360))
     top = rgb[:20].astype(int)  # the status line is drawn over the top rows
     assert np.abs(top - np.median(top, axis=(0, 1))).max() > 80
 
@@ -86,8 +93,6 @@ def test_play_opens_a_window_draws_and_quits_on_escape(tmp_path, data_file):
 @pytest.mark.slow
 @pytest.mark.window
 def test_play_takes_a_bvh_and_a_bap_beside_it(tmp_path, data_file):
-    from PIL import Image
-
     need_tools()
     walk = data_file("bvh/cmu_walk.bvh")
     applause = data_file("bap/epfl_1998/applause.bap")
@@ -96,16 +101,13 @@ def test_play_takes_a_bvh_and_a_bap_beside_it(tmp_path, data_file):
     assert done.returncode == 0, done.stdout + done.stderr
     assert f"note: {walk}: CMU/Daz names: 19 joints mapped" in done.stdout
     assert "quit: escape at frame" in done.stdout, done.stdout
-    rgb = np.asarray(Image.open(shot).convert("RGB"))
-    assert rgb.shape == (240, 320, 3) and rgb.reshape(-1, 3).std(axis=0).max() > 10
+    picture(shot, (320, 240))
 
 
 @pytest.mark.slow
 @pytest.mark.window
 def test_play_crossfades_a_bap_into_a_bvh_in_a_loop(tmp_path, data_file):
     """`snhc play a.bap b.bvh --crossfade 0.5 --loop`: one scene, the sequence's length."""
-    from PIL import Image
-
     need_tools()
     applause = data_file("bap/epfl_1998/applause.bap")
     walk = data_file("bvh/cmu_walk.bvh")
@@ -113,8 +115,7 @@ def test_play_crossfades_a_bap_into_a_bvh_in_a_loop(tmp_path, data_file):
                                  "0.5", "--loop", "--size", "320x240")
     assert done.returncode == 0, done.stdout + done.stderr
     assert "quit: escape at frame" in done.stdout and "loop on" in done.stdout, done.stdout
-    rgb = np.asarray(Image.open(shot).convert("RGB"))
-    assert rgb.shape == (240, 320, 3) and rgb.reshape(-1, 3).std(axis=0).max() > 10
+    picture(shot, (320, 240))
 
 
 @pytest.mark.slow
@@ -191,8 +192,6 @@ print(player.quit_reason, player.clock.frames, src.newest().serial > 0)
 @pytest.mark.slow
 @pytest.mark.window
 def test_a_live_source_plays_in_the_window(tmp_path, data_file):
-    from PIL import Image
-
     need_tools()
     shot = tmp_path / "live.png"
     nancy = data_file("vrml/nancy_3name3d_v1.2b.wrl")
@@ -201,8 +200,7 @@ def test_a_live_source_plays_in_the_window(tmp_path, data_file):
                           text=True, timeout=120, env={**os.environ, "OMP_NUM_THREADS": "1"})
     assert done.returncode == 0, done.stderr
     assert done.stdout.split() == ["time", "limit", "None", "True"]
-    rgb = np.asarray(Image.open(shot).convert("RGB"))
-    assert rgb.reshape(-1, 3).std(axis=0).max() > 10
+    picture(shot)
 
 
 FRAMING = r"""

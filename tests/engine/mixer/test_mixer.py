@@ -11,8 +11,8 @@ from snhc.content.bap import UNIT_SI
 from snhc.content.errors import ConfigError
 from snhc.engine.engine import Engine
 from snhc.engine.mixer import Mixer, layered, sequence
-from snhc.engine.pose import ClipBinding, forward_kinematics, skinning_matrices
-from snhc.engine.scene import Animation, Placement, Skeleton
+from snhc.engine.pose import ClipBinding
+from snhc.engine.scene import Placement, Skeleton
 
 
 @pytest.fixture(scope="module")
@@ -126,17 +126,8 @@ def test_a_sequence_refuses_a_crossfade_longer_than_half_a_clip_and_a_live_strea
         sequence([clip("applause"), head], 0.5)
 
 
-def _alone(engine, entity, t):
-    anim = engine.world.get(entity, Animation)
-    skel = engine.world.get(entity, Skeleton)
-    place = engine.world.get(entity, Placement)
-    world = forward_kinematics(skel.graph, anim.sampler.sample(np.array([anim.local_time(t)]),
-                                                               loop=anim.loop))[0]
-    return world, place.as_matrix() @ skinning_matrices(skel.graph, world[None])[0]
-
-
 def test_in_the_engine_a_crowd_of_mixers_is_one_batch_posed_as_the_reference_path(
-        clip, idle, head, avatar):
+        clip, idle, head, avatar, each_as_alone):
     """Mixers, plain clips and a live stream on one body: one batch whose plan is the union
     of what the layers turn, every palette as the reference path gives it alone."""
     applause, sad = clip("applause"), clip("sad")
@@ -149,13 +140,7 @@ def test_in_the_engine_a_crowd_of_mixers_is_one_batch_posed_as_the_reference_pat
         source = (live_over_idle, crossfade, applause, head)[i % 4]
         ids.append(engine.add_character(avatar, source, start=0.3 * i, loop=i % 3 == 0,
                                         placement=Placement.at(x=float(i))))
-    for t in (0.0, 1.7, 4.1):
-        engine.update(t)
-        for e in ids:
-            world, palette = _alone(engine, e, t)
-            skel = engine.world.get(e, Skeleton)
-            np.testing.assert_allclose(skel.palette, palette, rtol=0, atol=1e-5)
-            np.testing.assert_allclose(skel.world, world, rtol=0, atol=1e-9)
+    each_as_alone(engine, ids, (0.0, 1.7, 4.1))
     batch = engine.world.get(ids[0], Skeleton).batch
     assert all(engine.world.get(e, Skeleton).batch is batch for e in ids)
 
