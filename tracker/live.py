@@ -93,8 +93,9 @@ class TrackerSource(LiveSource):
         which only reads single attributes)."""
         if self.error:
             return self.error
-        if self.finished:
-            return f"{self.finished} - the avatar holds its last pose"
+        if self.finished:  # the line names the input already: "tracker: NAME  ..."
+            ended = self.finished.removeprefix(f"{self._source.name}: ")
+            return f"{ended} - the avatar holds its last pose"
         tracker, learning = self.tracker, self._learning
         if tracker is not None:  # the frames read ahead while choosing were learned already
             learning = getattr(tracker, "reference_needed", 0) - self._source.held

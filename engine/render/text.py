@@ -1,8 +1,11 @@
-"""One line of on-screen text: a glyph atlas made with pillow's default font at start-up.
+"""On-screen text: a glyph atlas made with pillow's default font at start-up.
 
 Glyphs sit in fixed cells of an R8 texture; each character is a quad placed at the pen
 position and advanced by the glyph's own width, so the text keeps the font's proportions.
-A translucent dark box behind the line keeps it readable over any background.
+A translucent dark box behind each line keeps it readable over any background. A line wider
+than the viewport wraps at its fields (two spaces apart), or else at a space, onto the lines
+below, so a long status ("... end of video after 354 frames - the avatar holds its last
+pose") is read whole in a small window.
 """
 
 from __future__ import annotations
@@ -56,6 +59,24 @@ class GlyphAtlas:
     def width(self, text: str) -> int:
         return sum(self.advance[_code(ch)] for ch in text)
 
+    def wrap(self, text: str, width: int) -> list[str]:
+        """`text` as lines of at most `width` pixels where it can be: a field (the status
+        line's parts, two spaces apart) goes whole onto the line if it fits, else it starts
+        a line of its own, broken between words if it is wider; one word stays whole."""
+        lines: list[str] = []
+        for field in text.split("  "):
+            if lines and self.width(f"{lines[-1]}  {field}") <= width:
+                lines[-1] += "  " + field
+                continue
+            first, *words = field.split(" ")
+            lines.append(first)
+            for word in words:
+                if self.width(f"{lines[-1]} {word}") <= width:
+                    lines[-1] += " " + word
+                else:
+                    lines.append(word)
+        return lines
+
 
 def _code(ch: str) -> int:
     c = ord(ch)
@@ -78,7 +99,8 @@ class TextOverlay:
             self.prog, [(self.vbo, "2f 2f 4f", "in_pixel", "in_uv", "in_color")])
 
     def quads(self, text: str, pos: tuple[int, int], scale: int = 1) -> np.ndarray:
-        """(6 * (len + 1), 8) vertices: the background box, then one quad per character."""
+        """(6 * (len + 1), 8) vertices of one line: the background box, then one quad per
+        character."""
         cw, ch = self.atlas.cell
         x0, y0 = pos
         width = self.atlas.width(text) * scale
@@ -91,9 +113,18 @@ class TextOverlay:
             x += self.atlas.advance[c] * scale
         return np.concatenate(verts).astype(np.float32)
 
+    def lines(self, text: str, pos: tuple[int, int], viewport: tuple[int, int],
+              scale: int = 1) -> list[tuple[str, tuple[int, int]]]:
+        """The lines `text` is drawn as in `viewport`, each with its top-left corner."""
+        room = max(1, (viewport[0] - pos[0] - PAD) // scale)
+        step = self.atlas.line_height * scale + 2 * PAD
+        return [(line, (pos[0], pos[1] + k * step))
+                for k, line in enumerate(self.atlas.wrap(text, room))]
+
     def draw(self, text: str, pos: tuple[int, int], viewport: tuple[int, int],
              scale: int = 1) -> None:
-        data = self.quads(text, pos, scale)
+        data = np.concatenate([self.quads(line, at, scale)
+                               for line, at in self.lines(text, pos, viewport, scale)])
         if data.nbytes > self.vbo.size:
             self.vbo.orphan(data.nbytes)
         self.vbo.write(data.tobytes())

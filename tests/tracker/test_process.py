@@ -36,5 +36,5 @@ def test_the_child_tracks_and_the_parent_gets_every_pose_and_the_results(data_fi
     steps = source.statuses
     found = steps.index("face found")
     assert "looking for a face" in steps[found:]  # the B key reached the child's tracker
-    assert steps[-1].startswith("clip.avi: end of video after 80 frames")
+    assert steps[-1].startswith("end of video after 80 frames")
     assert (tmp_path / "live.bap").is_file()  # the child wrote the file asked for

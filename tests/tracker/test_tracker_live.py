@@ -71,7 +71,7 @@ def test_the_status_says_what_the_tracker_needs_then_what_it_sees(wallflower_cli
     assert steps[:2] == ["looking for your face",  # auto looks for a seated person first
                          "no face in view: learning the empty scene, stay out of view - 1 s"]
     assert steps[steps.index("person found") - 1] in ("scene learned: come into view", steps[1])
-    assert steps[-2:] == ["person found", "wf_622_700.avi: end of video after 78 frames - the "
+    assert steps[-2:] == ["person found", "end of video after 78 frames - the "
                           "avatar holds its last pose"]  # the end said, not a frozen "found"
 
 
@@ -103,7 +103,7 @@ def test_b_learns_the_empty_scene_again_and_n_takes_a_neutral(wallflower_clip):
                      for n in (4, 3, 2, 1)] for why in ("no face in view: ", ""))
     assert source.statuses == ["looking for your face", *first, "scene learned: come into view",
                                *again, "scene learned: come into view", "person found",
-                               "wf_400_760.avi: end of video after 360 frames - the avatar "
+                               "end of video after 360 frames - the avatar "
                                "holds its last pose"]
 
 
@@ -152,7 +152,7 @@ def test_a_webcam_user_gets_the_face_method_live(data_file):
     assert steps[-2] == "face found" and set(steps[1:-1]) <= {
         "face found", "looking for a face", "holding: lost", "holding: cut by the frame",
         "holding: face too close", "holding: jump"}
-    assert steps[-1].startswith("capture4.mp4: end of video after ")
+    assert steps[-1].startswith("end of video after ")
     assert source.newest() is not None and source.newest().mask[47]
     assert source.report.first_found == 0  # the frames looked at first are tracked too
 
@@ -179,7 +179,7 @@ def test_the_live_status_says_why_the_head_is_held(data_file, tmp_path):
     steps = source.statuses
     assert "holding: cut by the frame" in steps, steps
     assert steps[-2] == "face found"  # back in the frame
-    assert steps[-1].startswith("leave.avi: end of video after ")
+    assert steps[-1].startswith("end of video after ")
     assert source.report.held > 0 and source.report.reasons["cut by the frame"] > 0
 
 

@@ -61,3 +61,38 @@ def test_atlas_covers_printable_ascii_and_replaces_the_rest():
     assert atlas.width("é") == atlas.width("?")
     assert atlas.width("iiii") < atlas.width("MMMM")  # proportional, like the font
     assert atlas.image.max() == 255 and atlas.line_height >= 13
+
+
+def test_a_line_wider_than_the_window_wraps_at_its_fields(ctx):
+    """The live status at its end in a 640x480 window (659 pixels of text): two lines, each
+    in its own box, within the window; the fields stay whole where they fit."""
+    status = ("tracker: liveportrait_d3.mp4  33.5s  window 33 fps  end of video after 354 "
+              "frames - the avatar holds its last pose")
+    size = (640, 480)
+    renderer = Renderer(ctx, size)
+    renderer.render([], Camera.preset("front", box_humanoid().bounds(), size[0] / size[1]))
+    plain = renderer.read_rgb()
+    renderer.draw_text(status, (8, 8))
+    texted = renderer.read_rgb()
+    atlas = renderer._text.atlas
+    lines = renderer._text.lines(status, (8, 8), size)
+    assert [line for line, _ in lines] == [
+        "tracker: liveportrait_d3.mp4  33.5s  window 33 fps",
+        "end of video after 354 frames - the avatar holds its last pose"]
+    assert " ".join(line for line, _ in lines).split() == status.split()  # nothing lost
+    rows, cols = np.nonzero(np.any(plain != texted, axis=2))
+    step = atlas.line_height + 2 * PAD
+    assert rows.min() == 8 - PAD and rows.max() == 8 + step + atlas.line_height + PAD - 1
+    widest = max(atlas.width(line) for line, _ in lines)
+    assert cols.max() == 8 + widest + PAD - 1 < size[0]
+    renderer.release()
+
+
+def test_wrapping_keeps_a_line_that_fits_and_breaks_a_long_field_between_words():
+    atlas = GlyphAtlas(13)
+    assert atlas.wrap(LINE, 10_000) == [LINE]
+    assert atlas.wrap("", 100) == [""]
+    field = "one two three four five six seven eight"
+    lines = atlas.wrap(f"short  {field}", atlas.width("one two three"))
+    assert lines == ["short", "one two three", "four five six", "seven eight"]
+    assert atlas.wrap("unbreakable", 5) == ["unbreakable"]  # a word wider stays whole
